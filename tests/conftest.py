@@ -13,6 +13,17 @@ settings.register_profile("explore", deadline=None)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 
+def pytest_addoption(parser):
+    parser.addoption("--full-suite", action="store_true",
+                     help="a missing system tool (mingw, wine, valgrind, CalculiX, qemu) fails instead of skipping "
+                          "(what CI=true does)")
+
+
+def pytest_configure(config):
+    if config.getoption("--full-suite"):
+        os.environ["SQUEAL_FULL_SUITE"] = "1"
+
+
 @pytest.fixture(scope="session")
 def base():
     from squeal_model import default_base

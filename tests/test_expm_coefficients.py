@@ -34,6 +34,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from tools import require
 import scipy.linalg
 
 from naive_expm import augmented_matrix, exponential_coefficients_reference, newmark_step_matrices
@@ -113,8 +115,7 @@ def modal_set(xi, fs=(10.0, 100.0, 500.0, 1000.0, 2000.0, 4000.0, 6300.0)):
 
 @pytest.mark.parametrize("compiler", ["gcc", "x86_64-w64-mingw32-gcc"])
 def test_compiles_warning_free(compiler, tmp_path):
-    cc = shutil.which(compiler)
-    assert cc, f"{compiler} is not installed (.ci/run installs Debian's gcc-mingw-w64-x86-64)"
+    cc = require(compiler)
     for src in SOURCES:
         cmd = [cc, *WARN, "-c", str(src), "-o", str(tmp_path / (src.stem + ".o"))]
         res = subprocess.run(cmd, capture_output=True, text=True)

@@ -14,6 +14,7 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
+from tools import require
 from fmu_helpers import unpack
 from squeal_model import IntegrationSettings, simulate
 from squeal_model.initial_conditions import case_names
@@ -53,11 +54,16 @@ def test_native_binaries_need_only_the_c_runtime(fmus):
     ldd = subprocess.run(["ldd", str(d / "binaries/linux64/CurveSquealWheel.so")], capture_output=True, text=True)
     libs = {line.split()[0] for line in ldd.stdout.splitlines() if "=>" in line}
     assert libs <= {"libc.so.6", "libm.so.6"}, libs
-    dll = d / "binaries/win64/CurveSquealWheel.dll"
-    if shutil.which("x86_64-w64-mingw32-objdump") and dll.exists():
-        out = subprocess.run(["x86_64-w64-mingw32-objdump", "-p", str(dll)], capture_output=True, text=True).stdout
-        dlls = {line.split(":")[1].strip() for line in out.splitlines() if "DLL Name" in line}
-        assert dlls <= {"KERNEL32.dll", "msvcrt.dll"}, dlls
+
+
+def test_the_win64_binary_needs_only_the_c_runtime(fmus):
+    require("x86_64-w64-mingw32-gcc")  # the FMUs carry win64 binaries where the cross compiler is installed
+    objdump = require("x86_64-w64-mingw32-objdump")
+    dll = unpack(fmus["fmi2"]) / "binaries/win64/CurveSquealWheel.dll"
+    assert dll.exists()
+    out = subprocess.run([objdump, "-p", str(dll)], capture_output=True, text=True).stdout
+    dlls = {line.split(":")[1].strip() for line in out.splitlines() if "DLL Name" in line}
+    assert dlls <= {"KERNEL32.dll", "msvcrt.dll"}, dlls
 
 
 @pytest.mark.parametrize("kind", ["fmi2", "fmi3"])

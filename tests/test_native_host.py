@@ -11,6 +11,7 @@ import pytest
 from fmpy import read_model_description, simulate_fmu
 
 from fmu_helpers import unpack
+from tools import require
 
 HOST_C = Path(__file__).parent / "c_host" / "native_host.c"
 STEP, STOP = 1e-4, 0.1
@@ -73,8 +74,8 @@ def test_the_c_host_reports_set_up_errors_with_a_message(native, tmp_path):
 
 
 def test_valgrind_finds_nothing_in_the_native_fmu(native, tmp_path):
-    assert shutil.which("valgrind"), "valgrind is not installed (.ci/run installs it)"
-    proc = subprocess.run(["valgrind", "--error-exitcode=99", "--leak-check=full", "--errors-for-leak-kinds=definite",
+    valgrind = require("valgrind")
+    proc = subprocess.run([valgrind, "--error-exitcode=99", "--leak-check=full", "--errors-for-leak-kinds=definite",
                            "--quiet", str(native[0]), *_args(native, tmp_path / "o.txt", 2)],
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
@@ -108,12 +109,9 @@ def test_sanitized_core_and_host_report_nothing(fmus, tmp_path):
     assert proc.returncode == 3 and "AddressSanitizer" not in proc.stderr and "runtime error" not in proc.stderr
 
 
-WINE = shutil.which("wine") or shutil.which("wine64")
-MINGW = shutil.which("x86_64-w64-mingw32-gcc")
-
-
 def test_the_win64_binary_under_wine_gives_the_linux64_numbers(native, reference, tmp_path):
-    assert WINE and MINGW, "wine and gcc-mingw-w64-x86-64 are not installed (.ci/run installs them)"
+    MINGW = require("x86_64-w64-mingw32-gcc")
+    WINE = require("wine", "wine64")
     exe = tmp_path / "native_host.exe"
     subprocess.run([MINGW, "-O2", "-Wall", "-o", str(exe), str(HOST_C), f"-I{_include()}"], check=True,
                    capture_output=True, text=True)

@@ -1,0 +1,47 @@
+"""System tools the tests need beyond Python and gcc: found, or the test skips naming the
+Debian package, except in the full suite (CI sets ``CI=true``; ``pytest --full-suite`` or
+``SQUEAL_FULL_SUITE=1`` ask for it locally), where a missing tool is a failure, so CI still
+proves everything.
+
+One line installs them all on Debian (what ``.ci/run`` does)::
+
+    sudo apt-get install gcc-mingw-w64-x86-64 wine wine64 valgrind calculix-ccx gcc-aarch64-linux-gnu qemu-user
+"""
+from __future__ import annotations
+
+import os
+import shutil
+
+import pytest
+
+__all__ = ["full_suite", "require", "DEBIAN_PACKAGES"]
+
+# tool -> Debian package
+DEBIAN_PACKAGES = {
+    "x86_64-w64-mingw32-gcc": "gcc-mingw-w64-x86-64",
+    "x86_64-w64-mingw32-objdump": "binutils-mingw-w64-x86-64",
+    "wine": "wine",
+    "valgrind": "valgrind",
+    "ccx": "calculix-ccx",
+    "aarch64-linux-gnu-gcc": "gcc-aarch64-linux-gnu",
+    "qemu-aarch64": "qemu-user",
+}
+
+
+def full_suite() -> bool:
+    """True where a missing tool must fail the test: CI (CI=true) or an explicit request."""
+    return os.environ.get("CI", "").lower() == "true" or os.environ.get("SQUEAL_FULL_SUITE", "") == "1"
+
+
+def require(tool: str, *alternatives: str) -> str:
+    """The path of ``tool`` (or of the first of ``alternatives`` found). Missing: skip with the
+    Debian package named, or fail in the full suite."""
+    for name in (tool, *alternatives):
+        path = shutil.which(name)
+        if path:
+            return path
+    package = DEBIAN_PACKAGES.get(tool, tool)
+    msg = f"{tool} is not installed (Debian package {package}: sudo apt-get install {package})"
+    if full_suite():
+        pytest.fail(msg + "; the full suite (CI=true) needs it", pytrace=False)
+    pytest.skip(msg)
