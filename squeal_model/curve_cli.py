@@ -14,6 +14,7 @@ from pathlib import Path
 
 from .curve import _fmus, run_curve
 from .curving import Route
+from .optional import require_module
 from .parameters import ValidationError, check_range
 
 __all__ = ["add_cli"]
@@ -56,6 +57,8 @@ def _options(args):
                  f"[0, {args.length - args.tangent!r}) m")
     if p:
         raise ValidationError(p, "curve options")
+    if args.master == "libcosim":
+        require_module("libcosimpy", "--master libcosim", "curve options")
     routes = [Route(tangent_length=args.tangent, transition_length=args.transition,
                     curve_length=args.length - args.tangent - args.transition, radius=r, cant=args.cant / 1e3)
               for r in args.radius]

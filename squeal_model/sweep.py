@@ -44,6 +44,7 @@ import numpy as np
 
 from .initial_conditions import UNSTABLE_MODES, InitialCondition
 from .parameters import IntegrationSettings, ModelParameters, ValidationError, check_range
+from .optional import require_module
 from .radiation import RadiationParameters
 from .sweep_table import (BANDS, COLUMN_TYPES, COLUMNS, COORDS, SweepTable, TableFile,  # noqa: F401 - re-exported
                           empty_row, read_table)
@@ -288,6 +289,10 @@ def run_study(study: Study, out=None, *, workers: int | None = None, scheduler: 
         p.append(f"scheduler = {scheduler!r} is not a Dask address such as tcp://host:8786")
     if p:
         raise ValidationError(p, "execution")
+    if scheduler is not None:
+        require_module("distributed", "scheduler", "execution")
+    if out is not None and os.fspath(out).endswith(".parquet"):
+        require_module("pyarrow", "out = *.parquet", "output")
     out = None if out is None else os.fspath(out)
     store = TableFile(out, overwrite) if out else None
     ids = [study.run_id(s) for s in study.runs]

@@ -1,10 +1,8 @@
 """The FMUs in a user's process: repeated runs, mixed masters, a host that imported the library,
-two different builds side by side, and a non-editable install (issue 10).
+two different builds side by side (issue 10). A plain install in a fresh venv: test_fresh_machine.py.
 
 Every run here is compared with the same run in a fresh Python process, bit for bit.
 """
-import os
-import shutil
 import subprocess
 import sys
 import textwrap
@@ -133,35 +131,3 @@ def test_a_host_that_imported_the_library_runs_the_fmus_own_code(other_build, tm
     new = {m for m in set(sys.modules) - before if "squeal" in m.lower()}
     assert all(not m.startswith("squeal_model") for m in new), new  # the slave imports no squeal_model
     assert squeal_model.__file__.startswith(str(ROOT)) or "site-packages" in squeal_model.__file__
-
-
-def test_a_non_editable_install_builds_the_fmus_and_reproduces_from_another_folder(tmp_path):
-    src = tmp_path / "src"
-    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(".git", "build", "dist", "*.so", "__pycache__",
-                                                             "*.egg-info", "report", "_kernel.c", ".pytest_cache",
-                                                             ".hypothesis", ".venv*"))
-    venv = tmp_path / "venv"
-    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True, timeout=120)
-    py = str(venv / "bin" / "python")
-    proc = subprocess.run([py, "-m", "pip", "install", "-q", "--no-deps", str(src)], capture_output=True, text=True,
-                          timeout=900)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    work = tmp_path / "elsewhere"
-    work.mkdir()
-    env = dict(os.environ, XDG_CACHE_HOME=str(tmp_path / "cache"), PYTHONNOUSERSITE="1")
-    env.pop("PYTHONPATH", None)
-    where = subprocess.run([py, "-c", "import squeal_model; print(squeal_model.__file__)"], capture_output=True,
-                           text=True, cwd=work, env=env, timeout=60).stdout.strip()
-    assert where.startswith(str(venv)), where  # the installed copy, not the checkout
-    proc = subprocess.run([py, "-m", "squeal_model", "build-fmu", "--out", str(work / "fmus")], capture_output=True,
-                          text=True, cwd=work, env=env, timeout=600)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    assert (work / "fmus" / "CurveSquealWheel.fmu").exists() and (work / "fmus" / "CurveSquealWheel_fmi3.fmu").exists()
-    proc = subprocess.run([py, "-m", "squeal_model", "reproduce", "--cases", "0L2", "--duration", "0.3", "--jobs", "1",
-                           "--no-orbits", "--out", str(work / "report")], capture_output=True, text=True, cwd=work,
-                          env=env, timeout=900)
-    assert proc.returncode == 0, proc.stderr[-3000:]
-    assert (work / "report" / "summary.json").exists()
-    assert (tmp_path / "cache" / "squeal_model" / "fmu" / "CurveSquealWheel.fmu").exists()  # the user cache
-    site = Path(where).parent.parent
-    assert not list(site.rglob("*.fmu"))  # never into site-packages

@@ -1,0 +1,81 @@
+"""Fingerprints of the project's results, to show a refactoring changed no number (issue 19).
+
+    python bench/fingerprint.py --write bench/fingerprint.json    # record
+    python bench/fingerprint.py --check bench/fingerprint.json    # compare: exit 1 on a difference
+
+Each entry is the SHA-256 of the float64 bytes of a result's arrays: the 22 Table 3 cases
+through the library (Newmark at 1e-6 s, 2 s: contact velocity and force), case 0L2 through
+the native FMI 2.0 and 3.0 FMUs (both schemes set explicitly, so a change of the FMUs'
+defaults does not count as a change of numbers), and the R = 150 m curve negotiation on a
+short route (the wheels' scheme and step set explicitly). Bit-identical before and after,
+or the check names what differs.
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import sys
+import tempfile
+
+import numpy as np
+
+
+def _h(*arrays) -> str:
+    h = hashlib.sha256()
+    for a in arrays:
+        h.update(np.ascontiguousarray(np.asarray(a, dtype=np.float64)).tobytes())
+    return h.hexdigest()
+
+
+def fingerprints() -> dict:
+    from fmpy import simulate_fmu
+
+    from squeal_model import case_names, simulate
+    from squeal_model.fmu_build import build_all
+    out = {}
+    for name in case_names():
+        r = simulate(name)
+        out[f"library/{name}"] = _h(r.ud, r.F)
+    with tempfile.TemporaryDirectory() as d:
+        fmus = build_all(d, quiet=True, kinds=("fmi2", "fmi3", "bogie"))
+        for kind in ("fmi2", "fmi3"):
+            for scheme, dt in (("newmark", 1e-6), ("exponential", 1e-5)):
+                r = simulate_fmu(str(fmus[kind]), stop_time=0.2, output_interval=5e-5,
+                                 start_values={"initial_condition": "0L2", "scheme": scheme, "time_step": dt},
+                                 output=["contact_velocity", "contact_force", "contact_velocity_rms"])
+                out[f"fmu/{kind}/{scheme}"] = _h(r["contact_velocity"], r["contact_force"], r["contact_velocity_rms"])
+        from squeal_model.curve import run_curve
+        from squeal_model.curving import Route
+        route = Route(tangent_length=5.0, transition_length=5.0, curve_length=10.0, radius=150.0)
+        run = run_curve(route, folder=f"{d}/curve", master="fmpy", step=1e-3, scheme="exponential", time_step=1e-5,
+                        fmus=(fmus["fmi2"], fmus["bogie"]))
+        out["curve/R150"] = _h(run.time, *[run.wheels[w][k] for w in sorted(run.wheels)
+                                           for k in ("contact_velocity", "contact_velocity_rms")],
+                               run.bogie["angle_of_attack"])
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    g = ap.add_mutually_exclusive_group(required=True)
+    g.add_argument("--write", metavar="JSON")
+    g.add_argument("--check", metavar="JSON")
+    args = ap.parse_args(argv)
+    got = fingerprints()
+    if args.write:
+        with open(args.write, "w") as f:
+            json.dump(got, f, indent=1, sort_keys=True)
+        print(f"wrote {len(got)} fingerprints to {args.write}")
+        return 0
+    with open(args.check) as f:
+        want = json.load(f)
+    bad = [k for k in sorted(set(want) | set(got)) if want.get(k) != got.get(k)]
+    for k in bad:
+        print(f"differs: {k}")
+    print(f"{len(want) - len(bad)} of {len(want)} fingerprints identical")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
