@@ -148,9 +148,7 @@ class CurveSquealWheel(Fmi2Slave):
             pass
 
     def _set_string(self, vr, name, s):
-        rc = self._lib.sq_capi_set_string(self._m, vr, str(s).encode("utf-8"))
-        if rc != 0:
-            self.log(f"{name} is too long ({len(str(s).encode())} bytes; at most 4095)", Fmi2Status.error)
+        self._lib.sq_capi_set_string(self._m, vr, str(s).encode("utf-8"))  # a refusal is logged by the core
 
     def setup_experiment(self, start_time, stop_time=None, tolerance=None):
         self._start_time = float(start_time or 0.0)

@@ -1,20 +1,61 @@
 /* FMI 3.0 co-simulation wrapper of a C-core model: maps fmi3 calls and value references onto
  * the model's operations (sq_model.h) and variable table, as fmi2.c does for FMI 2.0. Only
  * Float64, Boolean and String variables exist; every other accessor and the Model Exchange and
- * Scheduled Execution interfaces answer fmi3Error with a message.
+ * Scheduled Execution interfaces answer fmi3Error with a message. Every function first checks
+ * the instance's state against its mask (the FMI 3.0 co-simulation state machine without
+ * event mode; states and rules in sq_fmi_common.h), then its pointers; a refused call is
+ * fmi3Error with a message and changes nothing.
  */
 #include "fmi3Functions.h"
 #include "sq_fmi_common.h"
 
 #define C ((sq_instance *)instance)
 
-static void emit3(sq_instance *c, int level, const char *msg)
+/* The masks: FMI 3.0's per-state lists of allowed functions (as the Reference-FMUs' masks),
+ * restricted to the states this FMU enters; the error state as FMI 3.0 section 2.2.3 describes
+ * it (Reset, FreeInstance, the FMU state functions, and Get for debugging). */
+#define M3_ANY SQ_ANY_STATE
+#define M3_EnterInitializationMode SQ_INSTANTIATED
+#define M3_ExitInitializationMode SQ_INIT
+#define M3_EnterEventMode SQ_STEP
+#define M3_Terminate SQ_STEP
+#define M3_Get (SQ_INSTANTIATED | SQ_INIT | SQ_STEP | SQ_TERMINATED | SQ_ERROR)
+#define M3_Set (SQ_INSTANTIATED | SQ_INIT | SQ_STEP | SQ_TERMINATED)   /* which variables when: sq_settable */
+#define M3_Derivatives (SQ_INIT | SQ_STEP | SQ_TERMINATED)
+#define M3_EnterConfigurationMode (SQ_INSTANTIATED | SQ_STEP)
+#define M3_NONE 0   /* only in states this FMU never enters (event, configuration, continuous-time,
+                       clock activation mode) */
+#define M3_MEState (SQ_INIT | SQ_TERMINATED)
+#define M3_EnterStepMode SQ_INIT
+#define M3_GetOutputDerivatives (SQ_STEP | SQ_TERMINATED)
+#define M3_DoStep SQ_STEP
+
+static const char *const STATE_NAMES[SQ_N_STATES] = {
+    "Instantiated", "InitializationMode", "StepMode", "StepMode (step discarded)", "Terminated", "error",
+    "IntermediateUpdateMode", "(canceled)", "fatal"};
+
+#define BEGIN(MASK, NAME)                                                  \
+    if (!instance) return fmi3Error;                                       \
+    if (!sq_allowed(C, (MASK), NAME)) return fmi3Error;
+#define NONNULL(P_, COUNT, NAME, ARG) \
+    if (!sq_nonnull(C, (P_), (COUNT), NAME, ARG)) return fmi3Error;
+/* Get / set: state, both arrays, and as many values as value references (scalars only). */
+#define ACCESS(MASK, NAME)                                                                         \
+    BEGIN(MASK, NAME)                                                                              \
+    NONNULL(vr, nvr, NAME, "valueReferences")                                                      \
+    NONNULL(values, nValues, NAME, "values")                                                       \
+    if (nValues < nvr) {                                                                           \
+        sq_error(C, "%s: %lu values for %lu value references", NAME, (unsigned long)nValues,       \
+                 (unsigned long)nvr);                                                              \
+        return fmi3Error;                                                                          \
+    }
+
+static void emit3(sq_instance *c, int level, const char *category, const char *msg)
 {
     fmi3LogMessageCallback logger = (fmi3LogMessageCallback)c->fmi_logger;
     if (!logger) return;
     fmi3Status st = level == SQ_LOG_ERROR ? fmi3Error : level == SQ_LOG_WARNING ? fmi3Warning : fmi3OK;
-    logger(c->fmi_env, st, level == SQ_LOG_ERROR ? "logStatusError" : level == SQ_LOG_WARNING ? "logStatusWarning"
-           : "logAll", msg);
+    logger(c->fmi_env, st, category, msg);
 }
 
 static fmi3Status status3(int s)
@@ -23,13 +64,22 @@ static fmi3Status status3(int s)
          : s == SQ_STATUS_DISCARD ? fmi3Discard : fmi3Error;
 }
 
+static fmi3Status unsupported(fmi3Instance instance, int mask, const char *fn)
+{
+    BEGIN(mask, fn)
+    sq_error(C, "%s is not provided by this co-simulation FMU", fn);
+    return fmi3Error;
+}
+
 const char *fmi3GetVersion(void) { return fmi3Version; }
 
 fmi3Status fmi3SetDebugLogging(fmi3Instance instance, fmi3Boolean loggingOn, size_t n, const fmi3String cats[])
 {
-    (void)n; (void)cats;
-    if (!instance) return fmi3Error;
-    C->logging_on = loggingOn;
+    BEGIN(M3_ANY, "fmi3SetDebugLogging")
+    long mask = sq_categories(C, n, cats, "fmi3SetDebugLogging");
+    if (mask < 0) return fmi3Error;
+    if (loggingOn) C->log_mask |= (unsigned)mask;
+    else C->log_mask &= ~(unsigned)mask;
     return fmi3OK;
 }
 
@@ -38,7 +88,8 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName, fmi3String to
                                           fmi3LogMessageCallback logMessage)
 {
     (void)instanceName; (void)token; (void)resourcePath; (void)visible; (void)loggingOn;
-    if (logMessage) logMessage(env, fmi3Error, "logStatusError", "this FMU supports co-simulation only");
+    if (logMessage) logMessage(env, fmi3Error, "logStatusError", "fmi3InstantiateModelExchange: this FMU supports "
+                               "co-simulation only");
     return NULL;
 }
 
@@ -51,7 +102,8 @@ fmi3Instance fmi3InstantiateScheduledExecution(fmi3String instanceName, fmi3Stri
 {
     (void)instanceName; (void)token; (void)resourcePath; (void)visible; (void)loggingOn; (void)clockUpdate;
     (void)lockPreemption; (void)unlockPreemption;
-    if (logMessage) logMessage(env, fmi3Error, "logStatusError", "this FMU supports co-simulation only");
+    if (logMessage) logMessage(env, fmi3Error, "logStatusError", "fmi3InstantiateScheduledExecution: this FMU "
+                               "supports co-simulation only");
     return NULL;
 }
 
@@ -66,7 +118,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String tok
     (void)intermediateUpdate;
     sq_instance probe = {0};
     probe.name = (char *)(instanceName ? instanceName : "");
-    probe.emit = emit3; probe.fmi_env = env; probe.fmi_logger = (void *)logMessage;
+    probe.emit = emit3; probe.fmi_env = env; probe.fmi_logger = (void *)logMessage; probe.log_mask = SQ_CAT_ERROR;
     if (eventModeUsed) {
         sq_error(&probe, "fmi3InstantiateCoSimulation: this FMU has no event mode (eventModeUsed must be false)");
         return NULL;
@@ -76,7 +128,7 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String instanceName, fmi3String tok
                  token ? token : "(null)", SQ_FMU_TOKEN);
         return NULL;
     }
-    sq_instance *c = sq_instance_new(instanceName, loggingOn, emit3, env, (void *)logMessage);
+    sq_instance *c = sq_instance_new(instanceName, loggingOn, STATE_NAMES, emit3, env, (void *)logMessage);
     if (!c) sq_error(&probe, "fmi3InstantiateCoSimulation: out of memory");
     return c;
 }
@@ -86,52 +138,55 @@ void fmi3FreeInstance(fmi3Instance instance) { sq_instance_free(C); }
 fmi3Status fmi3EnterInitializationMode(fmi3Instance instance, fmi3Boolean toleranceDefined, fmi3Float64 tolerance,
                                        fmi3Float64 startTime, fmi3Boolean stopTimeDefined, fmi3Float64 stopTime)
 {
-    (void)toleranceDefined; (void)tolerance; (void)stopTimeDefined; (void)stopTime;
-    if (!instance) return fmi3Error;
+    (void)toleranceDefined; (void)tolerance;
+    BEGIN(M3_EnterInitializationMode, "fmi3EnterInitializationMode")
+    if (stopTimeDefined && !(stopTime >= startTime)) {
+        sq_error(C, "fmi3EnterInitializationMode: stopTime = %.17g s is before startTime = %.17g s", stopTime,
+                 startTime);
+        return fmi3Error;
+    }
     C->start_time = startTime;
-    C->state = ST_INIT;
+    C->stop_time_defined = stopTimeDefined != fmi3False;
+    C->stop_time = stopTime;
+    sq_enter(C, SQ_INIT, "fmi3EnterInitializationMode");
     return fmi3OK;
 }
 
 fmi3Status fmi3ExitInitializationMode(fmi3Instance instance)
 {
-    if (!instance) return fmi3Error;
-    int s = C->ops->init(C->model, C->start_time);
-    C->state = s == SQ_STATUS_OK ? ST_STEP : ST_ERROR;
-    return status3(s);
+    BEGIN(M3_ExitInitializationMode, "fmi3ExitInitializationMode")
+    return status3(sq_instance_init(C, "fmi3ExitInitializationMode"));
 }
 
 fmi3Status fmi3EnterEventMode(fmi3Instance instance)
 {
-    if (instance) sq_error(C, "fmi3EnterEventMode: this FMU has no event mode");
+    BEGIN(M3_EnterEventMode, "fmi3EnterEventMode")
+    sq_error(C, "fmi3EnterEventMode: this FMU has no event mode (hasEventMode = false)");
     return fmi3Error;
 }
 
 fmi3Status fmi3Terminate(fmi3Instance instance)
 {
-    if (!instance) return fmi3Error;
-    C->state = ST_TERMINATED;
+    BEGIN(M3_Terminate, "fmi3Terminate")
+    sq_enter(C, SQ_TERMINATED, "fmi3Terminate");
     return fmi3OK;
 }
 
 fmi3Status fmi3Reset(fmi3Instance instance)
 {
-    if (!instance) return fmi3Error;
-    C->ops->reset(C->model);
-    C->state = ST_INSTANTIATED;
-    C->start_time = 0.0;
+    BEGIN(M3_ANY, "fmi3Reset")
+    sq_instance_reset(C, "fmi3Reset");
     return fmi3OK;
 }
 
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 values[],
                           size_t nValues)
 {
-    if (!instance) return fmi3Error;
-    if (nValues < nvr) { sq_error(C, "fmi3GetFloat64: %lu values for %lu references", (unsigned long)nValues, (unsigned long)nvr); return fmi3Error; }
+    ACCESS(M3_Get, "fmi3GetFloat64")
+    if (nvr && C->state == SQ_INIT && C->ops->init_outputs) C->ops->init_outputs(C->model);
     for (size_t i = 0; i < nvr; ++i) {
-        if (i == 0 && C->state == ST_INIT && C->ops->init_outputs) C->ops->init_outputs(C->model);
         if (vr[i] == (fmi3ValueReference)C->ops->n_vars) {   /* the independent variable: time */
-            values[i] = C->state == ST_STEP || C->state == ST_ERROR ? C->ops->time(C->model) : C->start_time;
+            values[i] = C->state & (SQ_STEP | SQ_TERMINATED | SQ_ERROR) ? C->ops->time(C->model) : C->start_time;
             continue;
         }
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_REAL, "fmi3GetFloat64");
@@ -144,9 +199,12 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                           const fmi3Float64 values[], size_t nValues)
 {
-    if (!instance) return fmi3Error;
-    if (nValues < nvr) { sq_error(C, "fmi3SetFloat64: %lu values for %lu references", (unsigned long)nValues, (unsigned long)nvr); return fmi3Error; }
+    ACCESS(M3_Set, "fmi3SetFloat64")
     for (size_t i = 0; i < nvr; ++i) {
+        if (vr[i] == (fmi3ValueReference)C->ops->n_vars) {
+            sq_error(C, "fmi3SetFloat64: time (value reference %u) is the independent variable; it cannot be set", vr[i]);
+            return fmi3Error;
+        }
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_REAL, "fmi3SetFloat64");
         if (!v || sq_settable(C, v, "fmi3SetFloat64")) return fmi3Error;
         *(double *)sq_addr(C, v) = values[i];
@@ -157,7 +215,8 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], 
 fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Boolean values[],
                           size_t nValues)
 {
-    if (!instance || nValues < nvr) return fmi3Error;
+    ACCESS(M3_Get, "fmi3GetBoolean")
+    if (nvr && C->state == SQ_INIT && C->ops->init_outputs) C->ops->init_outputs(C->model);
     for (size_t i = 0; i < nvr; ++i) {
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_BOOLEAN, "fmi3GetBoolean");
         if (!v) return fmi3Error;
@@ -169,7 +228,7 @@ fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], 
 fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                           const fmi3Boolean values[], size_t nValues)
 {
-    if (!instance || nValues < nvr) return fmi3Error;
+    ACCESS(M3_Set, "fmi3SetBoolean")
     for (size_t i = 0; i < nvr; ++i) {
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_BOOLEAN, "fmi3SetBoolean");
         if (!v || sq_settable(C, v, "fmi3SetBoolean")) return fmi3Error;
@@ -181,7 +240,7 @@ fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], 
 fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3String values[],
                          size_t nValues)
 {
-    if (!instance || nValues < nvr) return fmi3Error;
+    ACCESS(M3_Get, "fmi3GetString")
     for (size_t i = 0; i < nvr; ++i) {
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_STRING, "fmi3GetString");
         if (!v) return fmi3Error;
@@ -193,7 +252,7 @@ fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference vr[], s
 fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3String values[],
                          size_t nValues)
 {
-    if (!instance || nValues < nvr) return fmi3Error;
+    ACCESS(M3_Set, "fmi3SetString")
     for (size_t i = 0; i < nvr; ++i) {
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_STRING, "fmi3SetString");
         if (!v || sq_settable(C, v, "fmi3SetString") || sq_set_string(C, v, values[i], "fmi3SetString"))
@@ -203,87 +262,87 @@ fmi3Status fmi3SetString(fmi3Instance instance, const fmi3ValueReference vr[], s
 }
 
 /* Accessors of the types this FMU has no variables of. */
-#define SQ_NO_TYPE(NAME, T, CONST)                                                                   \
+#define SQ_NO_TYPE(NAME, T, CONST, MASK)                                                             \
     fmi3Status NAME(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, CONST T values[], \
                     size_t nValues)                                                                  \
     {                                                                                                \
-        (void)values; (void)nValues;                                                                 \
-        if (!instance) return fmi3Error;                                                             \
+        ACCESS(MASK, #NAME)                                                                          \
         if (nvr == 0) return fmi3OK;                                                                 \
         sq_error(C, #NAME ": this FMU has no variables of this type (value reference %u)", vr[0]);   \
         return fmi3Error;                                                                            \
     }
-SQ_NO_TYPE(fmi3GetFloat32, fmi3Float32, )
-SQ_NO_TYPE(fmi3GetInt8, fmi3Int8, )
-SQ_NO_TYPE(fmi3GetUInt8, fmi3UInt8, )
-SQ_NO_TYPE(fmi3GetInt16, fmi3Int16, )
-SQ_NO_TYPE(fmi3GetUInt16, fmi3UInt16, )
-SQ_NO_TYPE(fmi3GetInt32, fmi3Int32, )
-SQ_NO_TYPE(fmi3GetUInt32, fmi3UInt32, )
-SQ_NO_TYPE(fmi3GetInt64, fmi3Int64, )
-SQ_NO_TYPE(fmi3GetUInt64, fmi3UInt64, )
-SQ_NO_TYPE(fmi3SetFloat32, fmi3Float32, const)
-SQ_NO_TYPE(fmi3SetInt8, fmi3Int8, const)
-SQ_NO_TYPE(fmi3SetUInt8, fmi3UInt8, const)
-SQ_NO_TYPE(fmi3SetInt16, fmi3Int16, const)
-SQ_NO_TYPE(fmi3SetUInt16, fmi3UInt16, const)
-SQ_NO_TYPE(fmi3SetInt32, fmi3Int32, const)
-SQ_NO_TYPE(fmi3SetUInt32, fmi3UInt32, const)
-SQ_NO_TYPE(fmi3SetInt64, fmi3Int64, const)
-SQ_NO_TYPE(fmi3SetUInt64, fmi3UInt64, const)
+SQ_NO_TYPE(fmi3GetFloat32, fmi3Float32, , M3_Get)
+SQ_NO_TYPE(fmi3GetInt8, fmi3Int8, , M3_Get)
+SQ_NO_TYPE(fmi3GetUInt8, fmi3UInt8, , M3_Get)
+SQ_NO_TYPE(fmi3GetInt16, fmi3Int16, , M3_Get)
+SQ_NO_TYPE(fmi3GetUInt16, fmi3UInt16, , M3_Get)
+SQ_NO_TYPE(fmi3GetInt32, fmi3Int32, , M3_Get)
+SQ_NO_TYPE(fmi3GetUInt32, fmi3UInt32, , M3_Get)
+SQ_NO_TYPE(fmi3GetInt64, fmi3Int64, , M3_Get)
+SQ_NO_TYPE(fmi3GetUInt64, fmi3UInt64, , M3_Get)
+SQ_NO_TYPE(fmi3SetFloat32, fmi3Float32, const, M3_Set)
+SQ_NO_TYPE(fmi3SetInt8, fmi3Int8, const, M3_Set)
+SQ_NO_TYPE(fmi3SetUInt8, fmi3UInt8, const, M3_Set)
+SQ_NO_TYPE(fmi3SetInt16, fmi3Int16, const, M3_Set)
+SQ_NO_TYPE(fmi3SetUInt16, fmi3UInt16, const, M3_Set)
+SQ_NO_TYPE(fmi3SetInt32, fmi3Int32, const, M3_Set)
+SQ_NO_TYPE(fmi3SetUInt32, fmi3UInt32, const, M3_Set)
+SQ_NO_TYPE(fmi3SetInt64, fmi3Int64, const, M3_Set)
+SQ_NO_TYPE(fmi3SetUInt64, fmi3UInt64, const, M3_Set)
 
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, size_t sizes[],
                          fmi3Binary values[], size_t nValues)
 {
-    (void)vr; (void)sizes; (void)values; (void)nValues;
-    if (!instance) return fmi3Error;
-    if (nvr) { sq_error(C, "fmi3GetBinary: this FMU has no Binary variables"); return fmi3Error; }
+    ACCESS(M3_Get, "fmi3GetBinary")
+    NONNULL(sizes, nvr, "fmi3GetBinary", "valueSizes")
+    if (nvr) { sq_error(C, "fmi3GetBinary: this FMU has no Binary variables (value reference %u)", vr[0]); return fmi3Error; }
     return fmi3OK;
 }
 
 fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const size_t sizes[],
                          const fmi3Binary values[], size_t nValues)
 {
-    (void)vr; (void)sizes; (void)values; (void)nValues;
-    if (!instance) return fmi3Error;
-    if (nvr) { sq_error(C, "fmi3SetBinary: this FMU has no Binary variables"); return fmi3Error; }
+    ACCESS(M3_Set, "fmi3SetBinary")
+    NONNULL(sizes, nvr, "fmi3SetBinary", "valueSizes")
+    if (nvr) { sq_error(C, "fmi3SetBinary: this FMU has no Binary variables (value reference %u)", vr[0]); return fmi3Error; }
     return fmi3OK;
 }
 
 fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, fmi3Clock values[])
 {
-    (void)vr; (void)values;
-    if (!instance) return fmi3Error;
-    if (nvr) { sq_error(C, "fmi3GetClock: this FMU has no clocks"); return fmi3Error; }
+    BEGIN(M3_ANY, "fmi3GetClock")
+    NONNULL(vr, nvr, "fmi3GetClock", "valueReferences")
+    NONNULL(values, nvr, "fmi3GetClock", "values")
+    if (nvr) { sq_error(C, "fmi3GetClock: this FMU has no clocks (value reference %u)", vr[0]); return fmi3Error; }
     return fmi3OK;
 }
 
 fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, const fmi3Clock values[])
 {
-    (void)vr; (void)values;
-    if (!instance) return fmi3Error;
-    if (nvr) { sq_error(C, "fmi3SetClock: this FMU has no clocks"); return fmi3Error; }
+    BEGIN(M3_ANY, "fmi3SetClock")
+    NONNULL(vr, nvr, "fmi3SetClock", "valueReferences")
+    NONNULL(values, nvr, "fmi3SetClock", "values")
+    if (nvr) { sq_error(C, "fmi3SetClock: this FMU has no clocks (value reference %u)", vr[0]); return fmi3Error; }
     return fmi3OK;
 }
 
 fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference vr, size_t *n)
 {
     (void)vr; (void)n;
-    if (instance) sq_error(C, "fmi3GetNumberOfVariableDependencies is not provided by this FMU");
-    return fmi3Error;
+    return unsupported(instance, M3_ANY, "fmi3GetNumberOfVariableDependencies");
 }
 
 fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent, size_t a[],
                                        fmi3ValueReference b[], size_t d[], fmi3DependencyKind k[], size_t n)
 {
     (void)dependent; (void)a; (void)b; (void)d; (void)k; (void)n;
-    if (instance) sq_error(C, "fmi3GetVariableDependencies is not provided by this FMU");
-    return fmi3Error;
+    return unsupported(instance, M3_ANY, "fmi3GetVariableDependencies");
 }
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *state)
 {
-    if (!instance || !state) return fmi3Error;
+    BEGIN(M3_ANY, "fmi3GetFMUState")
+    NONNULL(state, SQ_PTR, "fmi3GetFMUState", "FMUState")
     sq_blob *b = sq_save(C);
     if (!b) return fmi3Error;
     free(*state);
@@ -293,35 +352,42 @@ fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *state)
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState state)
 {
-    if (!instance) return fmi3Error;
-    if (!state) { sq_error(C, "fmi3SetFMUState: the state is a null pointer"); return fmi3Error; }
-    sq_blob *b = state;
-    return status3(C->ops->deserialize(C->model, b->data, b->size));
+    BEGIN(M3_ANY, "fmi3SetFMUState")
+    NONNULL(state, SQ_PTR, "fmi3SetFMUState", "FMUState")
+    return status3(sq_restore(C, state, "fmi3SetFMUState"));
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *state)
 {
-    (void)instance;
-    if (state) { free(*state); *state = NULL; }
+    BEGIN(M3_ANY, "fmi3FreeFMUState")
+    NONNULL(state, SQ_PTR, "fmi3FreeFMUState", "FMUState")
+    free(*state);   /* *state NULL: nothing to free */
+    *state = NULL;
     return fmi3OK;
 }
 
 fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state, size_t *size)
 {
-    if (!instance || !state || !size) return fmi3Error;
+    BEGIN(M3_ANY, "fmi3SerializedFMUStateSize")
+    NONNULL(state, SQ_PTR, "fmi3SerializedFMUStateSize", "FMUState")
+    NONNULL(size, SQ_PTR, "fmi3SerializedFMUStateSize", "size")
     *size = ((sq_blob *)state)->size;
     return fmi3OK;
 }
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3Byte out[], size_t size)
 {
-    if (!instance || !state) return fmi3Error;
+    BEGIN(M3_ANY, "fmi3SerializeFMUState")
+    NONNULL(state, SQ_PTR, "fmi3SerializeFMUState", "FMUState")
+    NONNULL(out, size, "fmi3SerializeFMUState", "serializedState")
     return sq_blob_copy_out(C, state, out, size) ? fmi3Error : fmi3OK;
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte in[], size_t size, fmi3FMUState *state)
 {
-    if (!instance || !state) return fmi3Error;
+    BEGIN(M3_ANY, "fmi3DeserializeFMUState")
+    NONNULL(in, size, "fmi3DeserializeFMUState", "serializedState")
+    NONNULL(state, SQ_PTR, "fmi3DeserializeFMUState", "FMUState")
     sq_blob *b = sq_blob_from_bytes(C, in, size);
     if (!b) return fmi3Error;
     free(*state);
@@ -329,18 +395,12 @@ fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte in[], s
     return fmi3OK;
 }
 
-static fmi3Status unsupported(fmi3Instance instance, const char *fn)
-{
-    if (instance) sq_error(C, "%s is not provided by this co-simulation FMU", fn);
-    return fmi3Error;
-}
-
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference u[], size_t nu,
                                         const fmi3ValueReference k[], size_t nk, const fmi3Float64 seed[],
                                         size_t ns, fmi3Float64 sens[], size_t nsens)
 {
     (void)u; (void)nu; (void)k; (void)nk; (void)seed; (void)ns; (void)sens; (void)nsens;
-    return unsupported(instance, "fmi3GetDirectionalDerivative");
+    return unsupported(instance, M3_Derivatives, "fmi3GetDirectionalDerivative");
 }
 
 fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference u[], size_t nu,
@@ -348,131 +408,146 @@ fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueRefere
                                     fmi3Float64 sens[], size_t nsens)
 {
     (void)u; (void)nu; (void)k; (void)nk; (void)seed; (void)ns; (void)sens; (void)nsens;
-    return unsupported(instance, "fmi3GetAdjointDerivative");
+    return unsupported(instance, M3_Derivatives, "fmi3GetAdjointDerivative");
 }
 
-fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance) { return unsupported(instance, "fmi3EnterConfigurationMode"); }
-fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance) { return unsupported(instance, "fmi3ExitConfigurationMode"); }
+fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance)
+{
+    return unsupported(instance, M3_EnterConfigurationMode, "fmi3EnterConfigurationMode");
+}
+fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance)
+{
+    return unsupported(instance, M3_NONE, "fmi3ExitConfigurationMode");
+}
 
 fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, fmi3Float64 iv[],
                                   fmi3IntervalQualifier q[])
 {
     (void)vr; (void)n; (void)iv; (void)q;
-    return unsupported(instance, "fmi3GetIntervalDecimal");
+    return unsupported(instance, M3_ANY, "fmi3GetIntervalDecimal");
 }
 
 fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, fmi3UInt64 c[],
                                    fmi3UInt64 r[], fmi3IntervalQualifier q[])
 {
     (void)vr; (void)n; (void)c; (void)r; (void)q;
-    return unsupported(instance, "fmi3GetIntervalFraction");
+    return unsupported(instance, M3_ANY, "fmi3GetIntervalFraction");
 }
 
 fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, fmi3Float64 s[])
 {
     (void)vr; (void)n; (void)s;
-    return unsupported(instance, "fmi3GetShiftDecimal");
+    return unsupported(instance, M3_ANY, "fmi3GetShiftDecimal");
 }
 
 fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, fmi3UInt64 c[],
                                 fmi3UInt64 r[])
 {
     (void)vr; (void)n; (void)c; (void)r;
-    return unsupported(instance, "fmi3GetShiftFraction");
+    return unsupported(instance, M3_ANY, "fmi3GetShiftFraction");
 }
 
 fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, const fmi3Float64 iv[])
 {
     (void)vr; (void)n; (void)iv;
-    return unsupported(instance, "fmi3SetIntervalDecimal");
+    return unsupported(instance, M3_ANY, "fmi3SetIntervalDecimal");
 }
 
 fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t n,
                                    const fmi3UInt64 c[], const fmi3UInt64 r[])
 {
     (void)vr; (void)n; (void)c; (void)r;
-    return unsupported(instance, "fmi3SetIntervalFraction");
+    return unsupported(instance, M3_ANY, "fmi3SetIntervalFraction");
 }
 
 fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, const fmi3Float64 s[])
 {
     (void)vr; (void)n; (void)s;
-    return unsupported(instance, "fmi3SetShiftDecimal");
+    return unsupported(instance, M3_ANY, "fmi3SetShiftDecimal");
 }
 
 fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, const fmi3UInt64 c[],
                                 const fmi3UInt64 r[])
 {
     (void)vr; (void)n; (void)c; (void)r;
-    return unsupported(instance, "fmi3SetShiftFraction");
+    return unsupported(instance, M3_ANY, "fmi3SetShiftFraction");
 }
 
-fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance) { return unsupported(instance, "fmi3EvaluateDiscreteStates"); }
+fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance)
+{
+    return unsupported(instance, M3_NONE, "fmi3EvaluateDiscreteStates");
+}
 
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *a, fmi3Boolean *b, fmi3Boolean *c,
                                     fmi3Boolean *d, fmi3Boolean *e, fmi3Float64 *f)
 {
     (void)a; (void)b; (void)c; (void)d; (void)e; (void)f;
-    return unsupported(instance, "fmi3UpdateDiscreteStates");
+    return unsupported(instance, M3_NONE, "fmi3UpdateDiscreteStates");
 }
 
-fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance) { return unsupported(instance, "fmi3EnterContinuousTimeMode"); }
+fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance)
+{
+    return unsupported(instance, M3_NONE, "fmi3EnterContinuousTimeMode");
+}
 
 fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean no, fmi3Boolean *a, fmi3Boolean *b)
 {
     (void)no; (void)a; (void)b;
-    return unsupported(instance, "fmi3CompletedIntegratorStep");
+    return unsupported(instance, M3_NONE, "fmi3CompletedIntegratorStep");
 }
 
-fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 t) { (void)t; return unsupported(instance, "fmi3SetTime"); }
+fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 t) { (void)t; return unsupported(instance, M3_NONE, "fmi3SetTime"); }
 
 fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 x[], size_t n)
 {
     (void)x; (void)n;
-    return unsupported(instance, "fmi3SetContinuousStates");
+    return unsupported(instance, M3_NONE, "fmi3SetContinuousStates");
 }
 
 fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 d[], size_t n)
 {
     (void)d; (void)n;
-    return unsupported(instance, "fmi3GetContinuousStateDerivatives");
+    return unsupported(instance, M3_MEState, "fmi3GetContinuousStateDerivatives");
 }
 
 fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 e[], size_t n)
 {
     (void)e; (void)n;
-    return unsupported(instance, "fmi3GetEventIndicators");
+    return unsupported(instance, M3_MEState, "fmi3GetEventIndicators");
 }
 
 fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 x[], size_t n)
 {
     (void)x; (void)n;
-    return unsupported(instance, "fmi3GetContinuousStates");
+    return unsupported(instance, M3_MEState, "fmi3GetContinuousStates");
 }
 
 fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 x[], size_t n)
 {
     (void)x; (void)n;
-    return unsupported(instance, "fmi3GetNominalsOfContinuousStates");
+    return unsupported(instance, M3_MEState, "fmi3GetNominalsOfContinuousStates");
 }
 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *n)
 {
-    if (!instance || !n) return fmi3Error;
+    BEGIN(M3_ANY, "fmi3GetNumberOfEventIndicators")
+    NONNULL(n, SQ_PTR, "fmi3GetNumberOfEventIndicators", "nEventIndicators")
     *n = 0;
     return fmi3OK;
 }
 
 fmi3Status fmi3GetNumberOfContinuousStates(fmi3Instance instance, size_t *n)
 {
-    if (!instance || !n) return fmi3Error;
+    BEGIN(M3_ANY, "fmi3GetNumberOfContinuousStates")
+    NONNULL(n, SQ_PTR, "fmi3GetNumberOfContinuousStates", "nContinuousStates")
     *n = 0;
     return fmi3OK;
 }
 
 fmi3Status fmi3EnterStepMode(fmi3Instance instance)
 {
-    if (instance) sq_error(C, "fmi3EnterStepMode: this FMU has no event mode; it is in step mode after initialization");
+    BEGIN(M3_EnterStepMode, "fmi3EnterStepMode")
+    sq_error(C, "fmi3EnterStepMode: this FMU has no event mode; it is in step mode after initialization");
     return fmi3Error;
 }
 
@@ -480,7 +555,7 @@ fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueRefere
                                     const fmi3Int32 orders[], fmi3Float64 values[], size_t nv)
 {
     (void)vr; (void)n; (void)orders; (void)values; (void)nv;
-    return unsupported(instance, "fmi3GetOutputDerivatives");
+    return unsupported(instance, M3_GetOutputDerivatives, "fmi3GetOutputDerivatives");
 }
 
 fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 h, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
@@ -488,22 +563,25 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 h, fmi3B
                       fmi3Float64 *lastSuccessfulTime)
 {
     (void)noSetFMUStatePriorToCurrentPoint;
-    if (!instance) return fmi3Error;
-    if (eventHandlingNeeded) *eventHandlingNeeded = fmi3False;
-    if (terminateSimulation) *terminateSimulation = fmi3False;
-    if (earlyReturn) *earlyReturn = fmi3False;
-    if (C->state != ST_STEP && C->state != ST_ERROR) {
-        sq_error(C, "fmi3DoStep: call fmi3ExitInitializationMode first");
-        return fmi3Error;
-    }
+    BEGIN(M3_DoStep, "fmi3DoStep")
+    NONNULL(eventHandlingNeeded, SQ_PTR, "fmi3DoStep", "eventHandlingNeeded")
+    NONNULL(terminateSimulation, SQ_PTR, "fmi3DoStep", "terminateSimulation")
+    NONNULL(earlyReturn, SQ_PTR, "fmi3DoStep", "earlyReturn")
+    NONNULL(lastSuccessfulTime, SQ_PTR, "fmi3DoStep", "lastSuccessfulTime")
+    *eventHandlingNeeded = fmi3False;
+    *terminateSimulation = fmi3False;
+    *earlyReturn = fmi3False;
+    *lastSuccessfulTime = C->ops->time(C->model);
+    if (sq_check_stop_time(C, t, h, "fmi3DoStep", "fmi3EnterInitializationMode")) return fmi3Error;
     int s = C->ops->step(C->model, t, h);
-    if (lastSuccessfulTime) *lastSuccessfulTime = C->ops->time(C->model);
-    if (s != SQ_STATUS_OK && terminateSimulation) *terminateSimulation = fmi3True;   /* the model stays stopped */
+    *lastSuccessfulTime = C->ops->time(C->model);
+    if (s == SQ_STATUS_DISCARD) *terminateSimulation = fmi3True;   /* the model stays stopped */
+    else if (s == SQ_STATUS_ERROR) sq_enter(C, SQ_ERROR, "fmi3DoStep");
     return status3(s);
 }
 
 fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clock, fmi3Float64 t)
 {
     (void)clock; (void)t;
-    return unsupported(instance, "fmi3ActivateModelPartition");
+    return unsupported(instance, M3_NONE, "fmi3ActivateModelPartition");
 }

@@ -1,11 +1,14 @@
 /* Plain C API of a C-core model for the pythonfmu slave (ctypes): the same operations the FMI
- * wrappers map, addressed by value reference. The slave holds no physics either.
+ * wrappers map, addressed by value reference, through the same checked variable access
+ * (sq_fmi_common.h: value reference in range, type, settable now, string length), each refusal
+ * logged through the slave's callback with the variable named. The slave holds no physics
+ * either; pythonfmu runs the FMI state machine, this API only tracks whether the model is set
+ * up (parameters are fixed after sq_capi_init).
  */
 #include <stdlib.h>
 #include <string.h>
 
-#include "sq_fmu_glue.h"
-#include "sq_model.h"
+#include "sq_fmi_common.h"
 
 #if defined(_WIN32)
 #define SQ_API __declspec(dllexport)
@@ -13,7 +16,16 @@
 #define SQ_API __attribute__((visibility("default")))
 #endif
 
-typedef struct { const sq_model_ops *ops; void *model; } capi_t;
+static const char *const STATE_NAMES[SQ_N_STATES] = {
+    "instantiated", "initializationMode", "stepComplete", "stepFailed", "terminated", "error",
+    "stepInProgress", "stepCanceled", "fatal"};
+
+static void emit_capi(sq_instance *c, int level, const char *category, const char *msg)
+{
+    (void)category;
+    sq_log_fn log = (sq_log_fn)c->fmi_logger;
+    if (log) log(c->fmi_env, level, msg);
+}
 
 SQ_API const char *sq_capi_token(void) { return SQ_FMU_TOKEN; }
 SQ_API int sq_capi_n_vars(void) { return sq_fmu_ops()->n_vars; }
@@ -25,31 +37,23 @@ SQ_API const char *sq_capi_var_name(int vr)
 
 SQ_API void *sq_capi_new(sq_log_fn log, void *env)
 {
-    capi_t *c = calloc(1, sizeof *c);
+    return sq_instance_new("slave", 0, STATE_NAMES, emit_capi, env, (void *)log);
+}
+
+SQ_API void sq_capi_free(void *p) { sq_instance_free(p); }
+
+/* The variable's address after the checks, or NULL (a message logged). */
+static void *checked(sq_instance *c, int vr, int type, int set, const char *fn)
+{
     if (!c) return NULL;
-    c->ops = sq_fmu_ops();
-    c->model = c->ops->create(log, env);
-    if (!c->model) { free(c); return NULL; }
-    return c;
-}
-
-SQ_API void sq_capi_free(void *p)
-{
-    capi_t *c = p;
-    if (!c) return;
-    c->ops->destroy(c->model);
-    free(c);
-}
-
-static void *addr(capi_t *c, int vr, int type)
-{
-    if (vr < 0 || vr >= c->ops->n_vars || c->ops->vars[vr].type != type) return NULL;
-    return (char *)c->ops->vars_ptr(c->model) + c->ops->vars[vr].offset;
+    const sq_var_info *v = sq_lookup(c, vr < 0 ? (unsigned)c->ops->n_vars : (unsigned)vr, type, fn);
+    if (!v || (set && sq_settable(c, v, fn))) return NULL;
+    return sq_addr(c, v);
 }
 
 SQ_API int sq_capi_set_real(void *p, int vr, double x)
 {
-    double *a = addr(p, vr, SQ_REAL);
+    double *a = checked(p, vr, SQ_REAL, 1, "sq_capi_set_real");
     if (!a) return -1;
     *a = x;
     return 0;
@@ -57,19 +61,19 @@ SQ_API int sq_capi_set_real(void *p, int vr, double x)
 
 SQ_API double sq_capi_get_real(void *p, int vr)
 {
-    double *a = addr(p, vr, SQ_REAL);
+    double *a = checked(p, vr, SQ_REAL, 0, "sq_capi_get_real");
     return a ? *a : 0.0;
 }
 
 SQ_API int sq_capi_get_boolean(void *p, int vr)
 {
-    int *a = addr(p, vr, SQ_BOOLEAN);
+    int *a = checked(p, vr, SQ_BOOLEAN, 0, "sq_capi_get_boolean");
     return a ? *a : 0;
 }
 
 SQ_API int sq_capi_set_boolean(void *p, int vr, int x)
 {
-    int *a = addr(p, vr, SQ_BOOLEAN);
+    int *a = checked(p, vr, SQ_BOOLEAN, 1, "sq_capi_set_boolean");
     if (!a) return -1;
     *a = x != 0;
     return 0;
@@ -77,23 +81,34 @@ SQ_API int sq_capi_set_boolean(void *p, int vr, int x)
 
 SQ_API int sq_capi_set_string(void *p, int vr, const char *s)
 {
-    char *a = addr(p, vr, SQ_STRING);
-    if (!a || !s) return -1;
-    size_t n = strlen(s);
-    if (n >= SQ_STRING_CAPACITY) return -2;
-    memcpy(a, s, n + 1);
-    return 0;
+    sq_instance *c = p;
+    if (!checked(c, vr, SQ_STRING, 1, "sq_capi_set_string")) return -1;
+    return sq_set_string(c, &c->ops->vars[vr], s, "sq_capi_set_string") ? -2 : 0;
 }
 
 SQ_API const char *sq_capi_get_string(void *p, int vr)
 {
-    const char *a = addr(p, vr, SQ_STRING);
+    const char *a = checked(p, vr, SQ_STRING, 0, "sq_capi_get_string");
     return a ? a : "";
 }
 
-SQ_API void sq_capi_reset(void *p) { capi_t *c = p; c->ops->reset(c->model); }
-SQ_API int sq_capi_init(void *p, double t0) { capi_t *c = p; return c->ops->init(c->model, t0); }
-SQ_API int sq_capi_step(void *p, double t, double h) { capi_t *c = p; return c->ops->step(c->model, t, h); }
-SQ_API size_t sq_capi_state_size(void *p) { capi_t *c = p; return c->ops->state_size(c->model); }
-SQ_API int sq_capi_serialize(void *p, unsigned char *buf, size_t n) { capi_t *c = p; return c->ops->serialize(c->model, buf, n); }
-SQ_API int sq_capi_deserialize(void *p, const unsigned char *buf, size_t n) { capi_t *c = p; return c->ops->deserialize(c->model, buf, n); }
+SQ_API void sq_capi_reset(void *p) { if (p) sq_instance_reset(p, "sq_capi_reset"); }
+SQ_API int sq_capi_init(void *p, double t0)
+{
+    sq_instance *c = p;
+    if (!c) return SQ_STATUS_ERROR;
+    c->start_time = t0;
+    return sq_instance_init(c, "sq_capi_init");
+}
+SQ_API int sq_capi_step(void *p, double t, double h) { sq_instance *c = p; return c ? c->ops->step(c->model, t, h) : SQ_STATUS_ERROR; }
+SQ_API size_t sq_capi_state_size(void *p) { sq_instance *c = p; return c ? c->ops->state_size(c->model) : 0; }
+SQ_API int sq_capi_serialize(void *p, unsigned char *buf, size_t n)
+{
+    sq_instance *c = p;
+    return c && buf ? c->ops->serialize(c->model, buf, n) : SQ_STATUS_ERROR;
+}
+SQ_API int sq_capi_deserialize(void *p, const unsigned char *buf, size_t n)
+{
+    sq_instance *c = p;
+    return c && buf ? c->ops->deserialize(c->model, buf, n) : SQ_STATUS_ERROR;
+}

@@ -13,6 +13,10 @@
 
 enum { SQ_STATUS_OK = 0, SQ_STATUS_WARNING = 1, SQ_STATUS_DISCARD = 2, SQ_STATUS_ERROR = 3 };
 
+/* The most internal steps one communication step may take: a longer step is refused with a
+ * message (SQ_STATUS_DISCARD) instead of running for hours. */
+#define SQ_MAX_INTERNAL_STEPS 1000000000LL
+
 typedef struct {
     const char *identifier;
     const sq_var_info *vars;

@@ -105,7 +105,10 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
         sq_format_double(w->dt, ds, sizeof ds);
         if (!(isfinite(h) && h > 0)) return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "communication step size = %s s must be > 0", hs);
         double r = nearbyint(h / w->dt);
-        if (r < 1 || r > 9e15 || fabs(r * w->dt - h) > 1e-6 * w->dt)
+        if (r > (double)SQ_MAX_INTERNAL_STEPS)
+            return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "communication step size = %s s would take %.4g internal steps of "
+                        "time_step = %s s; at most %lld are allowed in one step", hs, r, ds, SQ_MAX_INTERNAL_STEPS);
+        if (r < 1 || fabs(r * w->dt - h) > 1e-6 * w->dt)
             return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "communication step size = %s s is not a positive integer multiple of "
                         "time_step = %s s", hs, ds);
         w->h_comm = h; w->n_comm = (long long)r;
