@@ -1,21 +1,26 @@
 """Builds every FMU of the wheel model from the one C core and the one variable table.
 
     dist/CurveSquealWheel.fmu         FMI 2.0 co-simulation, native: binaries/linux64 (gcc) and
-                                      binaries/win64 (x86_64-w64-mingw32-gcc, when installed)
-    dist/CurveSquealWheel_fmi3.fmu    FMI 3.0 co-simulation, native: x86_64-linux, x86_64-windows
+                                      binaries/win64 (x86_64-w64-mingw32-gcc, when installed),
+                                      sources/ with <SourceFiles> in the modelDescription
+    dist/CurveSquealWheel_fmi3.fmu    FMI 3.0 co-simulation, native: x86_64-linux, x86_64-windows,
+                                      aarch64-linux (aarch64-linux-gnu-gcc, when installed),
+                                      sources/ with sources/buildDescription.xml
     dist/CurveSquealWheel_python.fmu  FMI 2.0 through pythonfmu: the thin slave
                                       (fmu_src/CurveSquealWheel.py) over the same core, loaded
                                       with ctypes from the FMU's resources (linux64)
     dist/CurvingBogie.fmu             FMI 2.0, native: the vehicle side of a curve negotiation
-                                      (core/sq_curving.h), linux64 and win64
+                                      (core/sq_curving.h), linux64 and win64, sources/
 
-The build generates, from ``variables.py`` and the library, the core's variable header, the
-FMU's data (the built-in base, Kalker's table, the Table 3 cases) as C source, and the
-modelDescription.xml files (``fmu_description.py``); compiles the core's sources with the FMI
-2.0 / 3.0 headers of the installed fmpy package (``fmpy/c-code``); and zips. The binaries
-need only the C runtime. Everything it reads is package data, so an installed package (wheel
-or ``pip install .``) builds the FMUs as well as a source checkout. The GUID / instantiation
-token is a hash of everything compiled in: two different builds never share it.
+The build writes the files of ``fmu_sources.sources`` (plain C from the package, three
+generated files holding only data: the variable header, the wheel's built-in base, Kalker's
+table and cases, the token) into one flat folder, compiles each binary from its list
+(``fmu_sources.compile_units``: the core's list in ``core/sources.txt``, the glue, the FMI
+wrapper) with the FMI 2.0 / 3.0 headers of the installed fmpy package (``fmpy/c-code``), writes
+the modelDescription.xml files (``fmu_description.py``) and zips. The binaries need only the C
+runtime. Everything it reads is package data, so an installed package (wheel or ``pip install
+.``) builds the FMUs as well as a source checkout. The GUID / instantiation token is a hash of
+everything compiled in: two different builds never share it.
 """
 from __future__ import annotations
 
@@ -42,10 +47,15 @@ FILE_NAMES = {"fmi2": f"{SLAVE_NAME}.fmu", "fmi3": f"{SLAVE_NAME}_fmi3.fmu", "py
 CFLAGS = [*fmu_sources.SOURCE_FLAGS, "-O3", "-fvisibility=hidden", "-Wall", "-Wno-psabi"]
 fmu_token = fmu_sources.token
 MINGW = "x86_64-w64-mingw32-gcc"
-PLATFORMS = {  # platform: (compiler, fmi2 dir, fmi3 dir, suffix, extra flags)
-    "linux64": ("gcc", "linux64", "x86_64-linux", ".so", ["-fPIC", "-shared", "-static-libgcc", "-Wl,-Bsymbolic"]),
+AARCH64 = "aarch64-linux-gnu-gcc"
+_ELF = ["-fPIC", "-shared", "-static-libgcc", "-Wl,-Bsymbolic"]
+PLATFORMS = {  # platform: (compiler, fmi2 dir, fmi3 dir, suffix, extra flags); FMI 2.0 names no ARM platform
+    "linux64": ("gcc", "linux64", "x86_64-linux", ".so", _ELF),
     "win64": (MINGW, "win64", "x86_64-windows", ".dll", ["-shared", "-static", "-static-libgcc"]),
+    "aarch64-linux": (AARCH64, None, "aarch64-linux", ".so", _ELF),
 }
+CROSS = {"win64": ("gcc-mingw-w64-x86-64", "binaries/win64, binaries/x86_64-windows"),
+         "aarch64-linux": ("gcc-aarch64-linux-gnu", "the FMI 3.0 FMU's binaries/aarch64-linux")}
 
 
 def _fmi_headers() -> Path:
@@ -76,16 +86,14 @@ def default_fmu_path(kind: str = "fmi2") -> Path:
 
 # -- compiling ------------------------------------------------------------------------------
 
-def _compile(platform: str, model, src: Path, out_dir: Path, quiet: bool, cflags=(), fmi3=True, capi=True) -> dict:
-    """The binaries for one platform from the flat source folder ``src``: fmi2, fmi3 and the
-    core library of the pythonfmu slave, each from its list (fmu_sources.compile_units)."""
+def _compile(platform: str, model, src: Path, out_dir: Path, quiet: bool, cflags=(), wrappers=("fmi2",)) -> dict:
+    """The binaries ``wrappers`` (fmi2, fmi3, capi: the core library of the pythonfmu slave)
+    for one platform from the flat source folder ``src``, each from its list
+    (fmu_sources.compile_units)."""
     cc, d2, d3, suffix, extra = PLATFORMS[platform]
     inc = ["-I", str(src), "-I", str(_fmi_headers())]
-    jobs = {"fmi2": out_dir / platform / f"fmi2{suffix}"}
-    if fmi3:
-        jobs["fmi3"] = out_dir / platform / f"fmi3{suffix}"
-    if capi:
-        jobs["capi"] = out_dir / platform / f"sqcore{suffix}"
+    names = {"fmi2": "fmi2", "fmi3": "fmi3", "capi": "sqcore"}
+    jobs = {w: out_dir / platform / f"{names[w]}{suffix}" for w in wrappers}
     (out_dir / platform).mkdir(parents=True, exist_ok=True)
     procs = {}
     for key, target in jobs.items():
@@ -140,9 +148,11 @@ def is_stale(fmu: Path | None = None, kind: str = "fmi2", base=None) -> bool:
 def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platforms=None, cflags=()) -> dict:
     """Build the FMUs ``kinds`` into the folder ``dest`` (default :func:`default_dist`); with
     ``base`` (a ModalBase or a CSV path) that base and its cases are the built-in ones.
-    ``platforms``: subset of linux64, win64 (default: those with a compiler here); ``cflags``:
-    extra compiler flags (the tests build sanitized binaries with them).
-    Returns {kind: path}. win64 binaries need Debian's gcc-mingw-w64-x86-64."""
+    ``platforms``: subset of linux64, win64, aarch64-linux (default: those with a compiler here;
+    aarch64-linux: the FMI 3.0 FMU only); ``cflags``: extra compiler flags of the linux64
+    binaries (the tests build sanitized binaries with them). Every native FMU carries its
+    ``sources/`` (fmu_sources.source_tree). Returns {kind: path}. win64 binaries need Debian's
+    gcc-mingw-w64-x86-64, aarch64-linux ones gcc-aarch64-linux-gnu."""
     from .modal import ModalBase
     if isinstance(base, (str, os.PathLike)):
         base = ModalBase.from_csv(base)
@@ -151,11 +161,16 @@ def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platfo
         raise ValidationError([f"kind = {k!r} is not one of {', '.join(FMU_KINDS)}" for k in bad], "FMU build")
     dest = Path(dest) if dest else default_dist()
     if platforms is None:
-        platforms = ["linux64"] + (["win64"] if _have(MINGW) else [])
+        platforms = [pf for pf in PLATFORMS if _have(PLATFORMS[pf][0])]
+        if not quiet:
+            for pf, (package, what) in CROSS.items():
+                if pf not in platforms:
+                    print(f"note: {PLATFORMS[pf][0]} not found (Debian package {package}): no {what}", file=sys.stderr)
+    bad = [pf for pf in platforms if pf not in PLATFORMS]
+    if bad:
+        raise ValidationError([f"platform = {pf!r} is not one of {', '.join(PLATFORMS)}" for pf in bad], "FMU build")
     if not _have("gcc"):
         raise ValidationError(["gcc is not installed: building the native FMU needs a C compiler"], "FMU build")
-    if "win64" not in platforms and not quiet:
-        print(f"note: {MINGW} not found; the FMUs get linux64 binaries only", file=sys.stderr)
     from .fmu_description import model_description_fmi2, model_description_fmi3
     out = {}
     for model in (WHEEL, CURVING):
@@ -171,20 +186,31 @@ def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platfo
                 (src / name).parent.mkdir(parents=True, exist_ok=True)
                 (src / name).write_text(text)
             fmi3 = "fmi3" in mine
-            bins = {pf: _compile(pf, model, src, Path(tmp) / "bin", quiet, cflags if pf == "linux64" else (), fmi3=fmi3,
-                                 capi="python" in mine and pf == "linux64") for pf in platforms}
+            bins = {}
+            for pf in platforms:
+                cc, d2, d3 = PLATFORMS[pf][:3]
+                wrappers = [w for w, ok in (("fmi2", d2 and ("fmi2" in mine or "bogie" in mine)), ("fmi3", d3 and fmi3),
+                                            ("capi", "python" in mine and pf == "linux64")) if ok]
+                if wrappers:
+                    bins[pf] = _compile(pf, model, src, Path(tmp) / "bin", quiet, cflags if pf == "linux64" else (),
+                                        wrappers)
             ident = model.identifier
             doc = {"documentation/variables.json": files["table.json"]}
             for kind in ("fmi2", "bogie"):
                 if kind in mine:
-                    members = {"modelDescription.xml": model_description_fmi2(model, token), **doc}
-                    for pf in platforms:
-                        members[f"binaries/{PLATFORMS[pf][1]}/{ident}{PLATFORMS[pf][3]}"] = bins[pf]["fmi2"]
+                    units = fmu_sources.compile_units(model, "fmi2")
+                    members = {"modelDescription.xml": model_description_fmi2(model, token, units), **doc,
+                               **fmu_sources.source_tree(model, files, "fmi2")}
+                    for pf in bins:
+                        if "fmi2" in bins[pf]:
+                            members[f"binaries/{PLATFORMS[pf][1]}/{ident}{PLATFORMS[pf][3]}"] = bins[pf]["fmi2"]
                     out[kind] = _zip(dest / FILE_NAMES[kind], members)
             if fmi3:
-                members = {"modelDescription.xml": model_description_fmi3(model, token), **doc}
-                for pf in platforms:
-                    members[f"binaries/{PLATFORMS[pf][2]}/{ident}{PLATFORMS[pf][3]}"] = bins[pf]["fmi3"]
+                members = {"modelDescription.xml": model_description_fmi3(model, token), **doc,
+                           **fmu_sources.source_tree(model, files, "fmi3")}
+                for pf in bins:
+                    if "fmi3" in bins[pf]:
+                        members[f"binaries/{PLATFORMS[pf][2]}/{ident}{PLATFORMS[pf][3]}"] = bins[pf]["fmi3"]
                 out["fmi3"] = _zip(dest / FILE_NAMES["fmi3"], members)
             if "python" in mine and "linux64" in platforms:
                 out["python"] = _build_python(dest, Path(tmp), files, token, bins["linux64"]["capi"])

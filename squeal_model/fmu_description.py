@@ -4,7 +4,9 @@ Every variable of ``variables.Model`` becomes one ScalarVariable (FMI 2.0) or on
 variable (FMI 3.0, Float64 / Boolean / String) with its value reference (its position in the
 table), causality, variability, unit, min/max, start (inputs and parameters) and description;
 outputs are ``initial="calculated"`` and listed in the ModelStructure. Units are defined with
-their SI base-unit exponents (``variables.UNITS``).
+their SI base-unit exponents (``variables.UNITS``). The log categories are those the native
+wrappers log under (fmu_src/native/sq_fmi_common.h, SQ_CATEGORY_NAMES); the FMI 2.0 FMUs may list
+their source files (``<SourceFiles>``, for hosts that compile them).
 """
 from __future__ import annotations
 
@@ -16,6 +18,15 @@ from .variables import UNITS, Model
 __all__ = ["model_description_fmi2", "model_description_fmi3"]
 
 GENERATION_TOOL = "squeal_model build-fmu"
+
+# (name, description) of every log category of the native FMUs, in the order of sq_fmi_common.h
+LOG_CATEGORIES = (
+    ("logStatusError", "Errors: a refused call (wrong state, null argument, unknown value reference), a bad "
+                       "parameter or input; always on unless switched off with SetDebugLogging"),
+    ("logStatusWarning", "Warnings of the model (wheel lift, creepage regularized at low speed); on by default"),
+    ("logEvents", "State transitions of the instance (instantiated, initialization, step, terminated) and the "
+                  "model's information messages; on when the instance is created with loggingOn"),
+)
 
 
 def _num(x) -> str:
@@ -50,24 +61,36 @@ def _real_attributes(v) -> dict:
     return attrs
 
 
+def _log_categories(root: Element) -> None:
+    node = SubElement(root, "LogCategories")
+    for name, description in LOG_CATEGORIES:
+        SubElement(node, "Category", {"name": name, "description": description})
+
+
 def _xml(root: Element) -> bytes:
     indent(root, "  ")
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="utf-8") + b"\n"
 
 
-def model_description_fmi2(model: Model, guid: str) -> bytes:
-    """The FMI 2.0 co-simulation modelDescription.xml."""
+def model_description_fmi2(model: Model, guid: str, source_files=()) -> bytes:
+    """The FMI 2.0 co-simulation modelDescription.xml; ``source_files``: the .c files of
+    ``sources/`` (listed in ``<SourceFiles>``)."""
     root = Element("fmiModelDescription", {
         "fmiVersion": "2.0", "modelName": model.identifier, "guid": guid, "description": model.description,
         "author": "squeal_model developers", "version": model.version, "generationTool": GENERATION_TOOL,
         "generationDateAndTime": _now(), "variableNamingConvention": "flat", "numberOfEventIndicators": "0"})
-    SubElement(root, "CoSimulation", {
+    cs = SubElement(root, "CoSimulation", {
         "modelIdentifier": model.identifier, "needsExecutionTool": "false",
         "canHandleVariableCommunicationStepSize": "true", "canInterpolateInputs": "false",
         "maxOutputDerivativeOrder": "0", "canRunAsynchronuously": "false",
         "canBeInstantiatedOnlyOncePerProcess": "false", "canNotUseMemoryManagementFunctions": "true",
         "canGetAndSetFMUstate": "true", "canSerializeFMUstate": "true", "providesDirectionalDerivative": "false"})
+    if source_files:
+        files = SubElement(cs, "SourceFiles")
+        for name in source_files:
+            SubElement(files, "File", {"name": name})
     _units(root, model)
+    _log_categories(root)
     _experiment(root, model)
     mv = SubElement(root, "ModelVariables")
     outputs = []
@@ -108,6 +131,7 @@ def model_description_fmi3(model: Model, token: str) -> bytes:
         "canReturnEarlyAfterIntermediateUpdate": "false", "hasEventMode": "false",
         "providesEvaluateDiscreteStates": "false"})
     _units(root, model)
+    _log_categories(root)
     _experiment(root, model)
     mv = SubElement(root, "ModelVariables")
     SubElement(mv, "Float64", {"name": "time", "valueReference": str(len(model.variables)),
