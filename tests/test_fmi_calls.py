@@ -20,6 +20,8 @@ from fmpy import read_model_description
 from fmu_helpers import unpack
 from tools import require
 
+from squeal_model.variables import WHEEL
+
 HERE = Path(__file__).parent / "c_host"
 
 # -- FMI 2.0 -------------------------------------------------------------------------------
@@ -206,3 +208,145 @@ def test_the_call_sequence_under_valgrind(hosts, fmus, kind, states):
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert len(proc.stdout.splitlines()) > 50   # it did call
+
+
+# -- what the wrappers do beyond the table ---------------------------------------------------
+
+def _fmi2(fmus, kind="fmi2"):
+    from fmpy.fmi2 import FMU2Slave
+    md = read_model_description(str(fmus[kind]))
+    s = FMU2Slave(guid=md.guid, unzipDirectory=str(unpack(fmus[kind])),
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="s")
+    s.instantiate(loggingOn=True)
+    return s, {v.name: v.valueReference for v in md.modelVariables}
+
+
+def _errors(capsys):
+    from fmu_helpers import fmpy_messages
+    return [m for st, m in fmpy_messages(capsys.readouterr().out) if st == 3]
+
+
+def test_a_step_past_the_stop_time_is_refused_and_the_instance_goes_on(fmus, capsys):
+    from fmpy.fmi1 import FMICallException
+    s, vr = _fmi2(fmus)
+    s.setupExperiment(startTime=0.0, stopTime=1e-3)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    t = 0.0
+    for _ in range(10):   # ten steps of 1e-4 s end at 0.0010000000000000002 s: rounding, allowed
+        s.doStep(currentCommunicationPoint=t, communicationStepSize=1e-4)
+        t += 1e-4
+    assert t > 1e-3
+    capsys.readouterr()
+    with pytest.raises(FMICallException) as exc:
+        s.doStep(currentCommunicationPoint=t, communicationStepSize=1e-4)
+    assert exc.value.status == 3
+    assert any("fmi2DoStep: the step from t = 0.0010000000000000002 s by 0.0001 s ends at" in m
+               and "after the stop time 0.001 s set in fmi2SetupExperiment" in m for m in _errors(capsys))
+    assert s.getRealStatus(2) == pytest.approx(1e-3)   # fmi2LastSuccessfulTime: the refused step did nothing
+    s.getReal([vr["contact_velocity"]])
+    s.terminate()
+    s.freeInstance()
+
+
+def test_fmi3_a_step_past_the_stop_time_is_refused(fmus):
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi3 import FMU3Slave
+    md = read_model_description(str(fmus["fmi3"]))
+    s = FMU3Slave(guid=md.guid, unzipDirectory=str(unpack(fmus["fmi3"])),
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="s3")
+    s.instantiate()
+    s.enterInitializationMode(startTime=0.0, stopTime=1e-3)
+    s.exitInitializationMode()
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
+    with pytest.raises(FMICallException) as exc:
+        s.doStep(currentCommunicationPoint=1e-3, communicationStepSize=1e-4)
+    assert exc.value.status == 3
+    s.terminate()
+    s.freeInstance()
+
+
+@pytest.mark.parametrize("h", [2000.0, 1e9])
+def test_a_step_of_more_than_1e9_internal_steps_is_refused_instead_of_running_for_ever(fmus, capsys, h):
+    from fmpy.fmi1 import FMICallException
+    s, vr = _fmi2(fmus)
+    s.setupExperiment(startTime=0.0)   # no stop time: only the internal-step limit stands in the way
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    capsys.readouterr()
+    with pytest.raises(FMICallException) as exc:   # 2e9 (1e15) steps of 1e-6 s would run for an hour (years)
+        s.doStep(currentCommunicationPoint=0.0, communicationStepSize=h)
+    assert exc.value.status == 2   # fmi2Discard: the step is not done; the master may terminate
+    assert any("at most 1000000000 are allowed in one step" in m and "time_step = 1e-06 s" in m
+               for m in _errors(capsys))
+    assert s.getBooleanStatus(3)   # fmi2Terminated: the slave asks to stop
+    s.terminate()
+    s.freeInstance()
+
+
+def test_set_debug_logging_switches_the_named_categories(fmus, capsys):
+    from fmpy.fmi1 import FMICallException
+    s, vr = _fmi2(fmus)
+    capsys.readouterr()
+    with pytest.raises(FMICallException):
+        s.setDebugLogging(True, ["logStatusError", "logNothing"])
+    assert _errors(capsys) == ["fmi2SetDebugLogging: category 'logNothing' is not a log category of this FMU "
+                               "(logStatusError, logStatusWarning, logEvents)"]
+    s.setDebugLogging(False, ["logStatusError"])   # errors silenced: the status still says it
+    with pytest.raises(FMICallException):
+        s.getReal([vr["contact_velocity"]])   # not allowed before initialization mode
+    assert _errors(capsys) == []
+    s.setDebugLogging(True, [])   # no category named: all
+    with pytest.raises(FMICallException):
+        s.getReal([vr["contact_velocity"]])
+    assert _errors(capsys) == ["fmi2GetReal is not allowed in state instantiated (allowed in: initializationMode, "
+                               "stepComplete, stepFailed, terminated, error, stepCanceled)"]
+    s.setDebugLogging(False, ["logEvents"])
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    assert "instantiated -> initializationMode" not in capsys.readouterr().out
+    s.setDebugLogging(True, ["logEvents"])
+    s.exitInitializationMode()
+    assert "fmi2ExitInitializationMode: initializationMode -> stepComplete" in capsys.readouterr().out
+    s.terminate()
+    s.freeInstance()
+
+
+def test_the_slave_c_api_uses_the_checked_variable_access(fmus):
+    """sq_capi.c (the pythonfmu slave's core library) refuses what the FMI wrappers refuse, with
+    the same messages: an unknown value reference, a wrong type, an output, a fixed parameter
+    after set-up, an over-long string."""
+    import ctypes
+    res = unpack(fmus["python"]) / "resources"
+    lib = ctypes.CDLL(str(res / "sqcore_linux64.so"))
+    log_fn = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_int, ctypes.c_char_p)
+    got = []
+    cb = log_fn(lambda env, level, msg: got.append((level, msg.decode())))
+    vp, i, d = ctypes.c_void_p, ctypes.c_int, ctypes.c_double
+    lib.sq_capi_new.restype, lib.sq_capi_new.argtypes = vp, [log_fn, vp]
+    lib.sq_capi_set_real.restype, lib.sq_capi_set_real.argtypes = i, [vp, i, d]
+    lib.sq_capi_get_real.restype, lib.sq_capi_get_real.argtypes = d, [vp, i]
+    lib.sq_capi_set_string.restype, lib.sq_capi_set_string.argtypes = i, [vp, i, ctypes.c_char_p]
+    lib.sq_capi_init.restype, lib.sq_capi_init.argtypes = i, [vp, d]
+    lib.sq_capi_free.argtypes = [vp]
+    m = lib.sq_capi_new(cb, None)
+    vr = {v.name: k for k, v in enumerate(WHEEL.variables)}
+    assert lib.sq_capi_set_real(m, 999, 1.0) == -1
+    assert lib.sq_capi_get_real(m, -3) == 0.0
+    assert lib.sq_capi_set_real(m, vr["scheme"], 1.0) == -1
+    assert lib.sq_capi_set_real(m, vr["contact_velocity"], 1.0) == -1
+    assert lib.sq_capi_set_string(m, vr["initial_condition"], b"x" * 5000) == -2
+    assert lib.sq_capi_set_real(m, vr["mu0"], 0.35) == 0
+    assert lib.sq_capi_init(m, 0.0) == 0
+    assert lib.sq_capi_set_real(m, vr["mu0"], 0.4) == -1 and lib.sq_capi_get_real(m, vr["mu0"]) == 0.35
+    assert lib.sq_capi_set_real(m, vr["angle_of_attack"], 0.009) == 0   # inputs stay settable
+    lib.sq_capi_free(m)
+    n = len(WHEEL.variables)
+    assert [msg for _, msg in got] == [
+        f"sq_capi_set_real: value reference 999 is not a variable of this FMU (0..{n - 1})",
+        f"sq_capi_get_real: value reference {n} is not a variable of this FMU (0..{n - 1})",
+        f"sq_capi_set_real: variable scheme (value reference {vr['scheme']}) is a String, not a Real/Float64",
+        "sq_capi_set_real: contact_velocity is an output; it cannot be set",
+        "sq_capi_set_string: initial_condition is 5000 bytes long; at most 4095 are allowed",
+        "sq_capi_set_real: mu0 is a fixed parameter; set it before leaving initialization mode"]
+    assert {level for level, _ in got} == {2}
