@@ -35,7 +35,7 @@ __all__ = ["core_dir", "native_dir", "sources", "token", "glue_header", "compile
 # core's fixed-lane sums use GCC vector extensions), no FMA contraction, no errno from libm.
 C_STANDARD = "C11"
 SOURCE_FLAGS = ("-std=gnu11", "-ffp-contract=off", "-fno-math-errno")
-WRAPPERS = {"fmi2": "fmi2.c", "fmi3": "fmi3.c", "capi": "sq_capi.c"}
+WRAPPERS = {"fmi2": ["fmi2.c"], "fmi3": ["fmi3.c", "fmi3_other.c"], "capi": ["sq_capi.c"]}
 GLUE = {WHEEL.identifier: "sq_glue_wheel.c", CURVING.identifier: "sq_glue_bogie.c"}
 LISTS = {WHEEL.identifier: "wheel", CURVING.identifier: "bogie"}
 DATA_C = "sq_fmu_data.c"
@@ -115,7 +115,7 @@ def sources(model: Model, base=None) -> dict:
     files = {p.name: p.read_text() for p in sorted(core.glob("*.h"))}
     files.update({name: (core / name).read_text() for name in listed})
     native = native_dir()
-    keep = set(WRAPPERS.values()) | {GLUE[model.identifier]}
+    keep = {f for files in WRAPPERS.values() for f in files} | {GLUE[model.identifier]}
     files.update({p.name: p.read_text() for p in sorted(native.iterdir())
                   if p.suffix == ".h" or (p.suffix == ".c" and p.name in keep)})
     files[f"{model.c_prefix}_vars.h"] = c_header(model)
@@ -141,7 +141,7 @@ def compile_units(model: Model, wrapper: str) -> list:
     units = model_sources(core_dir(), LISTS[model.identifier]) + [GLUE[model.identifier]]
     if model is WHEEL:
         units.append(DATA_C)
-    return units + [WRAPPERS[wrapper]]
+    return units + WRAPPERS[wrapper]
 
 
 def source_tree(model: Model, files: dict, wrapper: str) -> dict:

@@ -6,49 +6,11 @@
  * event mode; states and rules in sq_fmi_common.h), then its pointers; a refused call is
  * fmi3Error with a message and changes nothing.
  */
-#include "fmi3Functions.h"
-#include "sq_fmi_common.h"
-
-#define C ((sq_instance *)instance)
-
-/* The masks: FMI 3.0's per-state lists of allowed functions (as the Reference-FMUs' masks),
- * restricted to the states this FMU enters; the error state as FMI 3.0 section 2.2.3 describes
- * it (Reset, FreeInstance, the FMU state functions, and Get for debugging). */
-#define M3_ANY SQ_ANY_STATE
-#define M3_EnterInitializationMode SQ_INSTANTIATED
-#define M3_ExitInitializationMode SQ_INIT
-#define M3_EnterEventMode SQ_STEP
-#define M3_Terminate SQ_STEP
-#define M3_Get (SQ_INSTANTIATED | SQ_INIT | SQ_STEP | SQ_TERMINATED | SQ_ERROR)
-#define M3_Set (SQ_INSTANTIATED | SQ_INIT | SQ_STEP | SQ_TERMINATED)   /* which variables when: sq_settable */
-#define M3_Derivatives (SQ_INIT | SQ_STEP | SQ_TERMINATED)
-#define M3_EnterConfigurationMode (SQ_INSTANTIATED | SQ_STEP)
-#define M3_NONE 0   /* only in states this FMU never enters (event, configuration, continuous-time,
-                       clock activation mode) */
-#define M3_MEState (SQ_INIT | SQ_TERMINATED)
-#define M3_EnterStepMode SQ_INIT
-#define M3_GetOutputDerivatives (SQ_STEP | SQ_TERMINATED)
-#define M3_DoStep SQ_STEP
+#include "sq_fmi3.h"
 
 static const char *const STATE_NAMES[SQ_N_STATES] = {
     "Instantiated", "InitializationMode", "StepMode", "StepMode (step discarded)", "Terminated", "error",
     "IntermediateUpdateMode", "(canceled)", "fatal"};
-
-#define BEGIN(MASK, NAME)                                                  \
-    if (!instance) return fmi3Error;                                       \
-    if (!sq_allowed(C, (MASK), NAME)) return fmi3Error;
-#define NONNULL(P_, COUNT, NAME, ARG) \
-    if (!sq_nonnull(C, (P_), (COUNT), NAME, ARG)) return fmi3Error;
-/* Get / set: state, both arrays, and as many values as value references (scalars only). */
-#define ACCESS(MASK, NAME)                                                                         \
-    BEGIN(MASK, NAME)                                                                              \
-    NONNULL(vr, nvr, NAME, "valueReferences")                                                      \
-    NONNULL(values, nValues, NAME, "values")                                                       \
-    if (nValues < nvr) {                                                                           \
-        sq_error(C, "%s: %lu values for %lu value references", NAME, (unsigned long)nValues,       \
-                 (unsigned long)nvr);                                                              \
-        return fmi3Error;                                                                          \
-    }
 
 static void emit3(sq_instance *c, int level, const char *category, const char *msg)
 {
@@ -64,12 +26,6 @@ static fmi3Status status3(int s)
          : s == SQ_STATUS_DISCARD ? fmi3Discard : fmi3Error;
 }
 
-static fmi3Status unsupported(fmi3Instance instance, int mask, const char *fn)
-{
-    BEGIN(mask, fn)
-    sq_error(C, "%s is not provided by this co-simulation FMU", fn);
-    return fmi3Error;
-}
 
 const char *fmi3GetVersion(void) { return fmi3Version; }
 
@@ -326,19 +282,6 @@ fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference vr[], si
     return fmi3OK;
 }
 
-fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference vr, size_t *n)
-{
-    (void)vr; (void)n;
-    return unsupported(instance, M3_ANY, "fmi3GetNumberOfVariableDependencies");
-}
-
-fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent, size_t a[],
-                                       fmi3ValueReference b[], size_t d[], fmi3DependencyKind k[], size_t n)
-{
-    (void)dependent; (void)a; (void)b; (void)d; (void)k; (void)n;
-    return unsupported(instance, M3_ANY, "fmi3GetVariableDependencies");
-}
-
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *state)
 {
     BEGIN(M3_ANY, "fmi3GetFMUState")
@@ -395,139 +338,6 @@ fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte in[], s
     return fmi3OK;
 }
 
-fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference u[], size_t nu,
-                                        const fmi3ValueReference k[], size_t nk, const fmi3Float64 seed[],
-                                        size_t ns, fmi3Float64 sens[], size_t nsens)
-{
-    (void)u; (void)nu; (void)k; (void)nk; (void)seed; (void)ns; (void)sens; (void)nsens;
-    return unsupported(instance, M3_Derivatives, "fmi3GetDirectionalDerivative");
-}
-
-fmi3Status fmi3GetAdjointDerivative(fmi3Instance instance, const fmi3ValueReference u[], size_t nu,
-                                    const fmi3ValueReference k[], size_t nk, const fmi3Float64 seed[], size_t ns,
-                                    fmi3Float64 sens[], size_t nsens)
-{
-    (void)u; (void)nu; (void)k; (void)nk; (void)seed; (void)ns; (void)sens; (void)nsens;
-    return unsupported(instance, M3_Derivatives, "fmi3GetAdjointDerivative");
-}
-
-fmi3Status fmi3EnterConfigurationMode(fmi3Instance instance)
-{
-    return unsupported(instance, M3_EnterConfigurationMode, "fmi3EnterConfigurationMode");
-}
-fmi3Status fmi3ExitConfigurationMode(fmi3Instance instance)
-{
-    return unsupported(instance, M3_NONE, "fmi3ExitConfigurationMode");
-}
-
-fmi3Status fmi3GetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, fmi3Float64 iv[],
-                                  fmi3IntervalQualifier q[])
-{
-    (void)vr; (void)n; (void)iv; (void)q;
-    return unsupported(instance, M3_ANY, "fmi3GetIntervalDecimal");
-}
-
-fmi3Status fmi3GetIntervalFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, fmi3UInt64 c[],
-                                   fmi3UInt64 r[], fmi3IntervalQualifier q[])
-{
-    (void)vr; (void)n; (void)c; (void)r; (void)q;
-    return unsupported(instance, M3_ANY, "fmi3GetIntervalFraction");
-}
-
-fmi3Status fmi3GetShiftDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, fmi3Float64 s[])
-{
-    (void)vr; (void)n; (void)s;
-    return unsupported(instance, M3_ANY, "fmi3GetShiftDecimal");
-}
-
-fmi3Status fmi3GetShiftFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, fmi3UInt64 c[],
-                                fmi3UInt64 r[])
-{
-    (void)vr; (void)n; (void)c; (void)r;
-    return unsupported(instance, M3_ANY, "fmi3GetShiftFraction");
-}
-
-fmi3Status fmi3SetIntervalDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, const fmi3Float64 iv[])
-{
-    (void)vr; (void)n; (void)iv;
-    return unsupported(instance, M3_ANY, "fmi3SetIntervalDecimal");
-}
-
-fmi3Status fmi3SetIntervalFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t n,
-                                   const fmi3UInt64 c[], const fmi3UInt64 r[])
-{
-    (void)vr; (void)n; (void)c; (void)r;
-    return unsupported(instance, M3_ANY, "fmi3SetIntervalFraction");
-}
-
-fmi3Status fmi3SetShiftDecimal(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, const fmi3Float64 s[])
-{
-    (void)vr; (void)n; (void)s;
-    return unsupported(instance, M3_ANY, "fmi3SetShiftDecimal");
-}
-
-fmi3Status fmi3SetShiftFraction(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, const fmi3UInt64 c[],
-                                const fmi3UInt64 r[])
-{
-    (void)vr; (void)n; (void)c; (void)r;
-    return unsupported(instance, M3_ANY, "fmi3SetShiftFraction");
-}
-
-fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance instance)
-{
-    return unsupported(instance, M3_NONE, "fmi3EvaluateDiscreteStates");
-}
-
-fmi3Status fmi3UpdateDiscreteStates(fmi3Instance instance, fmi3Boolean *a, fmi3Boolean *b, fmi3Boolean *c,
-                                    fmi3Boolean *d, fmi3Boolean *e, fmi3Float64 *f)
-{
-    (void)a; (void)b; (void)c; (void)d; (void)e; (void)f;
-    return unsupported(instance, M3_NONE, "fmi3UpdateDiscreteStates");
-}
-
-fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance instance)
-{
-    return unsupported(instance, M3_NONE, "fmi3EnterContinuousTimeMode");
-}
-
-fmi3Status fmi3CompletedIntegratorStep(fmi3Instance instance, fmi3Boolean no, fmi3Boolean *a, fmi3Boolean *b)
-{
-    (void)no; (void)a; (void)b;
-    return unsupported(instance, M3_NONE, "fmi3CompletedIntegratorStep");
-}
-
-fmi3Status fmi3SetTime(fmi3Instance instance, fmi3Float64 t) { (void)t; return unsupported(instance, M3_NONE, "fmi3SetTime"); }
-
-fmi3Status fmi3SetContinuousStates(fmi3Instance instance, const fmi3Float64 x[], size_t n)
-{
-    (void)x; (void)n;
-    return unsupported(instance, M3_NONE, "fmi3SetContinuousStates");
-}
-
-fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance instance, fmi3Float64 d[], size_t n)
-{
-    (void)d; (void)n;
-    return unsupported(instance, M3_MEState, "fmi3GetContinuousStateDerivatives");
-}
-
-fmi3Status fmi3GetEventIndicators(fmi3Instance instance, fmi3Float64 e[], size_t n)
-{
-    (void)e; (void)n;
-    return unsupported(instance, M3_MEState, "fmi3GetEventIndicators");
-}
-
-fmi3Status fmi3GetContinuousStates(fmi3Instance instance, fmi3Float64 x[], size_t n)
-{
-    (void)x; (void)n;
-    return unsupported(instance, M3_MEState, "fmi3GetContinuousStates");
-}
-
-fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance instance, fmi3Float64 x[], size_t n)
-{
-    (void)x; (void)n;
-    return unsupported(instance, M3_MEState, "fmi3GetNominalsOfContinuousStates");
-}
-
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance instance, size_t *n)
 {
     BEGIN(M3_ANY, "fmi3GetNumberOfEventIndicators")
@@ -549,13 +359,6 @@ fmi3Status fmi3EnterStepMode(fmi3Instance instance)
     BEGIN(M3_EnterStepMode, "fmi3EnterStepMode")
     sq_error(C, "fmi3EnterStepMode: this FMU has no event mode; it is in step mode after initialization");
     return fmi3Error;
-}
-
-fmi3Status fmi3GetOutputDerivatives(fmi3Instance instance, const fmi3ValueReference vr[], size_t n,
-                                    const fmi3Int32 orders[], fmi3Float64 values[], size_t nv)
-{
-    (void)vr; (void)n; (void)orders; (void)values; (void)nv;
-    return unsupported(instance, M3_GetOutputDerivatives, "fmi3GetOutputDerivatives");
 }
 
 fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 h, fmi3Boolean noSetFMUStatePriorToCurrentPoint,
@@ -580,8 +383,3 @@ fmi3Status fmi3DoStep(fmi3Instance instance, fmi3Float64 t, fmi3Float64 h, fmi3B
     return status3(s);
 }
 
-fmi3Status fmi3ActivateModelPartition(fmi3Instance instance, fmi3ValueReference clock, fmi3Float64 t)
-{
-    (void)clock; (void)t;
-    return unsupported(instance, M3_NONE, "fmi3ActivateModelPartition");
-}
