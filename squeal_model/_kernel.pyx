@@ -144,6 +144,17 @@ def friction(double s, double kf, double mu0, double kappa, double lam):
     return mu, dmu
 
 
+def friction_many(const double[::1] s, double kf, double mu0, double kappa, double lam, double[::1] mu,
+                  double[::1] dmu):
+    """mu[i], dmu[i] = the law at s[i] (the arrays of friction.friction_law); kf = f22 / N [-]."""
+    cdef Py_ssize_t i, n = s.shape[0]
+    if mu.shape[0] != n or dmu.shape[0] != n:
+        raise ValueError("friction_many: arrays of different lengths")
+    with nogil:
+        for i in range(n):
+            mu[i] = sq_friction(s[i], kf, mu0, kappa, lam, &dmu[i])
+
+
 def force(double w, double s0, double inv_v, double load, double f22, double mu0, double kappa, double lam):
     """(F [N], mu [-]) at contact velocity w [m/s] and the contact inputs."""
     cdef double mu = 0.0

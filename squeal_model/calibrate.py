@@ -1,4 +1,4 @@
-"""Calibration of the default 37-mode base (a reconstruction, spec section 6).
+"""Calibration of the default 37-mode base (a reconstruction, docs/model.md §6).
 
 The paper's finite-element base is not published. The reconstruction keeps Table 2's
 frequencies and free damping at their mode numbers and calibrates |Phi_i| of the ten

@@ -2,7 +2,7 @@
 paper's scheme) or the exponential scheme (each mode advanced exactly, the contact force
 held first-order over the step; ``IntegrationSettings(scheme=...)``, see core/sq_step.h).
 
-Absolute equations of motion (spec section 4), integrated for every run:
+Absolute equations of motion (docs/model.md §4), integrated for every run:
 
     M Q_dd + C Q_d + K Q = Phi^T F(s, N),   F = -N mu(s),   s = (alpha V_x + u_dot) / V_x.
 

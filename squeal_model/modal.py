@@ -261,6 +261,6 @@ DEFAULT_BASE_FILE = "default_modal_base.csv"
 
 
 def default_base() -> ModalBase:
-    """The shipped 37-mode reconstruction of the paper's metro wheel (spec section 6)."""
+    """The shipped 37-mode reconstruction of the paper's metro wheel (docs/model.md §6)."""
     text = resources.files("squeal_model").joinpath("data/" + DEFAULT_BASE_FILE).read_text()
     return ModalBase.from_csv_text(text, source="default_modal_base.csv")

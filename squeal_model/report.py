@@ -4,7 +4,7 @@ Figures are the counterparts of the paper's: equivalent damping against frequenc
 friction law with the initial creepages s0 = alpha + u_dot0 / V_x, contact velocity over
 time, phase plots (u_dot against u) with the final cycle, spectra of the final cycles
 (velocity and friction force) and modal projections q_dot_i Phi_i of the unstable modes.
-The comparison table puts each finding of the paper (spec section 9) beside ours:
+The comparison table puts each finding of the paper (docs/model.md §9) beside ours:
 
     difference = ours - paper,  relative = (ours - paper) / paper.
 

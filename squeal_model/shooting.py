@@ -2,7 +2,7 @@
 
 Relative state x = (q, q_dot) = (Q - Q_st, Q_dot) and, for the numerics, the energy-scaled
 state z = (omega_i sqrt(m_i) q_i, sqrt(m_i) q_dot_i) [sqrt(kg) m/s]. With Psi_h one step
-of the time integration's kernel (spec section 8, ``core/sq_step.h``; ``scheme`` "newmark",
+of the time integration's kernel (docs/model.md §8, ``core/sq_step.h``; ``scheme`` "newmark",
 the default, or "exponential": the orbit is a fixed point of the same discrete map the time
 integration runs), the period map is n steps of h = T / n (n fixed from the first guess, h
 close to ``dt``):

@@ -1,7 +1,7 @@
 """Squeal map: the complex-eigenvalue stability analysis swept over operating conditions.
 
 At each point of a 2-D grid of two of (angle_of_attack alpha [rad], speed V_x [m/s],
-normal_load N [N], mu0, kappa, lam [-]) the linearized damping of spec section 5 is
+normal_load N [N], mu0, kappa, lam [-]) the linearized damping of docs/model.md §5 is
 
     C_lin = C + g Phi^T Phi,     g = (N / V_x) (dmu/ds)|_(s = alpha)   [N s/m],
 

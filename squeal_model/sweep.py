@@ -1,7 +1,7 @@
 """Initial-condition and operating-point studies at scale (local process pool or Dask).
 
-Each run j integrates the model (spec sections 4 and 8) from the quasi-static point plus
-the disturbance of spec section 7, with u_dot0 = eps_j alpha_j V_x,j:
+Each run j integrates the model (docs/model.md §4 and §8) from the quasi-static point plus
+the disturbance of docs/model.md §7, with u_dot0 = eps_j alpha_j V_x,j:
 
     velocity:      q0 = 0,        q_dot0 = u_dot0 M^-1 Phi^T / (Phi M^-1 Phi^T)
     displacement:  q0 = eps Q_st, q_dot0 = 0

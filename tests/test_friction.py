@@ -46,13 +46,17 @@ def test_large_creepage_tends_to_falling_limit():
     assert friction_law(10.0, F22, N)[0] == pytest.approx(fp.mu0 * (1 - fp.lam), rel=2e-3)
 
 
-def test_compiled_kernel_law_agrees():
+def test_the_vectorized_face_is_the_per_step_law_bit_for_bit():
+    """friction_law (arrays, what stability and the maps use) and the step's scalar call are
+    the one C implementation: equal bit for bit, element by element."""
     fp = FrictionParameters()
-    for s in np.concatenate([np.linspace(-0.05, 0.05, 2001), [0.0, 1e-300, -1e-300]]):
-        mu, dmu = friction_law(s, F22, N, fp)
-        kmu, kdmu = _kernel.friction(s, F22 / N, fp.mu0, fp.kappa, fp.lam)
-        assert kmu == pytest.approx(mu, rel=1e-13, abs=1e-300)
-        assert kdmu == pytest.approx(dmu, rel=1e-12, abs=1e-12)
+    s = np.concatenate([np.linspace(-0.05, 0.05, 2001), [0.0, 1e-300, -1e-300]])
+    mu, dmu = friction_law(s, F22, N, fp)
+    for x, m, d in zip(s, mu, dmu):
+        assert (m, d) == _kernel.friction(x, F22 / N, fp.mu0, fp.kappa, fp.lam)
+    grid = s[:2001].reshape(3, 667)
+    mu2, dmu2 = friction_law(grid, F22, N, fp)
+    assert mu2.shape == grid.shape and np.array_equal(mu2, friction_law(grid.ravel(), F22, N, fp)[0].reshape(grid.shape))
 
 
 @settings(max_examples=200, deadline=None)

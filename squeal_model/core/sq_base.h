@@ -8,7 +8,7 @@
  * numbers and names, at most SQ_MAX_MODES modes and SQ_MAX_FILE_BYTES bytes, no NUL bytes);
  * modes are sorted by frequency (stable).
  *
- * Initial conditions (spec section 7), relative to the quasi-static point Q_st, with
+ * Initial conditions (docs/model.md §7), relative to the quasi-static point Q_st, with
  * u_dot0 = eps alpha V_x:
  *     velocity:     q0 = 0, q_dot0 = u_dot0 M^-1 Phi / (Phi M^-1 Phi)
  *     displacement: q0 = eps Q_st, q_dot0 = 0

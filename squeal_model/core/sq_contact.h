@@ -8,7 +8,7 @@
  * Kalker's C22(a/b, nu) (Table E.3): linear in g (g = a/b for a <= b, b/a otherwise), and in
  * nu the parabola of 1/C through nu = 0, 0.25, 0.5. f22 = G a b C22, G = E / (2 (1 + nu)) [N].
  *
- * Contact inputs of a step from alpha [rad], V_x [m/s], N [N] (spec sections 3 and 10):
+ * Contact inputs of a step from alpha [rad], V_x [m/s], N [N] (docs/model.md §3 and §10):
  *     s = s0 + w inv_v,  v_eff = max(|V_x|, v_min),  inv_v = 1 / v_eff,
  *     s0 = alpha (V_x >= v_min), alpha V_x / v_eff otherwise (regularized at low speed; a
  *          negative V_x reverses the slip),

@@ -1,6 +1,6 @@
 /* The contact law and the per-step contact solve of the curve squeal model.
  *
- * Shen-Hedrick-Elkins creep law with falling friction (spec section 3), value and slope together:
+ * Shen-Hedrick-Elkins creep law with falling friction (docs/model.md §3), value and slope together:
  *     mu_sat(s) = mu0 (1 - lambda exp(-kappa / |s|)),   x = f22 |s| / (mu_sat N),
  *     f(x) = x - x^2/3 + x^3/27 (x < 3), 1 (x >= 3),    mu(s) = sign(s) mu_sat f(x),  F = -N mu.
  *
