@@ -15,8 +15,8 @@ of A(g) (batched LAPACK, no eigenvectors) and the exact eigenvectors of a rank-o
 
     v(lambda) = (lambda I - A0)^-1 b,   per mode  Phi~_i / (lambda^2 + c~_i lambda + omega_i^2) (omega_i, lambda),
 
-then pairs eigenvalues with modes exactly as :func:`squeal_model.stability.stability` does
-(energy share per mode, assignment problem) and gets omega = sqrt(lambda_1 lambda_2),
+then pairs eigenvalues with modes as :func:`squeal_model.stability.stability` does (the
+linearization, the matrix and the pairing are linearization.py's) and gets omega = sqrt(lambda_1 lambda_2),
 xi_eq = -(lambda_1 + lambda_2) / (2 omega) and the growth rate sigma = max Re(lambda) [1/s].
 A point squeals when some mode has xi_eq < 0.
 
@@ -30,10 +30,12 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq, linear_sum_assignment
+from scipy.optimize import brentq
 
 from .contact import creep_stiffness
 from .friction import friction_law, saturation_creepage
+from .linearization import coupling as _coupling
+from .linearization import energy_rank_one, pair_modes, state_matrix
 from .modal import ModalBase
 from .parameters import ModelParameters, ValidationError
 
@@ -54,10 +56,8 @@ def _axis_name(name: str) -> str:
 
 def coupling(params: ModelParameters) -> tuple[float, float]:
     """(g = (N / V_x) dmu/ds at s = alpha [N s/m], dmu/ds [-]) of one operating point."""
-    op = params.operating
-    f22 = creep_stiffness(params.contact, op.normal_load)
-    _, dmu = friction_law(op.angle_of_attack, f22, op.normal_load, params.friction)
-    return op.normal_load / op.speed * dmu, dmu
+    g, _, dmu = _coupling(params)
+    return g, dmu
 
 
 @dataclass(eq=False)
@@ -175,35 +175,16 @@ class SquealMap:
 def _eig_stats(base: ModalBase, g: np.ndarray):
     """(omega [rad/s], xi_eq, growth [1/s]) per (point, mode) for the couplings g [N s/m]."""
     n = base.n_modes
-    sq = np.sqrt(base.modal_mass)
-    om, ct, ph = base.omega, base.damping / base.modal_mass, base.phi / sq
-    A0 = np.zeros((2 * n, 2 * n))
-    A0[:n, n:] = np.diag(om)
-    A0[n:, :n] = -np.diag(om)
-    A0[n:, n:] = -np.diag(ct)
     omg = np.empty((len(g), n))
     xi = np.empty((len(g), n))
     growth = np.empty((len(g), n))
     chunk = 256
-    pp = np.outer(ph, ph)
     for start in range(0, len(g), chunk):
         gs = g[start:start + chunk]
-        A = np.repeat(A0[None], len(gs), axis=0)
-        A[:, n:, n:] -= gs[:, None, None] * pp
-        lam = np.linalg.eigvals(A)                                   # (k, 2n)
-        den = np.abs(lam[:, None, :] ** 2 + ct[None, :, None] * lam[:, None, :] + (om ** 2)[None, :, None])
-        low = den.min(axis=1, keepdims=True)                         # scale-free: ratio <= 1
-        ratio = np.where(den == 0, 1.0, low / np.where(den == 0, 1.0, den))
-        energy = (ph ** 2)[None, :, None] * ((om ** 2)[None, :, None] + np.abs(lam[:, None, :]) ** 2) * ratio ** 2
-        energy /= energy.sum(axis=1, keepdims=True)
+        lam = np.linalg.eigvals(state_matrix(base, gs))                  # (k, 2n), no eigenvectors
+        energy = energy_rank_one(base, lam)
         for k in range(len(gs)):
-            rows, cols = linear_sum_assignment(-np.vstack([energy[k], energy[k]]))
-            pair = np.empty((n, 2), dtype=complex)
-            pair[rows % n, rows // n] = lam[k, cols]
-            w = np.sqrt(np.abs((pair[:, 0] * pair[:, 1]).real))
-            omg[start + k] = w
-            xi[start + k] = -(pair[:, 0] + pair[:, 1]).real / (2.0 * w)
-            growth[start + k] = pair.real.max(axis=1)
+            omg[start + k], xi[start + k], growth[start + k], _ = pair_modes(lam[k], energy[k])
     return omg, xi, growth
 
 

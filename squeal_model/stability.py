@@ -1,22 +1,13 @@
-"""Complex-eigenvalue stability of the quasi-static sliding point.
+"""Complex-eigenvalue stability of the quasi-static sliding point (docs/model.md §5).
 
-Linearizing mu about s = alpha, mu ~ mu_st + (dmu/ds)|_alpha u_dot / V_x, gives
+    C_lin = C + (N / V_x) (dmu/ds)|_alpha Phi^T Phi,     M q_dd + C_lin q_d + K q = 0,
 
-    C_lin = C + (N / V_x) (dmu/ds)|_alpha Phi^T Phi,     M q_dd + C_lin q_d + K q = 0.
-
-In mass-normalized coordinates (q~ = sqrt(m) q, Phi~ = Phi / sqrt(m), Omega = diag(omega))
-the state x = (Omega q~, q~_dot) obeys x_dot = A x with the well-scaled matrix
-
-    A = [[0, Omega], [-Omega, -C~_lin]],
-
-whose 2n eigenvalues are those of (lambda^2 M + lambda C_lin + K) q = 0. Each mode gets the
-two eigenvalues whose eigenvectors it dominates (an assignment problem), and then
-
-    omega = sqrt(lambda_1 lambda_2),  xi_eq = -(lambda_1 + lambda_2) / (2 omega),  f = omega / 2 pi,
-
-which is lambda = -xi omega +- i omega sqrt(1 - xi^2) for a complex pair and covers the
-over-damped case (two real eigenvalues) too. A mode is unstable when xi_eq < 0; its growth
-rate is sigma = -Re(lambda) [1/s] of the eigenvalue with the larger real part.
+solved in the mass-normalized state x = (Omega q~, q~_dot), x_dot = A x, with its eigenvectors;
+each mode takes the two eigenvalues whose eigenvectors it dominates, then omega =
+sqrt(lambda_1 lambda_2), xi_eq = -(lambda_1 + lambda_2) / (2 omega). The linearization, the
+state matrix and the pairing are linearization.py's, shared with the squeal maps. A mode is
+unstable when xi_eq < 0; its growth rate is sigma = -Re(lambda) [1/s] of the eigenvalue with
+the larger real part.
 """
 from __future__ import annotations
 
@@ -24,12 +15,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .contact import creep_stiffness
-from .friction import friction_law
+from .linearization import coupling, energy_from_vectors, pair_modes, state_matrix
 from .modal import ModalBase
 from .parameters import ModelParameters
 
-__all__ = ["StabilityResult", "stability", "linearized_damping"]
+__all__ = ["StabilityResult", "stability"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -112,41 +102,13 @@ class StabilityResult:
         return ax
 
 
-def linearized_damping(base: ModalBase, params: ModelParameters):
-    """Return (C_lin [N s/m], mu_st, dmu/ds) in the base's own modal coordinates."""
-    op = params.operating
-    f22 = creep_stiffness(params.contact, op.normal_load)
-    mu_st, dmu = friction_law(op.angle_of_attack, f22, op.normal_load, params.friction)
-    c_lin = np.diag(base.damping) + (op.normal_load / op.speed) * dmu * np.outer(base.phi, base.phi)
-    return c_lin, mu_st, dmu
-
-
 def stability(base: ModalBase, params: ModelParameters = ModelParameters()) -> StabilityResult:
     """Complex-eigenvalue analysis of ``base`` linearized at ``params.operating``."""
     from scipy.linalg import eig  # here: the FMU never runs the stability analysis
-    from scipy.optimize import linear_sum_assignment
     params.validate()
-    n = base.n_modes
-    c_lin, mu_st, dmu = linearized_damping(base, params)
-    sq = np.sqrt(base.modal_mass)
-    c_t = c_lin / np.outer(sq, sq)
-    om = base.omega
-    A = np.zeros((2 * n, 2 * n))
-    A[:n, n:] = np.diag(om)
-    A[n:, :n] = -np.diag(om)
-    A[n:, n:] = -c_t
-    lam, vec = eig(A)
-    energy = np.abs(vec[:n, :]) ** 2 + np.abs(vec[n:, :]) ** 2
-    energy /= energy.sum(axis=0, keepdims=True)
-    # Each mode takes two eigenvalues: duplicate the mode rows and solve the assignment.
-    rows, cols = linear_sum_assignment(-np.vstack([energy, energy]))
-    pair = np.empty((n, 2), dtype=complex)
-    for r, c in zip(rows, cols):
-        pair[r % n, r // n] = lam[c]
-    prod = (pair[:, 0] * pair[:, 1]).real
-    omega = np.sqrt(np.abs(prod))
-    xi = -(pair[:, 0] + pair[:, 1]).real / (2.0 * omega)
-    growth = pair.real.max(axis=1)
+    g, mu_st, dmu = coupling(params)
+    lam, vec = eig(state_matrix(base, g))
+    omega, xi, growth, _ = pair_modes(lam, energy_from_vectors(vec))
     return StabilityResult(mode=base.numbers.copy(), name=base.names, frequency_free=base.frequency_hz.copy(),
                            damping_free=base.damping_ratio.copy(), frequency_hz=omega / (2 * np.pi),
                            damping_ratio=xi, growth_rate=growth, unstable=xi < 0,

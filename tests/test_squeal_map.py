@@ -36,6 +36,25 @@ def test_every_point_matches_the_single_point_stability_analysis(base):
     assert at.unstable[0, 0] and at.dominant_names()[0, 0] == "0L2" and at.n_unstable[0, 0] == 10
 
 
+def test_a_mode_the_contact_does_not_see_pairs_like_the_stability_analysis(base):
+    """An FE base can hold modes with Phi_i = 0 at the contact (e.g. circumferential ones):
+    they keep their free eigenvalues, and the map's rank-one pairing still agrees with the
+    eigenvector pairing of the stability analysis, mode by mode."""
+    phi = base.phi.copy()
+    phi[[3, 10, 20]] = 0.0
+    b = ModalBase(base.numbers, base.names, base.frequency_hz, base.damping_ratio, base.modal_mass, phi)
+    m = squeal_map(b, P, [0.011, 0.02], [8.0, 20.0])
+    for j, v in enumerate([8.0, 20.0]):
+        for i, a in enumerate([0.011, 0.02]):
+            r = stability(b, P.replace(angle_of_attack=a, speed=v))
+            assert np.isfinite(m.growth_rate[j, i])
+            assert m.growth_rate[j, i] == pytest.approx(r.growth_rate.max(), rel=1e-9, abs=1e-9)
+            assert m.dominant_names()[j, i] == r.name[r.most_unstable]
+    for k in (3, 10, 20):  # the unseen modes: their free damping and frequency
+        assert r.damping_ratio[k] == pytest.approx(b.damping_ratio[k], rel=1e-9)
+        assert r.frequency_hz[k] == pytest.approx(b.frequency_hz[k], rel=1e-12)
+
+
 def test_no_instability_while_the_creepage_stays_below_the_friction_peak(base):
     op = P.operating
     f22 = creep_stiffness(P.contact, op.normal_load)
