@@ -79,13 +79,15 @@ class UnitReal(Real):
 class CurveSquealWheel(Fmi2Slave):
     author = "squeal_model developers"
     description = "Railway curve squeal (Arango Montoya et al., Appl. Sci. 2025): the C core through pythonfmu"
-    version = "0.2.0"
-    default_experiment = DefaultExperiment(start_time=0.0, stop_time=2.0, step_size=5e-5)
+
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         resources = _resources_dir(kwargs)
         self._table = _table(resources)
+        # the version and the DefaultExperiment of the one variable table (variables.py)
+        self.version = self._table["version"]
+        self.default_experiment = DefaultExperiment(*self._table["default_experiment"])
         self._lib = _library(resources)
         self._log_cb = LOG_FN(self._on_log)  # kept: the core calls it for as long as the instance lives
         self._m = self._lib.sq_capi_new(self._log_cb, None)

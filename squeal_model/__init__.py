@@ -19,7 +19,7 @@ from .parameters import (ContactParameters, FrictionParameters, IntegrationSetti
                          OperatingPoint, ValidationError)
 from .stability import StabilityResult, stability
 
-__version__ = "0.2.0"
+from .variables import VERSION as __version__
 
 __all__ = ["LimitCycle", "analyse", "contact_patch", "creep_stiffness", "friction_law", "CASES",
            "InitialCondition", "case", "case_names", "initial_state", "SimulationError", "SimulationResult",

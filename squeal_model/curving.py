@@ -55,7 +55,8 @@ from typing import Optional
 
 import numpy as np
 
-from .parameters import ValidationError, _Validated, check_range
+from .parameters import ValidationError, _Validated, check_range, from_table, table_problems
+from .variables import CURVING
 
 __all__ = ["GRAVITY", "BogieParameters", "Route", "CurvingOutputs", "curvature", "cant",
            "angle_of_attack", "load_transfer", "curving_outputs", "constant_curve", "position",
@@ -79,14 +80,14 @@ class BogieParameters(_Validated):
     static_wheel_load:   N0 [N] (0, 1e6] (squeal model: 51 kN)
     cg_height:           h_cg, centre-of-gravity height above the rail plane [m] [0, 5]
     """
-    semi_wheelbase: float = 1.0
-    contact_distance: float = 1.5
-    wheel_radius: float = 0.43
-    conicity: float = 0.2
-    flangeway_clearance: float = 0.004
-    creep_ratio: float = 0.9
-    static_wheel_load: float = 51e3
-    cg_height: float = 1.4
+    semi_wheelbase: float = from_table(CURVING, "semi_wheelbase")
+    contact_distance: float = from_table(CURVING, "contact_distance")
+    wheel_radius: float = from_table(CURVING, "wheel_radius")
+    conicity: float = from_table(CURVING, "conicity")
+    flangeway_clearance: float = from_table(CURVING, "flangeway_clearance")
+    creep_ratio: float = from_table(CURVING, "creep_ratio")
+    static_wheel_load: float = from_table(CURVING, "static_wheel_load")
+    cg_height: float = from_table(CURVING, "cg_height")
 
     @property
     def flange_contact_radius(self) -> float:
@@ -105,15 +106,7 @@ class BogieParameters(_Validated):
         return math.inf if den == 0.0 else num / den
 
     def problems(self, prefix=""):
-        p: list[str] = []
-        check_range(p, prefix + "semi_wheelbase", self.semi_wheelbase, 0.2, 3.0, lo_open=True, unit="m")
-        check_range(p, prefix + "contact_distance", self.contact_distance, 0.9, 2.0, unit="m")
-        check_range(p, prefix + "wheel_radius", self.wheel_radius, 0.1, 1.5, lo_open=True, unit="m")
-        check_range(p, prefix + "conicity", self.conicity, 0.0, 1.0)
-        check_range(p, prefix + "flangeway_clearance", self.flangeway_clearance, 0.0, 0.03, unit="m")
-        check_range(p, prefix + "creep_ratio", self.creep_ratio, 0.0, 10.0, lo_open=True)
-        check_range(p, prefix + "static_wheel_load", self.static_wheel_load, 0.0, 1e6, lo_open=True, unit="N")
-        check_range(p, prefix + "cg_height", self.cg_height, 0.0, 5.0, unit="m")
+        p = table_problems(self, prefix)
         if not p:
             lo = 0.5 * self.contact_distance * self.conicity / self.wheel_radius
             if not self.creep_ratio > lo:
@@ -137,13 +130,13 @@ class Route(_Validated):
     Consistency: a cant needs transitions to run in and out; each transition turns the track
     through length / (2 R) <= pi/2, the whole route through at most 2 pi.
     """
-    tangent_length: float = 50.0
-    transition_length: float = 20.0
-    curve_length: float = 100.0
-    radius: float = 150.0
-    cant: float = 0.0
-    exit_transition_length: Optional[float] = None
-    exit_tangent_length: float = 0.0
+    tangent_length: float = from_table(CURVING, "tangent_length")
+    transition_length: float = from_table(CURVING, "transition_length")
+    curve_length: float = from_table(CURVING, "curve_length")
+    radius: float = from_table(CURVING, "radius")
+    cant: float = from_table(CURVING, "cant")
+    exit_transition_length: Optional[float] = None   # the FMU's -1 (no exit) is None here
+    exit_tangent_length: float = from_table(CURVING, "exit_tangent_length")
 
     @property
     def has_exit(self) -> bool:
@@ -156,15 +149,9 @@ class Route(_Validated):
         return end + self.exit_transition_length + self.exit_tangent_length if self.has_exit else end
 
     def problems(self, prefix=""):
-        p: list[str] = []
-        check_range(p, prefix + "tangent_length", self.tangent_length, 0.0, 1e5, unit="m")
-        check_range(p, prefix + "transition_length", self.transition_length, 0.0, 1e4, unit="m")
-        check_range(p, prefix + "curve_length", self.curve_length, 0.0, 1e5, unit="m")
-        check_range(p, prefix + "radius", self.radius, 0.0, 1e5, lo_open=True, unit="m")
-        check_range(p, prefix + "cant", self.cant, 0.0, 0.2, unit="m")
+        p = table_problems(self, prefix)
         if self.has_exit:
             check_range(p, prefix + "exit_transition_length", self.exit_transition_length, 0.0, 1e4, unit="m")
-        check_range(p, prefix + "exit_tangent_length", self.exit_tangent_length, 0.0, 1e5, unit="m")
         if p:
             return p
         if not self.has_exit and self.exit_tangent_length > 0.0:

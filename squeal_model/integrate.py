@@ -33,7 +33,8 @@ from . import _kernel
 from .contact import creep_stiffness
 from .initial_conditions import InitialCondition, case, initial_state, static_equilibrium
 from .modal import ModalBase, default_base
-from .parameters import IntegrationSettings, ModelParameters, ValidationError
+from .parameters import IntegrationSettings, ModelParameters, ValidationError, check_range
+from .variables import WHEEL
 
 __all__ = ["Stepper", "simulate", "SimulationResult", "SimulationError", "step_coefficients"]
 
@@ -73,10 +74,9 @@ class Stepper:
                  scheme: str = "newmark"):
         params.validate()
         p = []
-        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= 1e-4):
-            p.append(f"dt = {dt!r} s is outside the allowed range (0, 0.0001] s")
-        if not (isinstance(v_min, (int, float)) and math.isfinite(v_min) and 0 < v_min <= 10):
-            p.append(f"v_min = {v_min!r} m/s is outside the allowed range (0, 10] m/s")
+        for name, value, var in (("dt", dt, "time_step"), ("v_min", v_min, "min_speed")):
+            v = WHEEL.var(var)  # the ranges of the FMU's parameters, from the one variable table
+            check_range(p, name, value, v.min, v.max, lo_open=v.lo_open, hi_open=v.hi_open, unit=v.unit)
         if scheme not in _kernel.SCHEMES:
             p.append(f"scheme = {scheme!r} is not one of {', '.join(_kernel.SCHEMES)}")
         if p:

@@ -1,12 +1,18 @@
-"""Model parameters (the paper's Table 1) as frozen dataclasses with SI units.
+"""Model parameters (the paper's Table 1, docs/model.md §2) as frozen dataclasses with SI units.
 
     V_x = 8.3333 m/s, alpha = 0.011 rad, N = 51 kN               (operating point)
     R_w = 0.43 m, R_r = 0.3 m, E = 210 GPa, nu = 0.3              (Hertz / Kalker contact)
     mu0 = 0.3, kappa = 0.05, lambda = 0.2                          (Shen-Hedrick-Elkins law)
     dt = 1e-6 s, T = 2 s                                           (Newmark integration)
 
-Change a value with ``dataclasses.replace``; ``validate()`` collects every problem and
-raises one :class:`ValidationError` that lists them all (name, value, allowed range).
+The defaults, ranges and units come from the one variable table (``variables.py``, which
+also makes the FMUs' modelDescription and the C core's header): a field declared with
+:func:`from_table` takes the start value and the range of its FMU variable. Where the
+library's form of the model allows less than the FMU (the relative equations need V_x > 0
+and N > 0; the FMU handles rolling backwards and wheel lift), the field says so with a
+narrower bound. Change a value with ``dataclasses.replace``; ``validate()`` collects every
+problem and raises one :class:`ValidationError` that lists them all (name, value, allowed
+range).
 """
 from __future__ import annotations
 
@@ -14,9 +20,11 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
+from .variables import WHEEL
+
 __all__ = [
     "ValidationError", "FrictionParameters", "ContactParameters", "OperatingPoint",
-    "IntegrationSettings", "ModelParameters", "check_range", "SCHEMES",
+    "IntegrationSettings", "ModelParameters", "check_range", "SCHEMES", "from_table", "table_problems",
 ]
 
 
@@ -55,6 +63,27 @@ def check_range(problems: list, name: str, value, lo=None, hi=None, *, lo_open=F
         problems.append(f"{name} = {value!r}{u} is outside the allowed range {rng}{u}")
 
 
+def from_table(model, name: str, default=None, **narrower):
+    """A dataclass field with the start value (or ``default``), range and unit of the table's
+    variable ``name`` of ``model``; ``narrower``: lo/hi/lo_open/hi_open where the library
+    allows less than the FMU (say why at the field)."""
+    v = model.var(name)
+    rng = dict(lo=v.min, hi=v.max, lo_open=v.lo_open, hi_open=v.hi_open, unit="" if v.unit == "1" else v.unit)
+    rng.update(narrower)
+    return field(default=v.start if default is None else default, metadata={"variable": name, "range": rng})
+
+
+def table_problems(obj, prefix: str = "") -> list[str]:
+    """Range problems of every field of ``obj`` declared with :func:`from_table`, in field order."""
+    p: list[str] = []
+    for f in dataclasses.fields(obj):
+        rng = f.metadata.get("range")
+        if rng is not None:
+            check_range(p, prefix + f.name, getattr(obj, f.name), rng["lo"], rng["hi"], lo_open=rng["lo_open"],
+                        hi_open=rng["hi_open"], unit=rng["unit"])
+    return p
+
+
 class _Validated:
     def problems(self, prefix: str = "") -> list[str]:  # pragma: no cover - overridden
         return []
@@ -75,16 +104,12 @@ class FrictionParameters(_Validated):
     kappa: falling-friction creepage scale kappa [-] (0, 10]
     lam:   falling ratio lambda in the saturated regime [-] [0, 1)
     """
-    mu0: float = 0.3
-    kappa: float = 0.05
-    lam: float = 0.2
+    mu0: float = from_table(WHEEL, "mu0")
+    kappa: float = from_table(WHEEL, "kappa")
+    lam: float = from_table(WHEEL, "falling_ratio")
 
     def problems(self, prefix=""):
-        p: list[str] = []
-        check_range(p, prefix + "mu0", self.mu0, 0.0, 2.0, lo_open=True)
-        check_range(p, prefix + "kappa", self.kappa, 0.0, 10.0, lo_open=True)
-        check_range(p, prefix + "lam", self.lam, 0.0, 1.0, hi_open=True)
-        return p
+        return table_problems(self, prefix)
 
 
 @dataclass(frozen=True)
@@ -99,12 +124,12 @@ class ContactParameters(_Validated):
                            only: the default base is given at the contact point [-0.1, 0.1]
     contact_angle:         contact plane angle beta_c [rad]; documented only [-0.5, 0.5]
     """
-    wheel_radius: float = 0.43
-    rail_radius: float = 0.3
-    youngs_modulus: float = 210e9
-    poisson_ratio: float = 0.3
-    contact_offset: float = 0.015
-    contact_angle: float = -0.0145
+    wheel_radius: float = from_table(WHEEL, "wheel_radius")
+    rail_radius: float = from_table(WHEEL, "rail_radius")
+    youngs_modulus: float = from_table(WHEEL, "youngs_modulus")
+    poisson_ratio: float = from_table(WHEEL, "poisson_ratio")
+    contact_offset: float = from_table(WHEEL, "contact_offset")
+    contact_angle: float = from_table(WHEEL, "contact_angle")
 
     @property
     def shear_modulus(self) -> float:
@@ -112,14 +137,7 @@ class ContactParameters(_Validated):
         return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
 
     def problems(self, prefix=""):
-        p: list[str] = []
-        check_range(p, prefix + "wheel_radius", self.wheel_radius, 0.05, 5.0, lo_open=True, unit="m")
-        check_range(p, prefix + "rail_radius", self.rail_radius, 0.01, 10.0, lo_open=True, unit="m")
-        check_range(p, prefix + "youngs_modulus", self.youngs_modulus, 1e9, 1e12, lo_open=True, unit="Pa")
-        check_range(p, prefix + "poisson_ratio", self.poisson_ratio, 0.0, 0.5)
-        check_range(p, prefix + "contact_offset", self.contact_offset, -0.1, 0.1, unit="m")
-        check_range(p, prefix + "contact_angle", self.contact_angle, -0.5, 0.5, unit="rad")
-        return p
+        return table_problems(self, prefix)
 
 
 @dataclass(frozen=True)
@@ -127,22 +145,21 @@ class OperatingPoint(_Validated):
     """Operating conditions of the inner leading wheel in a right curve.
 
     speed:           rolling speed V_x [m/s] (0, 100]
-    angle_of_attack: angle of attack alpha [rad] [-0.1, 0.1]
+    angle_of_attack: angle of attack alpha [rad] [-0.2, 0.2]
     normal_load:     normal load N per wheel [N] (0, 1e6]
+
+    (The FMU's inputs also take V_x <= 0 and N <= 0, rolling backwards and wheel lift; the
+    library's relative form of the equations needs both positive.)
     """
-    speed: float = 30.0 / 3.6
-    angle_of_attack: float = 0.011
-    normal_load: float = 51e3
+    speed: float = from_table(WHEEL, "rolling_speed", lo=0.0, lo_open=True)
+    angle_of_attack: float = from_table(WHEEL, "angle_of_attack")
+    normal_load: float = from_table(WHEEL, "normal_load", lo=0.0, lo_open=True)
 
     def problems(self, prefix=""):
-        p: list[str] = []
-        check_range(p, prefix + "speed", self.speed, 0.0, 100.0, lo_open=True, unit="m/s")
-        check_range(p, prefix + "angle_of_attack", self.angle_of_attack, -0.1, 0.1, unit="rad")
-        check_range(p, prefix + "normal_load", self.normal_load, 0.0, 1e6, lo_open=True, unit="N")
-        return p
+        return table_problems(self, prefix)
 
 
-SCHEMES = ("newmark", "exponential")
+SCHEMES = WHEEL.var("scheme").choices
 
 
 @dataclass(frozen=True)
@@ -156,7 +173,7 @@ class IntegrationSettings(_Validated):
     scheme:          "newmark" (average acceleration, the paper's) or "exponential" (each mode
                      advanced exactly with the contact force held first-order over the step)
     """
-    dt: float = 1e-6
+    dt: float = from_table(WHEEL, "time_step", default=1e-6)  # the paper's Newmark step
     duration: float = 2.0
     output_interval: float = 1e-5
     record_modes: bool = False
@@ -173,8 +190,7 @@ class IntegrationSettings(_Validated):
         return int(round(self.output_interval / self.dt))
 
     def problems(self, prefix=""):
-        p: list[str] = []
-        check_range(p, prefix + "dt", self.dt, 0.0, 1e-4, lo_open=True, unit="s")
+        p = table_problems(self, prefix)
         check_range(p, prefix + "duration", self.duration, 0.0, 1e4, lo_open=True, unit="s")
         check_range(p, prefix + "output_interval", self.output_interval, 0.0, 1.0, lo_open=True, unit="s")
         if self.scheme not in SCHEMES:

@@ -19,8 +19,9 @@ from __future__ import annotations
 import json
 from dataclasses import asdict, dataclass
 
-__all__ = ["Var", "Model", "WHEEL", "CURVING", "MODELS", "c_header", "table_json", "UNITS", "STRING_CAPACITY"]
+__all__ = ["VERSION", "Var", "Model", "WHEEL", "CURVING", "MODELS", "c_header", "table_json", "UNITS", "STRING_CAPACITY"]
 
+VERSION = "0.2.0"  # the one version string: the package (pyproject's dynamic version), __version__, every FMU
 STRING_CAPACITY = 4096  # bytes of a String variable in the C struct, terminator included
 
 
@@ -58,7 +59,7 @@ class Model:
     start_time: float = 0.0
     stop_time: float = 2.0
     step_size: float = 5e-5
-    version: str = "0.2.0"
+    version: str = VERSION
 
     def var(self, name: str) -> Var:
         return next(v for v in self.variables if v.name == name)
