@@ -269,7 +269,7 @@ def _extra_sections(scheme="newmark"):
     out = []
     try:
         from .orbit_study import ORBIT_DT
-        from .shooting import orbit_study
+        from .orbit_study import orbit_study
         out.append(("Periodic orbits by shooting, with Floquet stability",
                     orbit_study(scheme=scheme, dt=ORBIT_DT[scheme]).to_markdown()))
     except Exception as exc:  # noqa: BLE001 - the main report must not fail on an extra section

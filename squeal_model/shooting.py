@@ -63,8 +63,9 @@ from .integrate import SimulationError, Stepper, simulate, step_coefficients
 from .modal import ModalBase, default_base
 from .parameters import SCHEMES, IntegrationSettings, ModelParameters, ValidationError, check_range
 
-__all__ = ["PeriodicOrbit", "OrbitGuess", "OrbitStudy", "periodic_orbit", "guess_from_mode", "guess_from_time",
-           "orbit", "orbit_study", "peak_to_peak", "map_determinant_terms", "add_cli", "STUDY_MODES"]
+__all__ = ["PeriodicOrbit", "OrbitGuess", "periodic_orbit", "guess_from_mode", "guess_from_time",
+           "orbit", "peak_to_peak", "map_determinant_terms"]
+
 
 def peak_to_peak(w: np.ndarray, periodic: bool = False) -> float:
     """max - min of samples w, each extremum refined by a parabola through three samples."""
@@ -432,9 +433,3 @@ def orbit(what, base: ModalBase | None = None, params: ModelParameters = ModelPa
         g = guess_from_time(base, params, str(what), duration, dt, scheme)
     return periodic_orbit(base, params, g, dt=dt, name=str(what), scheme=scheme)
 
-
-def __getattr__(name):  # the orbit study and the orbit CLI, re-exported lazily (orbit_study imports this module)
-    if name in ("OrbitStudy", "orbit_study", "add_cli", "cmd_orbit", "STUDY_MODES"):
-        from . import orbit_study as study
-        return getattr(study, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

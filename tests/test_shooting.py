@@ -11,7 +11,8 @@ from squeal_model.contact import creep_stiffness
 from squeal_model.friction import friction_law
 from squeal_model.initial_conditions import initial_state
 from squeal_model.integrate import SC
-from squeal_model.shooting import OrbitGuess, guess_from_mode, orbit, orbit_study, peak_to_peak, periodic_orbit
+from squeal_model.orbit_study import orbit_study
+from squeal_model.shooting import OrbitGuess, guess_from_mode, orbit, peak_to_peak, periodic_orbit
 
 P = ModelParameters()
 OP = P.operating
