@@ -30,7 +30,7 @@ for model in variables.MODELS.values():
 # The core's flags: no FMA contraction, so the library and every FMU binary round alike.
 CFLAGS = ["-O3", "-fno-math-errno", "-ffp-contract=off"]
 sources = ["squeal_model/_kernel.pyx"] + sorted(
-    os.path.relpath(p, HERE) for p in CORE.glob("*.c") if p.name not in ("sq_bogie.c", "sq_curving.c"))
+    os.path.relpath(p, HERE) for p in CORE.glob("*.c") if p.name != "sq_curving.c")
 
 extensions = [
     Extension(

@@ -24,6 +24,16 @@ cdef extern from "sq_var.h":
 cdef extern from "sq_law.h":
     double sq_friction(double s, double kf, double mu0, double kappa, double lam, double *dmu) nogil
 
+cdef extern from "sq_bogie.h":
+    ctypedef struct sq_bogie_params:
+        double semi_wheelbase, contact_distance, wheel_radius, conicity, flangeway_clearance, creep_ratio
+        double static_wheel_load, cg_height, tangent_length, transition_length, curve_length, radius, cant
+        double exit_transition_length, exit_tangent_length
+    ctypedef struct sq_bogie_outputs:
+        double alpha, v_x, n_inner, n_outer, curvature, cant, lateral_acceleration, alpha_trailing
+    int sq_bogie_eval(const sq_bogie_params *p, double x, double speed, sq_bogie_outputs *out) nogil
+    double SQ_BOGIE_GRAVITY
+
 cdef extern from "sq_step.h":
     int SC_LEN
     enum: SC_W, SC_F, SC_WPREV, SC_CV2, SC_U, SC_STEP, SC_STATUS, SC_RFILLED, SC_RSUM
@@ -153,6 +163,42 @@ def friction_many(const double[::1] s, double kf, double mu0, double kappa, doub
     with nogil:
         for i in range(n):
             mu[i] = sq_friction(s[i], kf, mu0, kappa, lam, &dmu[i])
+
+
+BOGIE_GRAVITY = SQ_BOGIE_GRAVITY
+BOGIE_PARAMS = ("semi_wheelbase", "contact_distance", "wheel_radius", "conicity", "flangeway_clearance",
+                "creep_ratio", "static_wheel_load", "cg_height", "tangent_length", "transition_length",
+                "curve_length", "radius", "cant", "exit_transition_length", "exit_tangent_length")
+BOGIE_OUTPUTS = ("alpha", "V_x", "N_inner", "N_outer", "curvature", "cant", "lateral_acceleration",
+                 "alpha_trailing")
+
+
+def bogie_eval(dict params, const double[::1] x, double speed, double[:, ::1] out):
+    """sq_bogie_eval at every x: out[j, i] is output BOGIE_OUTPUTS[j] at x[i]. Returns the first
+    non-zero status (1 bad parameters, 2 bad input), else 0."""
+    cdef sq_bogie_params p
+    p.semi_wheelbase = params["semi_wheelbase"]; p.contact_distance = params["contact_distance"]
+    p.wheel_radius = params["wheel_radius"]; p.conicity = params["conicity"]
+    p.flangeway_clearance = params["flangeway_clearance"]; p.creep_ratio = params["creep_ratio"]
+    p.static_wheel_load = params["static_wheel_load"]; p.cg_height = params["cg_height"]
+    p.tangent_length = params["tangent_length"]; p.transition_length = params["transition_length"]
+    p.curve_length = params["curve_length"]; p.radius = params["radius"]; p.cant = params["cant"]
+    p.exit_transition_length = params["exit_transition_length"]
+    p.exit_tangent_length = params["exit_tangent_length"]
+    cdef sq_bogie_outputs o
+    cdef Py_ssize_t i, n = x.shape[0]
+    cdef int st, first = 0
+    if out.shape[0] != 8 or out.shape[1] != n:
+        raise ValueError("bogie_eval: out must be (8, len(x))")
+    with nogil:
+        for i in range(n):
+            st = sq_bogie_eval(&p, x[i], speed, &o)
+            if st and not first:
+                first = st
+            out[0, i] = o.alpha; out[1, i] = o.v_x; out[2, i] = o.n_inner; out[3, i] = o.n_outer
+            out[4, i] = o.curvature; out[5, i] = o.cant; out[6, i] = o.lateral_acceleration
+            out[7, i] = o.alpha_trailing
+    return first
 
 
 def force(double w, double s0, double inv_v, double load, double f22, double mu0, double kappa, double lam):

@@ -28,7 +28,7 @@ from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
 import numpy as np
 
-from .curving import BogieParameters, Route
+from .curving import BogieParameters, Route, bogie_route_parameters
 from .parameters import ValidationError, check_range
 
 __all__ = ["CurveRun", "write_ssd", "run_curve", "WHEELS", "FLATNESS_MRAD"]
@@ -45,13 +45,7 @@ SSV_NS = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
 
 
 def _bogie_parameters(route: Route, bogie: BogieParameters, speed: float) -> dict:
-    p = {k: getattr(bogie, k) for k in ("semi_wheelbase", "contact_distance", "wheel_radius", "conicity",
-                                         "flangeway_clearance", "creep_ratio", "static_wheel_load", "cg_height")}
-    p.update({k: getattr(route, k) for k in ("tangent_length", "transition_length", "curve_length", "radius",
-                                              "cant", "exit_tangent_length")})
-    p["exit_transition_length"] = -1.0 if route.exit_transition_length is None else route.exit_transition_length
-    p["speed"] = speed
-    return p
+    return {**bogie_route_parameters(route, bogie), "speed": speed}
 
 
 def _wheel_parameters(scheme: str, time_step: float) -> dict:

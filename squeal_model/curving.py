@@ -45,7 +45,10 @@ Eng. Sci. 11(6), 1969; A.H. Wickens, Fundamentals of Rail Vehicle Dynamics, 2003
 D. Thompson, Railway Noise and Vibration, 2009, ch. 9; S. Iwnicki (ed.), Handbook of Railway
 Vehicle Dynamics, 2006 (curving). Equations (1)-(5) are derived here from these linear
 relations; only public excerpts of the books could be checked, no page numbers are claimed.
-The C twin is squeal_model/core/sq_bogie.c (sq_bogie_eval); this module is its reference.
+The one implementation of (1)-(5) is the C core's (core/sq_bogie.c, sq_bogie_eval: what the
+CurvingBogie FMU runs); this module holds the parameters, their checks and the model's
+description, and evaluates the core through the kernel. The slow reference of the tests is
+tests/naive_curving.py.
 """
 from __future__ import annotations
 
@@ -55,14 +58,16 @@ from typing import Optional
 
 import numpy as np
 
+from . import _kernel
+
 from .parameters import ValidationError, _Validated, check_range, from_table, table_problems
 from .variables import CURVING
 
 __all__ = ["GRAVITY", "BogieParameters", "Route", "CurvingOutputs", "curvature", "cant",
-           "angle_of_attack", "load_transfer", "curving_outputs", "constant_curve", "position",
+           "curving_outputs", "constant_curve", "position", "bogie_route_parameters",
            "transition_start", "curve_start", "curve_end"]
 
-GRAVITY = 9.81  # [m/s^2]
+GRAVITY = _kernel.BOGIE_GRAVITY  # g [m/s^2], the core's SQ_BOGIE_GRAVITY
 
 
 @dataclass(frozen=True)
@@ -207,12 +212,16 @@ def curve_end(route: Route) -> float:
     return curve_start(route) + route.curve_length
 
 
-def _shape(x, route):
-    """u(x) in [0, 1]: ramps 0 -> 1 over each transition (a step for length 0), k = u/R, h = u h_t."""
-    def ramp(start, length):
-        return np.clip((x - start) / length, 0.0, 1.0) if length > 0.0 else (x >= start).astype(float)
-    u = ramp(route.tangent_length, route.transition_length)
-    return u - ramp(curve_end(route), route.exit_transition_length) if route.has_exit else u
+def bogie_route_parameters(route: Route, bogie: BogieParameters) -> dict:
+    """The CurvingBogie FMU's parameters (and the core's sq_bogie_params) of a bogie on a route;
+    exit_transition_length -1 where the route has no exit."""
+    p = {k: float(getattr(bogie, k)) for k in ("semi_wheelbase", "contact_distance", "wheel_radius", "conicity",
+                                                "flangeway_clearance", "creep_ratio", "static_wheel_load",
+                                                "cg_height")}
+    p.update({k: float(getattr(route, k)) for k in ("tangent_length", "transition_length", "curve_length", "radius",
+                                                     "cant", "exit_tangent_length")})
+    p["exit_transition_length"] = -1.0 if route.exit_transition_length is None else float(route.exit_transition_length)
+    return p
 
 
 def _positions(x):
@@ -223,37 +232,6 @@ def _positions(x):
     return xa
 
 
-def curvature(x, route: Route) -> np.ndarray:
-    """Track curvature k(x) [1/m] (>= 0: the curve hand does not matter here)."""
-    route.validate()
-    return _shape(_positions(x), route) / route.radius
-
-
-def cant(x, route: Route) -> np.ndarray:
-    """Cant h(x) [m], run in and out linearly over the transitions."""
-    route.validate()
-    return _shape(_positions(x), route) * route.cant
-
-
-def angle_of_attack(k, bogie: BogieParameters):
-    """Leading and trailing angles of attack [rad] at curvature k [1/m], eqs. (1)-(3)."""
-    a, b0, lam = bogie.semi_wheelbase, 0.5 * bogie.contact_distance, bogie.conicity
-    y0, r0, kap = bogie.flangeway_clearance, bogie.wheel_radius, bogie.creep_ratio
-    k = np.asarray(k, dtype=float)
-    num = (kap * a * a + b0 * b0) * k - b0 * lam * y0 / r0
-    den = a * (kap - b0 * lam / r0)
-    s = np.clip(num / den, 0.0, y0 / a)
-    return a * k + s, s - a * k
-
-
-def load_transfer(k, h, speed: float, bogie: BogieParameters):
-    """(Delta_N [N], a_nc [m/s^2]) at curvature k [1/m], cant h [m] and speed [m/s], eq. (4)."""
-    cd = bogie.contact_distance
-    a_nc = speed * speed * np.asarray(k, dtype=float) - GRAVITY * np.asarray(h, dtype=float) / cd
-    m_share = 2.0 * bogie.static_wheel_load / GRAVITY
-    return m_share * a_nc * bogie.cg_height / cd, a_nc
-
-
 def _check_speed(speed):
     p: list[str] = []
     check_range(p, "speed", speed, 0.0, 100.0, lo_open=True, unit="m/s")
@@ -262,15 +240,29 @@ def _check_speed(speed):
     return float(speed)
 
 
-def _outputs(x, k, h, speed, bogie):
-    alpha, alpha_t = angle_of_attack(k, bogie)
-    dn, a_nc = load_transfer(k, h, speed, bogie)
-    n0 = bogie.static_wheel_load
-    out = dict(alpha=alpha, V_x=np.full(np.shape(k), speed), N_inner=n0 - dn, N_outer=n0 + dn,
-               curvature=k, cant=h, lateral_acceleration=a_nc, alpha_trailing=alpha_t)
-    if np.ndim(x) == 0:
-        out = {key: float(v) for key, v in out.items()}
-    return CurvingOutputs(**out)
+def _evaluate(x, speed: float, params: dict) -> CurvingOutputs:
+    """The core's sq_bogie_eval at the positions x (validated parameters, speed and x)."""
+    xa = np.asarray(x, dtype=float)
+    flat = np.ascontiguousarray(xa.reshape(-1))
+    out = np.empty((8, flat.size))
+    status = _kernel.bogie_eval(params, flat, speed, out)
+    if status:  # the Python checks above run first; this is the core's own guard
+        raise ValidationError([f"the core refused the bogie and route (status {status}): {params}"], "curving")
+    if xa.ndim == 0:
+        return CurvingOutputs(**{k: float(out[j, 0]) for j, k in enumerate(_kernel.BOGIE_OUTPUTS)})
+    return CurvingOutputs(**{k: out[j].reshape(xa.shape) for j, k in enumerate(_kernel.BOGIE_OUTPUTS)})
+
+
+def curvature(x, route: Route) -> np.ndarray:
+    """Track curvature k(x) [1/m] (>= 0: the curve hand does not matter here)."""
+    route.validate()
+    return _evaluate(_positions(x), 1.0, bogie_route_parameters(route, BogieParameters())).curvature
+
+
+def cant(x, route: Route) -> np.ndarray:
+    """Cant h(x) [m], run in and out linearly over the transitions."""
+    route.validate()
+    return _evaluate(_positions(x), 1.0, bogie_route_parameters(route, BogieParameters())).cant
 
 
 def curving_outputs(x, speed: float, route: Route, bogie: Optional[BogieParameters] = None) -> CurvingOutputs:
@@ -278,9 +270,7 @@ def curving_outputs(x, speed: float, route: Route, bogie: Optional[BogieParamete
     bogie = (bogie or BogieParameters()).validate()
     route.validate()
     speed = _check_speed(speed)
-    xa = _positions(x)
-    u = _shape(xa, route)
-    return _outputs(x, u / route.radius, u * route.cant, speed, bogie)
+    return _evaluate(_positions(x), speed, bogie_route_parameters(route, bogie))
 
 
 def constant_curve(radius: float, speed: float, cant: float = 0.0,
@@ -292,7 +282,11 @@ def constant_curve(radius: float, speed: float, cant: float = 0.0,
     check_range(p, "cant", cant, 0.0, 0.2, unit="m")
     if p:
         raise ValidationError(p, "curve")
-    return _outputs(0.0, np.float64(1.0 / radius), np.float64(cant), _check_speed(speed), bogie)
+    # a route that is the full curve from x = 0 on (a step at x = 0: no transition)
+    params = bogie_route_parameters(Route(tangent_length=0.0, transition_length=0.0, curve_length=0.0,
+                                          radius=float(radius)), bogie)
+    params["cant"] = float(cant)
+    return _evaluate(0.0, _check_speed(speed), params)
 
 
 def position(t, speed: float, x0: float = 0.0):

@@ -1,4 +1,5 @@
-"""Quasi-static bogie curving (squeal_model.curving) and its C twin (core/sq_bogie.c)."""
+"""Quasi-static bogie curving: squeal_model.curving, the face of the C core (core/sq_bogie.c),
+against closed forms and the slow reference tests/naive_curving.py."""
 import ctypes
 import dataclasses
 import math
@@ -9,9 +10,9 @@ import subprocess
 import numpy as np
 import pytest
 
-from squeal_model.curving import (GRAVITY, BogieParameters, Route, angle_of_attack, cant,
-                                  constant_curve, curvature, curve_end, curve_start,
-                                  curving_outputs, position, transition_start)
+from naive_curving import naive_curving_outputs
+from squeal_model.curving import (GRAVITY, BogieParameters, Route, cant, constant_curve, curvature,
+                                  curve_end, curve_start, curving_outputs, position, transition_start)
 from squeal_model.parameters import ValidationError
 
 THRESHOLD = 5.70e-3  # rad
@@ -91,8 +92,9 @@ def test_monotone_in_curvature():
     n_in = np.array([c.N_inner for c in o])
     assert np.all(np.diff(alpha) > 0.0)
     assert np.all(np.diff(n_in) < 0.0)
-    k = np.linspace(0.0, 0.03, 3001)
-    assert np.all(np.diff(angle_of_attack(k, BOGIE)[0]) > 0.0)
+    ramp = Route(tangent_length=0.0, transition_length=100.0, curve_length=0.0, radius=1 / 0.03)
+    o = curving_outputs(np.linspace(0.0, 100.0, 3001), 10.0, ramp)      # k = 0 ... 0.03 1/m
+    assert np.all(np.diff(o.curvature) > 0.0) and np.all(np.diff(o.alpha) > 0.0)
 
 
 @pytest.mark.parametrize("R", [60.0, 80.0, 100.0, 120.0, 150.0])
@@ -185,7 +187,7 @@ def test_validation_collects_every_problem_and_rejects_bad_speed_and_x():
     assert BOGIE.validate() is BOGIE and ROUTE.validate() is ROUTE
 
 
-# --- the C twin -------------------------------------------------------------------------------
+# --- the C core through its own API (the CurvingBogie FMU's), against the slow reference --------
 
 class CParams(ctypes.Structure):
     _fields_ = [(n, ctypes.c_double) for n in (
@@ -204,9 +206,12 @@ class COutputs(ctypes.Structure):
 def libbogie(tmp_path_factory):
     gcc = shutil.which("gcc")
     assert gcc, "gcc is needed (the package itself is compiled with it)"
-    out = tmp_path_factory.mktemp("sq_bogie") / "libsq_bogie.so"
-    cmd = [gcc, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror", "-shared", "-fPIC",
-           os.path.join(CORE, "sq_bogie.c"), "-o", str(out), "-lm"]
+    from squeal_model.variables import CURVING, c_header
+    tmp = tmp_path_factory.mktemp("sq_bogie")
+    (tmp / "sq_curving_vars.h").write_text(c_header(CURVING))   # the defaults come from the table
+    out = tmp / "libsq_bogie.so"
+    cmd = [gcc, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror", "-shared", "-fPIC", f"-I{tmp}",
+           f"-I{CORE}", os.path.join(CORE, "sq_bogie.c"), "-o", str(out), "-lm"]
     subprocess.run(cmd, check=True, capture_output=True, text=True)
     lib = ctypes.CDLL(str(out))
     lib.sq_bogie_eval.argtypes = [ctypes.POINTER(CParams), ctypes.c_double, ctypes.c_double,
@@ -233,7 +238,7 @@ def test_c_defaults_match_python(libbogie):
     assert libbogie.sq_bogie_check(ctypes.byref(p)) == 0
 
 
-def test_c_matches_python(libbogie):
+def test_the_core_matches_the_slow_reference(libbogie):
     bogies = [BOGIE, BogieParameters(semi_wheelbase=1.25, conicity=0.05, flangeway_clearance=0.007,
                                      cg_height=1.1, static_wheel_load=40e3)]
     routes = []
@@ -252,12 +257,14 @@ def test_c_matches_python(libbogie):
             x = np.concatenate([np.linspace(-10.0, route.length + 10.0, 157),
                                 [transition_start(route), curve_start(route), curve_end(route)]])
             for V in (2.0, 30 / 3.6, 60 / 3.6, 25.0):
-                ref = curving_outputs(x, V, route, bogie)
+                ref = naive_curving_outputs(x, V, route, bogie)
+                lib = curving_outputs(x, V, route, bogie)
                 for i, xi in enumerate(x):
                     assert libbogie.sq_bogie_eval(ctypes.byref(p), float(xi), V, ctypes.byref(out)) == 0
                     for py, c in names:
-                        want, got = getattr(ref, py)[i], getattr(out, c)
+                        want, got = ref[py][i], getattr(out, c)
                         assert got == pytest.approx(want, rel=1e-12, abs=1e-300), (py, route, V, xi)
+                        assert getattr(lib, py)[i] == pytest.approx(want, rel=1e-12, abs=1e-300), (py, route, V)
                     n += 1
     assert n > 10000
 

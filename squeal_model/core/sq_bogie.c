@@ -1,26 +1,30 @@
-/* Quasi-static curving of a two-axle rigid bogie (equations in sq_bogie.h). The order of the
- * floating-point operations follows squeal_model/curving.py so both agree to round-off. */
+/* Quasi-static curving of a two-axle rigid bogie (equations in sq_bogie.h): the one
+ * implementation, which squeal_model.curving calls through the kernel and the CurvingBogie FMU
+ * runs. Its slow reference is tests/naive_curving.py. */
 #include "sq_bogie.h"
 
 #include <math.h>
 
+#include "sq_curving_vars.h"
+
+/* The defaults are the start values of the variable table (squeal_model/variables.py). */
 void sq_bogie_defaults(sq_bogie_params *p)
 {
-    p->semi_wheelbase = 1.0;
-    p->contact_distance = 1.5;
-    p->wheel_radius = 0.43;
-    p->conicity = 0.2;
-    p->flangeway_clearance = 0.004;
-    p->creep_ratio = 0.9;
-    p->static_wheel_load = 51e3;
-    p->cg_height = 1.4;
-    p->tangent_length = 50.0;
-    p->transition_length = 20.0;
-    p->curve_length = 100.0;
-    p->radius = 150.0;
-    p->cant = 0.0;
-    p->exit_transition_length = -1.0;
-    p->exit_tangent_length = 0.0;
+    p->semi_wheelbase = SQ_CURVING_VARS[SQ_CURVING_VR_SEMI_WHEELBASE].start;
+    p->contact_distance = SQ_CURVING_VARS[SQ_CURVING_VR_CONTACT_DISTANCE].start;
+    p->wheel_radius = SQ_CURVING_VARS[SQ_CURVING_VR_WHEEL_RADIUS].start;
+    p->conicity = SQ_CURVING_VARS[SQ_CURVING_VR_CONICITY].start;
+    p->flangeway_clearance = SQ_CURVING_VARS[SQ_CURVING_VR_FLANGEWAY_CLEARANCE].start;
+    p->creep_ratio = SQ_CURVING_VARS[SQ_CURVING_VR_CREEP_RATIO].start;
+    p->static_wheel_load = SQ_CURVING_VARS[SQ_CURVING_VR_STATIC_WHEEL_LOAD].start;
+    p->cg_height = SQ_CURVING_VARS[SQ_CURVING_VR_CG_HEIGHT].start;
+    p->tangent_length = SQ_CURVING_VARS[SQ_CURVING_VR_TANGENT_LENGTH].start;
+    p->transition_length = SQ_CURVING_VARS[SQ_CURVING_VR_TRANSITION_LENGTH].start;
+    p->curve_length = SQ_CURVING_VARS[SQ_CURVING_VR_CURVE_LENGTH].start;
+    p->radius = SQ_CURVING_VARS[SQ_CURVING_VR_RADIUS].start;
+    p->cant = SQ_CURVING_VARS[SQ_CURVING_VR_CANT].start;
+    p->exit_transition_length = SQ_CURVING_VARS[SQ_CURVING_VR_EXIT_TRANSITION_LENGTH].start;
+    p->exit_tangent_length = SQ_CURVING_VARS[SQ_CURVING_VR_EXIT_TANGENT_LENGTH].start;
 }
 
 static int is_finite_(double v) { return isfinite(v) ? 1 : 0; }

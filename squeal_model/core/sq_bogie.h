@@ -1,6 +1,7 @@
 /* Quasi-static curving of a two-axle rigid bogie: the inputs alpha, V_x, N of the squeal model
- * for the LEADING axle at track position x [m] and speed V [m/s] (C twin of
- * squeal_model/curving.py, its reference implementation; equations and references there).
+ * for the LEADING axle at track position x [m] and speed V [m/s]. The one implementation:
+ * squeal_model/curving.py is its Python face (the model's description and references are
+ * there), tests/naive_curving.py its slow reference.
  *
  * Route: tangent (L0), clothoid entry transition (Lt: curvature and cant linear in x), circular
  * curve (Lc, radius R, cant h_t), optional exit transition (Le) and tangent. With
@@ -55,7 +56,7 @@ typedef struct {
     double alpha_trailing;          /* angle of attack of the trailing axle [rad] */
 } sq_bogie_outputs;
 
-/* The defaults of squeal_model.curving.BogieParameters() and Route(). */
+/* The defaults: the variable table's start values (BogieParameters() and Route()). */
 void sq_bogie_defaults(sq_bogie_params *p);
 
 /* SQ_BOGIE_OK, or SQ_BOGIE_BAD_PARAMS for a non-finite or impossible parameter (radius <= 0,
