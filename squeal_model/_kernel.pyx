@@ -92,9 +92,21 @@ cdef extern from "sq_fft.h":
     void sq_fft_power(const sq_fft *p, const double *x, double *out)
 
 cdef extern from "sq_monitor.h":
+    ctypedef struct sq_radiation_params:
+        double rho0, c0, wheel_mass, radius, area
+        int band_x_lo, band_x_hi
+    int SQ_RADIATION_BAND_X_LO, SQ_RADIATION_BAND_X_HI
     int sq_radiation_weights(int nm, const char *const *names, const double *freq_hz, const double *zeta,
-                             const double *mass, const double *phi, int n, double fs, double *wz, double *wa)
+                             const double *mass, const double *phi, const sq_radiation_params *rp, int n, double fs,
+                             double *wz, double *wa)
     double sq_peak_frequency(const double *power, int nl, double df, double f_min)
+    double sq_a_weighting_db(double f) nogil
+    double sq_radiation_efficiency(int kind, int nd, double f, double c0, double radius) nogil
+    double sq_radiation_surface_share(int kind, double mass, double phi, double wheel_mass)
+    double sq_radiation_share(int nm, const int *kind, const int *nd, const double *g, const double *freq_hz,
+                              const double *zeta, const double *mass, const double *phi,
+                              const sq_radiation_params *rp, double f, double *num) nogil
+    void sq_mode_family(const char *name, int *kind, int *nd)
 
 cdef extern from "sq_wheel.h":
     ctypedef struct sq_case:
@@ -311,21 +323,74 @@ def peak_frequency(const double[::1] power, double df, double f_min=50.0):
     return sq_peak_frequency(&power[0], power.shape[0], df, f_min)
 
 
-def radiation_weights(names, const double[::1] f, const double[::1] zeta, const double[::1] m, const double[::1] phi, int n, double fs):
-    """(wz, wa) line weights of the monitor's sound power (sq_monitor.h)."""
+RADIATION_BANDS_X = (SQ_RADIATION_BAND_X_LO, SQ_RADIATION_BAND_X_HI)
+
+
+cdef sq_radiation_params _rp(tuple constants):
+    """(rho0 [kg/m^3], c0 [m/s], M_w [kg], a [m], S [m^2], band x_lo, band x_hi) -> the C struct."""
+    cdef sq_radiation_params rp
+    rp.rho0, rp.c0, rp.wheel_mass, rp.radius, rp.area = constants[0], constants[1], constants[2], constants[3], \
+        constants[4]
+    rp.band_x_lo, rp.band_x_hi = constants[5], constants[6]
+    return rp
+
+
+def radiation_weights(names, const double[::1] f, const double[::1] zeta, const double[::1] m, const double[::1] phi,
+                      int n, double fs, tuple constants):
+    """(wz, wa) line weights of the monitor's sound power (sq_monitor.h); constants as in _rp."""
     import numpy as np
     cdef int nm = f.shape[0]
     enc = [s.encode() for s in names]
     cdef const char **cn = <const char **>malloc(sizeof(char *) * nm)
     wz, wa = np.zeros(n // 2 + 1), np.zeros(n // 2 + 1)
     cdef double[::1] a = wz, b = wa
+    cdef sq_radiation_params rp = _rp(constants)
     for i in range(nm):
         cn[i] = enc[i]
-    rc = sq_radiation_weights(nm, cn, &f[0], &zeta[0], &m[0], &phi[0], n, fs, &a[0], &b[0])
+    rc = sq_radiation_weights(nm, cn, &f[0], &zeta[0], &m[0], &phi[0], &rp, n, fs, &a[0], &b[0])
     free(cn)
     if rc != 0:
         raise ValueError("bad radiation weights input")
     return wz, wa
+
+
+def mode_family(str name):
+    """(kind 0 axial, 1 radial, 2 circumferential, 3 rigid; nodal diameters) of a mode name."""
+    cdef int kind = 0, nd = 0
+    enc = name.encode()
+    sq_mode_family(enc, &kind, &nd)
+    return kind, nd
+
+
+def a_weighting_db(const double[::1] f, double[::1] out):
+    cdef Py_ssize_t i
+    with nogil:
+        for i in range(f.shape[0]):
+            out[i] = sq_a_weighting_db(f[i])
+
+
+def radiation_efficiency(const double[::1] f, int kind, int nd, double c0, double radius, double[::1] out):
+    cdef Py_ssize_t i
+    with nogil:
+        for i in range(f.shape[0]):
+            out[i] = sq_radiation_efficiency(kind, nd, f[i], c0, radius)
+
+
+def surface_share(int kind, double mass, double phi, double wheel_mass):
+    return sq_radiation_surface_share(kind, mass, phi, wheel_mass)
+
+
+def radiation_share(const int[::1] kind, const int[::1] nd, const double[::1] g, const double[::1] fr,
+                    const double[::1] zeta, const double[::1] m, const double[::1] phi, tuple constants,
+                    const double[::1] f, double[:, ::1] num, double[::1] y2):
+    """num[k, i] = sigma_i g_i |H_i|^2 and y2[k] = |Y|^2 at the frequencies f[k] (sq_radiation_share)."""
+    cdef sq_radiation_params rp = _rp(constants)
+    cdef Py_ssize_t k
+    cdef int nm = fr.shape[0]
+    with nogil:
+        for k in range(f.shape[0]):
+            y2[k] = sq_radiation_share(nm, &kind[0], &nd[0], &g[0], &fr[0], &zeta[0], &m[0], &phi[0], &rp, f[k],
+                                       &num[k, 0])
 
 
 cdef class Kernel:

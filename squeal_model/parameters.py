@@ -145,14 +145,16 @@ class OperatingPoint(_Validated):
     """Operating conditions of the inner leading wheel in a right curve.
 
     speed:           rolling speed V_x [m/s] (0, 100]
-    angle_of_attack: angle of attack alpha [rad] [-0.2, 0.2]
+    angle_of_attack: angle of attack alpha [rad] [-0.1, 0.1]
     normal_load:     normal load N per wheel [N] (0, 1e6]
 
-    (The FMU's inputs also take V_x <= 0 and N <= 0, rolling backwards and wheel lift; the
-    library's relative form of the equations needs both positive.)
+    (The FMU's inputs also take V_x <= 0, N <= 0 and |alpha| up to 0.2 rad, rolling backwards,
+    wheel lift and large transients; the library's runs start from the quasi-static point plus
+    a Table 3 disturbance, which the core defines for V_x >= min_speed, N > 0 and
+    |alpha| <= 0.1 rad.)
     """
     speed: float = from_table(WHEEL, "rolling_speed", lo=0.0, lo_open=True)
-    angle_of_attack: float = from_table(WHEEL, "angle_of_attack")
+    angle_of_attack: float = from_table(WHEEL, "angle_of_attack", lo=-0.1, hi=0.1)
     normal_load: float = from_table(WHEEL, "normal_load", lo=0.0, lo_open=True)
 
     def problems(self, prefix=""):

@@ -38,16 +38,23 @@ exact mid-band 1000 * 10^(x/10) Hz, edges at 10^(+-1/20)); A-weighting per IEC 6
     A(f) = 20 log10 R_A(f) + 2.00 dB,  applied line by line.
 
 Levels: L_W = 10 log10(W / 1e-12 W) dB re 1 pW; L_WA the same with the A-weighted power.
+
+One implementation: the per-mode shares, efficiencies, families, A-weighting and the FMU
+monitor's line weights are the C core's (core/sq_monitor.h), called through the kernel; the
+constants come from the variable table (the FMU's air_density, sound_speed, wheel_mass,
+wheel_radius, hub_radius). This module adds the bands, the spectra of a run and the result
+objects. The tests' slow numpy reference is tests/naive_radiation.py.
 """
 from __future__ import annotations
 
 import math
-import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .parameters import ValidationError, _Validated, check_range
+from . import _kernel
+from .parameters import ValidationError, _Validated, check_range, from_table, table_problems
+from .variables import WHEEL
 
 __all__ = ["RadiationParameters", "SoundPower", "SignalLevelEstimator", "a_weighting_db", "third_octave_bands",
            "mode_family", "radiation_efficiency", "ModalRadiation", "sound_power", "sound_power_level_from_signal",
@@ -70,30 +77,34 @@ class RadiationParameters(_Validated):
     radiating_area: S [m^2]; None gives both faces of the annulus 2 pi (a^2 - a_hub^2)
     band_min_hz, band_max_hz: nominal centres of the lowest and highest bands [Hz]
     """
-    air_density: float = 1.21
-    sound_speed: float = 343.0
-    wheel_mass: float = 300.0
-    wheel_radius: float = 0.43
-    hub_radius: float = 0.1
+    air_density: float = from_table(WHEEL, "air_density")
+    sound_speed: float = from_table(WHEEL, "sound_speed")
+    wheel_mass: float = from_table(WHEEL, "wheel_mass")
+    wheel_radius: float = from_table(WHEEL, "wheel_radius")
+    hub_radius: float = from_table(WHEEL, "hub_radius")
     radiating_area: float | None = None
-    band_min_hz: float = 50.0
-    band_max_hz: float = 10000.0
+    band_min_hz: float = NOMINAL_CENTRES_HZ[_kernel.RADIATION_BANDS_X[0] + 16]  # the core's monitor bands
+    band_max_hz: float = NOMINAL_CENTRES_HZ[_kernel.RADIATION_BANDS_X[1] + 16]
 
     @property
     def area(self) -> float:
         """Radiating area S [m^2]."""
         if self.radiating_area is not None:
             return float(self.radiating_area)
-        return 2.0 * math.pi * (self.wheel_radius ** 2 - self.hub_radius ** 2)
+        return 2.0 * math.pi * (self.wheel_radius * self.wheel_radius - self.hub_radius * self.hub_radius)
+
+    @property
+    def constants(self) -> tuple:
+        """(rho0, c0, M_w, a, S, band x_lo, band x_hi) for the core's sq_radiation_params."""
+        x = [NOMINAL_CENTRES_HZ.index(v) - 16 for v in (self.band_min_hz, self.band_max_hz)]
+        return (float(self.air_density), float(self.sound_speed), float(self.wheel_mass), float(self.wheel_radius),
+                self.area, x[0], x[1])
 
     def problems(self, prefix=""):
-        p: list[str] = []
-        check_range(p, prefix + "air_density", self.air_density, 0.0, 10.0, lo_open=True, unit="kg/m^3")
-        check_range(p, prefix + "sound_speed", self.sound_speed, 100.0, 2000.0, unit="m/s")
-        check_range(p, prefix + "wheel_mass", self.wheel_mass, 1.0, 1e4, unit="kg")
-        check_range(p, prefix + "wheel_radius", self.wheel_radius, 0.05, 5.0, lo_open=True, unit="m")
-        check_range(p, prefix + "hub_radius", self.hub_radius, 0.0, float(self.wheel_radius)
-                    if isinstance(self.wheel_radius, (int, float)) else None, hi_open=True, unit="m")
+        p = table_problems(self, prefix)
+        if not p and self.hub_radius >= self.wheel_radius:
+            p.append(f"{prefix}hub_radius = {self.hub_radius!r} m is outside the allowed range "
+                     f"[0, wheel_radius = {self.wheel_radius!r} m)")
         if self.radiating_area is not None:
             check_range(p, prefix + "radiating_area", self.radiating_area, 0.0, 100.0, lo_open=True, unit="m^2")
         for name in ("band_min_hz", "band_max_hz"):
@@ -107,12 +118,13 @@ class RadiationParameters(_Validated):
 
 
 def a_weighting_db(f) -> np.ndarray:
-    """A-weighting A(f) of IEC 61672-1 [dB] at frequencies f [Hz] (-inf at 0 Hz)."""
-    f2 = np.asarray(f, dtype=float) ** 2
+    """A-weighting A(f) of IEC 61672-1 [dB] at frequencies f [Hz] (-inf at 0 Hz; the core's)."""
+    fa = np.asarray(f, dtype=float)
+    flat = np.ascontiguousarray(fa.reshape(-1))
+    out = np.empty_like(flat)
     with np.errstate(divide="ignore"):
-        ra = (12194.0 ** 2 * f2 ** 2) / ((f2 + 20.6 ** 2) * np.sqrt((f2 + 107.7 ** 2) * (f2 + 737.9 ** 2))
-                                         * (f2 + 12194.0 ** 2))
-        return 20.0 * np.log10(ra) + 2.0
+        _kernel.a_weighting_db(flat, out)
+    return out.reshape(fa.shape)
 
 
 def third_octave_bands(f_min: float = 50.0, f_max: float = 10000.0):
@@ -124,27 +136,24 @@ def third_octave_bands(f_min: float = 50.0, f_max: float = 10000.0):
     return nominal[keep], mid, mid * 10.0 ** (-1.0 / 20.0), mid * 10.0 ** (1.0 / 20.0)
 
 
-_NAME = re.compile(r"^(\d+)([LRC])(\d+)$")
+FAMILIES = ("axial", "radial", "circumferential", "rigid")  # the core's kinds 0 .. 3
 
 
 def mode_family(name: str):
     """(kind, n nodal diameters) from a mode name: ``mLn`` axial, ``mRn`` radial,
     ``mCn`` circumferential, ``WS*`` rigid wheelset; anything else: axial with n = 0."""
-    m = _NAME.match(name)
-    if m:
-        return {"L": "axial", "R": "radial", "C": "circumferential"}[m.group(2)], int(m.group(3))
-    if name.upper().startswith("WS"):
-        return "rigid", 0
-    return "axial", 0
+    kind, n = _kernel.mode_family(str(name))
+    return FAMILIES[kind], n
 
 
 def radiation_efficiency(f, kind: str, n: int, params: RadiationParameters = RadiationParameters()) -> np.ndarray:
-    """sigma(f) [-] of a mode of the given kind with n nodal diameters (module docstring)."""
-    f = np.asarray(f, dtype=float)
-    fc = (n + 1) * params.sound_speed / (2.0 * math.pi * params.wheel_radius)
-    p = 2 * n + 4 if kind in ("axial", "rigid") else 2 * n + 2
-    with np.errstate(divide="ignore", over="ignore"):
-        return np.where(f > 0, 1.0 / (1.0 + (fc / np.where(f > 0, f, 1.0)) ** p), 0.0)
+    """sigma(f) [-] of a mode of the given kind with n nodal diameters (module docstring; 0 at f <= 0)."""
+    fa = np.asarray(f, dtype=float)
+    flat = np.ascontiguousarray(fa.reshape(-1))
+    out = np.empty_like(flat)
+    _kernel.radiation_efficiency(flat, FAMILIES.index(kind), int(n), float(params.sound_speed),
+                                 float(params.wheel_radius), out)
+    return out.reshape(fa.shape)
 
 
 def _power_spectrum(x: np.ndarray, dt: float):
@@ -239,10 +248,11 @@ class ModalRadiation:
         params.validate()
         self.base, self.params = base, params
         self.families = [mode_family(nm) for nm in base.names]
+        self._kind = np.array([FAMILIES.index(k) for k, _ in self.families], dtype=np.int32)
+        self._nd = np.array([n for _, n in self.families], dtype=np.int32)
         if surface_mean_square is None:
-            g = base.modal_mass / params.wheel_mass
-            rigid = np.array([k == "rigid" for k, _ in self.families])
-            g = np.where(rigid, base.phi ** 2, g)
+            g = np.array([_kernel.surface_share(int(k), float(m), float(ph), float(params.wheel_mass))
+                          for k, m, ph in zip(self._kind, base.modal_mass, base.phi)])
         else:
             g = np.asarray(surface_mean_square, dtype=float)
             if g.shape != (base.n_modes,) or not np.all(np.isfinite(g) & (g >= 0)):
@@ -261,13 +271,16 @@ class ModalRadiation:
 
     def modal_share(self, f) -> np.ndarray:
         """rho0 c0 S sigma_i g_i |H_i|^2 / |Y|^2 [W per (m/s)^2 of contact velocity], shape (len(f), n)."""
-        f = np.atleast_1d(np.asarray(f, dtype=float))
+        f = np.ascontiguousarray(np.atleast_1d(np.asarray(f, dtype=float)))
         b = self.base
-        w = 2.0 * np.pi * f[:, None]
+        num = np.empty((len(f), b.n_modes))
+        y2 = np.empty(len(f))
+        _kernel.radiation_share(self._kind, self._nd, np.ascontiguousarray(self.g, dtype=float),
+                                np.ascontiguousarray(b.frequency_hz), np.ascontiguousarray(b.damping_ratio),
+                                np.ascontiguousarray(b.modal_mass), np.ascontiguousarray(b.phi), self.params.constants,
+                                f, num, y2)
         with np.errstate(divide="ignore", invalid="ignore"):
-            H = 1j * w * b.phi / (b.modal_mass * (b.omega ** 2 - w ** 2 + 2j * b.damping_ratio * b.omega * w))
-            Y = np.sum(b.phi * H, axis=1, keepdims=True)
-            share = self.rho_c_s * self.sigma(f) * self.g * np.abs(H) ** 2 / np.abs(Y) ** 2
+            share = self.rho_c_s * num / y2[:, None]
         share[~np.isfinite(share)] = 0.0
         return share
 
@@ -368,11 +381,11 @@ def sound_power(result, window: float = 1.25, params: RadiationParameters = Radi
 
 
 class SignalLevelEstimator:
-    """Fast L_WA (or L_W) of fixed-length contact-velocity buffers, for the FMU.
+    """Fast L_WA (or L_W) of fixed-length contact-velocity buffers: the FMU monitor's weights.
 
-    Precomputes, for ``n_samples`` samples at ``fs`` [Hz], the weight of every FFT line
-    w_k = rho0 c0 S R(f_k) 10^(A(f_k)/10) (0 outside the bands) and the Hann window, so a
-    call is one real FFT and one dot product: L = 10 log10(sum_k w_k P_k / 1e-12).
+    Takes, for ``n_samples`` samples at ``fs`` [Hz], the core's weight of every FFT line
+    w_k = rho0 c0 S R(f_k) 10^(A(f_k)/10) s_k / P_ref (0 outside the bands; sq_radiation_weights)
+    and the Hann window, so a call is one real FFT and one dot product: L = 10 log10(sum_k w_k |X_k|^2).
     """
 
     def __init__(self, n_samples: int, fs: float, base=None, params: RadiationParameters = RadiationParameters(),
@@ -387,18 +400,14 @@ class SignalLevelEstimator:
             raise ValidationError(p, "sound power estimator")
         self.model = _model(base, params)
         self.n, self.fs = int(n_samples), float(fs)
-        freq = np.fft.rfftfreq(self.n, 1.0 / self.fs)
-        inside = self.model.band_index(freq) >= 0
-        wts = self.model.modal_share(freq).sum(axis=1) * inside
-        if weighting == "A":
-            wts = wts * 10.0 ** (a_weighting_db(np.where(freq > 0, freq, 1.0)) / 10.0)
-        win = np.hanning(self.n)
-        scale = np.full(len(freq), 2.0 / (self.n * np.sum(win * win)))
-        scale[0] /= 2.0
-        if self.n % 2 == 0:
-            scale[-1] /= 2.0
-        self.window = win
-        self.weights = wts * scale / P_REF
+        b = self.model.base
+        wz, wa = _kernel.radiation_weights(list(b.names), np.ascontiguousarray(b.frequency_hz),
+                                           np.ascontiguousarray(b.damping_ratio), np.ascontiguousarray(b.modal_mass),
+                                           np.ascontiguousarray(b.phi), self.n, self.fs, params.constants)
+        # the core's monitor weights undo its 50 us block mean (1/sinc^2); a buffer of samples has none
+        box = np.sinc(np.fft.rfftfreq(self.n, 1.0 / self.fs) / self.fs) ** 2
+        self.window = np.hanning(self.n)
+        self.weights = (wa if weighting == "A" else wz) * box
 
     def __call__(self, ud) -> float:
         """Sound power level of the buffer [dB re 1 pW]; -inf for a buffer without vibration."""

@@ -126,6 +126,12 @@ WHEEL_VARIABLES = (
     _r("monitor_window", "parameter", 0.05, "s", 0.001, 1.0, "Sliding window of the rms and frequency monitor [s]"),
     _r("monitor_update_interval", "parameter", 0.01, "s", 0.0, 1.0, "Update interval of squeal_frequency [s]"),
     _r("squeal_threshold", "parameter", 1e-3, "m/s", 0.0, 10.0, "RMS contact velocity above which squeal_active [m/s]"),
+    _r("air_density", "parameter", 1.21, "kg/m3", 0.0, 10.0, "Air density rho0 of the radiation model [kg/m^3]",
+       lo_open=True),
+    _r("sound_speed", "parameter", 343.0, "m/s", 100.0, 2000.0, "Speed of sound c0 of the radiation model [m/s]"),
+    _r("wheel_mass", "parameter", 300.0, "kg", 1.0, 1e4, "Vibrating mass M_w of the wheel (radiation model) [kg]"),
+    _r("hub_radius", "parameter", 0.1, "m", 0.0, 5.0, "Inner radius of the radiating web, below wheel_radius: "
+                                                     "S = 2 pi (wheel_radius^2 - hub_radius^2) [m]", hi_open=True),
     _s("modal_base_file", "", "Modal base CSV path; empty for the built-in base"),
     _s("initial_condition", "V_0.01", "quasi_static, a Table 3 case name (e.g. V_0.01, 0L2) or custom"),
     _s("initial_kind", "velocity", "Custom initial condition: velocity, displacement or modal",
@@ -190,7 +196,7 @@ MODELS = {WHEEL.identifier: WHEEL, CURVING.identifier: CURVING}
 # SI base-unit exponents of every unit used (FMI BaseUnit attributes).
 UNITS = {"1": {}, "s": {"s": 1}, "m": {"m": 1}, "m/s": {"m": 1, "s": -1}, "N": {"kg": 1, "m": 1, "s": -2},
          "Pa": {"kg": 1, "m": -1, "s": -2}, "rad": {"rad": 1}, "Hz": {"s": -1}, "dB": {},
-         "m/s2": {"m": 1, "s": -2}, "kg": {"kg": 1}, "N/m": {"kg": 1, "s": -2}, "1/m": {"m": -1}}
+         "m/s2": {"m": 1, "s": -2}, "kg": {"kg": 1}, "kg/m3": {"kg": 1, "m": -3}, "N/m": {"kg": 1, "s": -2}, "1/m": {"m": -1}}
 
 _TYPES = {"Real": "SQ_REAL", "Boolean": "SQ_BOOLEAN", "String": "SQ_STRING"}
 _CAUS = {"input": "SQ_INPUT", "output": "SQ_OUTPUT", "parameter": "SQ_PARAMETER"}

@@ -51,14 +51,14 @@ def test_core_kalker_interpolation_equals_the_reference():
             assert _kernel.kalker_c22(kalker_table(), g, nu) == pytest.approx(naive_contact.kalker_c22(g, nu), rel=1e-13)
 
 
-def test_monitor_sound_power_weights_equal_radiation_py(base):
-    from squeal_model.radiation import SignalLevelEstimator
+def test_monitor_sound_power_weights_equal_the_slow_reference(base):
+    from naive_radiation import line_weights
+    from squeal_model.radiation import RadiationParameters
     for n, fs in ((1000, 20_000.0), (997, 20_000.0), (512, 100_000.0)):
         wz, wa = _kernel.radiation_weights(list(base.names), base.frequency_hz, base.damping_ratio, base.modal_mass,
-                                           base.phi, n, fs)
-        box = np.sinc(np.fft.rfftfreq(n, 1.0 / fs) / fs) ** 2
+                                           base.phi, n, fs, RadiationParameters().constants)
         for w, weighting in ((wz, "Z"), (wa, "A")):
-            ref = SignalLevelEstimator(n, fs, base, weighting=weighting).weights / box
+            ref = line_weights(base, n, fs, weighting)
             inside = ref > 0
             assert np.array_equal(inside, w > 0) or np.sum(inside != (w > 0)) <= 2  # band-edge lines
             both = inside & (w > 0)

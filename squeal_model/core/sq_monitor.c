@@ -9,11 +9,6 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-#define RHO0 1.21
-#define C0 343.0
-#define WHEEL_MASS 300.0
-#define WHEEL_RADIUS 0.43
-#define HUB_RADIUS 0.1
 #define P_REF 1e-12
 
 void sq_hann(int n, double *w)
@@ -62,24 +57,62 @@ void sq_mode_family(const char *name, int *kind, int *nd)
     if (toupper((unsigned char)name[0]) == 'W' && toupper((unsigned char)name[1]) == 'S') *kind = 3;
 }
 
-static double a_weight_power(double f)
+double sq_a_weighting_db(double f)
 {
     double f2 = f * f;
     double ra = (12194.0 * 12194.0 * f2 * f2)
                 / ((f2 + 20.6 * 20.6) * sqrt((f2 + 107.7 * 107.7) * (f2 + 737.9 * 737.9)) * (f2 + 12194.0 * 12194.0));
-    double db = 20.0 * log10(ra) + 2.0;
-    return pow(10.0, db / 10.0);
+    return 20.0 * log10(ra) + 2.0;
+}
+
+static double a_weight_power(double f) { return pow(10.0, sq_a_weighting_db(f) / 10.0); }
+
+double sq_radiation_efficiency(int kind, int nd, double f, double c0, double radius)
+{
+    if (!(f > 0.0)) return 0.0;
+    double fc = (nd + 1) * c0 / (2.0 * M_PI * radius);
+    int p = (kind == 0 || kind == 3) ? 2 * nd + 4 : 2 * nd + 2;
+    return 1.0 / (1.0 + pow(fc / f, p));
+}
+
+double sq_radiation_surface_share(int kind, double mass, double phi, double wheel_mass)
+{
+    return kind == 3 ? phi * phi : mass / wheel_mass;
+}
+
+double sq_radiation_share(int nm, const int *kind, const int *nd, const double *g, const double *freq_hz,
+                          const double *zeta, const double *mass, const double *phi, const sq_radiation_params *rp,
+                          double f, double *num)
+{
+    double w = 2.0 * M_PI * f, yr = 0.0, yi = 0.0;
+    for (int i = 0; i < nm; ++i) {          /* Y = sum Phi_i H_i */
+        double wi = 2.0 * M_PI * freq_hz[i];
+        double dr = mass[i] * (wi * wi - w * w), di = mass[i] * 2.0 * zeta[i] * wi * w;
+        double den = dr * dr + di * di;     /* H = i w phi / (dr + i di) */
+        double hr = w * phi[i] * di / den, hi = w * phi[i] * dr / den;
+        yr += phi[i] * hr;
+        yi += phi[i] * hi;
+        double sigma = sq_radiation_efficiency(kind[i], nd[i], f, rp->c0, rp->radius);
+        num[i] = sigma * g[i] * (hr * hr + hi * hi);
+    }
+    return yr * yr + yi * yi;
 }
 
 int sq_radiation_weights(int nm, const char *const *names, const double *freq_hz, const double *zeta,
-                         const double *mass, const double *phi, int n, double fs, double *wz, double *wa)
+                         const double *mass, const double *phi, const sq_radiation_params *rp, int n, double fs,
+                         double *wz, double *wa)
 {
-    if (nm < 1 || n < 2 || !(fs > 0.0)) return -1;
-    /* third-octave bands 50 Hz .. 10 kHz: x = -13 .. 10 (nominal 50 ... 10000) */
-    const int x_lo = -13, x_hi = 10;
-    double band_lo = 1000.0 * pow(10.0, x_lo / 10.0) * pow(10.0, -1.0 / 20.0);
-    double band_hi = 1000.0 * pow(10.0, x_hi / 10.0) * pow(10.0, 1.0 / 20.0);
-    double rho_c_s = RHO0 * C0 * (2.0 * M_PI * (WHEEL_RADIUS * WHEEL_RADIUS - HUB_RADIUS * HUB_RADIUS));
+    if (nm < 1 || nm > SQ_RADIATION_MAX_MODES || n < 2 || !(fs > 0.0)) return -1;
+    int kind[SQ_RADIATION_MAX_MODES], nd[SQ_RADIATION_MAX_MODES];
+    double g[SQ_RADIATION_MAX_MODES], num[SQ_RADIATION_MAX_MODES];
+    for (int i = 0; i < nm; ++i) {
+        sq_mode_family(names ? names[i] : NULL, &kind[i], &nd[i]);
+        g[i] = sq_radiation_surface_share(kind[i], mass[i], phi[i], rp->wheel_mass);
+    }
+    /* third-octave bands x = band_x_lo .. band_x_hi (nominal 1000 * 10^(x/10) Hz) */
+    double band_lo = 1000.0 * pow(10.0, rp->band_x_lo / 10.0) * pow(10.0, -1.0 / 20.0);
+    double band_hi = 1000.0 * pow(10.0, rp->band_x_hi / 10.0) * pow(10.0, 1.0 / 20.0);
+    double rho_c_s = rp->rho0 * rp->c0 * rp->area;
     double sum_w2 = 0.0;
     for (int j = 0; j < n; ++j) {
         double w = 0.5 - 0.5 * cos(2.0 * M_PI * j / (n - 1));
@@ -93,24 +126,9 @@ int sq_radiation_weights(int nm, const char *const *names, const double *freq_hz
         if (n % 2 == 0 && k == n / 2) scale /= 2.0;
         double total = 0.0;
         if (f >= band_lo && f < band_hi && f > 0.0) {
-            double w = 2.0 * M_PI * f, yr = 0.0, yi = 0.0;
+            double y2 = sq_radiation_share(nm, kind, nd, g, freq_hz, zeta, mass, phi, rp, f, num);
             double share_num = 0.0;
-            for (int i = 0; i < nm; ++i) {          /* Y = sum Phi_i H_i */
-                double wi = 2.0 * M_PI * freq_hz[i];
-                double dr = mass[i] * (wi * wi - w * w), di = mass[i] * 2.0 * zeta[i] * wi * w;
-                double den = dr * dr + di * di;     /* H = i w phi / (dr + i di) */
-                double hr = w * phi[i] * di / den, hi = w * phi[i] * dr / den;
-                yr += phi[i] * hr;
-                yi += phi[i] * hi;
-                int kind, nd;
-                sq_mode_family(names ? names[i] : NULL, &kind, &nd);
-                double fc = (nd + 1) * C0 / (2.0 * M_PI * WHEEL_RADIUS);
-                int p = (kind == 0 || kind == 3) ? 2 * nd + 4 : 2 * nd + 2;
-                double sigma = 1.0 / (1.0 + pow(fc / f, p));
-                double g = kind == 3 ? phi[i] * phi[i] : mass[i] / WHEEL_MASS;
-                share_num += sigma * g * (hr * hr + hi * hi);
-            }
-            double y2 = yr * yr + yi * yi;
+            for (int i = 0; i < nm; ++i) share_num += num[i];
             total = y2 > 0.0 ? rho_c_s * share_num / y2 : 0.0;
             if (!isfinite(total)) total = 0.0;
         }

@@ -16,12 +16,27 @@
  *     L = 10 log10(W) dB re 1 pW, floored at 0.
  * Mode families from the names: "mLn" axial (p = 2n + 4), "mRn" radial and "mCn"
  * circumferential (p = 2n + 2), "WS*" rigid (n = 0, p = 4), anything else axial with n = 0.
- * Radiation constants: rho0 = 1.21 kg/m^3, c0 = 343 m/s, M_w = 300 kg, a = 0.43 m,
- * S = 2 pi (a^2 - 0.1^2) m^2 (the defaults of radiation.RadiationParameters; a test compares
- * these weights with radiation.py's).
+ * The radiation constants (rho0, c0, M_w, a, S) come with sq_radiation_params: in the FMU the
+ * parameters air_density, sound_speed, wheel_mass, wheel_radius and hub_radius (S = 2 pi
+ * (a^2 - a_hub^2), the variable table's defaults); in the library radiation.RadiationParameters,
+ * whose per-mode shares, efficiencies, families and A-weighting are these functions.
  */
 #ifndef SQ_MONITOR_H
 #define SQ_MONITOR_H
+
+/* The bands of the monitor: 50 Hz (x = -13) to 10 kHz (x = 10). */
+#define SQ_RADIATION_BAND_X_LO (-13)
+#define SQ_RADIATION_BAND_X_HI 10
+#define SQ_RADIATION_MAX_MODES 2000
+
+typedef struct {
+    double rho0;        /* air density [kg/m^3] */
+    double c0;          /* speed of sound [m/s] */
+    double wheel_mass;  /* M_w [kg] */
+    double radius;      /* a, the wheel's radius [m] */
+    double area;        /* S, the radiating area [m^2] */
+    int band_x_lo, band_x_hi;   /* third-octave bands x: nominal 1000 * 10^(x/10) Hz */
+} sq_radiation_params;
 
 /* 1/2 - 1/2 cos(2 pi j / (n - 1)), numpy.hanning. */
 void sq_hann(int n, double *w);
@@ -32,7 +47,23 @@ double sq_peak_frequency(const double *power, int nl, double df, double f_min);
 /* Weights wz (L_W) and wa (L_WA) of the n/2 + 1 lines of an n-sample window at fs [Hz], for a
  * base of nm modes (names may be NULL: all axial, n = 0). Returns 0, or -1 for bad input. */
 int sq_radiation_weights(int nm, const char *const *names, const double *freq_hz, const double *zeta,
-                         const double *mass, const double *phi, int n, double fs, double *wz, double *wa);
+                         const double *mass, const double *phi, const sq_radiation_params *rp, int n, double fs,
+                         double *wz, double *wa);
+
+/* A-weighting A(f) of IEC 61672-1 [dB] (-inf at 0 Hz). */
+double sq_a_weighting_db(double f);
+
+/* sigma(f) = 1 / (1 + (f_c,n / f)^p) of a mode of family kind with nd nodal diameters; 0 at f <= 0. */
+double sq_radiation_efficiency(int kind, int nd, double f, double c0, double radius);
+
+/* g_i = <psi_i^2>: m_i / M_w, Phi_i^2 for a rigid wheelset mode. */
+double sq_radiation_surface_share(int kind, double mass, double phi, double wheel_mass);
+
+/* At f [Hz]: num[i] = sigma_i g_i |H_i|^2 per mode; returns |Y|^2 (so the share of mode i per
+ * unit mean-square contact velocity is rho0 c0 S num[i] / |Y|^2). */
+double sq_radiation_share(int nm, const int *kind, const int *nd, const double *g, const double *freq_hz,
+                          const double *zeta, const double *mass, const double *phi, const sq_radiation_params *rp,
+                          double f, double *num);
 
 /* Mode family of a name: *kind 0 axial, 1 radial, 2 circumferential, 3 rigid; *nd nodal diameters. */
 void sq_mode_family(const char *name, int *kind, int *nd);

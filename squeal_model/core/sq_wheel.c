@@ -254,6 +254,9 @@ int sq_wheel_init(sq_wheel *w, double start_time)
             if (!sq_var_check_choice(vi, t, msg, sizeof msg)) problem(&P, "%s", msg);
         }
     }
+    if (isfinite(v->hub_radius) && isfinite(v->wheel_radius) && v->hub_radius >= v->wheel_radius)
+        problem(&P, "hub_radius = %g m is outside the allowed range [0, wheel_radius = %g m)", v->hub_radius,
+                v->wheel_radius);
     double alpha = v->angle_of_attack, speed = v->rolling_speed, load = v->normal_load;
     sq_wheel_check_inputs_(w, alpha, speed, load, &P, NULL, 0);
     if (!P.count) {   /* the base */
@@ -371,7 +374,11 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     const char *names[SQ_MAX_MODES];
     for (int i = 0; i < n; ++i) names[i] = w->base.name[i];
     double fs = 1.0 / ((double)w->block_len * w->dt);
-    sq_radiation_weights(n, names, w->base.f, w->base.zeta, w->base.m, w->base.phi, (int)w->ring_len, fs, w->wz, w->wa);
+    sq_radiation_params rp = {v->air_density, v->sound_speed, v->wheel_mass, v->wheel_radius,
+                              2.0 * M_PI * (v->wheel_radius * v->wheel_radius - v->hub_radius * v->hub_radius),
+                              SQ_RADIATION_BAND_X_LO, SQ_RADIATION_BAND_X_HI};
+    sq_radiation_weights(n, names, w->base.f, w->base.zeta, w->base.m, w->base.phi, &rp, (int)w->ring_len, fs, w->wz,
+                         w->wa);
     sq_hann((int)w->ring_len, w->hann);
     w->last_in[0] = alpha; w->last_in[1] = speed; w->last_in[2] = load;
     w->checked_in[0] = w->checked_in[1] = w->checked_in[2] = NAN;
