@@ -36,11 +36,19 @@ import numpy as np
 __all__ = ["LimitCycle", "analyse", "spectrum", "find_peaks", "classify"]
 
 
+def hann_transform(x: np.ndarray):
+    """(X, w): the real FFT of (x - mean) times the Hann window w, along the first axis (the one
+    windowed transform of the amplitude spectra here and the power spectra of radiation.py)."""
+    x = np.asarray(x, dtype=float)
+    n = x.shape[0]
+    w = np.hanning(n) if n > 2 else np.ones(n)
+    w = w.reshape((-1,) + (1,) * (x.ndim - 1))
+    return np.fft.rfft((x - x.mean(axis=0)) * w, axis=0), w
+
+
 def spectrum(x: np.ndarray, dt: float):
     """Hann-windowed amplitude spectrum of x - mean: (frequencies [Hz], amplitude [x units])."""
-    x = np.asarray(x, dtype=float)
-    w = np.hanning(len(x))
-    X = np.fft.rfft((x - x.mean()) * w)
+    X, w = hann_transform(x)
     return np.fft.rfftfreq(len(x), dt), 2.0 * np.abs(X) / w.sum()
 
 

@@ -158,11 +158,9 @@ def radiation_efficiency(f, kind: str, n: int, params: RadiationParameters = Rad
 
 def _power_spectrum(x: np.ndarray, dt: float):
     """(freq [Hz], P_k mean square per line [x^2]) of x - mean, Hann window, sum_k P_k = mean square."""
-    x = np.asarray(x, dtype=float)
-    n = x.shape[0]
-    w = np.hanning(n) if n > 2 else np.ones(n)
-    w = w.reshape((-1,) + (1,) * (x.ndim - 1))
-    X = np.fft.rfft((x - x.mean(axis=0)) * w, axis=0)
+    from .analysis import hann_transform
+    X, w = hann_transform(x)
+    n = np.asarray(x).shape[0]
     P = np.abs(X) ** 2 / (n * np.sum(w * w))
     P[1:] *= 2.0
     if n % 2 == 0:
