@@ -24,6 +24,12 @@ cdef extern from "sq_var.h":
 cdef extern from "sq_law.h":
     double sq_friction(double s, double kf, double mu0, double kappa, double lam, double *dmu) nogil
 
+cdef extern from "sq_energy.h":
+    double sq_energy(int n, const double *m, const double *k, const double *Q, const double *V, const double *q_ref)
+    double sq_energy_floor(int n, const double *k, const double *q_ref)
+    double sq_energy_residual(double dE, double W, double D, double floor)
+    const char *sq_status_text(int status)
+
 cdef extern from "sq_bogie.h":
     ctypedef struct sq_bogie_params:
         double semi_wheelbase, contact_distance, wheel_radius, conicity, flangeway_clearance, creep_ratio
@@ -175,6 +181,24 @@ def friction_many(const double[::1] s, double kf, double mu0, double kappa, doub
     with nogil:
         for i in range(n):
             mu[i] = sq_friction(s[i], kf, mu0, kappa, lam, &dmu[i])
+
+
+def energy(const double[::1] m, const double[::1] k, const double[::1] Q, const double[::1] V,
+           const double[::1] q_ref):
+    """Mechanical energy relative to the quasi-static state [J] (sq_energy.h)."""
+    return sq_energy(m.shape[0], &m[0], &k[0], &Q[0], &V[0], &q_ref[0])
+
+
+def energy_floor(const double[::1] k, const double[::1] q_ref):
+    return sq_energy_floor(k.shape[0], &k[0], &q_ref[0])
+
+
+def energy_residual(double dE, double W, double D, double floor):
+    return sq_energy_residual(dE, W, D, floor)
+
+
+def status_text(int status):
+    return sq_status_text(status).decode()
 
 
 BOGIE_GRAVITY = SQ_BOGIE_GRAVITY

@@ -39,8 +39,6 @@ from .variables import WHEEL
 __all__ = ["Stepper", "simulate", "SimulationResult", "SimulationError", "step_coefficients"]
 
 SC = {name: i for i, name in enumerate(_kernel.SCALARS)}
-STATUS_TEXT = {1: "the state became non-finite (NaN or infinity)",
-               2: "the per-step friction solve did not converge"}
 
 
 class SimulationError(RuntimeError):
@@ -62,7 +60,9 @@ def step_coefficients(base: ModalBase, dt: float, scheme: str = "newmark"):
 
 
 class Stepper:
-    """Time stepper around the compiled kernel; the FMU and :func:`simulate` share it.
+    """Time stepper around the compiled kernel: the core's step loop (core/sq_step.h, the loop
+    every FMU runs inside its wheel model) on the library's arrays, for :func:`simulate`, the
+    shooting method and the orbit study.
 
     ``base``: modal base; ``params``: model parameters (the operating point there is the
     reference for f22 and the energy diagnostic); ``dt``: internal step [s];
@@ -94,6 +94,9 @@ class Stepper:
         self.n_ref = params.operating.normal_load
         self.f22_ref = creep_stiffness(params.contact, self.n_ref)
         self.q_ref, self.u_ref, self.f_ref, _ = static_equilibrium(base, params)
+        self._m_arr = np.ascontiguousarray(base.modal_mass, dtype=float)
+        self._k_arr = np.ascontiguousarray(base.stiffness, dtype=float)
+        self._q_ref_arr = np.ascontiguousarray(self.q_ref, dtype=float)
         self._last_inputs = None
         self._scal = None
 
@@ -170,13 +173,12 @@ class Stepper:
 
     def round_off_energy(self) -> float:
         """1e-10 of the static strain energy 1/2 Q_st' K Q_st [J]: the energy flows below it are
-        round-off of the absolute-form integration (the floor of the residual's scale)."""
-        return max(1e-10 * 0.5 * float(self.base.stiffness @ (self.q_ref * self.q_ref)), 1e-300)
+        round-off of the absolute-form integration (the floor of the residual's scale; core/sq_energy.h)."""
+        return _kernel.energy_floor(self._k_arr, self._q_ref_arr)
 
     def energy(self) -> float:
-        """Mechanical energy relative to the quasi-static state [J]."""
-        dq = self.Q - self.q_ref
-        return 0.5 * float(self.base.modal_mass @ (self.V * self.V) + self.base.stiffness @ (dq * dq))
+        """Mechanical energy relative to the quasi-static state [J] (the core's, core/sq_energy.h)."""
+        return _kernel.energy(self._m_arr, self._k_arr, self.Q, self.V, self._q_ref_arr)
 
 
 @dataclass(eq=False)
@@ -283,8 +285,8 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
     energy = {"delta_energy": dE, "friction_work": W, "damping_dissipation": D,
               "friction_work_consistent": Wc, "damping_dissipation_consistent": Dc,
               "static_energy": floor * 1e10,
-              "residual": abs(dE - (W - D)) / max(abs(W), abs(D), abs(dE), floor),
-              "residual_consistent": (abs(dE - (Wc - Dc)) / max(abs(Wc), abs(Dc), abs(dE), floor)
+              "residual": _kernel.energy_residual(dE, W, D, floor),
+              "residual_consistent": (_kernel.energy_residual(dE, Wc, Dc, floor)
                                       if settings.scheme == "newmark" else math.nan)}
     res = SimulationResult(t=t, u=u, ud=ud, F=F, modal_velocity=mv, base=base, params=params, settings=settings,
                            initial_condition=ic, u_static=st.u_ref, F_static=st.f_ref, energy=energy,
@@ -293,6 +295,6 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
                            final_state=st.get_state())
     if st.status != 0:
         t_fail = st.sc[SC["fail_step"]] * settings.dt
-        res.message = f"run stopped at t = {t_fail:.6g} s: {STATUS_TEXT.get(st.status, 'unknown failure')}"
+        res.message = f"run stopped at t = {t_fail:.6g} s: {_kernel.status_text(st.status)}"
         raise SimulationError(res.message, res)
     return res

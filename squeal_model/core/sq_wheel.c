@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "sq_base.h"
+#include "sq_energy.h"
 #include "sq_fft.h"
 #include "sq_law.h"
 #include "sq_monitor.h"
@@ -221,14 +222,7 @@ static unsigned long long layout_hash(const sq_wheel *w)
 
 double sq_wheel_energy_(const sq_wheel *w)
 {
-    int n = w->base.n;
-    double lm[4] = {0, 0, 0, 0}, lk[4] = {0, 0, 0, 0};
-    for (int i = 0; i < n; ++i) {
-        double dq = w->Q[i] - w->q_ref[i];
-        lm[i & 3] += w->base.m[i] * (w->V[i] * w->V[i]);
-        lk[i & 3] += w->base.k[i] * (dq * dq);
-    }
-    return 0.5 * (((lm[0] + lm[1]) + (lm[2] + lm[3])) + ((lk[0] + lk[1]) + (lk[2] + lk[3])));
+    return sq_energy(w->base.n, w->base.m, w->base.k, w->Q, w->V, w->q_ref);
 }
 
 int sq_wheel_init(sq_wheel *w, double start_time)
@@ -336,10 +330,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     for (int i = 0; i < n; ++i) w->q_ref[i] = w->base.phi[i] * f_st / w->base.k[i];
     w->f_ref = f_st;
     w->u_ref = sq_dot(n, w->base.phi, w->q_ref);
-    double lk[4] = {0, 0, 0, 0};
-    for (int i = 0; i < n; ++i) lk[i & 3] += w->base.k[i] * (w->q_ref[i] * w->q_ref[i]);
-    w->round_off = 1e-10 * 0.5 * ((lk[0] + lk[1]) + (lk[2] + lk[3]));
-    if (!(w->round_off > 1e-300)) w->round_off = 1e-300;
+    w->round_off = sq_energy_floor(n, w->base.k, w->q_ref);
     /* initial state */
     sq_contact_inputs(alpha, speed, load, w->v_min, w->f22_ref, w->n_ref, &w->s0, &w->inv_v, &w->n_eff, &w->f22);
     if (valid_op) {

@@ -7,11 +7,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "sq_energy.h"
 #include "sq_law.h"
 #include "sq_monitor.h"
 
-static const char *STATUS_TEXT[3] = {"", "the state became non-finite (NaN or infinity)",
-                                     "the per-step friction solve did not converge"};
 
 /* -- monitor ------------------------------------------------------------------------------- */
 
@@ -28,12 +27,7 @@ int sq_wheel_window(const sq_wheel *w, double *out, int cap)
 
 static double energy_residual(const sq_wheel *w)
 {
-    double dE = sq_wheel_energy_(w) - w->energy0, W = w->sc[SC_WT], D = w->sc[SC_DT];
-    double scale = fabs(W);
-    if (fabs(D) > scale) scale = fabs(D);
-    if (fabs(dE) > scale) scale = fabs(dE);
-    if (w->round_off > scale) scale = w->round_off;
-    return fabs(dE - (W - D)) / scale;
+    return sq_energy_residual(sq_wheel_energy_(w) - w->energy0, w->sc[SC_WT], w->sc[SC_DT], w->round_off);
 }
 
 static void update_monitor(sq_wheel *w)
@@ -149,7 +143,7 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
     if (done != w->n_comm || status != SQ_OK) {
         double t_fail = w->start_time + w->sc[SC_FAILSTEP] * w->dt;
         return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "run stopped at t = %.9g s: %s", t_fail,
-                    status > 0 && status < 3 ? STATUS_TEXT[status] : "step failed");
+                    sq_status_text(status));
     }
     sq_wheel_set_outputs_(w);
     return SQ_STATUS_OK;
