@@ -1,7 +1,11 @@
 """The package's shape (issue 19): no import circle between the Python modules (every import,
-module-level or inside a function, counts)."""
+module-level or inside a function, counts), and no call circle between the C core's units
+(read from the symbols each object file defines and needs)."""
 import ast
+import subprocess
 from pathlib import Path
+
+import pytest
 
 import squeal_model
 
@@ -81,3 +85,30 @@ def test_no_import_circle_in_the_package():
 
 def test_the_cycle_finder_finds_a_circle():
     assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+def _c_units(tmp_path):
+    core = PKG / "core"
+    gen = tmp_path / "gen"
+    gen.mkdir()
+    from squeal_model.variables import MODELS, c_header
+    for m in MODELS.values():
+        (gen / f"{m.c_prefix}_vars.h").write_text(c_header(m))
+    units = {}
+    for src in sorted(core.rglob("*.c")):
+        obj = tmp_path / (src.stem + ".o")
+        inc = sorted({str(p.parent) for p in core.rglob("*.h")})
+        cmd = ["gcc", "-std=gnu11", "-O1", "-c", str(src), "-o", str(obj), f"-I{gen}"] + [f"-I{d}" for d in inc]
+        subprocess.run(cmd, check=True, capture_output=True, text=True)
+        nm = subprocess.run(["nm", str(obj)], check=True, capture_output=True, text=True).stdout
+        defined = {ln.split()[-1] for ln in nm.splitlines() if ln.split()[-2:-1] and ln.split()[-2] in "TDRB"}
+        needed = {ln.split()[-1] for ln in nm.splitlines() if ln.split()[0] == "U"}
+        units[src.stem] = (defined, needed)
+    return units
+
+
+def test_no_call_circle_between_the_c_units(tmp_path):
+    units = _c_units(tmp_path)
+    owner = {sym: u for u, (defined, _) in units.items() for sym in defined}
+    graph = {u: {owner[s] for s in needed if s in owner and owner[s] != u} for u, (_, needed) in units.items()}
+    if not any(graph.values()):
+        pytest.fail("no dependency between the core's units was found: the check reads nothing")
+    assert _cycles(graph) == []

@@ -220,11 +220,6 @@ static unsigned long long layout_hash(const sq_wheel *w)
     return h;
 }
 
-double sq_wheel_energy_(const sq_wheel *w)
-{
-    return sq_energy(w->base.n, w->base.m, w->base.k, w->Q, w->V, w->q_ref);
-}
-
 int sq_wheel_init(sq_wheel *w, double start_time)
 {
     problems_t P;

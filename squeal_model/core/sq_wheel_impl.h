@@ -1,5 +1,6 @@
-/* Private to the wheel model's sources (sq_wheel.c: set-up; sq_wheel_run.c: monitor, steps,
- * state): the instance record and the helpers they share. Not part of the core's interface. */
+/* Private to the wheel model's sources (sq_wheel.c: messages and set-up; sq_wheel_monitor.c: the
+ * outputs and the monitor; sq_wheel_run.c: steps and state; calls run -> set-up -> monitor, no
+ * circle): the instance record and the helpers they share. Not part of the core's interface. */
 #ifndef SQ_WHEEL_IMPL_H
 #define SQ_WHEEL_IMPL_H
 #include "sq_base.h"

@@ -1,5 +1,6 @@
-/* CurveSquealWheel co-simulation model: the monitor outputs, the communication step and the
- * state block (equations and behaviour in sq_wheel.h; set-up in sq_wheel.c). */
+/* CurveSquealWheel co-simulation model: the communication step and the state block (equations
+ * and behaviour in sq_wheel.h; set-up in sq_wheel.c, the monitor outputs in sq_wheel_monitor.c).
+ * Calls: sq_wheel_run -> sq_wheel (messages, input checks) -> sq_wheel_monitor; no circle. */
 #include "sq_wheel_impl.h"
 
 #include <math.h>
@@ -11,80 +12,6 @@
 #include "sq_law.h"
 #include "sq_monitor.h"
 
-
-/* -- monitor ------------------------------------------------------------------------------- */
-
-int sq_wheel_window(const sq_wheel *w, double *out, int cap)
-{
-    if (!w->ready) return 0;
-    long long filled = (long long)w->sc[SC_RFILLED], pos = (long long)w->sc[SC_RPOS];
-    long long len = filled < w->ring_len ? filled : w->ring_len;
-    if (len > cap) len = cap;
-    for (long long j = 0; j < len; ++j)
-        out[j] = filled >= w->ring_len ? w->ring[(pos + j) % w->ring_len] : w->ring[j];
-    return (int)len;
-}
-
-static double energy_residual(const sq_wheel *w)
-{
-    return sq_energy_residual(sq_wheel_energy_(w) - w->energy0, w->sc[SC_WT], w->sc[SC_DT], w->round_off);
-}
-
-static void update_monitor(sq_wheel *w)
-{
-    sq_wheel_vars *v = &w->v;
-    v->energy_balance_residual = energy_residual(w);
-    long long filled = (long long)w->sc[SC_RFILLED];
-    if (filled < 16) { v->squeal_frequency = 0.0; return; }
-    double *x = w->scratch, *win = w->scratch + w->ring_len;
-    int len = sq_wheel_window(w, x, (int)w->ring_len);
-    int full = len == w->ring_len;
-    double mean = 0.0;
-    for (int j = 0; j < len; ++j) mean += x[j];
-    mean /= len;
-    sq_fft small;
-    const sq_fft *plan = &w->fft;
-    const double *hann = w->hann;
-    if (!full) {
-        if (sq_fft_init(&small, len)) return;
-        sq_hann(len, win);
-        hann = win;
-        plan = &small;
-    }
-    double *xw = w->scratch + 2 * w->ring_len;
-    for (int j = 0; j < len; ++j) xw[j] = (x[j] - mean) * hann[j];
-    sq_fft_power(plan, xw, w->power);
-    int nl = len / 2 + 1;
-    double fs = 1.0 / ((double)w->block_len * w->dt);
-    v->squeal_frequency = v->squeal_active ? sq_peak_frequency(w->power, nl, fs / len, 50.0) : 0.0;
-    if (full) {
-        double sz = 0.0, sa = 0.0;
-        for (int k = 0; k < nl; ++k) { sz += w->wz[k] * w->power[k]; sa += w->wa[k] * w->power[k]; }
-        v->sound_power_level = sz > 0.0 ? fmax(10.0 * log10(sz), 0.0) : 0.0;
-        v->sound_power_level_a = sa > 0.0 ? fmax(10.0 * log10(sa), 0.0) : 0.0;
-    } else sq_fft_free(&small);
-}
-
-void sq_wheel_set_outputs_(sq_wheel *w)
-{
-    sq_wheel_vars *v = &w->v;
-    double wv = w->sc[SC_W], F = w->sc[SC_F];
-    v->contact_velocity = wv;
-    v->contact_force = F;
-    v->contact_displacement = w->sc[SC_STEP] != 0.0 ? w->sc[SC_U] : sq_dot(w->base.n, w->base.phi, w->Q);
-    v->creepage = w->s0 + wv * w->inv_v;
-    v->friction_coefficient = w->n_eff > 0.0 ? -F / w->n_eff : 0.0;
-    long long filled = (long long)w->sc[SC_RFILLED];
-    long long count = filled < w->ring_len ? filled : w->ring_len;
-    double rms = count ? sqrt(fmax(w->sc[SC_RSUM], 0.0) / (double)count) : fabs(wv);
-    v->contact_velocity_rms = rms;
-    v->squeal_active = count > 0 && rms >= w->threshold;
-    double t = w->start_time + w->sc[SC_STEP] * w->dt;
-    if (t >= w->next_update - 0.5 * w->dt) {
-        update_monitor(w);
-        w->next_update = t + w->update_interval;
-    }
-}
 
 /* -- stepping ------------------------------------------------------------------------------ */
 
