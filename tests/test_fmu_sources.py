@@ -30,8 +30,9 @@ def _include():
 def test_every_core_file_is_in_one_list_that_both_builds_read(tmp_path):
     lists = c_sources.read_manifest(CORE)
     assert c_sources.unlisted(CORE) == []
-    assert set(lists["kernel"]) == set(lists["wheel"])   # the library runs the wheel's core
-    assert not set(lists["bogie"]) - set(lists["common"]) & set(lists["wheel"])
+    # the library runs the wheel's core and the bogie's formulas; the two FMU models share only "common"
+    assert set(lists["wheel"]) <= set(lists["kernel"]) <= set(lists["wheel"]) | set(lists["bogie"])
+    assert set(lists["bogie"]) & set(lists["wheel"]) == set(lists["common"])
     setup = (Path(__file__).parents[1] / "setup.py").read_text()
     assert 'model_sources(CORE, "kernel")' in setup and "glob(\"*.c\")" not in setup
     # a .c file in no list, or a listed file that does not exist, is an error naming it
