@@ -140,6 +140,9 @@ def _check(rows, allowed, valid, states, not_provided):
         assert status != -2, f"{fn}: the host has no call for it"
         seen.add((fn, state, variant))
         where = f"{fn} in {state} ({variant}): status {status}, message {msg!r}"
+        if variant == "foreign":   # a state object of someone else: refused, not misread or freed
+            assert status == 3 and "is not one this FMU made" in msg, where
+            continue
         if state == "-":
             if variant == "null-instance" and "FreeInstance" not in fn:   # void: only "no crash"
                 assert status == 3 and msg == "-", where   # nobody to log to
@@ -182,6 +185,7 @@ def test_every_function_in_every_state_gives_the_status_of_the_standard(hosts, f
         _check(rows, ALLOWED3, VALID3, S3, NOT_PROVIDED3)
         assert {r[0] for r in rows} == listed
     by = {(f, s, v): (st, m) for f, s, v, st, m in rows}
+    assert sum(v == "foreign" for _, _, v, _, _ in rows) == 2
     # the instantiation calls that must fail do, with a reason
     if version == "fmi2":
         assert by["fmi2Instantiate", "-", "null-guid"][0] == 3 and "GUID" in by["fmi2Instantiate", "-", "null-guid"][1]

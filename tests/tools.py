@@ -25,6 +25,7 @@ DEBIAN_PACKAGES = {
     "ccx": "calculix-ccx",
     "aarch64-linux-gnu-gcc": "gcc-aarch64-linux-gnu",
     "qemu-aarch64": "qemu-user",
+    "cmake": "cmake",   # also a pip dependency of fmpy (its source builds), so usually in the venv
 }
 
 

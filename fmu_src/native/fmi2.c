@@ -237,7 +237,7 @@ fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
     NONNULL(state, SQ_PTR, "fmi2GetFMUstate", "FMUstate")
     sq_blob *b = sq_save(C);
     if (!b) return fmi2Error;
-    free(*state);
+    if (*state && ((sq_blob *)*state)->magic == SQ_BLOB_MAGIC) sq_blob_free(*state);   /* an earlier copy: replaced */
     *state = b;
     return fmi2OK;
 }
@@ -246,6 +246,7 @@ fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
 {
     BEGIN(M_FMUstate, "fmi2SetFMUstate")
     NONNULL(state, SQ_PTR, "fmi2SetFMUstate", "FMUstate")
+    if (!sq_blob_ok(C, state, "fmi2SetFMUstate")) return fmi2Error;
     return status2(sq_restore(C, state, "fmi2SetFMUstate"));
 }
 
@@ -253,7 +254,8 @@ fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
 {
     BEGIN(M_FMUstate, "fmi2FreeFMUstate")
     NONNULL(state, SQ_PTR, "fmi2FreeFMUstate", "FMUstate")
-    free(*state);   /* *state NULL: nothing to free */
+    if (*state && !sq_blob_ok(C, *state, "fmi2FreeFMUstate")) return fmi2Error;
+    sq_blob_free(*state);   /* *state NULL: nothing to free */
     *state = NULL;
     return fmi2OK;
 }
@@ -263,6 +265,7 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_
     BEGIN(M_FMUstate, "fmi2SerializedFMUstateSize")
     NONNULL(state, SQ_PTR, "fmi2SerializedFMUstateSize", "FMUstate")
     NONNULL(size, SQ_PTR, "fmi2SerializedFMUstateSize", "size")
+    if (!sq_blob_ok(C, state, "fmi2SerializedFMUstateSize")) return fmi2Error;
     *size = ((sq_blob *)state)->size;
     return fmi2OK;
 }
@@ -272,6 +275,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte o
     BEGIN(M_FMUstate, "fmi2SerializeFMUstate")
     NONNULL(state, SQ_PTR, "fmi2SerializeFMUstate", "FMUstate")
     NONNULL(out, size, "fmi2SerializeFMUstate", "serializedState")
+    if (!sq_blob_ok(C, state, "fmi2SerializeFMUstate")) return fmi2Error;
     return sq_blob_copy_out(C, state, (unsigned char *)out, size) ? fmi2Error : fmi2OK;
 }
 
@@ -282,7 +286,7 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte in[], size_t 
     NONNULL(state, SQ_PTR, "fmi2DeSerializeFMUstate", "FMUstate")
     sq_blob *b = sq_blob_from_bytes(C, (const unsigned char *)in, size);
     if (!b) return fmi2Error;
-    free(*state);
+    if (*state && ((sq_blob *)*state)->magic == SQ_BLOB_MAGIC) sq_blob_free(*state);   /* an earlier copy: replaced */
     *state = b;
     return fmi2OK;
 }

@@ -288,7 +288,7 @@ fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *state)
     NONNULL(state, SQ_PTR, "fmi3GetFMUState", "FMUState")
     sq_blob *b = sq_save(C);
     if (!b) return fmi3Error;
-    free(*state);
+    if (*state && ((sq_blob *)*state)->magic == SQ_BLOB_MAGIC) sq_blob_free(*state);   /* an earlier copy: replaced */
     *state = b;
     return fmi3OK;
 }
@@ -297,6 +297,7 @@ fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState state)
 {
     BEGIN(M3_ANY, "fmi3SetFMUState")
     NONNULL(state, SQ_PTR, "fmi3SetFMUState", "FMUState")
+    if (!sq_blob_ok(C, state, "fmi3SetFMUState")) return fmi3Error;
     return status3(sq_restore(C, state, "fmi3SetFMUState"));
 }
 
@@ -304,7 +305,8 @@ fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *state)
 {
     BEGIN(M3_ANY, "fmi3FreeFMUState")
     NONNULL(state, SQ_PTR, "fmi3FreeFMUState", "FMUState")
-    free(*state);   /* *state NULL: nothing to free */
+    if (*state && !sq_blob_ok(C, *state, "fmi3FreeFMUState")) return fmi3Error;
+    sq_blob_free(*state);   /* *state NULL: nothing to free */
     *state = NULL;
     return fmi3OK;
 }
@@ -314,6 +316,7 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState state,
     BEGIN(M3_ANY, "fmi3SerializedFMUStateSize")
     NONNULL(state, SQ_PTR, "fmi3SerializedFMUStateSize", "FMUState")
     NONNULL(size, SQ_PTR, "fmi3SerializedFMUStateSize", "size")
+    if (!sq_blob_ok(C, state, "fmi3SerializedFMUStateSize")) return fmi3Error;
     *size = ((sq_blob *)state)->size;
     return fmi3OK;
 }
@@ -323,6 +326,7 @@ fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState state, fmi3
     BEGIN(M3_ANY, "fmi3SerializeFMUState")
     NONNULL(state, SQ_PTR, "fmi3SerializeFMUState", "FMUState")
     NONNULL(out, size, "fmi3SerializeFMUState", "serializedState")
+    if (!sq_blob_ok(C, state, "fmi3SerializeFMUState")) return fmi3Error;
     return sq_blob_copy_out(C, state, out, size) ? fmi3Error : fmi3OK;
 }
 
@@ -333,7 +337,7 @@ fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte in[], s
     NONNULL(state, SQ_PTR, "fmi3DeserializeFMUState", "FMUState")
     sq_blob *b = sq_blob_from_bytes(C, in, size);
     if (!b) return fmi3Error;
-    free(*state);
+    if (*state && ((sq_blob *)*state)->magic == SQ_BLOB_MAGIC) sq_blob_free(*state);   /* an earlier copy: replaced */
     *state = b;
     return fmi3OK;
 }

@@ -97,8 +97,10 @@ struct sq_instance {
     void *fmi_logger;      /* the master's callback */
 };
 
-/* A saved FMU state: the model's serialized byte block. */
-typedef struct { size_t size; unsigned char data[]; } sq_blob;
+/* A saved FMU state: the model's serialized byte block, tagged so that a state object of
+ * another FMU (or one already freed) is refused instead of misread. */
+#define SQ_BLOB_MAGIC 0x53514253u   /* "SQBS" */
+typedef struct { unsigned magic; size_t size; unsigned char data[]; } sq_blob;
 
 static inline const char *sq_state_name(const sq_instance *c, int state)
 {
@@ -135,6 +137,20 @@ static inline void sq_error(sq_instance *c, const char *fmt, ...)
     va_start(ap, fmt);
     sq_vsay(c, SQ_LOG_ERROR, fmt, ap);
     va_end(ap);
+}
+
+/* 1 when state is one of this FMU's state objects, else 0 with a message. */
+static inline int sq_blob_ok(sq_instance *c, const void *state, const char *fn)
+{
+    if (state && ((const sq_blob *)state)->magic == SQ_BLOB_MAGIC) return 1;
+    sq_error(c, "%s: the FMU state is not one this FMU made (or it was freed)", fn);
+    return 0;
+}
+
+static inline void sq_blob_free(sq_blob *b)
+{
+    if (b) b->magic = 0;
+    free(b);
 }
 
 /* Move to a new state (logged under logEvents). */
@@ -302,8 +318,9 @@ static inline sq_blob *sq_save(sq_instance *c)
     if (n == 0) { sq_error(c, "no state to save: the instance is not initialized"); return NULL; }
     sq_blob *b = malloc(sizeof(sq_blob) + n);
     if (!b) { sq_error(c, "out of memory saving the state"); return NULL; }
+    b->magic = SQ_BLOB_MAGIC;
     b->size = n;
-    if (c->ops->serialize(c->model, b->data, n) != SQ_STATUS_OK) { free(b); return NULL; }
+    if (c->ops->serialize(c->model, b->data, n) != SQ_STATUS_OK) { sq_blob_free(b); return NULL; }
     return b;
 }
 
@@ -316,10 +333,11 @@ static inline sq_blob *sq_blob_from_bytes(sq_instance *c, const unsigned char *i
     if (!cur) return NULL;
     int s = c->ops->deserialize(c->model, in, size);
     c->ops->deserialize(c->model, cur->data, cur->size);
-    free(cur);
+    sq_blob_free(cur);
     if (s != SQ_STATUS_OK) return NULL;
     sq_blob *b = malloc(sizeof(sq_blob) + size);
     if (!b) { sq_error(c, "out of memory reading a serialized state"); return NULL; }
+    b->magic = SQ_BLOB_MAGIC;
     b->size = size;
     memcpy(b->data, in, size);
     return b;

@@ -222,6 +222,14 @@ int main(int argc, char **argv)
                 if (!freed) F(fmi2FreeInstance)(c);
             }
     }
+    {   /* a state object this FMU did not make (another FMU's, or memory of the master's) */
+        static double foreign[64];
+        fmi2FMUstate fs = foreign;
+        fmi2Component c2 = reach(2);
+        last[0] = 0; line("fmi2SetFMUstate", "stepComplete", "foreign", F(fmi2SetFMUstate)(c2, fs));
+        last[0] = 0; line("fmi2FreeFMUstate", "stepComplete", "foreign", F(fmi2FreeFMUstate)(c2, &fs));
+        F(fmi2FreeInstance)(c2);
+    }
     F(fmi2FreeFMUstate)(donor, &donor_state);
     F(fmi2FreeInstance)(donor);
     dlclose(lib);

@@ -276,6 +276,14 @@ int main(int argc, char **argv)
                 if (!freed) F(fmi3FreeInstance)(c);
             }
     }
+    {   /* a state object this FMU did not make (another FMU's, or memory of the master's) */
+        static double foreign[64];
+        fmi3FMUState fs = foreign;
+        fmi3Instance c2 = reach(2);
+        last[0] = 0; line("fmi3SetFMUState", "StepMode", "foreign", F(fmi3SetFMUState)(c2, fs));
+        last[0] = 0; line("fmi3FreeFMUState", "StepMode", "foreign", F(fmi3FreeFMUState)(c2, &fs));
+        F(fmi3FreeInstance)(c2);
+    }
     F(fmi3FreeFMUState)(donor, &donor_state);
     F(fmi3FreeInstance)(donor);
     dlclose(lib);
