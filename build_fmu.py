@@ -3,7 +3,7 @@
 native) and CurveSquealWheel_python.fmu (pythonfmu). The same as ``python -m squeal_model build-fmu``."""
 import argparse
 
-from squeal_model.fmu_build import build_all
+from squeal_model.fmu.build import build_all
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser(description=__doc__)

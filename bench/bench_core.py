@@ -148,7 +148,7 @@ def bench_c_host(fmu, h=1e-3, repeats=5):
 
 
 def bench_reproduce(fmu):
-    from squeal_model.reproduce import reproduce
+    from squeal_model.report.reproduce import reproduce
     with tempfile.TemporaryDirectory() as d:
         s1 = reproduce(d, report=False, progress=False, fmu=fmu)
         s2 = reproduce(d, report=True, progress=False, fmu=fmu)
@@ -170,7 +170,7 @@ def main(argv=None):
               f"- ours on the same window: {t_ours * 1e3:.2f} ms; **ratio {t_ivp / t_ours:.0f}x** (target >= 50x)",
               f"- end-of-window contact velocity difference: {diff:.1e} of the amplitude\n"]
     print("\n".join(lines[-4:]), file=sys.stderr)
-    from squeal_model.fmu_build import build_all
+    from squeal_model.fmu.build import build_all
     fmu_dir = tempfile.mkdtemp(prefix="squeal_bench_fmus_")
     fmus = build_all(fmu_dir, quiet=True, kinds=("fmi2", "python"))
     lines += ["## FMUs through fmpy, case 0L2, 2 s (ratio to the library's integration in this process)\n",

@@ -6,9 +6,9 @@ bench/results_exponential.md.
 1. Accuracy: all 22 Table 3 cases, 2 s each, with the exponential scheme at dt = 2e-6, 5e-6,
    1e-5, 2e-5 s and Newmark at the same steps (for contrast), against Newmark at 1e-6 s (the
    reference, the paper's scheme and step). Each run is classified by
-   ``squeal_model.analysis.analyse`` on its samples every 1e-5 s (every 2e-5 s for the
+   ``squeal_model.physics.analysis.analyse`` on its samples every 1e-5 s (every 2e-5 s for the
    2e-5 s runs; the reference is then analysed on every second of its samples, the same
-   grid): regime, family (``squeal_model.sweep.family_label``: "P-0L2" for the 385 Hz cycle,
+   grid): regime, family (``squeal_model.studies.sweep.family_label``: "P-0L2" for the 385 Hz cycle,
    "QP-0L2+0L7+0L8" for the quasi-periodic one, ...), the final state (same regime, same
    family over the linearly unstable modes and p-p within 5 %: the label alone can name a
    quasi-periodic state and a periodic one still ringing alike, or differ by a line at a
@@ -27,7 +27,7 @@ bench/results_exponential.md.
    integration time of case 0L2 over 2 s (``SimulationResult.integration_seconds``, 1e-5 s
    samples) with the exponential scheme at 1e-5 s against Newmark at 1e-6 s; and the FMU's
    real-time factor (simulated over wall time) at 1 ms communication steps, case 0L2, 2 s,
-   with each scheme: the C model through ``squeal_model.cosim.CoSimModel`` and the native
+   with each scheme: the C model through ``squeal_model.fmu.cosim.CoSimModel`` and the native
    FMI 2.0 FMU through fmpy's ``FMU2Slave`` (one doStep and one getReal of four outputs per
    communication step).
 """
@@ -75,9 +75,9 @@ _ST = {}
 
 def _classify(res, step, base, params):
     """analyse() of ``res`` on every ``step``-th sample: a dict of the table's quantities."""
-    from squeal_model.analysis import analyse
-    from squeal_model.stability import stability
-    from squeal_model.sweep import _label, family_label
+    from squeal_model.physics.analysis import analyse
+    from squeal_model.physics.stability import stability
+    from squeal_model.studies.sweep import _label, family_label
     if "st" not in _ST:
         _ST["st"] = stability(base, params)
     st = _ST["st"]
@@ -94,8 +94,8 @@ def run_one(case, scheme: str, dt: float, duration: float) -> dict:
     classification on the 1e-5 s and 2e-5 s grids (where they exist), the every-step p-p of
     the next 0.05 s, integration time and energy residual."""
     from squeal_model import IntegrationSettings, InitialCondition, ModelParameters, Stepper, default_base, simulate
-    from squeal_model.integrate import SC, SimulationError
-    from squeal_model.shooting import peak_to_peak
+    from squeal_model.physics.integrate import SC, SimulationError
+    from squeal_model.studies.shooting import peak_to_peak
     base, params = default_base(), ModelParameters()
     oi = 1e-5 if dt <= 1e-5 else 2e-5
     out = {"case": case, "scheme": scheme, "dt": dt}
@@ -332,7 +332,7 @@ def bench_library(repeats):
 
 
 def _rtf_cosim(scheme, dt, duration=2.0, h=1e-3):
-    from squeal_model.cosim import CoSimModel
+    from squeal_model.fmu.cosim import CoSimModel
     inp = (0.011, 30 / 3.6, 51e3)
     m = CoSimModel()
     m.initialize({"initial_condition": "0L2", "scheme": scheme, "time_step": dt}, inp)
@@ -379,7 +379,7 @@ def bench_fmu(repeats):
     out = {"cosim": {}, "native": {}}
     fmu = None
     try:
-        from squeal_model.fmu_build import build_all
+        from squeal_model.fmu.build import build_all
         fmu = str(build_all(tempfile.mkdtemp(prefix="bench_exp_build_"), quiet=True, kinds=("fmi2",),
                             platforms=["linux64"])["fmi2"])
     except Exception as exc:  # noqa: BLE001 - the native row is then missing, the note says why
@@ -425,7 +425,7 @@ def main(argv=None):
     ap.add_argument("--out", default=os.path.join(HERE, "results_exponential.md"))
     ap.add_argument("--no-speed", action="store_true", help="accuracy table only")
     args = ap.parse_args(argv)
-    from squeal_model.initial_conditions import case_names
+    from squeal_model.physics.initial_conditions import case_names
     cases = case_names()
     if args.quick:
         cases = ["0L2", "0L8", "V_1.0", "U_0.5"]

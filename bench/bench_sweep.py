@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from squeal_model import IntegrationSettings
-from squeal_model.sweep import grid_study, run_study
+from squeal_model.studies.sweep import grid_study, run_study
 
 
 def main(argv=None):

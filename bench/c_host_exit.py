@@ -2,7 +2,7 @@
 
     python bench/c_host_exit.py [--runs 20] [--stop 0.5] [--variants stock,...] [--valgrind]
 
-Builds the FMU (squeal_model.fmu_build.build_fmu) into a temporary directory, unpacks it,
+Builds the FMU (squeal_model.fmu.build.build_fmu) into a temporary directory, unpacks it,
 compiles tests/c_host/python_host.c, and runs case 0L2 (communication step 1e-4 s) ``--runs``
 times for each combination of
   * FMU variant (slave-side measures, applied to copies of the unpacked resources only):
@@ -169,7 +169,7 @@ def main():
     import fmpy
 
     sys.path.insert(0, str(ROOT))
-    from squeal_model.fmu_build import build_fmu
+    from squeal_model.fmu.build import build_fmu
 
     libpython = Path(sysconfig.get_config_var("LIBDIR")) / sysconfig.get_config_var("LDLIBRARY")
     work = Path(a.keep) if a.keep else Path(tempfile.mkdtemp(prefix="c_host_exit_"))

@@ -32,7 +32,7 @@ def fingerprints() -> dict:
     from fmpy import simulate_fmu
 
     from squeal_model import case_names, simulate
-    from squeal_model.fmu_build import build_all
+    from squeal_model.fmu.build import build_all
     out = {}
     for name in case_names():
         r = simulate(name)
@@ -45,8 +45,8 @@ def fingerprints() -> dict:
                                  start_values={"initial_condition": "0L2", "scheme": scheme, "time_step": dt},
                                  output=["contact_velocity", "contact_force", "contact_velocity_rms"])
                 out[f"fmu/{kind}/{scheme}"] = _h(r["contact_velocity"], r["contact_force"], r["contact_velocity_rms"])
-        from squeal_model.curve import run_curve
-        from squeal_model.curving import Route
+        from squeal_model.studies.curve import run_curve
+        from squeal_model.physics.curving import Route
         route = Route(tangent_length=5.0, transition_length=5.0, curve_length=10.0, radius=150.0)
         run = run_curve(route, folder=f"{d}/curve", master="fmpy", step=1e-3, scheme="exponential", time_step=1e-5,
                         fmus=(fmus["fmi2"], fmus["bogie"]))

@@ -9,15 +9,15 @@ Quick start::
     lc = analyse(res)                     # limit cycle: amplitude, spectrum, regime
     print(lc.peak_to_peak_velocity, lc.regime, lc.fundamentals_hz)
 """
-from .analysis import LimitCycle, analyse
-from .contact import contact_patch, creep_stiffness
-from .friction import friction_law
-from .initial_conditions import CASES, InitialCondition, case, case_names, initial_state
-from .integrate import SimulationError, SimulationResult, Stepper, simulate
-from .modal import ModalBase, default_base
+from .physics.analysis import LimitCycle, analyse
+from .physics.contact import contact_patch, creep_stiffness
+from .physics.friction import friction_law
+from .physics.initial_conditions import CASES, InitialCondition, case, case_names, initial_state
+from .physics.integrate import SimulationError, SimulationResult, Stepper, simulate
+from .physics.modal import ModalBase, default_base
 from .parameters import (ContactParameters, FrictionParameters, IntegrationSettings, ModelParameters,
                          OperatingPoint, ValidationError)
-from .stability import StabilityResult, stability
+from .physics.stability import StabilityResult, stability
 
 from .variables import VERSION as __version__
 

@@ -12,7 +12,11 @@ import sys
 
 from .parameters import ValidationError
 
-__all__ = ["main"]
+__all__ = ["main", "COMMAND_MODULES"]
+
+#: The modules that add commands beyond stability, cases and run (each has add_cli(sub)).
+COMMAND_MODULES = ("report.reproduce", "fmu.build", "studies.curve_cli", "studies.squeal_map", "studies.orbit_study",
+                   "studies.sweep")
 
 
 class CliError(Exception):
@@ -32,7 +36,7 @@ def _positive_float(name):
 
 
 def _load_base(path):
-    from .modal import ModalBase, default_base
+    from .physics.modal import ModalBase, default_base
     return default_base() if path is None else ModalBase.from_csv(path)
 
 
@@ -57,7 +61,7 @@ def _add_model_options(sp):
 
 
 def cmd_stability(args):
-    from .stability import stability
+    from .physics.stability import stability
     res = stability(_load_base(args.base), _params(args))
     if args.json:
         print(json.dumps(res.to_dict(), indent=1))
@@ -67,7 +71,7 @@ def cmd_stability(args):
 
 
 def cmd_cases(args):
-    from .initial_conditions import case_names
+    from .physics.initial_conditions import case_names
     print("\n".join(case_names()))
 
 
@@ -82,10 +86,10 @@ def run_summary(res, lc) -> dict:
 
 
 def cmd_run(args):
-    from .analysis import analyse
-    from .integrate import simulate
+    from .physics.analysis import analyse
+    from .physics.integrate import simulate
     from .parameters import IntegrationSettings
-    from .sweep import DEFAULT_DT
+    from .studies.sweep import DEFAULT_DT
     dt = DEFAULT_DT[args.scheme] if args.dt is None else args.dt
     settings = IntegrationSettings(dt=dt, duration=args.duration, output_interval=args.output_interval,
                                    record_modes=bool(args.out), scheme=args.scheme).validate()
@@ -133,13 +137,9 @@ def build_parser():
     sp.add_argument("--out", metavar="FILE.npz", help="save time histories and modal projections")
     _add_model_options(sp)
     sp.set_defaults(func=cmd_run)
-    for name, module in (("reproduce", "reproduce"), ("build-fmu", "fmu_build"), ("curve", "curve_cli"), ("map", "squeal_map"), ("orbit", "orbit_study"),
-                         ("sweep", "sweep")):
-        try:
-            mod = __import__(f"squeal_model.{module}", fromlist=["add_cli"])
-        except ImportError:
-            continue
-        mod.add_cli(sub)
+    import importlib
+    for module in COMMAND_MODULES:  # each registers its own subcommands with add_cli(sub)
+        importlib.import_module(f"squeal_model.{module}").add_cli(sub)
     return ap
 
 
@@ -157,7 +157,7 @@ def main(argv=None) -> int:
         print("interrupted", file=sys.stderr)
         return 130
     except Exception as exc:  # noqa: BLE001 - the CLI never shows a traceback
-        from .integrate import SimulationError
+        from .physics.integrate import SimulationError
         kind = "run failed" if isinstance(exc, SimulationError) else f"unexpected {type(exc).__name__}"
         print(f"error: {kind}: {exc}", file=sys.stderr)
         return 1

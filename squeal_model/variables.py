@@ -188,7 +188,7 @@ CURVING = Model(
     identifier="CurvingBogie", c_prefix="sq_curving",
     description=("Quasi-static curving of a two-axle rigid bogie on a route of tangent, clothoid transition and "
                  "circular curve with cant: angle of attack, rolling speed and normal loads of the leading wheels "
-                 "(squeal_model.curving)"),
+                 "(squeal_model.physics.curving)"),
     variables=CURVING_VARIABLES, stop_time=20.0, step_size=1e-3)
 
 MODELS = {WHEEL.identifier: WHEEL, CURVING.identifier: CURVING}

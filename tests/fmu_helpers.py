@@ -16,7 +16,7 @@ _BUILT = {}
 def built_fmus() -> dict:
     """{kind: path} of the three FMUs (fmi2, fmi3, python), built once per process."""
     if not _BUILT:
-        from squeal_model.fmu_build import build_all
+        from squeal_model.fmu.build import build_all
         d = tempfile.mkdtemp(prefix="squeal_test_fmus_")
         _BUILT.update(build_all(d, quiet=True))
     return dict(_BUILT)

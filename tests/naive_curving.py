@@ -1,6 +1,6 @@
 """The slow reference of the bogie's quasi-static curving: eqs. (1)-(5) of
 squeal_model/curving.py's description written in numpy, independently of the C core
-(core/sq_bogie.c), which squeal_model.curving evaluates."""
+(core/sq_bogie.c), which squeal_model.physics.curving evaluates."""
 import numpy as np
 
 GRAVITY = 9.81  # [m/s^2]

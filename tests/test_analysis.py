@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from squeal_model.analysis import classify, find_peaks, spectrum
+from squeal_model.physics.analysis import classify, find_peaks, spectrum
 
 DT = 1e-5
 T = np.arange(int(1.25 / DT)) * DT

@@ -2,7 +2,7 @@ import math
 
 import pytest
 
-from squeal_model.contact import contact_patch, hertz_semi_axes, kalker_c22
+from squeal_model.physics.contact import contact_patch, hertz_semi_axes, kalker_c22
 from squeal_model.parameters import ContactParameters, ValidationError
 
 

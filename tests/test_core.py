@@ -9,9 +9,9 @@ import pytest
 
 import naive_contact
 from squeal_model import ContactParameters, ModelParameters, _kernel, default_base
-from squeal_model.analysis import parabolic_vertex
-from squeal_model.contact import contact_patch, kalker_table
-from squeal_model.cosim import CoSimError, CoSimModel
+from squeal_model.physics.analysis import parabolic_vertex
+from squeal_model.physics.contact import contact_patch, kalker_table
+from squeal_model.fmu.cosim import CoSimError, CoSimModel
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 5, 7, 8, 16, 17, 60, 97, 128, 250, 999, 1000, 1024])
@@ -53,7 +53,7 @@ def test_core_kalker_interpolation_equals_the_reference():
 
 def test_monitor_sound_power_weights_equal_the_slow_reference(base):
     from naive_radiation import line_weights
-    from squeal_model.radiation import RadiationParameters
+    from squeal_model.physics.radiation import RadiationParameters
     for n, fs in ((1000, 20_000.0), (997, 20_000.0), (512, 100_000.0)):
         wz, wa = _kernel.radiation_weights(list(base.names), base.frequency_hz, base.damping_ratio, base.modal_mass,
                                            base.phi, n, fs, RadiationParameters().constants)

@@ -10,8 +10,8 @@ import xml.etree.ElementTree as ET
 import numpy as np
 import pytest
 
-from squeal_model.curve import FLATNESS_MRAD, SSD_NS, WHEELS, run_curve
-from squeal_model.curving import BogieParameters, Route, curving_outputs
+from squeal_model.studies.curve import FLATNESS_MRAD, SSD_NS, WHEELS, run_curve
+from squeal_model.physics.curving import BogieParameters, Route, curving_outputs
 
 SHORT = Route(tangent_length=5.0, transition_length=5.0, curve_length=30.0)
 
@@ -23,7 +23,7 @@ def pair(fmus):
 
 @pytest.fixture(scope="module")
 def curve_fmus(tmp_path_factory):
-    from squeal_model.fmu_build import build_all
+    from squeal_model.fmu.build import build_all
     out = build_all(tmp_path_factory.mktemp("curve_fmus"), quiet=True, kinds=("fmi2", "bogie"))
     return out["fmi2"], out["bogie"]
 

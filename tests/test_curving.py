@@ -1,4 +1,4 @@
-"""Quasi-static bogie curving: squeal_model.curving, the face of the C core (core/sq_bogie.c),
+"""Quasi-static bogie curving: squeal_model.physics.curving, the face of the C core (core/sq_bogie.c),
 against closed forms and the slow reference tests/naive_curving.py."""
 import ctypes
 import dataclasses
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from naive_curving import naive_curving_outputs
-from squeal_model.curving import (GRAVITY, BogieParameters, Route, cant, constant_curve, curvature,
+from squeal_model.physics.curving import (GRAVITY, BogieParameters, Route, cant, constant_curve, curvature,
                                   curve_end, curve_start, curving_outputs, position, transition_start)
 from squeal_model.parameters import ValidationError
 

@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from squeal_model import InitialCondition, IntegrationSettings, ModalBase, ModelParameters, Stepper, simulate
-from squeal_model.cosim import CoSimModel
-from squeal_model.shooting import _discrete_liouville, map_determinant_terms, orbit
+from squeal_model.fmu.cosim import CoSimModel
+from squeal_model.studies.shooting import _discrete_liouville, map_determinant_terms, orbit
 
 P = ModelParameters()
 OP = P.operating
@@ -136,8 +136,8 @@ def test_discrete_liouville_terms_of_both_maps(base):
     # the general formula on the Newmark map equals its closed form along any contact velocities
     ud = np.linspace(-0.05, 0.05, 101)
     lt, gp, gm = map_determinant_terms(base, h, "newmark")
-    from squeal_model.contact import creep_stiffness
-    from squeal_model.friction import friction_law
+    from squeal_model.physics.contact import creep_stiffness
+    from squeal_model.physics.friction import friction_law
     _, dmu = friction_law(OP.angle_of_attack + ud / OP.speed, creep_stiffness(P.contact, OP.normal_load),
                           OP.normal_load, P.friction)
     dF = -OP.normal_load / OP.speed * dmu
@@ -179,7 +179,7 @@ def test_run_command_scheme_option():
 
 
 def test_sweep_scheme_keeps_the_newmark_run_ids():
-    from squeal_model.sweep import DEFAULT_DT, SWEEP_SCHEME, execute_run, grid_study
+    from squeal_model.studies.sweep import DEFAULT_DT, SWEEP_SCHEME, execute_run, grid_study
     nm = grid_study(settings=IntegrationSettings(duration=0.3))
     ex = grid_study(settings=IntegrationSettings(duration=0.3, dt=1e-5, scheme="exponential"))
     assert "scheme" not in nm.config() and ex.config()["scheme"] == "exponential"
@@ -194,13 +194,13 @@ def test_sweep_scheme_keeps_the_newmark_run_ids():
 
 @pytest.fixture(scope="module")
 def native_fmu(tmp_path_factory):
-    from squeal_model.fmu_build import build_all
+    from squeal_model.fmu.build import build_all
     out = build_all(tmp_path_factory.mktemp("fmu_exp"), quiet=True, kinds=("fmi2",), platforms=["linux64"])
     return str(out["fmi2"])
 
 
 def test_native_fmu_through_reproduce_runs_either_scheme_as_the_library(native_fmu):
-    from squeal_model.reproduce import run_case_fmu
+    from squeal_model.report.reproduce import run_case_fmu
     for scheme, dt in (("exponential", 1e-5), ("newmark", 1e-6)):
         run = run_case_fmu(native_fmu, "0L2", duration=0.1, scheme=scheme)  # the scheme's default step
         lib = simulate("0L2", settings=IntegrationSettings(duration=0.1, output_interval=5e-5, dt=dt, scheme=scheme))

@@ -8,7 +8,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from squeal_model import IntegrationSettings, simulate, stability
-from squeal_model.cosim import dominant_frequency
+from squeal_model.fmu.cosim import dominant_frequency
 
 
 @pytest.fixture(scope="module", params=["fmi2", "python"])
@@ -152,7 +152,7 @@ def test_monitor_at_1ms_agrees_with_the_full_rate_run(fmu):
 
 
 def test_sound_power_output_agrees_with_the_radiation_model(fmu):
-    from squeal_model.radiation import sound_power_level_from_signal
+    from squeal_model.physics.radiation import sound_power_level_from_signal
     r = simulate_fmu(fmu, start_values={"initial_condition": "0L2"}, stop_time=1.5, output_interval=1e-3,
                      output=["sound_power_level", "sound_power_level_a"])
     lib = simulate("0L2", settings=IntegrationSettings(duration=1.5, output_interval=1e-5))

@@ -77,7 +77,7 @@ def test_the_fmus_build_without_the_cross_compiler(tmp_path):
     script = textwrap.dedent("""
         import sys, zipfile
         from fmpy import simulate_fmu
-        from squeal_model.fmu_build import build_all
+        from squeal_model.fmu.build import build_all
         out = build_all(sys.argv[1], quiet=True, kinds=("fmi2",))
         names = zipfile.ZipFile(out["fmi2"]).namelist()
         assert not any("win64" in n for n in names), names

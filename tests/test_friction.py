@@ -5,7 +5,7 @@ from hypothesis import strategies as st
 
 from naive import naive_mu
 from squeal_model import _kernel
-from squeal_model.friction import friction_law, saturation_creepage
+from squeal_model.physics.friction import friction_law, saturation_creepage
 from squeal_model.parameters import FrictionParameters
 
 F22, N = 7.976913689e6, 51e3

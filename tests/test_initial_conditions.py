@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from squeal_model import InitialCondition, ModelParameters, case, case_names, initial_state
-from squeal_model.initial_conditions import static_equilibrium
+from squeal_model.physics.initial_conditions import static_equilibrium
 from squeal_model.parameters import ValidationError
 
 P = ModelParameters()

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from squeal_model.modal import COLUMNS, ModalBase, default_base
+from squeal_model.physics.modal import COLUMNS, ModalBase, default_base
 from squeal_model.parameters import ValidationError
 
 HEADER = ",".join(COLUMNS)

@@ -17,7 +17,7 @@ from fmpy.validation import validate_fmu
 from tools import require
 from fmu_helpers import unpack
 from squeal_model import IntegrationSettings, simulate
-from squeal_model.initial_conditions import case_names
+from squeal_model.physics.initial_conditions import case_names
 from squeal_model.variables import WHEEL
 
 

@@ -83,7 +83,7 @@ def test_valgrind_finds_nothing_in_the_native_fmu(native, tmp_path):
 
 
 def test_sanitized_core_and_host_report_nothing(fmus, tmp_path):
-    from squeal_model.fmu_build import build_all
+    from squeal_model.fmu.build import build_all
     flags = ["-fsanitize=address,undefined", "-fno-omit-frame-pointer", "-fno-sanitize-recover=all", "-O1", "-g"]
     san = build_all(tmp_path / "san", quiet=True, kinds=("fmi2",), platforms=["linux64"], cflags=flags)["fmi2"]
     exe = tmp_path / "host_san"

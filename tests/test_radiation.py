@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from squeal_model import IntegrationSettings, ModalBase, ModelParameters, ValidationError, default_base, simulate
-from squeal_model.radiation import (ModalRadiation, RadiationParameters, SignalLevelEstimator, a_weighting_db,
+from squeal_model.physics.radiation import (ModalRadiation, RadiationParameters, SignalLevelEstimator, a_weighting_db,
                                     mode_family, radiation_efficiency, sound_power, sound_power_level_from_signal,
                                     third_octave_bands)
 

@@ -9,8 +9,8 @@ from hypothesis import strategies as st
 from fmu_helpers import fmpy_messages, make_slave, set_value, value
 from squeal_model import (IntegrationSettings, ModalBase, ModelParameters, SimulationError, Stepper,
                           initial_state, simulate)
-from squeal_model.cosim import OUTPUTS
-from squeal_model.initial_conditions import InitialCondition
+from squeal_model.fmu.cosim import OUTPUTS
+from squeal_model.physics.initial_conditions import InitialCondition
 
 
 def test_a_failing_run_says_when_and_why_and_keeps_its_results(monkeypatch):

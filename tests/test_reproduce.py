@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from squeal_model import IntegrationSettings, analyse, simulate
-from squeal_model.fmu_build import build_fmu
-from squeal_model.reproduce import reproduce, run_case_fmu
+from squeal_model.fmu.build import build_fmu
+from squeal_model.report.reproduce import reproduce, run_case_fmu
 
 
 @pytest.fixture(scope="module")

@@ -7,12 +7,12 @@ import pytest
 
 from squeal_model import ModelParameters, Stepper, ValidationError
 from squeal_model.cli import main
-from squeal_model.contact import creep_stiffness
-from squeal_model.friction import friction_law
-from squeal_model.initial_conditions import initial_state
-from squeal_model.integrate import SC
-from squeal_model.orbit_study import orbit_study
-from squeal_model.shooting import OrbitGuess, guess_from_mode, orbit, peak_to_peak, periodic_orbit
+from squeal_model.physics.contact import creep_stiffness
+from squeal_model.physics.friction import friction_law
+from squeal_model.physics.initial_conditions import initial_state
+from squeal_model.physics.integrate import SC
+from squeal_model.studies.orbit_study import orbit_study
+from squeal_model.studies.shooting import OrbitGuess, guess_from_mode, orbit, peak_to_peak, periodic_orbit
 
 P = ModelParameters()
 OP = P.operating

@@ -6,9 +6,9 @@ import pytest
 
 from squeal_model import ModalBase, ModelParameters, ValidationError, stability
 from squeal_model.cli import main
-from squeal_model.contact import creep_stiffness
-from squeal_model.friction import friction_law, saturation_creepage
-from squeal_model.squeal_map import squeal_map
+from squeal_model.physics.contact import creep_stiffness
+from squeal_model.physics.friction import friction_law, saturation_creepage
+from squeal_model.studies.squeal_map import squeal_map
 
 P = ModelParameters()
 

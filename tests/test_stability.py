@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from squeal_model import ModalBase, ModelParameters, stability
-from squeal_model.calibrate import TABLE2, build_base
+from squeal_model.physics.calibrate import TABLE2, build_base
 
 
 def test_table2_is_reproduced_and_no_other_mode_is_unstable(base):

@@ -10,9 +10,9 @@ import pytest
 
 from squeal_model import (IntegrationSettings, InitialCondition, ModelParameters, ValidationError, analyse,
                           default_base, simulate)
-from squeal_model import sweep
-from squeal_model.radiation import sound_power
-from squeal_model.sweep import COLUMNS, grid_study, random_study, read_table, run_study
+from squeal_model.studies import sweep
+from squeal_model.physics.radiation import sound_power
+from squeal_model.studies.sweep import COLUMNS, grid_study, random_study, read_table, run_study
 
 SHORT = IntegrationSettings(duration=0.3)
 

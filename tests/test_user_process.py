@@ -102,7 +102,7 @@ def other_build(tmp_path_factory, base):
     """A second build of the FMUs whose built-in base differs (0L2's participation +10 %)."""
     import dataclasses
 
-    from squeal_model.fmu_build import build_all
+    from squeal_model.fmu.build import build_all
     phi = base.phi.copy()
     phi[base.index("0L2")] *= 1.1
     other = dataclasses.replace(base, phi=phi)

@@ -18,8 +18,8 @@ from squeal_model.variables import CURVING, WHEEL
 PROBE = textwrap.dedent("""
     import json, re
     from squeal_model import ModelParameters, ValidationError
-    from squeal_model.curving import BogieParameters
-    from squeal_model.fmu_description import model_description_fmi2, model_description_fmi3
+    from squeal_model.physics.curving import BogieParameters
+    from squeal_model.fmu.description import model_description_fmi2, model_description_fmi3
     from squeal_model.variables import CURVING, WHEEL, c_header, table_json
     out = {"mu0": ModelParameters().friction.mu0, "conicity": BogieParameters().conicity}
     try:
@@ -70,7 +70,7 @@ def test_a_changed_default_and_range_reach_every_face(tmp_path):
 
 def test_the_unchanged_table_is_what_the_library_uses():
     from squeal_model import IntegrationSettings, ModelParameters
-    from squeal_model.curving import BogieParameters, Route
+    from squeal_model.physics.curving import BogieParameters, Route
     p = ModelParameters()
     for field, var in (("mu0", "mu0"), ("kappa", "kappa"), ("lam", "falling_ratio")):
         assert getattr(p.friction, field) == WHEEL.var(var).start

@@ -55,13 +55,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .analysis import analyse
-from .contact import creep_stiffness
-from .friction import friction_law
-from .initial_conditions import CASES, static_equilibrium
-from .integrate import SimulationError, Stepper, simulate, step_coefficients
-from .modal import ModalBase, default_base
-from .parameters import SCHEMES, IntegrationSettings, ModelParameters, ValidationError, check_range
+from ..physics.analysis import analyse
+from ..physics.contact import creep_stiffness
+from ..physics.friction import friction_law
+from ..physics.initial_conditions import CASES, static_equilibrium
+from ..physics.integrate import SimulationError, Stepper, simulate, step_coefficients
+from ..physics.modal import ModalBase, default_base
+from ..parameters import SCHEMES, IntegrationSettings, ModelParameters, ValidationError, check_range
 
 __all__ = ["PeriodicOrbit", "OrbitGuess", "periodic_orbit", "guess_from_mode", "guess_from_time",
            "orbit", "peak_to_peak", "map_determinant_terms"]

@@ -29,7 +29,7 @@ from importlib import resources
 
 import numpy as np
 
-from .parameters import ValidationError
+from ..parameters import ValidationError
 
 __all__ = ["ModalBase", "default_base", "COLUMNS", "MAX_MODES"]
 

@@ -8,8 +8,8 @@ the disturbance of docs/model.md §7, with u_dot0 = eps_j alpha_j V_x,j:
     modal (n):     q0 = 0,        q_dot0,i = u_dot0 / (Phi_i n) for the selected modes
 
 at the operating point (V_x,j, alpha_j, N_j), then classifies the final cycle with
-:func:`squeal_model.analysis.analyse` and estimates its radiated sound power with
-:mod:`squeal_model.radiation` (L_W, L_WA and one-third-octave L_WA over the analysis window).
+:func:`squeal_model.physics.analysis.analyse` and estimates its radiated sound power with
+:mod:`squeal_model.physics.radiation` (L_W, L_WA and one-third-octave L_WA over the analysis window).
 
 Family label: "P-<mode>" for a periodic cycle whose fundamental lies within 2 % of a
 mode (linearly unstable modes first), "QP-<m1>+<m2>+..." for a quasi-periodic one (modes of
@@ -42,10 +42,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .initial_conditions import UNSTABLE_MODES, InitialCondition
-from .parameters import IntegrationSettings, ModelParameters, ValidationError, check_range
-from .optional import require_module
-from .radiation import RadiationParameters
+from ..physics.initial_conditions import UNSTABLE_MODES, InitialCondition
+from ..parameters import IntegrationSettings, ModelParameters, ValidationError, check_range
+from ..optional import require_module
+from ..physics.radiation import RadiationParameters
 from .sweep_table import (BANDS, COLUMN_TYPES, COLUMNS, COORDS, SweepTable, TableFile,  # noqa: F401 - re-exported
                           empty_row, read_table)
 
@@ -101,7 +101,7 @@ class Study:
 
 
 def _base(base_csv):
-    from .modal import ModalBase, default_base
+    from ..physics.modal import ModalBase, default_base
     return default_base() if base_csv is None else ModalBase.from_csv_text(base_csv, source="study base")
 
 
@@ -196,8 +196,8 @@ def _label(f, names, freqs, unstable):
 
 def family_label(lc, base, st) -> str:
     """Family of a classified final cycle (module doc): "P-<mode>", "QP-<m1>+<m2>+...", or the
-    regime ("quiet"). ``lc``: :class:`~squeal_model.analysis.LimitCycle`; ``st``: the
-    :class:`~squeal_model.stability.StabilityResult` of the run's operating point."""
+    regime ("quiet"). ``lc``: :class:`~squeal_model.physics.analysis.LimitCycle`; ``st``: the
+    :class:`~squeal_model.physics.stability.StabilityResult` of the run's operating point."""
     labels = list(dict.fromkeys(_label(f, base.names, st.frequency_hz, st.unstable)
                                 for f in sorted(lc.fundamentals_hz)))
     return {"periodic": "P-", "quasi-periodic": "QP-"}.get(lc.regime, lc.regime) + "+".join(labels)
@@ -205,10 +205,10 @@ def family_label(lc, base, st) -> str:
 
 def execute_run(spec: RunSpec, config: dict) -> dict:
     """Run one spec and return its table row (never raises for a failed run)."""
-    from .analysis import analyse
-    from .integrate import simulate
-    from .radiation import _model
-    from .stability import stability
+    from ..physics.analysis import analyse
+    from ..physics.integrate import simulate
+    from ..physics.radiation import _model
+    from ..physics.stability import stability
     t0 = time.perf_counter()
     key = hashlib.sha1((config["base_csv"] or "default").encode()).hexdigest()
     if key not in _CACHE:
@@ -417,7 +417,7 @@ def cmd_sweep(args) -> None:
     friction = {k: getattr(args, k) for k in ("mu0", "kappa", "lam") if getattr(args, k) is not None}
     base_csv = None
     if args.base:
-        from .modal import ModalBase
+        from ..physics.modal import ModalBase
         base_csv = ModalBase.from_csv(args.base).to_csv_text()
     common = dict(kinds=args.kind, modes=args.modes, settings=settings, friction=friction, base_csv=base_csv)
     if args.random is not None:

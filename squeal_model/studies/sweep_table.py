@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .parameters import ValidationError
-from .radiation import NOMINAL_CENTRES_HZ
+from ..parameters import ValidationError
+from ..physics.radiation import NOMINAL_CENTRES_HZ
 
 __all__ = ["SweepTable", "TableFile", "read_table", "COLUMNS", "COLUMN_TYPES", "COORDS", "BANDS"]
 

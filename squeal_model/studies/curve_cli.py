@@ -13,9 +13,9 @@ import sys
 from pathlib import Path
 
 from .curve import _fmus, run_curve
-from .curving import Route
-from .optional import require_module
-from .parameters import ValidationError, check_range
+from ..physics.curving import Route
+from ..optional import require_module
+from ..parameters import ValidationError, check_range
 
 __all__ = ["add_cli"]
 

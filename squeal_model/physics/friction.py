@@ -20,8 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _kernel
-from .parameters import FrictionParameters
+from .. import _kernel
+from ..parameters import FrictionParameters
 
 __all__ = ["friction_law", "saturation_creepage"]
 

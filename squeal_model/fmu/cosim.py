@@ -16,11 +16,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _kernel
-from .contact import kalker_table
-from .initial_conditions import case_table
-from .modal import ModalBase, default_base
-from .variables import WHEEL
+from .. import _kernel
+from ..physics.contact import kalker_table
+from ..physics.initial_conditions import case_table
+from ..physics.modal import ModalBase, default_base
+from ..variables import WHEEL
 
 __all__ = ["CoSimModel", "CoSimError", "INPUTS", "OUTPUTS", "PARAMETERS", "dominant_frequency", "wheel_data"]
 

@@ -58,10 +58,10 @@ from typing import Optional
 
 import numpy as np
 
-from . import _kernel
+from .. import _kernel
 
-from .parameters import ValidationError, _Validated, check_range, from_table, table_problems
-from .variables import CURVING
+from ..parameters import ValidationError, _Validated, check_range, from_table, table_problems
+from ..variables import CURVING
 
 __all__ = ["GRAVITY", "BogieParameters", "Route", "CurvingOutputs", "curvature", "cant",
            "curving_outputs", "constant_curve", "position", "bogie_route_parameters",

@@ -29,12 +29,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _kernel
+from .. import _kernel
 from .contact import creep_stiffness
 from .initial_conditions import InitialCondition, case, initial_state, static_equilibrium
 from .modal import ModalBase, default_base
-from .parameters import IntegrationSettings, ModelParameters, ValidationError, check_range
-from .variables import WHEEL
+from ..parameters import IntegrationSettings, ModelParameters, ValidationError, check_range
+from ..variables import WHEEL
 
 __all__ = ["Stepper", "simulate", "SimulationResult", "SimulationError", "step_coefficients"]
 

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .contact import creep_stiffness
-from . import _kernel
+from .. import _kernel
 from .modal import ModalBase
-from .parameters import ModelParameters, ValidationError
+from ..parameters import ModelParameters, ValidationError
 
 __all__ = ["InitialCondition", "CASES", "case", "case_names", "case_table", "initial_state", "static_equilibrium",
            "UNSTABLE_MODES"]

@@ -28,10 +28,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .analysis import analyse
-from .initial_conditions import case_names
-from .modal import default_base
-from .parameters import SCHEMES, ModelParameters, ValidationError
+from ..physics.analysis import analyse
+from ..physics.initial_conditions import case_names
+from ..physics.modal import default_base
+from ..parameters import SCHEMES, ModelParameters, ValidationError
 
 __all__ = ["FmuRun", "run_case_fmu", "reproduce", "add_cli", "COMM_STEP", "SCHEMES"]
 
@@ -59,7 +59,7 @@ OUTPUTS = ("contact_velocity", "contact_displacement", "contact_force", "energy_
 
 
 def _default_dt(scheme: str) -> float:
-    from .sweep import DEFAULT_DT
+    from ..studies.sweep import DEFAULT_DT
     return DEFAULT_DT[scheme]
 
 
@@ -101,7 +101,7 @@ def run_case_fmu(fmu: str, name: str, duration: float = 2.0, comm_step: float = 
         s.freeInstance()
     wall = time.perf_counter() - t0
     base, params = default_base(), ModelParameters()
-    from .initial_conditions import static_equilibrium
+    from ..physics.initial_conditions import static_equilibrium
     u_st = static_equilibrium(base, params)[1]
     return FmuRun(name=name, t=np.arange(n + 1) * comm_step, u=out[:, 1] - u_st, ud=out[:, 0], F=out[:, 2],
                   energy_balance_residual=float(out[-1, 3]), wall_seconds=wall, base=base, params=params)
@@ -149,7 +149,7 @@ def _worker(fmu, name, duration, scheme="newmark", dt=None):
     """Run and analyse one case; returns the summary and decimated arrays for the figures."""
     run = run_case_fmu(fmu, name, duration, scheme=scheme, dt=dt)
     lc = analyse(run)
-    from .radiation import sound_power
+    from ..physics.radiation import sound_power
     summary = lc.to_dict()
     sp = sound_power(run).to_dict()  # from the contact velocity of the final 1.25 s
     summary.update({k: sp[k] for k in ("sound_power_level_db", "sound_power_level_dba", "third_octave_dba")})
@@ -174,8 +174,8 @@ def _library_job(fn, name, scheme, dt, output_interval):
     job (one at a time in a pool worker) gives it a factory that adds scheme and dt."""
     if (scheme, dt) == ("newmark", 1e-6):
         return fn(name, output_interval=output_interval)
-    from . import report as rp
-    from .parameters import IntegrationSettings
+    from . import writer as rp
+    from ..parameters import IntegrationSettings
     rp.IntegrationSettings = lambda **kw: IntegrationSettings(scheme=scheme, dt=dt, **kw)
     try:
         return fn(name, output_interval=output_interval)
@@ -195,8 +195,8 @@ def reproduce(out_dir="report", jobs=None, duration=2.0, cases=None, fmu=None, r
     cases through the native FMU (``fmu_kind="python"``: the pythonfmu one) with ``scheme`` at
     the step ``dt`` (module doc) and write the report (with the shooting/Floquet section unless
     ``orbits`` is False)."""
-    from .fmu_build import build_all, default_fmu_path, is_stale
-    from .stability import stability
+    from ..fmu.build import build_all, default_fmu_path, is_stale
+    from ..physics.stability import stability
     all_cases = case_names()
     cases = list(cases) if cases else all_cases
     bad = [c for c in cases if c not in all_cases]
@@ -233,7 +233,7 @@ def reproduce(out_dir="report", jobs=None, duration=2.0, cases=None, fmu=None, r
         futs = {pool.submit(_worker, fmu, c, duration, scheme, dt): c for c in cases}
         proj, spec, extra = {}, {}, None
         if report:  # the report's modal projections and orbit study: library runs, same pool
-            from .report import PROJECTION_CASES, SPECTRA_CASES, library_spectra, projection_envelopes
+            from .writer import PROJECTION_CASES, SPECTRA_CASES, library_spectra, projection_envelopes
             proj = {pool.submit(_library_job, projection_envelopes, c, scheme, dt, _multiple(2e-5, dt)): c
                     for c in PROJECTION_CASES}
             spec = {pool.submit(_library_job, library_spectra, c, scheme, dt, _multiple(2e-6, dt)): c
@@ -256,7 +256,7 @@ def reproduce(out_dir="report", jobs=None, duration=2.0, cases=None, fmu=None, r
                "runs_wall_seconds": runs_seconds, "cases": summaries, "stability": st.to_dict()}
     os.makedirs(out_dir, exist_ok=True)
     if report:
-        from .report import write_report
+        from .writer import write_report
         write_report(out_dir, summary, {c: results[c][1] for c in cases}, st, projections, extra_sections, spectra)
     summary["total_wall_seconds"] = time.perf_counter() - t_start
     with open(os.path.join(out_dir, "summary.json"), "w") as fh:
@@ -268,8 +268,8 @@ def _extra_sections(scheme="newmark"):
     """Report sections of the other studies, when they are cheap enough to run here."""
     out = []
     try:
-        from .orbit_study import ORBIT_DT
-        from .orbit_study import orbit_study
+        from ..studies.orbit_study import ORBIT_DT
+        from ..studies.orbit_study import orbit_study
         out.append(("Periodic orbits by shooting, with Floquet stability",
                     orbit_study(scheme=scheme, dt=ORBIT_DT[scheme]).to_markdown()))
     except Exception as exc:  # noqa: BLE001 - the main report must not fail on an extra section

@@ -17,7 +17,7 @@ import numpy as np
 
 from .linearization import coupling, energy_from_vectors, pair_modes, state_matrix
 from .modal import ModalBase
-from .parameters import ModelParameters
+from ..parameters import ModelParameters
 
 __all__ = ["StabilityResult", "stability"]
 

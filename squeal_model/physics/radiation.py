@@ -52,9 +52,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _kernel
-from .parameters import ValidationError, _Validated, check_range, from_table, table_problems
-from .variables import WHEEL
+from .. import _kernel
+from ..parameters import ValidationError, _Validated, check_range, from_table, table_problems
+from ..variables import WHEEL
 
 __all__ = ["RadiationParameters", "SoundPower", "SignalLevelEstimator", "a_weighting_db", "third_octave_bands",
            "mode_family", "radiation_efficiency", "ModalRadiation", "sound_power", "sound_power_level_from_signal",

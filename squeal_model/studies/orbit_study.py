@@ -2,7 +2,7 @@
 ``orbit`` command line.
 
 For each mode i of ``modes`` (default :data:`STUDY_MODES`) the orbit is shot from the
-linear-mode guess (:func:`squeal_model.shooting.orbit`, guess="mode"), then checked two ways,
+linear-mode guess (:func:`squeal_model.studies.shooting.orbit`, guess="mode"), then checked two ways,
 all with one ``scheme`` ("newmark", default, or "exponential") and step ``dt`` (default
 1e-6 s):
 
@@ -17,7 +17,7 @@ all with one ``scheme`` ("newmark", default, or "exponential") and step ``dt`` (
 The table of :meth:`OrbitStudy.to_markdown` lists per orbit f = 1/T, p-p u_dot, the largest
 non-trivial |mu| (stable when < 1, with the modes of the multipliers outside the unit
 circle), both runs; and, over all orbits, max |mu_trivial - 1| and the discrete-Liouville
-error of sum log|mu| (see :mod:`squeal_model.shooting`).
+error of sum log|mu| (see :mod:`squeal_model.studies.shooting`).
 """
 from __future__ import annotations
 
@@ -26,11 +26,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .analysis import analyse
-from .initial_conditions import CASES
-from .integrate import SC, Stepper, simulate
-from .modal import ModalBase, default_base
-from .parameters import IntegrationSettings, ModelParameters, ValidationError
+from ..physics.analysis import analyse
+from ..physics.initial_conditions import CASES
+from ..physics.integrate import SC, Stepper, simulate
+from ..physics.modal import ModalBase, default_base
+from ..parameters import IntegrationSettings, ModelParameters, ValidationError
 from .shooting import PeriodicOrbit, orbit, peak_to_peak
 
 __all__ = ["OrbitStudy", "orbit_study", "add_cli", "cmd_orbit", "STUDY_MODES"]

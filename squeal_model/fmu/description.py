@@ -11,7 +11,7 @@ from __future__ import annotations
 import datetime
 from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
-from .variables import UNITS, Model
+from ..variables import UNITS, Model
 
 __all__ = ["model_description_fmi2", "model_description_fmi3"]
 

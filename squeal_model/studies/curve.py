@@ -28,8 +28,8 @@ from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
 import numpy as np
 
-from .curving import BogieParameters, Route, bogie_route_parameters
-from .parameters import ValidationError, check_range
+from ..physics.curving import BogieParameters, Route, bogie_route_parameters
+from ..parameters import ValidationError, check_range
 
 __all__ = ["CurveRun", "write_ssd", "run_curve", "WHEELS", "FLATNESS_MRAD"]
 
@@ -205,7 +205,7 @@ def _check(route: Route, bogie: BogieParameters, speed: float, step: float, time
 
 
 def _fmus(folder):
-    from .fmu_build import build_all, default_fmu_path, is_stale
+    from ..fmu.build import build_all, default_fmu_path, is_stale
     paths = {k: default_fmu_path(k) for k in ("fmi2", "bogie")}
     if any(is_stale(paths[k], k) for k in paths):
         built = build_all(paths["fmi2"].parent, quiet=True, kinds=("fmi2", "bogie"))

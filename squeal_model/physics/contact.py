@@ -28,8 +28,8 @@ from importlib import resources
 
 import numpy as np
 
-from . import _kernel
-from .parameters import ContactParameters, ValidationError
+from .. import _kernel
+from ..parameters import ContactParameters, ValidationError
 
 __all__ = ["ContactPatch", "hertz_semi_axes", "kalker_c22", "kalker_table", "contact_patch", "creep_stiffness"]
 
@@ -71,7 +71,7 @@ def _hertz_kalker(contact: ContactParameters, normal_load: float):
 @lru_cache(maxsize=1)
 def kalker_table():
     """Kalker's Table E.3 (C22) as {0: a <= b, 1: a > b} -> (g, nu (3,), C22 (len(g), 3))."""
-    text = resources.files(__package__).joinpath("data/kalker_table_E3.csv").read_text()
+    text = resources.files("squeal_model").joinpath("data/kalker_table_E3.csv").read_text()
     rows = [r for r in csv.DictReader(line for line in text.splitlines() if not line.startswith("#"))]
     table = {}
     for index, case in enumerate(("a_le_b", "a_gt_b")):

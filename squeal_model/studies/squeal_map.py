@@ -6,7 +6,7 @@ normal_load N [N], mu0, kappa, lam [-]) the linearized damping of docs/model.md 
     C_lin = C + g Phi^T Phi,     g = (N / V_x) (dmu/ds)|_(s = alpha)   [N s/m],
 
 so the eigenvalues depend on the operating point only through the scalar g. In the
-mass-normalized state x = (Omega q~, q~_dot) of :mod:`squeal_model.stability`,
+mass-normalized state x = (Omega q~, q~_dot) of :mod:`squeal_model.physics.stability`,
 
     A(g) = A0 - g b b^T,    A0 = [[0, Omega], [-Omega, -C~]],   b = (0, Phi~),
 
@@ -15,7 +15,7 @@ of A(g) (batched LAPACK, no eigenvectors) and the exact eigenvectors of a rank-o
 
     v(lambda) = (lambda I - A0)^-1 b,   per mode  Phi~_i / (lambda^2 + c~_i lambda + omega_i^2) (omega_i, lambda),
 
-then pairs eigenvalues with modes as :func:`squeal_model.stability.stability` does (the
+then pairs eigenvalues with modes as :func:`squeal_model.physics.stability.stability` does (the
 linearization, the matrix and the pairing are linearization.py's) and gets omega = sqrt(lambda_1 lambda_2),
 xi_eq = -(lambda_1 + lambda_2) / (2 omega) and the growth rate sigma = max Re(lambda) [1/s].
 A point squeals when some mode has xi_eq < 0.
@@ -32,12 +32,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from .contact import creep_stiffness
-from .friction import friction_law, saturation_creepage
-from .linearization import coupling as _coupling
-from .linearization import energy_rank_one, pair_modes, state_matrix
-from .modal import ModalBase
-from .parameters import ModelParameters, ValidationError
+from ..physics.contact import creep_stiffness
+from ..physics.friction import friction_law, saturation_creepage
+from ..physics.linearization import coupling as _coupling
+from ..physics.linearization import energy_rank_one, pair_modes, state_matrix
+from ..physics.modal import ModalBase
+from ..parameters import ModelParameters, ValidationError
 
 __all__ = ["SquealMap", "squeal_map", "coupling", "AXES", "add_cli"]
 
@@ -265,7 +265,7 @@ def _range_or_value(name: str, text: str):
 
 def cmd_map(args):
     import json
-    from .modal import ModalBase, default_base
+    from ..physics.modal import ModalBase, default_base
     base = default_base() if args.base is None else ModalBase.from_csv(args.base)
     fixed, ranges = {}, {}
     for nm in AXES:

@@ -18,9 +18,9 @@ import os
 
 import numpy as np
 
-from .initial_conditions import CASES, UNSTABLE_MODES
-from .modal import default_base
-from .parameters import IntegrationSettings, ModelParameters
+from ..physics.initial_conditions import CASES, UNSTABLE_MODES
+from ..physics.modal import default_base
+from ..parameters import IntegrationSettings, ModelParameters
 
 __all__ = ["write_report", "comparison_rows", "PAPER"]
 
@@ -128,8 +128,8 @@ def _grid(n, ncols=4, w=3.2, h=1.9):
 
 def _friction_figure(st):
     import matplotlib.pyplot as plt
-    from .contact import creep_stiffness
-    from .friction import friction_law
+    from ..physics.contact import creep_stiffness
+    from ..physics.friction import friction_law
     p = ModelParameters()
     op = p.operating
     f22 = creep_stiffness(p.contact, op.normal_load)
@@ -152,7 +152,7 @@ def _friction_figure(st):
 
 def projection_envelopes(name, window=5e-3, output_interval=2e-5):
     """(t [s], envelopes [m/s] of |q_dot_i Phi_i| of the unstable modes) of a library run."""
-    from .integrate import simulate
+    from ..physics.integrate import simulate
     base = default_base()
     idx = [base.index(m) for m in UNSTABLE_MODES]
     res = simulate(name, base, settings=IntegrationSettings(output_interval=output_interval, record_modes=True))
@@ -167,8 +167,8 @@ def library_spectra(name, output_interval=2e-6, f_max=7000.0):
     """(freq [Hz], |U_dot| [m/s], |F| [N]) of the final 1.25 s of a library run sampled every
     ``output_interval``: fine enough that the force harmonics do not alias (the FMU's 20 kHz
     samples fold the harmonics of the friction force above 10 kHz back into the band)."""
-    from .analysis import spectrum
-    from .integrate import simulate
+    from ..physics.analysis import spectrum
+    from ..physics.integrate import simulate
     res = simulate(name, default_base(), settings=IntegrationSettings(output_interval=output_interval))
     n = int(round(1.25 / output_interval))
     f, v = spectrum(res.ud[-n:], output_interval)

@@ -1,0 +1,8 @@
+"""Studies beyond one run: squeal maps (squeal_map.py), periodic orbits by shooting and the
+orbit study (shooting.py, orbit_study.py), initial-condition and operating-point sweeps on a
+process pool or Dask (sweep.py, sweep_table.py), the curve negotiation as SSP (curve.py,
+curve_cli.py).
+
+May import: squeal_model.parameters, .variables, .optional, ._kernel, .physics, .fmu (the curve
+builds and runs FMUs), and each other (no circle).
+"""
