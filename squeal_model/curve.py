@@ -1,4 +1,4 @@
-"""A curve negotiation as a co-simulation of connected FMUs, exchanged as SSP 1.0.
+"""A curve negotiation as a co-simulation of connected FMUs, exchanged as an SSP 1.0 archive.
 
     CurvingBogie (curving.py, core/sq_curving.h)          x(t) = x0 + V t
         angle_of_attack, rolling_speed  ──►  inner_wheel, outer_wheel (CurveSquealWheel)
@@ -7,31 +7,29 @@
 
 Both wheels are the squeal model (the same FMU, two instances) at their own normal load; the
 outer wheel's flange contact is not modelled (the model's contact is the tread's lateral creep).
-The system is written as ``SystemStructure.ssd`` (SSP 1.0: components, their parameters and the
-connections) beside the FMUs, and runs
-
-  * in libcosimpy (``CosimExecution.from_ssp_file``, fixed step), or
-  * in a plain fmpy master: FMU2Slave instances stepped in lockstep with the same exchange as
-    libcosim's fixed-step algorithm (outputs at t_k become the inputs of the step from t_k;
-    initial values are exchanged in initialization mode),
-
-with equal results. ``python -m squeal_model curve`` runs it for one or several radii and
-writes the .ssd with its FMUs, a plot over track position and a summary.
+The system is written as one ``.ssp`` archive (ssp.py: SystemStructure.ssd with the FMUs under
+``resources/``, the stop time in the DefaultExperiment, the communication step in the OSP
+annotation, every component's values in a parameter set named ``initialValues``). The wheels'
+parameter set names the scheme and the internal step explicitly (``scheme``, ``time_step``: by
+default the exponential scheme at its default step, ``DEFAULT_DT``), so the curve does not depend
+on the FMU's own defaults. The archive runs in libcosim, ecos or fmpy, each reading it itself
+(ssp_run.py), with equal results. ``python -m squeal_model curve`` runs it for one or several radii
+and writes the archive, a plot over track position and a summary.
 """
 from __future__ import annotations
 
 import math
-import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
-from xml.etree.ElementTree import Element, SubElement, indent, tostring
 
 import numpy as np
 
 from .curving import BogieParameters, Route
 from .parameters import ValidationError, check_range
+from .ssp import PARAMETER_SET, Component, Connector, Experiment, SystemStructure, write_ssp
 
-__all__ = ["CurveRun", "write_ssd", "run_curve", "WHEELS", "FLATNESS_MRAD"]
+__all__ = ["CurveRun", "curve_system", "write_curve_ssp", "run_curve", "WHEELS", "FLATNESS_MRAD", "CURVE_SCHEME",
+           "default_time_step", "step_problems", "PARAMETER_SET"]
 
 WHEELS = ("inner_wheel", "outer_wheel")
 LOADS = {"inner_wheel": "normal_load_inner", "outer_wheel": "normal_load_outer"}
@@ -39,9 +37,18 @@ RECORD_BOGIE = ("position", "angle_of_attack", "rolling_speed", "normal_load_inn
 RECORD_WHEEL = ("contact_velocity_rms", "squeal_frequency", "sound_power_level_a", "contact_velocity")
 RECORD_BOOL = ("squeal_active",)
 FLATNESS_MRAD = 5.70  # friction peak of the default law: no mode is unstable below it
-SSD_NS = "http://ssp-standard.org/SSP1/SystemStructureDescription"
-SSC_NS = "http://ssp-standard.org/SSP1/SystemStructureCommon"
-SSV_NS = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+CURVE_SCHEME = "exponential"  # the curve's default: docs/exponential.md, exponential at 1e-5 s beats Newmark at 1e-6 s
+BOGIE_OUTPUTS = ("angle_of_attack", "rolling_speed", "normal_load_inner", "normal_load_outer")
+WHEEL_INPUTS = ("angle_of_attack", "rolling_speed", "normal_load")
+
+
+def default_time_step(scheme: str) -> float:
+    """The wheels' internal step [s] when none is given: the scheme's own default (``DEFAULT_DT``
+    of sweep.py, what ``run`` uses: 1e-6 s with newmark, 1e-5 s with exponential)."""
+    from .sweep import DEFAULT_DT
+    if scheme not in DEFAULT_DT:
+        raise ValidationError([f"scheme = {scheme!r} is not one of {', '.join(DEFAULT_DT)}"], "curve negotiation")
+    return DEFAULT_DT[scheme]
 
 
 def _bogie_parameters(route: Route, bogie: BogieParameters, speed: float) -> dict:
@@ -54,62 +61,36 @@ def _bogie_parameters(route: Route, bogie: BogieParameters, speed: float) -> dic
     return p
 
 
-def _wheel_parameters(scheme: str, time_step: float) -> dict:
-    return {"initial_condition": "quasi_static", "scheme": scheme, "time_step": time_step,
-            "angle_of_attack": 0.0}
+def _wheel_parameters(scheme: str, time_step: float, wheel: dict | None = None) -> dict:
+    p = {"initial_condition": "quasi_static", "scheme": scheme, "time_step": time_step, "angle_of_attack": 0.0}
+    p.update(wheel or {})
+    return p
 
 
-def write_ssd(folder, route: Route, bogie: BogieParameters, speed: float, wheel_fmu, bogie_fmu, step: float,
-              stop: float, scheme: str = "newmark", time_step: float = 1e-6) -> Path:
-    """Copy the two FMUs into ``folder`` and write ``SystemStructure.ssd`` (SSP 1.0) next to them."""
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    for src in (wheel_fmu, bogie_fmu):
-        if Path(src).resolve() != (folder / Path(src).name).resolve():
-            shutil.copy2(src, folder / Path(src).name)
-    q = lambda ns, tag: f"{{{ns}}}{tag}"  # noqa: E731
-    from xml.etree.ElementTree import register_namespace
-    for prefix, ns in (("ssd", SSD_NS), ("ssc", SSC_NS), ("ssv", SSV_NS)):
-        register_namespace(prefix, ns)
-    root = Element(q(SSD_NS, "SystemStructureDescription"), {"version": "1.0", "name": "CurveNegotiation"})
-    system = SubElement(root, q(SSD_NS, "System"), {"name": "curve_negotiation"})
-    elements = SubElement(system, q(SSD_NS, "Elements"))
+def curve_system(route: Route, bogie: BogieParameters, speed: float, wheel_fmu, bogie_fmu, step: float, stop: float,
+                 scheme: str = CURVE_SCHEME, time_step: float | None = None, wheel: dict | None = None,
+                 name: str = "CurveNegotiation") -> SystemStructure:
+    """The curve negotiation as an SSP system: the bogie's outputs connected to both wheels' inputs,
+    the bogie's route and speed and the wheels' ``scheme``, ``time_step`` [s] (default: the
+    scheme's), quasi-static start and ``wheel`` (further wheel parameters, FMU variable names) as
+    parameter values, the experiment from 0 to ``stop`` [s] at the communication ``step`` [s]."""
+    time_step = default_time_step(scheme) if time_step is None else time_step
+    comps = [Component("bogie", bogie_fmu, tuple(Connector(n, "output") for n in BOGIE_OUTPUTS),
+                       _bogie_parameters(route, bogie, speed))]
+    comps += [Component(w, wheel_fmu, tuple(Connector(n, "input") for n in WHEEL_INPUTS),
+                        _wheel_parameters(scheme, time_step, wheel)) for w in WHEELS]
+    conns = tuple(("bogie", a, w, b) for w in WHEELS
+                  for a, b in (("angle_of_attack", "angle_of_attack"), ("rolling_speed", "rolling_speed"),
+                               (LOADS[w], "normal_load")))
+    return SystemStructure(name, tuple(comps), conns, Experiment(0.0, stop, step))
 
-    def component(name, fmu, outputs, inputs, params):
-        c = SubElement(elements, q(SSD_NS, "Component"), {"name": name, "source": Path(fmu).name,
-                                                          "type": "application/x-fmu-sharedlibrary"})
-        conns = SubElement(c, q(SSD_NS, "Connectors"))
-        for kind, names in (("output", outputs), ("input", inputs)):
-            for n in names:
-                SubElement(SubElement(conns, q(SSD_NS, "Connector"), {"name": n, "kind": kind}), q(SSC_NS, "Real"))
-        values = SubElement(SubElement(SubElement(c, q(SSD_NS, "ParameterBindings")), q(SSD_NS, "ParameterBinding")),
-                            q(SSD_NS, "ParameterValues"))
-        pset = SubElement(SubElement(values, q(SSV_NS, "ParameterSet"), {"version": "1.0", "name": f"{name}_parameters"}),
-                          q(SSV_NS, "Parameters"))
-        for k, v in params.items():
-            par = SubElement(pset, q(SSV_NS, "Parameter"), {"name": k})
-            if isinstance(v, str):
-                SubElement(par, q(SSV_NS, "String"), {"value": v})
-            else:
-                SubElement(par, q(SSV_NS, "Real"), {"value": repr(float(v))})
 
-    component("bogie", bogie_fmu, ["angle_of_attack", "rolling_speed", "normal_load_inner", "normal_load_outer"], [],
-              _bogie_parameters(route, bogie, speed))
-    for w in WHEELS:
-        component(w, wheel_fmu, [], ["angle_of_attack", "rolling_speed", "normal_load"],
-                  _wheel_parameters(scheme, time_step))
-    connections = SubElement(system, q(SSD_NS, "Connections"))
-    for w in WHEELS:
-        for start, end in (("angle_of_attack", "angle_of_attack"), ("rolling_speed", "rolling_speed"),
-                           (LOADS[w], "normal_load")):
-            SubElement(connections, q(SSD_NS, "Connection"), {"startElement": "bogie", "startConnector": start,
-                                                              "endElement": w, "endConnector": end})
-    SubElement(root, q(SSD_NS, "DefaultExperiment"), {"startTime": "0.0", "stopTime": repr(float(stop))})
-    indent(root, "  ")
-    path = folder / "SystemStructure.ssd"
-    path.write_bytes(b'<?xml version="1.0" encoding="UTF-8"?>\n' + tostring(root, encoding="utf-8") + b"\n")
-    (folder / "communication_step.txt").write_text(f"{step!r}\n")
-    return path
+def write_curve_ssp(path, route: Route, bogie: BogieParameters, speed: float, wheel_fmu, bogie_fmu, step: float,
+                    stop: float, scheme: str = CURVE_SCHEME, time_step: float | None = None,
+                    wheel: dict | None = None) -> Path:
+    """Write the curve negotiation as the SSP archive ``path`` (``<name>.ssp``, see curve_system)."""
+    return write_ssp(path, curve_system(route, bogie, speed, wheel_fmu, bogie_fmu, step, stop, scheme, time_step,
+                                        wheel))
 
 
 @dataclass(eq=False)
@@ -124,6 +105,10 @@ class CurveRun:
     wheels: dict
     master: str
     folder: Path | None = None
+    archive: Path | None = None
+    scheme: str = CURVE_SCHEME
+    time_step: float | None = None
+    step: float | None = None
     extra: dict = field(default_factory=dict)
 
     @property
@@ -141,7 +126,9 @@ class CurveRun:
     def summary(self, level_dba: float = 90.0) -> dict:
         """radius_m, speed_kmh, squeal, onset_position_m (first position where a wheel squeals,
         see :meth:`squealing`), curve_start_m, squeal_frequency_hz (median over the second half of
-        the squealing stretch), max_sound_power_level_dba, max_angle_of_attack_rad."""
+        the squealing stretch), max_sound_power_level_dba, max_angle_of_attack_rad; and how it ran:
+        squealing_wheel, master, scheme, time_step_s (the wheels' internal step [s]),
+        communication_step_s [s], ssp (the archive)."""
         x = self.bogie["position"]
         onset, frequency, who = None, None, None
         for w in WHEELS:
@@ -160,7 +147,9 @@ class CurveRun:
                 "squeal_frequency_hz": frequency,
                 "max_sound_power_level_dba": lwa if onset is not None else max(lwa, 0.0),
                 "max_angle_of_attack_rad": float(np.max(self.bogie["angle_of_attack"])),
-                "squealing_wheel": who, "master": self.master}
+                "squealing_wheel": who, "master": self.master, "scheme": self.scheme,
+                "time_step_s": self.time_step, "communication_step_s": self.step,
+                "ssp": None if self.archive is None else str(self.archive)}
 
     def plot(self, path=None):
         """alpha, contact_velocity_rms, squeal_frequency and L_WA over track position."""
@@ -188,7 +177,7 @@ class CurveRun:
             a.axvline(self.route.tangent_length + self.route.transition_length, color="tab:red", lw=0.8, ls="--")
             a.grid(alpha=0.3)
         ax[0].set_title(f"R = {self.route.radius:g} m, V = {self.speed * 3.6:.4g} km/h, cant = "
-                        f"{1e3 * self.route.cant:g} mm ({self.master})")
+                        f"{1e3 * self.route.cant:g} mm ({self.master}; {self.scheme}, dt = {self.time_step:g} s)")
         fig.tight_layout()
         if path:
             fig.savefig(path, dpi=110)
@@ -196,21 +185,42 @@ class CurveRun:
         return fig
 
 
-def _check(route: Route, bogie: BogieParameters, speed: float, step: float, time_step: float, scheme: str):
-    p = route.problems("") + bogie.problems("")
-    check_range(p, "speed", speed, 0.0, 100.0, lo_open=True, unit="m/s")
-    check_range(p, "step", step, 0.0, 0.1, lo_open=True, unit="s")
-    if scheme not in ("newmark", "exponential"):
-        p.append(f"scheme = {scheme!r} is not one of newmark, exponential")
-    if not p:
+def _time_step_range():
+    from .variables import WHEEL
+    v = next(v for v in WHEEL.variables if v.name == "time_step")
+    return v.min, v.max, v.lo_open, v.hi_open
+
+
+def step_problems(step: float, time_step: float | None, scheme: str, names: dict | None = None) -> list[str]:
+    """The problems of a communication ``step`` [s], the wheels' internal ``time_step`` [s] (the
+    FMU's range; ``step`` must be a positive integer multiple of it) and ``scheme``, one message
+    each; ``names`` maps step, time_step, scheme to the names the caller knows them by."""
+    from .sweep import DEFAULT_DT
+    n = {"step": "step", "time_step": "time_step", "scheme": "scheme", **(names or {})}
+    p: list[str] = []
+    check_range(p, n["step"], step, 0.0, 0.1, lo_open=True, unit="s")
+    if scheme not in DEFAULT_DT:
+        p.append(f"{n['scheme']} = {scheme!r} is not one of {', '.join(DEFAULT_DT)}")
+    if time_step is not None:
+        lo, hi, lo_open, hi_open = _time_step_range()
+        check_range(p, n["time_step"], time_step, lo, hi, lo_open=lo_open, hi_open=hi_open, unit="s")
+    if not p and time_step is not None:
         r = step / time_step
         if abs(r - round(r)) > 1e-6 * r or round(r) < 1:
-            p.append(f"step = {step!r} s is not a positive integer multiple of the wheel's time_step = {time_step!r} s")
+            p.append(f"{n['step']} = {step!r} s is not a positive integer multiple of the wheels' "
+                     f"{n['time_step']} = {time_step!r} s")
+    return p
+
+
+def _check(route: Route, bogie: BogieParameters, speed: float, step: float, time_step: float | None, scheme: str):
+    p = route.problems("") + bogie.problems("")
+    check_range(p, "speed", speed, 0.0, 100.0, lo_open=True, unit="m/s")
+    p += step_problems(step, time_step, scheme)
     if p:
         raise ValidationError(p, "curve negotiation")
 
 
-def _fmus(folder):
+def _fmus(folder=None):
     from .fmu_build import build_all, default_fmu_path, is_stale
     paths = {k: default_fmu_path(k) for k in ("fmi2", "bogie")}
     if any(is_stale(paths[k], k) for k in paths):
@@ -221,121 +231,26 @@ def _fmus(folder):
 
 def run_curve(route: Route = Route(tangent_length=20.0, transition_length=10.0, curve_length=60.0),
               bogie: BogieParameters = BogieParameters(), speed: float = 30.0 / 3.6, folder=None,
-              master: str = "libcosim", step: float = 1e-3, scheme: str = "newmark", time_step: float = 1e-6,
-              fmus=None) -> CurveRun:
-    """Run the coupled co-simulation over the route (``master``: "libcosim" or "fmpy")."""
+              master: str = "libcosim", step: float = 1e-3, scheme: str = CURVE_SCHEME, time_step: float | None = None,
+              fmus=None, wheel: dict | None = None, name: str | None = None) -> CurveRun:
+    """Write the curve negotiation as ``folder/<name>.ssp`` (default name ``curve_R<radius>``) and
+    run that archive in ``master`` (one of ssp_run.MASTERS: libcosim, ecos, fmpy). ``time_step``
+    [s]: the wheels' internal step, default the scheme's (:func:`default_time_step`); ``wheel``:
+    further wheel parameters (FMU variable names) for both wheels."""
+    from .ssp_run import MASTERS, run_ssp
+    from .sweep import DEFAULT_DT
+    time_step = DEFAULT_DT.get(scheme) if time_step is None else time_step  # None: a bad scheme, reported below
     _check(route, bogie, speed, step, time_step, scheme)
-    if master not in ("libcosim", "fmpy"):
-        raise ValidationError([f"master = {master!r} is not one of libcosim, fmpy"], "curve negotiation")
+    if master not in MASTERS:
+        raise ValidationError([f"master = {master!r} is not one of {', '.join(MASTERS)}"], "curve negotiation")
     import tempfile
     folder = Path(folder) if folder else Path(tempfile.mkdtemp(prefix="squeal_curve_"))
     wheel_fmu, bogie_fmu = fmus or _fmus(folder)
     stop = route.length / speed
     n = int(math.floor(stop / step + 1e-9))
-    ssd = write_ssd(folder, route, bogie, speed, wheel_fmu, bogie_fmu, step, n * step, scheme, time_step)
-    runner = _run_libcosim if master == "libcosim" else _run_fmpy
-    time, rec = runner(ssd.parent, route, bogie, speed, step, n, scheme, time_step)
-    return CurveRun(route=route, speed=speed, time=time, bogie={k: rec[("bogie", k)] for k in RECORD_BOGIE},
-                    wheels={w: {k: rec[(w, k)] for k in RECORD_WHEEL + RECORD_BOOL} for w in WHEELS},
-                    master=master, folder=ssd.parent)
-
-
-def _run_libcosim(folder, route, bogie, speed, step, n, scheme, time_step):
-    from libcosimpy.CosimExecution import CosimExecution
-    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
-    from libcosimpy.CosimObserver import CosimObserver
-    log_output_level(CosimLogLevel.WARNING)  # libcosim's debug chatter would fill stdout
-    ns = int(round(step * 1e9))
-    ex = CosimExecution.from_ssp_file(str(folder / "SystemStructure.ssd"), step_size=ns)
-    names = {s.name.decode(): s.index for s in ex.slave_infos()}
-    obs = CosimObserver.create_last_value()
-    ex.add_observer(observer=obs)
-    refs = {}
-    for comp, idx in names.items():
-        refs[comp] = {v.name.decode(): v.reference for v in ex.slave_variables(idx)}
-    rec = {}
-    keys_b = [refs["bogie"][k] for k in RECORD_BOGIE]
-    keys_w = {w: [refs[w][k] for k in RECORD_WHEEL] for w in WHEELS}
-    bools = {w: [refs[w][k] for k in RECORD_BOOL] for w in WHEELS}
-    out_b = np.empty((n, len(keys_b)))
-    out_w = {w: np.empty((n, len(RECORD_WHEEL))) for w in WHEELS}
-    out_s = {w: np.empty((n, 1), dtype=bool) for w in WHEELS}
-    for k in range(n):
-        if not ex.step(step_count=1):
-            raise ValidationError([f"libcosim stopped at step {k}: a slave failed"], "curve negotiation")
-        out_b[k] = obs.last_real_values(names["bogie"], keys_b)
-        for w in WHEELS:
-            out_w[w][k] = obs.last_real_values(names[w], keys_w[w])
-            out_s[w][k] = obs.last_boolean_values(names[w], bools[w])
-    for j, key in enumerate(RECORD_BOGIE):
-        rec[("bogie", key)] = out_b[:, j]
-    for w in WHEELS:
-        for j, key in enumerate(RECORD_WHEEL):
-            rec[(w, key)] = out_w[w][:, j]
-        rec[(w, "squeal_active")] = out_s[w][:, 0]
-    return np.arange(1, n + 1) * step, rec
-
-
-def _run_fmpy(folder, route, bogie, speed, step, n, scheme, time_step):
-    """FMU2Slave instances in lockstep: outputs at t_k set as inputs, then every FMU steps."""
-    from fmpy import extract, read_model_description
-    from fmpy.fmi2 import FMU2Slave
-    comps = {"bogie": (folder / "CurvingBogie.fmu", _bogie_parameters(route, bogie, speed))}
-    for w in WHEELS:
-        comps[w] = (folder / "CurveSquealWheel.fmu", _wheel_parameters(scheme, time_step))
-    slaves, vrs, dirs = {}, {}, []
-    try:
-        for name, (fmu, params) in comps.items():
-            md = read_model_description(str(fmu))
-            d = extract(str(fmu))
-            dirs.append(d)
-            s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
-                          instanceName=name)
-            s.instantiate()
-            vr = {v.name: v.valueReference for v in md.modelVariables}
-            for k, v in params.items():
-                (s.setString if isinstance(v, str) else s.setReal)([vr[k]], [v])
-            s.setupExperiment(startTime=0.0)
-            s.enterInitializationMode()
-            slaves[name], vrs[name] = s, vr
-        b = slaves["bogie"]
-        links = {w: ([vrs["bogie"][k] for k in ("angle_of_attack", "rolling_speed", LOADS[w])],
-                     [vrs[w][k] for k in ("angle_of_attack", "rolling_speed", "normal_load")]) for w in WHEELS}
-
-        def exchange():
-            for w in WHEELS:
-                src, dst = links[w]
-                slaves[w].setReal(dst, b.getReal(src))
-
-        exchange()  # initial values, in initialization mode
-        for s in slaves.values():
-            s.exitInitializationMode()
-        keys_b = [vrs["bogie"][k] for k in RECORD_BOGIE]
-        keys_w = {w: [vrs[w][k] for k in RECORD_WHEEL] for w in WHEELS}
-        out_b = np.empty((n, len(keys_b)))
-        out_w = {w: np.empty((n, len(RECORD_WHEEL))) for w in WHEELS}
-        out_s = {w: np.empty(n, dtype=bool) for w in WHEELS}
-        ns = int(round(step * 1e9))  # libcosim's clock: integer nanoseconds, converted to seconds
-        for k in range(n):
-            if k:
-                exchange()
-            t0, t1 = (k * ns) / 1e9, ((k + 1) * ns) / 1e9  # the step is the difference of its ends
-            for s in slaves.values():
-                s.doStep(currentCommunicationPoint=t0, communicationStepSize=t1 - t0)
-            out_b[k] = b.getReal(keys_b)
-            for w in WHEELS:
-                out_w[w][k] = slaves[w].getReal(keys_w[w])
-                out_s[w][k] = slaves[w].getBoolean([vrs[w]["squeal_active"]])[0]
-        for s in slaves.values():
-            s.terminate()
-    finally:
-        for s in slaves.values():
-            s.freeInstance()
-        for d in dirs:
-            shutil.rmtree(d, ignore_errors=True)
-    rec = {("bogie", key): out_b[:, j] for j, key in enumerate(RECORD_BOGIE)}
-    for w in WHEELS:
-        for j, key in enumerate(RECORD_WHEEL):
-            rec[(w, key)] = out_w[w][:, j]
-        rec[(w, "squeal_active")] = out_s[w]
-    return np.arange(1, n + 1) * step, rec
+    archive = write_curve_ssp(folder / f"{name or f'curve_R{route.radius:g}'}.ssp", route, bogie, speed, wheel_fmu,
+                              bogie_fmu, step, n * step, scheme, time_step, wheel)
+    res = run_ssp(archive, master, {"bogie": RECORD_BOGIE, **{w: RECORD_WHEEL + RECORD_BOOL for w in WHEELS}})
+    return CurveRun(route=route, speed=speed, time=res.time, bogie={k: res[("bogie", k)] for k in RECORD_BOGIE},
+                    wheels={w: {k: res[(w, k)] for k in RECORD_WHEEL + RECORD_BOOL} for w in WHEELS},
+                    master=master, folder=folder, archive=archive, scheme=scheme, time_step=time_step, step=step)

@@ -1,10 +1,13 @@
 """The ``curve`` command: a curve negotiation for one or several radii (see curve.py).
 
     python -m squeal_model curve [--radius M ...] [--speed KMH] [--cant MM] [--tangent M]
-        [--transition M] [--length M] [--out DIR] [--json] [--master libcosim|fmpy]
+        [--transition M] [--length M] [--out DIR] [--json] [--master libcosim|ecos|fmpy]
+        [--step S] [--scheme newmark|exponential] [--time-step S]
 
-Every option is checked first (one message naming it, exit status 2); each radius runs the
-coupled co-simulation and writes its .ssd with the FMUs, a plot and a summary row.
+Every option is checked first (one message naming it, exit status 2); each radius writes its
+SSP archive ``DIR/curve_R<radius>.ssp``, runs it in the master, and writes a plot and a summary
+row. The wheels' scheme defaults to exponential; ``--time-step`` to the scheme's own default
+(curve.default_time_step: 1e-5 s exponential, 1e-6 s newmark), as ``run`` does.
 """
 from __future__ import annotations
 
@@ -12,7 +15,7 @@ import json
 import sys
 from pathlib import Path
 
-from .curve import _fmus, run_curve
+from .curve import CURVE_SCHEME, _fmus, default_time_step, run_curve, step_problems
 from .curving import Route
 from .parameters import ValidationError, check_range
 
@@ -29,10 +32,14 @@ def add_cli(sub):
     sp.add_argument("--length", type=float, default=90.0, metavar="M", help="route length simulated [m] (90)")
     sp.add_argument("--out", default="curve", metavar="DIR", help="output folder (default curve/)")
     sp.add_argument("--json", action="store_true", help="print the summary as JSON")
-    sp.add_argument("--master", choices=("libcosim", "fmpy"), default="libcosim", help="co-simulation master")
+    sp.add_argument("--master", choices=("libcosim", "ecos", "fmpy"), default="libcosim",
+                    help="co-simulation master that runs the .ssp archive (libcosim)")
     sp.add_argument("--step", type=float, default=1e-3, metavar="S", help="communication step [s] (1e-3)")
-    sp.add_argument("--scheme", choices=("newmark", "exponential"), default="newmark",
-                    help="the wheels' integration scheme (default newmark at 1e-6 s)")
+    sp.add_argument("--scheme", choices=("newmark", "exponential"), default=CURVE_SCHEME,
+                    help=f"the wheels' integration scheme ({CURVE_SCHEME})")
+    sp.add_argument("--time-step", dest="time_step", type=float, default=None, metavar="S",
+                    help="the wheels' internal time step [s] (default the scheme's: "
+                         f"{default_time_step('exponential'):g} exponential, {default_time_step('newmark'):g} newmark)")
     sp.add_argument("--squeal-level", dest="squeal_level", type=float, default=90.0, metavar="DBA",
                     help="radiated L_WA [dB(A) re 1 pW] above which an active wheel counts as squealing (90)")
     sp.set_defaults(func=_cmd)
@@ -48,7 +55,9 @@ def _options(args):
     check_range(p, "--tangent", args.tangent, 0.0, 1e5, unit="m")
     check_range(p, "--transition", args.transition, 0.0, 1e4, unit="m")
     check_range(p, "--length", args.length, 0.0, 1e5, lo_open=True, unit="m")
-    check_range(p, "--step", args.step, 0.0, 0.1, lo_open=True, unit="s")
+    args.time_step = default_time_step(args.scheme) if args.time_step is None else args.time_step
+    p += step_problems(args.step, args.time_step, args.scheme,
+                       {"step": "--step", "time_step": "--time-step", "scheme": "--scheme"})
     check_range(p, "--squeal-level", args.squeal_level, 0.0, 200.0, unit="dB(A)")
     if not p and args.tangent + args.transition >= args.length:
         p.append(f"--transition = {args.transition!r} m is longer than the route after the tangent "
@@ -72,20 +81,21 @@ def _cmd(args):
     rows = []
     from tqdm.auto import tqdm
     for route in tqdm(routes, desc="curve", unit="radius", file=sys.stderr, disable=len(routes) < 2):
-        run = run_curve(route, speed=args.speed / 3.6, folder=out / f"R{route.radius:g}", master=args.master,
-                        step=args.step, scheme=args.scheme, fmus=fmus)
+        run = run_curve(route, speed=args.speed / 3.6, folder=out, master=args.master, step=args.step,
+                        scheme=args.scheme, time_step=args.time_step, fmus=fmus)
         s = run.summary(args.squeal_level)
         run.plot(out / f"curve_R{route.radius:g}.png")
-        s["ssd"] = str(run.folder / "SystemStructure.ssd")
         rows.append(s)
     keys = ("radius_m", "speed_kmh", "squeal", "onset_position_m", "curve_start_m", "squeal_frequency_hz",
-            "max_sound_power_level_dba", "max_angle_of_attack_rad")
+            "max_sound_power_level_dba", "max_angle_of_attack_rad", "master", "scheme", "time_step_s",
+            "communication_step_s", "ssp")
     public = [{k: r[k] for k in keys} for r in rows]
     (out / "summary.json").write_text(json.dumps(rows, indent=1))
     if args.json:
         print(json.dumps(public[0] if len(public) == 1 else public, indent=1))
         return
-    print(f"speed {args.speed:g} km/h, cant {args.cant:g} mm, master {args.master}:")
+    print(f"speed {args.speed:g} km/h, cant {args.cant:g} mm, master {args.master}, wheels {args.scheme} at "
+          f"{args.time_step:g} s, communication step {args.step:g} s:")
     print(f"{'radius [m]':>10}  {'alpha max [mrad]':>16}  {'squeal':>6}  {'onset [m]':>9}  {'f [Hz]':>7}  "
           f"{'L_WA max [dB(A)]':>16}")
     for r in rows:
@@ -93,4 +103,4 @@ def _cmd(args):
         f = "-" if r["squeal_frequency_hz"] is None else f"{r['squeal_frequency_hz']:.1f}"
         print(f"{r['radius_m']:>10g}  {1e3 * r['max_angle_of_attack_rad']:>16.2f}  {'yes' if r['squeal'] else 'no':>6}  "
               f"{onset:>9}  {f:>7}  {r['max_sound_power_level_dba']:>16.1f}")
-    print(f"wrote {out / 'summary.json'}, the plots and the .ssd of each run in {out}")
+    print(f"wrote {out / 'summary.json'}, the plots and the .ssp archive of each radius in {out}")

@@ -74,6 +74,16 @@ static void params(sq_curving *m)
     m->p.exit_tangent_length = v->exit_tangent_length;
 }
 
+/* The bogie's clock: the master's time rounded to whole nanoseconds (libcosim's own resolution).
+ * Masters keep time differently (libcosim in integer nanoseconds, passing t_k = k dt / 1e9 and
+ * h = t_{k+1} - t_k; ecos as a double that accumulates t_{k+1} = t_k + h): rounded, both give the
+ * same t, so the same position and the same outputs bit for bit. The position error is at most
+ * V * 0.5 ns (4 nm at 8 m/s). */
+static double clock_ns(double t)
+{
+    return fabs(t) < 9e6 ? floor(t * 1e9 + 0.5) / 1e9 : t;   /* beyond 9e6 s (~104 days): kept as given */
+}
+
 static int evaluate(sq_curving *m, double t)
 {
     sq_curving_vars *v = &m->v;
@@ -123,7 +133,7 @@ int sq_curving_init(sq_curving *m, double start_time)
         fail(m, "invalid FMU set-up:%s", text);
         return SQ_STATUS_ERROR;
     }
-    m->t0 = m->t = start_time;
+    m->t0 = m->t = clock_ns(start_time);
     m->failed = 0;
     m->ready = 1;
     evaluate(m, m->t);
@@ -140,7 +150,7 @@ int sq_curving_step(sq_curving *m, double t, double h)
         fail(m, "communication step size = %s s must be > 0", hs);
         return SQ_STATUS_DISCARD;
     }
-    m->t = t + h;   /* the master's time: x = x0 + V (t + h - t_start) */
+    m->t = clock_ns(t + h);   /* the master's time: x = x0 + V (t + h - t_start), to 1 ns */
     evaluate(m, m->t);
     return SQ_STATUS_OK;
 }

@@ -1,6 +1,8 @@
 /* CurvingBogie: the co-simulation model of the vehicle side (the quasi-static curving of
  * sq_bogie.h along a route, driven by time): at every communication point t,
  *     x = x0 + V (t - t_start),   (alpha, V_x, N_inner, N_outer, ...) = sq_bogie_eval(x, V).
+ * t is the master's time rounded to whole nanoseconds, so masters that keep time differently
+ * (libcosim in integer nanoseconds, ecos as an accumulated double) give the same outputs.
  * No state but time. Outputs are also available in initialization mode (evaluated at x0), so
  * a master can pass them to the wheels before they initialize.
  */
