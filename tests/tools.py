@@ -5,7 +5,7 @@ proves everything.
 
 One line installs them all on Debian (what ``.ci/run`` does)::
 
-    sudo apt-get install gcc-mingw-w64-x86-64 wine wine64 valgrind calculix-ccx gcc-aarch64-linux-gnu qemu-user
+    sudo apt-get install gcc-mingw-w64-x86-64 wine wine64 valgrind calculix-ccx gcc-aarch64-linux-gnu qemu-user libtbb12
 """
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ import shutil
 
 import pytest
 
-__all__ = ["full_suite", "require", "DEBIAN_PACKAGES"]
+__all__ = ["full_suite", "require", "require_library", "DEBIAN_PACKAGES"]
 
 # tool -> Debian package
 DEBIAN_PACKAGES = {
@@ -25,6 +25,7 @@ DEBIAN_PACKAGES = {
     "ccx": "calculix-ccx",
     "aarch64-linux-gnu-gcc": "gcc-aarch64-linux-gnu",
     "qemu-aarch64": "qemu-user",
+    "libtbb.so.12": "libtbb12",  # ecospy's libecosc.so needs it (the Ecos co-simulation engine)
 }
 
 
@@ -40,6 +41,21 @@ def require(tool: str, *alternatives: str) -> str:
         path = shutil.which(name)
         if path:
             return path
+    _missing(tool)
+
+
+def require_library(soname: str) -> str:
+    """Load the shared library ``soname`` (e.g. ``libtbb.so.12``) through the dynamic loader;
+    missing: skip with the Debian package named, or fail in the full suite."""
+    import ctypes
+    try:
+        ctypes.CDLL(soname)
+    except OSError:
+        _missing(soname)
+    return soname
+
+
+def _missing(tool: str):
     package = DEBIAN_PACKAGES.get(tool, tool)
     msg = f"{tool} is not installed (Debian package {package}: sudo apt-get install {package})"
     if full_suite():
