@@ -1,16 +1,18 @@
-"""A curve negotiation with two connected FMUs (CurvingBogie -> two CurveSquealWheel), as SSP:
-the .ssd loads in libcosimpy with every connection resolved, libcosimpy and a plain fmpy master
+"""A curve negotiation with two connected FMUs (CurvingBogie -> two CurveSquealWheel), as an SSP
+archive: it loads in libcosimpy with every connection resolved, libcosimpy and the fmpy master
 give the same numbers, a tight curve squeals only after it begins, a wide one does not, and the
-command's options are checked (issue 13)."""
+command's options are checked (issue 13; the archive and its three masters: test_curve_ssp.py)."""
 import json
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
+import zipfile
 
 import numpy as np
 import pytest
 
-from squeal_model.curve import FLATNESS_MRAD, SSD_NS, WHEELS, run_curve
+from squeal_model.curve import FLATNESS_MRAD, WHEELS, run_curve
+from squeal_model.ssp import SSD_NS
 from squeal_model.curving import BogieParameters, Route, curving_outputs
 
 SHORT = Route(tangent_length=5.0, transition_length=5.0, curve_length=30.0)
@@ -34,21 +36,22 @@ def tight(curve_fmus, tmp_path_factory):
 
 
 def test_the_ssd_describes_the_coupled_system_and_libcosim_resolves_every_connection(tight):
-    ssd = tight.folder / "SystemStructure.ssd"
-    root = ET.parse(ssd).getroot()
+    ssd = tight.archive
+    with zipfile.ZipFile(ssd) as zf:
+        root = ET.fromstring(zf.read("SystemStructure.ssd"))
     assert root.tag == f"{{{SSD_NS}}}SystemStructureDescription" and root.get("version") == "1.0"
     comps = {c.get("name"): c.get("source") for c in root.iter(f"{{{SSD_NS}}}Component")}
-    assert comps == {"bogie": "CurvingBogie.fmu", "inner_wheel": "CurveSquealWheel.fmu",
-                     "outer_wheel": "CurveSquealWheel.fmu"}
+    assert comps == {"bogie": "resources/CurvingBogie.fmu", "inner_wheel": "resources/CurveSquealWheel.fmu",
+                     "outer_wheel": "resources/CurveSquealWheel.fmu"}
     conns = {(c.get("startElement"), c.get("startConnector"), c.get("endElement"), c.get("endConnector"))
              for c in root.iter(f"{{{SSD_NS}}}Connection")}
     assert ("bogie", "normal_load_inner", "inner_wheel", "normal_load") in conns and len(conns) == 6
-    for comp in comps.values():
-        assert (tight.folder / comp).exists()
+    with zipfile.ZipFile(ssd) as zf:
+        assert set(comps.values()) <= set(zf.namelist())
     # libcosim loaded it: the wheels' inputs are the bogie's outputs (the last exchange)
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimObserver import CosimObserver
-    ex = CosimExecution.from_ssp_file(str(ssd), step_size=1_000_000)
+    ex = CosimExecution.from_ssp_file(str(ssd))  # the archive itself; the step from its annotation
     idx = {s.name.decode(): s.index for s in ex.slave_infos()}
     assert set(idx) == set(comps)
     obs = CosimObserver.create_last_value()
@@ -129,9 +132,10 @@ def test_the_curve_command_writes_the_ssd_plot_and_summary(tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
     s = json.loads(proc.stdout)
     assert set(s) == {"radius_m", "speed_kmh", "squeal", "onset_position_m", "curve_start_m", "squeal_frequency_hz",
-                      "max_sound_power_level_dba", "max_angle_of_attack_rad"}
+                      "max_sound_power_level_dba", "max_angle_of_attack_rad", "master", "scheme", "time_step_s",
+                      "communication_step_s", "ssp"}
     assert s["radius_m"] == 150.0 and s["speed_kmh"] == 30.0 and s["squeal"] is True
-    assert (out / "R150" / "SystemStructure.ssd").exists() and (out / "curve_R150.png").exists()
+    assert (out / "curve_R150.ssp").exists() and (out / "curve_R150.png").exists()
     proc = _cli("--radius", "150", "1000", "--tangent", "5", "--transition", "5", "--length", "35", "--out",
                 str(out), cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-2000:]
