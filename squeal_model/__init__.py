@@ -18,6 +18,9 @@ from .modal import ModalBase, default_base
 from .parameters import (ContactParameters, FrictionParameters, IntegrationSettings, ModelParameters,
                          OperatingPoint, ValidationError)
 from .stability import StabilityResult, stability
+from .curve import CurveRun, run_curve
+from .ssp import SystemStructure, read_ssp, write_ssp
+from .ssp_run import SspRun, run_ssp
 
 __version__ = "0.2.0"
 
@@ -25,4 +28,5 @@ __all__ = ["LimitCycle", "analyse", "contact_patch", "creep_stiffness", "frictio
            "InitialCondition", "case", "case_names", "initial_state", "SimulationError", "SimulationResult",
            "Stepper", "simulate", "ModalBase", "default_base", "ContactParameters", "FrictionParameters",
            "IntegrationSettings", "ModelParameters", "OperatingPoint", "ValidationError", "StabilityResult",
-           "stability", "__version__"]
+           "stability", "CurveRun", "run_curve", "SystemStructure", "read_ssp", "write_ssp", "SspRun", "run_ssp",
+           "__version__"]

@@ -14,10 +14,9 @@ import numpy as np
 import pytest
 from lxml import etree
 
-from squeal_model.curve import WHEELS, run_curve, write_curve_ssp
+from squeal_model import read_ssp, run_curve, run_ssp
+from squeal_model.curve import WHEELS, write_curve_ssp
 from squeal_model.curving import BogieParameters, Route, curving_outputs
-from squeal_model.ssp import read_ssp
-from squeal_model.ssp_run import run_ssp
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
