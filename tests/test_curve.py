@@ -24,10 +24,8 @@ def pair(fmus):
 
 
 @pytest.fixture(scope="module")
-def curve_fmus(tmp_path_factory):
-    from squeal_model.fmu_build import build_all
-    out = build_all(tmp_path_factory.mktemp("curve_fmus"), quiet=True, kinds=("fmi2", "bogie"))
-    return out["fmi2"], out["bogie"]
+def curve_fmus(fmus):
+    return fmus["fmi2"], fmus["bogie"]  # the session's build (conftest.py)
 
 
 @pytest.fixture(scope="module")
