@@ -22,7 +22,7 @@ from .curve import CurveRun, run_curve
 from .ssp import SystemStructure, read_ssp, write_ssp
 from .ssp_run import SspRun, run_ssp
 
-__version__ = "0.2.0"
+from .variables import VERSION as __version__
 
 __all__ = ["LimitCycle", "analyse", "contact_patch", "creep_stiffness", "friction_law", "CASES",
            "InitialCondition", "case", "case_names", "initial_state", "SimulationError", "SimulationResult",

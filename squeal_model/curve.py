@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .curving import BogieParameters, Route
+from .curving import BogieParameters, Route, bogie_route_parameters
 from .parameters import ValidationError, check_range
 from .ssp import PARAMETER_SET, Component, Connector, Experiment, SystemStructure, write_ssp
 
@@ -52,13 +52,7 @@ def default_time_step(scheme: str) -> float:
 
 
 def _bogie_parameters(route: Route, bogie: BogieParameters, speed: float) -> dict:
-    p = {k: getattr(bogie, k) for k in ("semi_wheelbase", "contact_distance", "wheel_radius", "conicity",
-                                         "flangeway_clearance", "creep_ratio", "static_wheel_load", "cg_height")}
-    p.update({k: getattr(route, k) for k in ("tangent_length", "transition_length", "curve_length", "radius",
-                                              "cant", "exit_tangent_length")})
-    p["exit_transition_length"] = -1.0 if route.exit_transition_length is None else route.exit_transition_length
-    p["speed"] = speed
-    return p
+    return {**bogie_route_parameters(route, bogie), "speed": speed}
 
 
 def _wheel_parameters(scheme: str, time_step: float, wheel: dict | None = None) -> dict:

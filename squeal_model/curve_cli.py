@@ -17,6 +17,7 @@ from pathlib import Path
 
 from .curve import CURVE_SCHEME, _fmus, default_time_step, run_curve, step_problems
 from .curving import Route
+from .ssp_run import require_master
 from .parameters import ValidationError, check_range
 
 __all__ = ["add_cli"]
@@ -65,6 +66,7 @@ def _options(args):
                  f"[0, {args.length - args.tangent!r}) m")
     if p:
         raise ValidationError(p, "curve options")
+    require_master(args.master, "--master", "curve options")
     routes = [Route(tangent_length=args.tangent, transition_length=args.transition,
                     curve_length=args.length - args.tangent - args.transition, radius=r, cant=args.cant / 1e3)
               for r in args.radius]

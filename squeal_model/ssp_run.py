@@ -45,7 +45,7 @@ import numpy as np
 from .parameters import ValidationError
 from .ssp import SSD_NAME, read_ssp
 
-__all__ = ["SspRun", "run_ssp", "MASTERS"]
+__all__ = ["SspRun", "run_ssp", "require_master", "MASTERS"]
 
 MASTERS = ("libcosim", "ecos", "fmpy")
 
@@ -78,6 +78,24 @@ class SspRun:
         return fig
 
 
+def require_master(master: str, option: str = "master", context: str = "SSP run") -> None:
+    """Raise ValidationError, naming ``option`` and the install line, when ``master`` cannot run
+    here: libcosimpy or ecospy not installed, or ecos's engine not loadable (it needs Debian's
+    libtbb12). fmpy is a dependency of the package."""
+    from .optional import require_module
+    if master not in MASTERS:
+        raise ValidationError([f"{option} = {master!r} is not one of {', '.join(MASTERS)}"], context)
+    module = {"libcosim": "libcosimpy", "ecos": "ecospy"}.get(master)
+    if module:
+        require_module(module, f"{option} {master}", context)
+    if master == "ecos":
+        try:
+            import ecospy  # noqa: F401 - loads libecosc.so
+        except OSError as exc:
+            raise ValidationError([f"{option} ecos: ecospy's engine does not load ({exc}); on Debian: "
+                                   "sudo apt-get install libtbb12"], context) from None
+
+
 def _variables(archive: Path, system) -> dict:
     """{component: {variable: (value reference, type)}} from the modelDescription of every FMU
     inside the archive."""
@@ -97,8 +115,7 @@ def run_ssp(archive, master: str, record: dict) -> SspRun:
     ``master`` (one of :data:`MASTERS`), recording ``record`` ({component: [variable, ...]}, Real
     or Boolean variables) after every communication step."""
     archive = Path(archive)
-    if master not in MASTERS:
-        raise ValidationError([f"master = {master!r} is not one of {', '.join(MASTERS)}"], "SSP run")
+    require_master(master)
     if not zipfile.is_zipfile(archive):
         raise ValidationError([f"archive = {str(archive)!r} is not an SSP archive (a zip file)"], "SSP run")
     system = read_ssp(archive)

@@ -268,3 +268,12 @@ def test_curve_time_step_option_is_applied(tmp_path):
 def test_bad_time_step_is_an_error_naming_the_option_value_and_range(value, needle, tmp_path):
     proc = _cli(f"--time-step={value}", cwd=tmp_path)
     assert proc.returncode == 2 and needle in proc.stderr and "Traceback" not in proc.stderr, proc.stderr
+
+
+def test_a_missing_ecospy_is_named_before_the_work(tmp_path):
+    code = ("import sys; sys.modules['ecospy'] = None; sys.argv = ['squeal_model', 'curve', '--master', 'ecos']; "
+            "from squeal_model.cli import main; sys.exit(main())")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    assert proc.returncode == 2 and "--master ecos needs the Python package ecospy" in proc.stderr, proc.stderr
+    assert "pip install 'ecospy'" in proc.stderr and "Traceback" not in proc.stderr
+    assert not any(tmp_path.iterdir())
