@@ -16,7 +16,9 @@ from lxml import etree
 
 from squeal_model import read_ssp, run_curve, run_ssp
 from squeal_model.curve import WHEELS, write_curve_ssp
-from squeal_model.curving import BogieParameters, Route, curving_outputs
+from squeal_model.curving import BogieParameters, Route
+
+from naive_curving import naive_curving_outputs  # the slow, independent formulas of the bogie
 
 NS = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
       "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
@@ -162,9 +164,10 @@ def test_every_parameter_of_the_archive_is_applied_in_each_master(r150, curve_fm
     # the trajectories: the bogie's outputs are the curving model of the archive's route (its own
     # defaults, a 50 m tangent, would keep alpha at 0 up to 50 m), and the wheels start at rest
     # (quasi_static; the FMU's default V_0.01 kicks them)
-    ref = curving_outputs(r150["libcosim"].bogie["position"], SPEED, R150, BogieParameters())
+    ref = naive_curving_outputs(r150["libcosim"].bogie["position"], SPEED, R150, BogieParameters())
     for m, run in r150.items():
-        assert np.allclose(run.bogie["angle_of_attack"], ref.alpha, rtol=1e-12, atol=1e-15), m
+        assert np.allclose(run.bogie["angle_of_attack"], ref["alpha"], rtol=1e-12, atol=1e-15), m
+        assert np.allclose(run.bogie["normal_load_outer"], ref["N_outer"], rtol=1e-12), m
         on_tangent = run.bogie["position"] < R150.tangent_length
         for w in WHEELS:
             assert np.all(run.wheels[w]["contact_velocity"][on_tangent] == 0.0), (m, w)
@@ -222,7 +225,7 @@ def test_fmpys_own_ssp_runner_cannot_run_the_curve(short_archive):
     res = simulate_ssp(str(short_archive), stop_time=0.5, step_size=1e-3)
     x = 0.5 * SPEED
     assert res["bogie.angle_of_attack"][-1] == 0.0
-    ref = curving_outputs(np.array([x]), SPEED, SHORT, BogieParameters()).alpha[0]
+    ref = naive_curving_outputs(np.array([x]), SPEED, SHORT, BogieParameters())["alpha"][0]
     assert ref > 1e-3  # what the archive's route gives there
     ours = run_ssp(short_archive, "fmpy", {"bogie": ["angle_of_attack"]})
     assert ours["bogie", "angle_of_attack"][-1] == pytest.approx(ref, rel=1e-12)
