@@ -193,6 +193,7 @@ def _fmpy(archive, system, keys):
     """fmpy's SSP reader, FMU2Slave instances in lockstep with libcosim's exchange and clock."""
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
+    from fmpy.fmi1 import FMICallException
     from fmpy.ssp.ssd import read_ssd
     ssd = read_ssd(str(archive))  # fmpy's reader; validates the .ssd against the SSP 1.0 schema
     comps = [e for e in ssd.system.elements if getattr(e, "source", None)]
@@ -243,10 +244,11 @@ def _fmpy(archive, system, keys):
                 exchange()
             t0, t1 = (t0_ns + k * ns) / 1e9, (t0_ns + (k + 1) * ns) / 1e9  # libcosim's clock: ns / 1e9
             for name, s in slaves.items():
-                status = s.doStep(currentCommunicationPoint=t0, communicationStepSize=t1 - t0)
-                if status not in (0, None):
-                    raise ValidationError([f"{name} stopped at communication step {k} (fmi2DoStep status {status})"],
-                                          "SSP run")
+                try:
+                    s.doStep(currentCommunicationPoint=t0, communicationStepSize=t1 - t0)
+                except FMICallException as exc:  # fmpy raises on fmi2Discard and worse
+                    raise ValidationError([f"{name} stopped at communication step {k}, t = {t0:g} s: {exc}"],
+                                          "SSP run") from None
             time[k] = t1
             data[k] = [(s.getBoolean([vr])[0] if t == "Boolean" else s.getReal([vr])[0]) for s, vr, t in reads]
         for s in slaves.values():

@@ -280,3 +280,25 @@ def test_a_missing_ecospy_is_named_before_the_work(tmp_path):
     assert proc.returncode == 2 and "--master ecos needs the Python package ecospy" in proc.stderr, proc.stderr
     assert "pip install 'ecospy'" in proc.stderr and "Traceback" not in proc.stderr
     assert not any(tmp_path.iterdir())
+
+
+def test_a_discarded_step_stops_libcosim_and_fmpy_while_ecos_steps_on(curve_fmus, tmp_path):
+    """A bogie of 990 kN static wheel load loads the outer wheel beyond its input range (1e6 N)
+    in the transition: the wheel discards that step. libcosim and the fmpy master stop with an
+    error; ecos ignores fmi2DoStep's status (docs/ssp.md), so its run goes on with the wheel's
+    outputs frozen at their last good values."""
+    from tools import require_library
+    require_library("libtbb.so.12")
+    from squeal_model import ValidationError
+    route = Route(tangent_length=1.0, transition_length=1.0, curve_length=2.0)
+    archive = write_curve_ssp(tmp_path / "overload.ssp", route, BogieParameters(static_wheel_load=9.9e5), SPEED,
+                              *curve_fmus, step=1e-3, stop=0.4)
+    record = {"bogie": ["normal_load_outer"], "outer_wheel": ["contact_velocity"]}
+    for master in ("libcosim", "fmpy"):
+        with pytest.raises(ValidationError, match="communication step 134"):
+            run_ssp(archive, master, record)
+    res = run_ssp(archive, "ecos", record)
+    over = np.flatnonzero(res["bogie", "normal_load_outer"] > 1e6)
+    assert over[0] == 133  # the bogie at t = 0.134 s: the input of the wheel's step 134, which it discards
+    u = res["outer_wheel", "contact_velocity"]
+    assert np.all(u[134:] == u[133]) and np.all(np.diff(u[124:134]) != 0)  # moving until 0.134 s, then frozen
