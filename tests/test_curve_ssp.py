@@ -229,6 +229,31 @@ def test_fmpys_own_ssp_runner_cannot_run_the_curve(short_archive):
     assert ref > 1e-3  # what the archive's route gives there
     ours = run_ssp(short_archive, "fmpy", {"bogie": ["angle_of_attack"]})
     assert ours["bogie", "angle_of_attack"][-1] == pytest.approx(ref, rel=1e-12)
+    assert len(ours.plot().axes) == 1
+
+
+def test_a_bad_system_or_archive_is_one_error_listing_every_problem(tmp_path):
+    from squeal_model import SystemStructure, ValidationError, write_ssp
+    from squeal_model.ssp import Component, Connector, Experiment
+    bad = SystemStructure("bad", (Component("a", tmp_path / "missing.fmu", (Connector("y", "output"),)),
+                                  Component("a", tmp_path / "missing.fmu", (Connector("u", "sideways", "Float"),))),
+                          (("a", "y", "b", "u"), ("a", "nope", "a", "u")), Experiment(0.0, -1.0, 0.0))
+    with pytest.raises(ValidationError) as e:
+        write_ssp(tmp_path / "bad.ssp", bad)
+    text = str(e.value)
+    for needle in ("experiment.step = 0.0 s is outside the allowed range (0, inf) s", "experiment.stop = -1.0 s",
+                   "component names ['a', 'a'] are not unique", "a.u: kind = 'sideways' is not one of input, output",
+                   "a.u: type = 'Float' is not one of Real, Integer, Boolean, String",
+                   "connection a.y -> b.u: no component 'b'", "connection a.nope -> a.u: a has no output connector 'nope'"):
+        assert needle in text, (needle, text)
+    good = SystemStructure("good", (Component("a", tmp_path / "missing.fmu"),), ())
+    with pytest.raises(ValidationError, match="missing.fmu: FMU not found"):
+        write_ssp(tmp_path / "good.ssp", good)
+    with pytest.raises(ValidationError, match="does not end in .ssp"):
+        write_ssp(tmp_path / "good.zip", good)
+    with pytest.raises(ValidationError, match="is not an SSP archive"):
+        run_ssp(tmp_path / "nothing.ssp", "fmpy", {})
+    assert not list(tmp_path.iterdir())  # nothing written
 
 
 def _cli(*args, cwd):
