@@ -1,6 +1,6 @@
 """A curve negotiation as a co-simulation of connected FMUs, exchanged as an SSP 1.0 archive.
 
-    CurvingBogie (curving.py, core/sq_curving.h)          x(t) = x0 + V t
+    CurvingBogie (curving.py, core/sq_curving.h)          x(t) = x0 + V t   (t to 1 ns)
         angle_of_attack, rolling_speed  ──►  inner_wheel, outer_wheel (CurveSquealWheel)
         normal_load_inner               ──►  inner_wheel.normal_load
         normal_load_outer               ──►  outer_wheel.normal_load
@@ -89,9 +89,11 @@ def write_curve_ssp(path, route: Route, bogie: BogieParameters, speed: float, wh
 
 @dataclass(eq=False)
 class CurveRun:
-    """A curve negotiation: records at every communication point (time [s]; bogie outputs;
-    per wheel contact_velocity_rms [m/s], squeal_frequency [Hz], sound_power_level_a
-    [dB(A) re 1 pW], contact_velocity [m/s], squeal_active)."""
+    """A curve negotiation: records at every communication point (time [s], as the master counts
+    it; bogie outputs; per wheel contact_velocity_rms [m/s], squeal_frequency [Hz],
+    sound_power_level_a [dB(A) re 1 pW], contact_velocity [m/s], squeal_active); ``master``,
+    ``archive`` (the .ssp it ran), the wheels' ``scheme`` and ``time_step`` [s], the
+    communication ``step`` [s]."""
     route: Route
     speed: float
     time: np.ndarray
