@@ -183,7 +183,7 @@ class CurveRun:
 
 def _time_step_range():
     from .variables import WHEEL
-    v = next(v for v in WHEEL.variables if v.name == "time_step")
+    v = WHEEL.var("time_step")  # the FMU's range: the one the wheel checks
     return v.min, v.max, v.lo_open, v.hi_open
 
 
