@@ -327,3 +327,14 @@ def test_a_discarded_step_stops_libcosim_and_fmpy_while_ecos_steps_on(curve_fmus
     assert over[0] == 133  # the bogie at t = 0.134 s: the input of the wheel's step 134, which it discards
     u = res["outer_wheel", "contact_velocity"]
     assert np.all(u[134:] == u[133]) and np.all(np.diff(u[124:134]) != 0)  # moving until 0.134 s, then frozen
+
+
+def test_libcosim_reads_the_archive_its_folder_or_its_ssd(short_archive, tmp_path):
+    from libcosimpy.CosimExecution import CosimExecution
+    folder = tmp_path / "unzipped"
+    with zipfile.ZipFile(short_archive) as zf:
+        zf.extractall(folder)
+    for source in (short_archive, folder, folder / "SystemStructure.ssd"):
+        ex = CosimExecution.from_ssp_file(str(source))
+        assert sorted(s.name.decode() for s in ex.slave_infos()) == ["bogie", "inner_wheel", "outer_wheel"]
+        assert ex.step(step_count=3) and ex.status().current_time == 3_000_000  # the annotation's 1 ms
