@@ -107,6 +107,12 @@ class Experiment:
                     lo_open=True, unit="s")
         return p
 
+    def validate(self):
+        p = self.problems()
+        if p:
+            raise ValidationError(p, "experiment")
+        return self
+
     @property
     def steps(self) -> int:
         """The number of communication steps from start to stop (stop - start a multiple of step
