@@ -338,3 +338,40 @@ def test_libcosim_reads_the_archive_its_folder_or_its_ssd(short_archive, tmp_pat
         ex = CosimExecution.from_ssp_file(str(source))
         assert sorted(s.name.decode() for s in ex.slave_infos()) == ["bogie", "inner_wheel", "outer_wheel"]
         assert ex.step(step_count=3) and ex.status().current_time == 3_000_000  # the annotation's 1 ms
+
+
+def test_the_bogie_clock_is_the_masters_time_to_the_nanosecond(curve_fmus):
+    """Two clocks for the same 10 800 steps of 1 ms: libcosim's (t_k = k 1e6 ns / 1e9, h =
+    t_k+1 - t_k) and ecos's (t_k+1 = t_k + h, accumulated): the bogie gives the same position
+    bit for bit, x = x0 + V t_k+1 with t rounded to 1 ns."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    fmu = str(curve_fmus[1])
+    md = read_model_description(fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    d = extract(fmu)
+    xs = []
+    for clock in ("libcosim", "ecos"):
+        s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
+                      instanceName=clock)
+        s.instantiate()
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        t, x = 0.0, []
+        for k in range(10800):
+            if clock == "libcosim":
+                t0, t1 = k * 1_000_000 / 1e9, (k + 1) * 1_000_000 / 1e9
+                s.doStep(t0, t1 - t0)
+            else:
+                s.doStep(t, 1e-3)
+                t += 1e-3
+            x.append(s.getReal([vr["position"]])[0])
+        s.terminate()
+        s.freeInstance()
+        xs.append(np.array(x))
+    assert abs(t - 10.8) > 1e-13  # the accumulated clock has drifted ...
+    assert np.array_equal(xs[0], xs[1])  # ... and the positions are the same
+    speed = float(next(v.start for v in md.modelVariables if v.name == "speed"))  # its default, 30 km/h
+    exact = speed * np.arange(1, 10801) / 1e3
+    assert np.max(np.abs(xs[0] - exact)) < 1e-12
