@@ -155,10 +155,11 @@ def test_every_parameter_of_the_archive_is_applied_in_each_master(r150, curve_fm
     defaults = {v.name: v.start for v in WHEEL.variables}
     archive = r150["libcosim"].archive
     values = _wheel_values(_ssd(archive))
-    # what the curve sets and the FMU's defaults do not: the values differ, so the outputs show them
+    # values the FMUs' defaults do not have, so the outputs show them (the wheel's default scheme and
+    # step may change: the archive states them, and the masters' read-back below shows them applied)
     assert values["inner_wheel"]["initial_condition"] == "quasi_static" != defaults["initial_condition"]
-    assert float(values["inner_wheel"]["time_step"]) == 1e-5 != defaults["time_step"]
     assert float(values["inner_wheel"]["angle_of_attack"]) == 0.0 != defaults["angle_of_attack"]
+    assert values["inner_wheel"]["scheme"] == "exponential" and float(values["inner_wheel"]["time_step"]) == 1e-5
     bogie_defaults = {v.name: v.start for v in CURVING.variables}
     assert float(values["bogie"]["tangent_length"]) == 20.0 != bogie_defaults["tangent_length"]
     # the trajectories: the bogie's outputs are the curving model of the archive's route (its own
