@@ -96,9 +96,14 @@ def test_a_plain_install_in_a_fresh_venv_reproduces_from_another_folder(tmp_path
     no system site packages, so everything the main job needs must be declared."""
     import shutil
     src = tmp_path / "src"
-    shutil.copytree(ROOT, src, ignore=shutil.ignore_patterns(".git", "build", "dist", "*.so", "__pycache__",
-                                                             "*.egg-info", "report", "_kernel.c", ".pytest_cache",
-                                                             ".hypothesis", ".venv*", "curve"))
+    anywhere = shutil.ignore_patterns(".git", "*.so", "__pycache__", "*.egg-info", "_kernel.c", ".pytest_cache",
+                                      ".hypothesis", ".venv*")
+    at_root = {"build", "dist", "report", "curve"}  # a checkout's outputs, not the package's report/ or curve.py
+
+    def ignore(folder, names):
+        return set(anywhere(folder, names)) | ({n for n in names if n in at_root} if Path(folder) == ROOT else set())
+
+    shutil.copytree(ROOT, src, ignore=ignore)
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True, timeout=300)
     py = str(venv / "bin" / "python")
