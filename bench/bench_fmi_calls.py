@@ -58,7 +58,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=ROOT / "bench" / "results_fmi.md")
     args = ap.parse_args(argv)
     sys.path.insert(0, str(ROOT))
-    from squeal_model.fmu_build import build_all
+    from squeal_model.fmu.build import build_all
     with tempfile.TemporaryDirectory() as t:
         tmp = Path(t)
         fmu = build_all(tmp / "new", quiet=True, kinds=("fmi2",), platforms=["linux64"])["fmi2"]

@@ -2,7 +2,7 @@
 
 ``core/sources.txt`` holds one line per list, ``name: item item ...``, each item a ``.c`` file
 of the core or the name of an earlier list (its files, in order). ``setup.py`` compiles the
-``kernel`` list into the library's extension; ``fmu_build.py`` the ``wheel`` and ``bogie``
+``kernel`` list into the library's extension; ``fmu/build.py`` the ``wheel`` and ``bogie``
 lists into the FMUs. A ``.c`` file of the core that is in no list is an error naming it (a
 file added to the core but not to a list would otherwise leave an undefined symbol that only
 shows when the library is loaded).

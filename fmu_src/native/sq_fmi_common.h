@@ -71,8 +71,8 @@ enum {
 };
 #define SQ_ANY_STATE ((1 << SQ_N_STATES) - 1)
 
-/* Log categories: the names declared in the modelDescription (fmu_description.py reads this
- * list's names from there, the tests check both agree). */
+/* Log categories: the names declared in the modelDescription (squeal_model/fmu/description.py writes
+ * the same list; tests/test_fmu_sources.py checks both agree). */
 enum { SQ_CAT_ERROR = 1 << 0, SQ_CAT_WARNING = 1 << 1, SQ_CAT_EVENTS = 1 << 2, SQ_N_CATS = 3 };
 static const char *const SQ_CATEGORY_NAMES[SQ_N_CATS] = {"logStatusError", "logStatusWarning", "logEvents"};
 

@@ -12,12 +12,12 @@
     dist/CurvingBogie.fmu             FMI 2.0, native: the vehicle side of a curve negotiation
                                       (core/sq_curving.h), linux64 and win64, sources/
 
-The build writes the files of ``fmu_sources.sources`` (plain C from the package, three
+The build writes the files of ``sources.sources`` (plain C from the package, three
 generated files holding only data: the variable header, the wheel's built-in base, Kalker's
 table and cases, the token) into one flat folder, compiles each binary from its list
-(``fmu_sources.compile_units``: the core's list in ``core/sources.txt``, the glue, the FMI
+(``sources.compile_units``: the core's list in ``core/sources.txt``, the glue, the FMI
 wrapper) with the FMI 2.0 / 3.0 headers of the installed fmpy package (``fmpy/c-code``), writes
-the modelDescription.xml files (``fmu_description.py``) and zips. The binaries need only the C
+the modelDescription.xml files (``description.py``) and zips. The binaries need only the C
 runtime. Everything it reads is package data, so an installed package (wheel or ``pip install
 .``) builds the FMUs as well as a source checkout. The GUID / instantiation token is a hash of
 everything compiled in: two different builds never share it.
@@ -33,9 +33,9 @@ import zipfile
 from importlib import resources
 from pathlib import Path
 
-from . import fmu_sources
-from .parameters import ValidationError
-from .variables import CURVING, WHEEL
+from . import sources as fmu_sources
+from ..parameters import ValidationError
+from ..variables import CURVING, WHEEL
 
 __all__ = ["build_fmu", "build_all", "default_fmu_path", "default_dist", "is_stale", "SLAVE_NAME", "FMU_KINDS",
            "fmu_token"]
@@ -67,7 +67,7 @@ def _fmi_headers() -> Path:
 
 
 def _checkout_root() -> Path | None:
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     return root if (root / "pyproject.toml").exists() and (root / "fmu_src").is_dir() else None
 
 
@@ -153,7 +153,7 @@ def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platfo
     binaries (the tests build sanitized binaries with them). Every native FMU carries its
     ``sources/`` (fmu_sources.source_tree). Returns {kind: path}. win64 binaries need Debian's
     gcc-mingw-w64-x86-64, aarch64-linux ones gcc-aarch64-linux-gnu."""
-    from .modal import ModalBase
+    from ..physics.modal import ModalBase
     if isinstance(base, (str, os.PathLike)):
         base = ModalBase.from_csv(base)
     bad = [k for k in kinds if k not in FMU_KINDS]
@@ -171,7 +171,7 @@ def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platfo
         raise ValidationError([f"platform = {pf!r} is not one of {', '.join(PLATFORMS)}" for pf in bad], "FMU build")
     if not _have("gcc"):
         raise ValidationError(["gcc is not installed: building the native FMU needs a C compiler"], "FMU build")
-    from .fmu_description import model_description_fmi2, model_description_fmi3
+    from .description import model_description_fmi2, model_description_fmi3
     out = {}
     for model in (WHEEL, CURVING):
         mine = [k for k in kinds if (k == "bogie") == (model is CURVING)]
