@@ -1,0 +1,25 @@
+"""Direct computation of the limit cycles (issue 17): harmonic balance, Hill's Floquet
+multipliers, continuation over operating conditions, the quasi-periodic torus.
+
+Modules (each opens with the equations it implements):
+
+- ``receptance``: the modal base condensed onto the contact coordinate, R(Omega) = sum Phi_i^2 /
+  (m_i (omega_i^2 - Omega^2) + i Omega c_i);
+- ``aft``: the contact force by alternating frequency-time, with its Jacobian;
+- ``newton``: the damped Newton shared by the solvers, ``HBError``;
+- ``periodic``: harmonic balance of a periodic cycle (``solve_cycle``, ``HBCycle``);
+- ``hill``: Floquet multipliers by Hill's method;
+- ``continuation``: pseudo-arclength continuation in one operating parameter, bifurcations;
+- ``torus``: two-frequency harmonic balance of the quasi-periodic regime;
+- ``study``: the entry points ``hb_cycle`` (case or mode), the bifurcation study, the report section;
+- ``cli``: the ``hb`` and ``bifurcation`` commands.
+
+Imports: numpy/scipy, and from the library only its public names and ``contact``,
+``friction``, ``modal``, ``parameters``, ``shooting`` (peak_to_peak, the cross-check),
+``integrate``, ``analysis``, ``stability``. Nothing in the library imports this package but
+``cli`` and ``reproduce`` (lazily), so there is no import circle.
+"""
+from .newton import HBError
+from .periodic import DEFAULT_HARMONICS, HBCycle, solve_cycle
+
+__all__ = ["HBError", "HBCycle", "solve_cycle", "DEFAULT_HARMONICS"]
