@@ -42,7 +42,7 @@ from .receptance import Receptance
 __all__ = ["HBCycle", "solve_cycle", "guess_from_mode", "guess_from_samples", "DEFAULT_HARMONICS",
            "refine_harmonics"]
 
-DEFAULT_HARMONICS = 64
+DEFAULT_HARMONICS = 32
 
 
 @dataclass(eq=False)
