@@ -1,0 +1,88 @@
+"""Entry points of the direct methods: the cycle near a Table 3 case or a linear mode, with
+its Hill stability (and, on request, the shooting monodromy at the HB state as a check).
+
+    hb_cycle(what): a mode (name or number) -> describing-function guess (:mod:`.periodic`);
+                    a Table 3 case -> its time integration, the harmonics of the final
+                    periods' contact velocity as guess;
+                    then Newton on H harmonics and Hill's multipliers (:mod:`.hill`).
+
+shooting_multipliers(cycle): the eigenvalues of the shooting module's monodromy
+(:mod:`squeal_model.shooting`, central differences of the period map of the exponential
+scheme at steps near 1e-6 s) evaluated at the HB cycle's modal state, without a Newton
+correction: the independent check of Hill's method.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..initial_conditions import CASES
+from ..modal import ModalBase, default_base
+from ..parameters import IntegrationSettings, ModelParameters, ValidationError
+from .hill import hill_multipliers
+from .newton import HBError
+from .periodic import DEFAULT_HARMONICS, HBCycle, guess_from_mode, guess_from_samples, solve_cycle
+
+__all__ = ["hb_cycle", "with_stability", "shooting_multipliers", "cycle_from_run"]
+
+
+def with_stability(cycle: HBCycle, K: int | None = None) -> HBCycle:
+    """Fill ``cycle.floquet`` and ``floquet_max`` from Hill's method; return the cycle."""
+    hr = hill_multipliers(cycle, K)
+    cycle.floquet, cycle.floquet_max = hr.multipliers, hr.max_nontrivial
+    cycle.hill = hr
+    return cycle
+
+
+def cycle_from_run(res, harmonics: int = DEFAULT_HARMONICS, name: str = "") -> HBCycle:
+    """HB cycle started from the final periods of a SimulationResult ``res`` (periodic)."""
+    from ..analysis import analyse
+    lc = analyse(res)
+    if lc.regime != "periodic":
+        raise HBError(f"case {res.name}: the time integration ends on a {lc.regime} state, not a periodic cycle "
+                      "(see the torus solver for the quasi-periodic one)")
+    f = lc.fundamentals_hz[0]
+    n = int(round(10.0 / f / (res.t[1] - res.t[0])))
+    W, om = guess_from_samples(res.t[-n:], res.ud[-n:], f, H=min(8, harmonics))
+    return solve_cycle(res.base, res.params, W, om, harmonics=harmonics, name=name or res.name)
+
+
+def hb_cycle(what, base: ModalBase | None = None, params: ModelParameters = ModelParameters(), *,
+             harmonics: int = DEFAULT_HARMONICS, duration: float = 2.0, stability: bool = True,
+             guess: str = "auto") -> HBCycle:
+    """The periodic cycle near a mode (``guess`` "mode") or near a Table 3 case's final state
+    (``guess`` "time", its ``duration`` [s] run, Newmark at 1e-6 s); "auto": the mode when
+    ``what`` names one that self-excites, else the case."""
+    from ..integrate import simulate
+    base = default_base() if base is None else base
+    params.validate()
+    if guess not in ("auto", "mode", "time"):
+        raise ValidationError([f"guess = {guess!r} is not one of auto, mode, time"], "harmonic balance")
+    is_mode = str(what) in base.names or (str(what).isdigit() and int(what) in set(base.numbers.tolist()))
+    cyc = None
+    if guess == "mode" or (guess == "auto" and is_mode):
+        try:
+            W, om = guess_from_mode(base, params, what)
+            cyc = solve_cycle(base, params, W, om, harmonics=harmonics, name=str(what))
+        except (ValidationError, HBError):
+            if guess == "mode" or str(what) not in CASES:
+                raise
+    if cyc is None:
+        if str(what) not in CASES:
+            raise ValidationError([f"case = {what!r} is not a Table 3 case nor a mode of the base; allowed: "
+                                   + ", ".join(CASES) + ", or a mode name/number"], "harmonic balance")
+        res = simulate(str(what), base, params, IntegrationSettings(duration=duration))
+        cyc = cycle_from_run(res, harmonics, str(what))
+    return with_stability(cyc) if stability else cyc
+
+
+def shooting_multipliers(cycle: HBCycle, dt: float = 1e-6, scheme: str = "exponential"):
+    """Eigenvalues of the shooting monodromy at the HB cycle's state (module doc), largest
+    modulus first, and the index of the mode dominating each eigenvector."""
+    from ..shooting import _PeriodMap
+    q, v = cycle.modal_state(0.0)
+    pm = _PeriodMap(cycle.base, cycle.params, max(8, int(round(cycle.period / dt))), scheme)
+    M, _ = pm.jacobians(np.concatenate([q, v]) * pm.sz, cycle.period)
+    mu, vec = np.linalg.eig(M)
+    o = np.argsort(-np.abs(mu))
+    n = cycle.base.n_modes
+    return mu[o], np.argmax(np.abs(vec[:n, o]) ** 2 + np.abs(vec[n:, o]) ** 2, axis=0)
