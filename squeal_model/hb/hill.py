@@ -157,7 +157,10 @@ def hill_multipliers(cycle, K: int | None = None, carrier: int | None = None) ->
         pair = [lam0[j]] if abs(lam0[j].imag) > 0 else [lam0[j], lam0b[j]]
         for l0 in pair:
             start = l0 + 1e-3 * (1.0 + abs(l0.real))
+            copies = list(1j * hs.om * (np.round(l0.imag / hs.om) + np.array([-1.0, 0.0, 1.0])))
             lam, ok = hs.root(start, poles=[l0])
+            if not ok or min(abs(lam - z) for z in copies) < 1e-7 * hs.om:   # landed on the trivial's copy
+                lam, ok = hs.root(start, poles=[l0], zeros=copies)
             if not ok:
                 failures.append(b.names[j])
             if abs(l0.imag) > 0:

@@ -157,11 +157,11 @@ class HBCycle:
 class _System:
     """Residual and Jacobian of the condensed balance for H harmonics."""
 
-    def __init__(self, base: ModalBase, params: ModelParameters, H: int, N: int | None = None):
+    def __init__(self, base: ModalBase, params: ModelParameters, H: int, N: int | None = None, aft=None, rec=None):
         self.base, self.params = base, params
-        self.rec = Receptance(base)
+        self.rec = Receptance(base) if rec is None else rec
         self.law = ContactForce(params)
-        self.aft = AFT(H, N)
+        self.aft = AFT(H, N) if aft is None else aft
         self.H = H
         self.k = np.arange(1, H + 1)
 

@@ -1,0 +1,304 @@
+"""Pseudo-arclength continuation of a harmonic-balance cycle in one operating parameter,
+with the bifurcations read from Hill's Floquet multipliers.
+
+Unknowns y = (x, omega, p): the velocity harmonics x = (a_1, b_1, ..., a_H, b_H) [m/s],
+omega [rad/s] and the parameter p (angle_of_attack [rad], speed [m/s], normal_load [N], mu0
+or lam [-]), scaled by y_s = (|W|, omega, p range) to y~ = y / y_s. With the balance
+r(x, omega; p) and the phase condition of :mod:`.periodic` (2H + 1 equations):
+
+    predictor:  y~_pred = y~_j + ds t_j,   [J(y_j); t_(j-1)^T] t_j = [0; 1], |t_j| = 1,
+    corrector:  r(y) = 0,  t_j . (y~ - y~_pred) = 0     (Newton on 2H + 2 equations),
+
+dr/dp by central differences (step 1e-6 of the range; the law's parameters enter F through
+f22(N), mu_st and the creepage, so the analytical AFT Jacobian covers x and the balance
+covers omega). Step control: ds *= clip(4 / iterations, 0.5, 1.5), halved on a failed
+corrector, within [ds_min, ds_max]; a branch stops at the range ends, at ``max_points``,
+below ``min_amplitude`` (the Hopf end) or when ds < ds_min (reported as such).
+
+Bifurcations between consecutive points j, j+1 (located by linear interpolation of the
+test function in the parameter):
+
+    fold:             dp/ds (the tangent's p component) changes sign;
+    period doubling:  a real multiplier crosses -1 (count of real mu < -1 changes);
+    Neimark-Sacker:   a complex pair crosses |mu| = 1 (count of such pairs changes);
+    hopf:             the branch's end at zero amplitude, extrapolated from its last points
+                      by p = p_H + c A^2 (the normal form of a Hopf point), and the
+                      linear stability analysis's crossing (xi_eq of the mode = 0, Brent on
+                      :func:`squeal_model.stability`) beside it.
+
+Why not a library: pacopy (natural and Euler-Newton continuation of equilibria of F(u, p)),
+pycont-lite (matrix-free arclength for equilibria) and pycobi (a front end of AUTO-07p, a
+Fortran build) were checked; none takes Floquet multipliers of a periodic solution from the
+caller for the bifurcation tests, and the corrector needs the analytical AFT Jacobian and
+the phase condition; the predictor-corrector is 60 lines here.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..parameters import ModelParameters, ValidationError, check_range
+from .newton import HBError, newton
+from .periodic import HBCycle, _System
+
+__all__ = ["Branch", "continue_cycle", "PARAMETERS", "hopf_crossing"]
+
+# parameter -> (ModelParameters field, unit, validated range)
+PARAMETERS = {"angle_of_attack": ("angle_of_attack", "rad", (-0.1, 0.1)), "speed": ("speed", "m/s", (0.0, 100.0)),
+              "normal_load": ("normal_load", "N", (0.0, 1e6)), "mu0": ("mu0", "-", (0.0, 2.0)),
+              "lam": ("lam", "-", (0.0, 1.0))}
+
+
+@dataclass(eq=False)
+class Branch:
+    """A branch of periodic cycles: parameter [its unit], values, peak_to_peak [m/s],
+    frequency_hz [Hz], stable, floquet_max [-] per point; bifurcations (dicts with kind,
+    value, between); end (why the branch stopped); cycles (the HBCycle of every point)."""
+    parameter: str
+    values: np.ndarray
+    peak_to_peak: np.ndarray
+    frequency_hz: np.ndarray
+    stable: np.ndarray
+    floquet_max: np.ndarray
+    bifurcations: list
+    end: str
+    seconds: float
+    cycles: list = field(repr=False, default_factory=list)
+
+    def to_dict(self) -> dict:
+        return {"parameter": self.parameter, "unit": PARAMETERS[self.parameter][1],
+                "points": [{"value": float(v), "peak_to_peak_velocity": float(a), "frequency_hz": float(f),
+                            "stable": bool(s), "floquet_max": float(m)}
+                           for v, a, f, s, m in zip(self.values, self.peak_to_peak, self.frequency_hz, self.stable,
+                                                    self.floquet_max)],
+                "bifurcations": self.bifurcations, "end": self.end, "seconds": self.seconds}
+
+    def plot(self, ax=None, runs=None):
+        """Bifurcation diagram: p-p contact velocity against the parameter, stable solid,
+        unstable dashed, bifurcations marked; ``runs``: (value, p-p) of time integrations."""
+        import matplotlib.pyplot as plt
+        if ax is None:
+            _, ax = plt.subplots(figsize=(8, 4.8), constrained_layout=True)
+        v, a, s = self.values, self.peak_to_peak, self.stable
+        for j in range(len(v) - 1):
+            st = s[j] and s[j + 1]
+            ax.plot(v[j:j + 2], a[j:j + 2], "-" if st else "--", color="C0" if st else "C3", lw=1.5)
+        ax.plot([], [], "-", color="C0", label="HB, stable")
+        ax.plot([], [], "--", color="C3", label="HB, unstable")
+        marks = {"fold": "s", "period_doubling": "D", "neimark_sacker": "^", "hopf": "o"}
+        for b in self.bifurcations:
+            ax.plot(b["value"], b.get("peak_to_peak_velocity", 0.0), marks[b["kind"]], color="k", mfc="none", ms=9,
+                    label=b["kind"])
+        if runs:
+            rv, ra = zip(*runs)
+            ax.plot(rv, ra, "x", color="C2", ms=7, label="time integration end states")
+        ax.set(xlabel=f"{self.parameter} [{PARAMETERS[self.parameter][1]}]", ylabel="p-p contact velocity [m/s]",
+               title="branch of periodic cycles (harmonic balance)")
+        ax.grid(alpha=0.3)
+        h, l = ax.get_legend_handles_labels()
+        keep = dict(zip(l, h))
+        ax.legend(keep.values(), keep.keys(), fontsize=8)
+        return ax
+
+
+def _params_at(params: ModelParameters, name: str, value: float) -> ModelParameters:
+    return params.replace(**{PARAMETERS[name][0]: float(value)})
+
+
+def _value(params: ModelParameters, name: str) -> float:
+    f = PARAMETERS[name][0]
+    for g in (params.operating, params.friction):
+        if hasattr(g, f):
+            return float(getattr(g, f))
+    raise KeyError(name)
+
+
+def hopf_crossing(base, params: ModelParameters, name: str, mode: int, lo: float, hi: float):
+    """Parameter value in [lo, hi] where the stability analysis's xi_eq of ``mode`` crosses
+    zero (Brent), or None when it does not change sign there."""
+    from scipy.optimize import brentq
+
+    from ..stability import stability
+
+    def xi(v):
+        return float(stability(base, _params_at(params, name, v)).damping_ratio[mode])
+
+    a, b = xi(lo), xi(hi)
+    if np.sign(a) == np.sign(b):
+        return None
+    return brentq(xi, lo, hi, xtol=1e-14 * max(abs(lo), abs(hi)), rtol=1e-13)
+
+
+def _count(mult, trivial):
+    m = np.delete(mult, trivial)
+    real = np.abs(m.imag) <= 1e-9 * np.abs(m)
+    return int(np.sum(real & (m.real < -1.0))), int(np.sum(~real & (np.abs(m) > 1.0)) // 2)
+
+
+def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, direction: int = 0,
+                   ds: float = 0.02, ds_min: float = 1e-5, ds_max: float = 0.08, max_points: int = 200,
+                   min_amplitude: float | None = None, stability: bool = True) -> Branch:
+    """Continue ``cycle`` in ``parameter`` over [lo, hi] (module doc). ``direction``: +1 or -1
+    (initial sense of the parameter), 0: both ways from the start, joined. ``ds``: first step
+    in scaled arclength."""
+    from .study import with_stability
+    t0 = time.perf_counter()
+    p: list = []
+    if parameter not in PARAMETERS:
+        raise ValidationError([f"parameter = {parameter!r} is not one of {', '.join(PARAMETERS)}"], "continuation")
+    unit, (vlo, vhi) = PARAMETERS[parameter][1], PARAMETERS[parameter][2]
+    check_range(p, f"range of {parameter} (min)", lo, vlo, vhi, unit=unit)
+    check_range(p, f"range of {parameter} (max)", hi, vlo, vhi, unit=unit)
+    if not p and not lo < hi:
+        p.append(f"range {lo!r}:{hi!r} of {parameter} is empty: MIN must be below MAX")
+    if not p:
+        for v in (lo, hi):
+            p += [f"{parameter} = {v!r} at the range end: {q}" for q in _params_at(cycle.params, parameter, v).problems()]
+    v0 = _value(cycle.params, parameter)
+    if not p and not lo <= v0 <= hi:
+        p.append(f"the start cycle's {parameter} = {v0!r} {unit} is outside the range [{lo!r}, {hi!r}]")
+    check_range(p, "max_points", max_points, 2, 10000)
+    if p:
+        raise ValidationError(p, "continuation")
+    if direction == 0:
+        down = continue_cycle(cycle, parameter, lo, hi, direction=-1, ds=ds, ds_min=ds_min, ds_max=ds_max,
+                              max_points=max_points // 2, min_amplitude=min_amplitude, stability=stability)
+        up = continue_cycle(cycle, parameter, lo, hi, direction=+1, ds=ds, ds_min=ds_min, ds_max=ds_max,
+                            max_points=max_points - max_points // 2, min_amplitude=min_amplitude, stability=stability)
+        cyc = down.cycles[::-1] + up.cycles[1:]
+        return _assemble(parameter, cyc, down, up, time.perf_counter() - t0)
+    H = cycle.harmonics
+    base, params0 = cycle.base, cycle.params
+    amp0 = float(np.linalg.norm(cycle.W))
+    ys = np.concatenate([np.full(2 * H, amp0), [cycle.omega], [hi - lo]])
+    floor = 1e-3 * amp0 if min_amplitude is None else min_amplitude
+
+    proto = _System(base, params0, H, cycle.samples)
+
+    def sys_at(v):
+        return _System(base, _params_at(params0, parameter, v), H, aft=proto.aft, rec=proto.rec)
+
+    def full(yt):
+        y = yt * ys
+        r, J = sys_at(y[-1]).fun(y[:-1])
+        dp = 1e-6 * (hi - lo)
+        rp = sys_at(y[-1] + dp).fun(y[:-1])[0]
+        rm = sys_at(y[-1] - dp).fun(y[:-1])[0]
+        Jf = np.hstack([J * ys[:-1], ((rp - rm) / (2 * dp) * ys[-1])[:, None]])
+        return r, Jf
+
+    def tangent(yt, prev):
+        _, Jf = full(yt)
+        t = np.linalg.solve(np.vstack([Jf, prev[None, :]]), np.concatenate([np.zeros(len(Jf)), [1.0]]))
+        return t / np.linalg.norm(t)
+
+    yt = np.concatenate([cycle.x, [cycle.omega], [v0]]) / ys
+    e = np.zeros_like(yt)
+    e[-1] = float(direction)
+    t = tangent(yt, e)
+    cycles = [cycle if cycle.floquet is not None or not stability else with_stability(cycle)]
+    tangents = [t]
+    end = "max_points"
+    hopf = None
+    while len(cycles) < max_points:
+        ok = False
+        while ds >= ds_min:
+            yp = yt + ds * t
+            tt = t.copy()
+
+            def fun(y):
+                r, Jf = full(y)
+                return np.concatenate([r, [tt @ (y - yp)]]), np.vstack([Jf, tt[None, :]])
+            try:
+                y_new, _, _, it, nr = newton(fun, yp, rscale=np.concatenate([np.full(2 * H + 1, amp0), [1.0]]) / amp0,
+                                             yscale=np.ones_like(yp), rtol=1e-10, xtol=1e-10, max_iter=12,
+                                             what=f"continuation in {parameter}")
+                ok = True
+                break
+            except HBError:
+                ds *= 0.5
+        if not ok:
+            end = f"step below ds_min = {ds_min:g} (corrector failed near {parameter} = {yt[-1] * ys[-1]:.6g} {unit})"
+            break
+        y = y_new * ys
+        sysm = sys_at(y[-1])
+        pr = sysm.params
+        x, om = y[:-2], y[-2]
+        _, _, _, F0, Fk = sysm.balance(x, om)
+        W = x[0::2] + 1j * x[1::2]
+        c = HBCycle(omega=float(om), W=W, F0=F0, F=Fk, U0=sysm.rec.static * F0, harmonics=H, samples=cycle.samples,
+                    residual=float(nr), iterations=it, seconds=0.0, base=base, params=pr, name=cycle.name)
+        if stability:
+            with_stability(c)
+        t_new = tangent(y_new, t)
+        yt, t = y_new, t_new
+        cycles.append(c)
+        tangents.append(t)
+        ds = float(np.clip(ds * np.clip(4.0 / max(it, 1), 0.5, 1.5), ds_min, ds_max))
+        if not lo <= y[-1] <= hi:
+            end = f"range end {parameter} = {lo if y[-1] < lo else hi:g} {unit}"
+            break
+        if np.linalg.norm(W) < floor or np.sign(W[0].imag) != np.sign(cycles[0].W[0].imag):
+            end = "zero amplitude (Hopf point)"
+            if np.sign(W[0].imag) != np.sign(cycles[0].W[0].imag):
+                cycles.pop()
+                tangents.pop()
+            hopf = _hopf_end(cycles, parameter)
+            break
+    br = _assemble(parameter, cycles, None, None, time.perf_counter() - t0, tangents=tangents, ys=ys)
+    br.end = end
+    if hopf is not None:
+        br.bifurcations.append(hopf)
+    return br
+
+
+def _hopf_end(cycles, parameter):
+    """Hopf point at the zero-amplitude end: p = p_H + c A^2 through the last two points
+    (A = |W_1|), the normal form's leading terms."""
+    if len(cycles) < 2:
+        return None
+    a, b = cycles[-2], cycles[-1]
+    A1, A2 = abs(a.W[0]) ** 2, abs(b.W[0]) ** 2
+    v1, v2 = _value(a.params, parameter), _value(b.params, parameter)
+    c = (v2 - v1) / (A2 - A1) if A2 != A1 else 0.0
+    vh = v2 - c * A2
+    wa, wb = a.omega, b.omega
+    om = wb - (wb - wa) / (A2 - A1) * A2 if A2 != A1 else wb
+    return {"kind": "hopf", "value": float(vh), "peak_to_peak_velocity": 0.0, "frequency_hz": float(om / 2 / np.pi),
+            "between": None}
+
+
+def _assemble(parameter, cycles, down, up, seconds, tangents=None, ys=None) -> Branch:
+    vals = np.array([_value(c.params, parameter) for c in cycles])
+    pp = np.array([c.peak_to_peak_velocity for c in cycles])
+    fr = np.array([c.frequency_hz for c in cycles])
+    fm = np.array([c.floquet_max for c in cycles])
+    st = fm < 1.0
+    bif = []
+    for j in range(len(cycles) - 1):
+        a, b = cycles[j], cycles[j + 1]
+        if a.floquet is not None and b.floquet is not None:
+            ca, cb = _count(a.floquet, a.hill.trivial), _count(b.floquet, b.hill.trivial)
+            for kind, i in (("period_doubling", 0), ("neimark_sacker", 1)):
+                if ca[i] != cb[i]:
+                    ga, gb = np.log(a.floquet_max), np.log(b.floquet_max)
+                    s = ga / (ga - gb) if ga != gb else 0.5
+                    bif.append({"kind": kind, "value": float(vals[j] + s * (vals[j + 1] - vals[j])),
+                                "peak_to_peak_velocity": float(pp[j] + s * (pp[j + 1] - pp[j])),
+                                "between": [j, j + 1]})
+    if tangents is not None and len(tangents) > 2:
+        tp = np.array([tg[-1] for tg in tangents[:len(cycles)]])
+        for j in range(len(tp) - 1):
+            if np.sign(tp[j]) != np.sign(tp[j + 1]) and tp[j] != 0:
+                s = tp[j] / (tp[j] - tp[j + 1])
+                bif.append({"kind": "fold", "value": float(vals[j] + s * (vals[j + 1] - vals[j])),
+                            "peak_to_peak_velocity": float(pp[j] + s * (pp[j + 1] - pp[j])), "between": [j, j + 1]})
+    ends = [x for x in (down, up) if x is not None]
+    end = "; ".join(x.end for x in ends) if ends else ""
+    for x in ends:   # folds found on each half (indices shifted onto the joined branch)
+        for bb in x.bifurcations:
+            if bb["kind"] in ("fold", "hopf"):
+                bif.append(dict(bb, between=None))
+    return Branch(parameter, vals, pp, fr, st, fm, bif, end, seconds, cycles)
