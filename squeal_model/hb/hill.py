@@ -31,7 +31,8 @@ without forming the 2n (2K + 1) matrix. Modes with the same free eigenvalue (the
 10 Hz wheelset modes) keep all but one combination uncoupled at lambda_j0 exactly. The mode
 carrying the cycle has the trivial exponent 0 (the phase of the autonomous cycle) and a
 real one, lambda_a, from Liouville's formula sum lambda = <tr A(t)> =
--sum c_j / m_j + G_0 sum Phi_j^2 / m_j, refined by Newton on log det M - log(lambda).
+-sum c_j / m_j + G_0 sum Phi_j^2 / m_j, taken as the real zero of det M nearest it but the one nearest 0 (the trivial exponent,
+nonzero by the truncation only: its |lambda| T is reported as ``trivial_error``).
 Multipliers mu = exp(lambda T); the cycle is stable when every non-trivial |mu| < 1.
 """
 from __future__ import annotations
@@ -90,28 +91,28 @@ class _Hill:
         Mp = -dh[:, None] * self.G
         return M, np.trace(np.linalg.solve(M, Mp))
 
-    def det_over_lambda(self, lam: float) -> float:
-        """det M(lambda) / lambda on the real axis (real there) [-]."""
+    def det_real(self, lam: float) -> float:
+        """det M(lambda) on the real axis (real there) [-]."""
         s = lam + 1j * self.om * self.kk
         S = s[:, None]
         h = s * np.sum(self.phi2 / (self.m * S * S + self.c * S + self.k), axis=1)
-        return float(np.linalg.det(np.eye(len(s)) - h[:, None] * self.G).real) / lam
+        return float(np.linalg.det(np.eye(len(s)) - h[:, None] * self.G).real)
 
     def real_root(self, estimate: float):
-        """The real zero of det M(lambda) / lambda nearest ``estimate`` [1/s] (the carrier's
-        amplitude exponent), by a scan of +-[1e-4, 1e4] x omega/2pi and Brent; None if none."""
+        """(trivial, lambda_a): the real zeros of det M(lambda) nearest 0 (the trivial one, 0
+        up to the truncation) and, among the others, nearest ``estimate`` [1/s] (the carrier's
+        amplitude exponent), by a scan of +-[1e-6, 10] x omega/2pi and Brent; None if none."""
         from scipy.optimize import brentq
         f0 = self.om / (2 * np.pi)
-        grid = np.geomspace(1e-6, 10.0, 160) * f0
-        roots = []
-        for side in (-grid, grid):
-            v = np.array([self.det_over_lambda(x) for x in side])
-            for j in np.flatnonzero(np.sign(v[:-1]) != np.sign(v[1:])):
-                a, bb = sorted((side[j], side[j + 1]))
-                roots.append(brentq(self.det_over_lambda, a, bb, xtol=1e-13 * f0))
-        if not roots:
-            return None
-        return min(roots, key=lambda r: abs(r - estimate))
+        grid = np.concatenate([-np.geomspace(1e-6, 10.0, 160)[::-1], [0.0], np.geomspace(1e-6, 10.0, 160)]) * f0
+        v = np.array([self.det_real(x) for x in grid])
+        roots = [brentq(self.det_real, grid[j], grid[j + 1], xtol=1e-14 * f0)
+                 for j in np.flatnonzero(np.sign(v[:-1]) != np.sign(v[1:]))]
+        roots += [float(grid[j]) for j in np.flatnonzero(v == 0.0)]
+        if len(roots) < 2:
+            return None, None
+        roots.sort(key=abs)
+        return roots[0], min(roots[1:], key=lambda r: abs(r - estimate))
 
     def root(self, lam, poles=(), zeros=(), tol=1e-12, max_iter=60):
         for _ in range(max_iter):
@@ -170,7 +171,7 @@ def hill_multipliers(cycle, K: int | None = None, carrier: int | None = None) ->
                 exps.append(lam.real + 0j)
                 modes.append(j)
     tr_avg = -np.sum(c / m) + hs.G0 * np.sum(phi ** 2 / m)
-    lam_a = hs.real_root(tr_avg - np.sum(np.real(exps)))
+    lam_t, lam_a = hs.real_root(tr_avg - np.sum(np.real(exps)))
     if lam_a is None:
         failures.append(b.names[carrier])
         lam_a = np.nan
@@ -184,4 +185,6 @@ def hill_multipliers(cycle, K: int | None = None, carrier: int | None = None) ->
     order = np.argsort(-np.abs(mult), kind="stable")
     exps, mult, modes = exps[order], mult[order], np.array(modes)[order]
     trivial = int(np.flatnonzero(exps == 0)[0])
-    return HillResult(exps, mult, trivial, modes, K)
+    hr = HillResult(exps, mult, trivial, modes, K)
+    hr.trivial_error = float(abs(lam_t) * 2 * np.pi / cycle.omega) if lam_t is not None else np.nan
+    return hr
