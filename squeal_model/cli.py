@@ -133,7 +133,7 @@ def build_parser():
     sp.add_argument("--out", metavar="FILE.npz", help="save time histories and modal projections")
     _add_model_options(sp)
     sp.set_defaults(func=cmd_run)
-    for name, module in (("reproduce", "reproduce"), ("build-fmu", "fmu_build"), ("curve", "curve_cli"), ("map", "squeal_map"), ("orbit", "shooting"),
+    for name, module in (("reproduce", "reproduce"), ("build-fmu", "fmu_build"), ("curve", "curve_cli"), ("map", "squeal_map"), ("orbit", "shooting"), ("hb", "hb.cli"),
                          ("sweep", "sweep")):
         try:
             mod = __import__(f"squeal_model.{module}", fromlist=["add_cli"])

@@ -21,10 +21,11 @@ test function in the parameter):
     fold:             dp/ds (the tangent's p component) changes sign;
     period doubling:  a real multiplier crosses -1 (count of real mu < -1 changes);
     Neimark-Sacker:   a complex pair crosses |mu| = 1 (count of such pairs changes);
-    hopf:             the branch's end at zero amplitude, extrapolated from its last points
-                      by p = p_H + c A^2 (the normal form of a Hopf point), and the
+    hopf:             the branch's end at zero amplitude (|W| below ``min_amplitude`` or Im W_1
+                      changing sign): the HB equations re-solved for (x, omega, p) with
+                      Im W_1 held at 1e-7 m/s, so p = p_H + O(1e-14) (``locate_hopf``); the
                       linear stability analysis's crossing (xi_eq of the mode = 0, Brent on
-                      :func:`squeal_model.stability`) beside it.
+                      :func:`squeal_model.stability`, ``hopf_crossing``) is its check.
 
 Why not a library: pacopy (natural and Euler-Newton continuation of equilibria of F(u, p)),
 pycont-lite (matrix-free arclength for equilibria) and pycobi (a front end of AUTO-07p, a
@@ -245,7 +246,7 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
             if np.sign(W[0].imag) != np.sign(cycles[0].W[0].imag):
                 cycles.pop()
                 tangents.pop()
-            hopf = _hopf_end(cycles, parameter)
+            hopf = locate_hopf(cycles[-1], parameter, lo, hi)
             break
     br = _assemble(parameter, cycles, None, None, time.perf_counter() - t0, tangents=tangents, ys=ys)
     br.end = end
@@ -254,20 +255,35 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
     return br
 
 
-def _hopf_end(cycles, parameter):
-    """Hopf point at the zero-amplitude end: p = p_H + c A^2 through the last two points
-    (A = |W_1|), the normal form's leading terms."""
-    if len(cycles) < 2:
-        return None
-    a, b = cycles[-2], cycles[-1]
-    A1, A2 = abs(a.W[0]) ** 2, abs(b.W[0]) ** 2
-    v1, v2 = _value(a.params, parameter), _value(b.params, parameter)
-    c = (v2 - v1) / (A2 - A1) if A2 != A1 else 0.0
-    vh = v2 - c * A2
-    wa, wb = a.omega, b.omega
-    om = wb - (wb - wa) / (A2 - A1) * A2 if A2 != A1 else wb
-    return {"kind": "hopf", "value": float(vh), "peak_to_peak_velocity": 0.0, "frequency_hz": float(om / 2 / np.pi),
-            "between": None}
+def locate_hopf(cycle: HBCycle, parameter: str, lo: float, hi: float, eps: float = 1e-7):
+    """The Hopf point at the zero-amplitude end of a branch: the HB equations solved for
+    (x, omega, p) with the first harmonic's amplitude held at Im W_1 = eps sign [m/s] (tiny),
+    p(eps) = p_H + O(eps^2) (Newton from ``cycle`` scaled down). Returns the bifurcation dict."""
+    H = cycle.harmonics
+    base, params0 = cycle.base, cycle.params
+    sgn = np.sign(cycle.W[0].imag) or 1.0
+    x0 = cycle.x * (eps / abs(cycle.W[0].imag))
+    proto = _System(base, params0, H, cycle.samples)
+    ys = np.concatenate([np.full(2 * H, eps), [cycle.omega], [hi - lo]])
+
+    def fun(yt):
+        y = yt * ys
+        sysm = _System(base, _params_at(params0, parameter, y[-1]), H, aft=proto.aft, rec=proto.rec)
+        r, J = sysm.fun(y[:-1])
+        dp = 1e-6 * (hi - lo)
+        rp = _System(base, _params_at(params0, parameter, y[-1] + dp), H, aft=proto.aft, rec=proto.rec).fun(y[:-1])[0]
+        rm = _System(base, _params_at(params0, parameter, y[-1] - dp), H, aft=proto.aft, rec=proto.rec).fun(y[:-1])[0]
+        Jf = np.hstack([J * ys[:-1], ((rp - rm) / (2 * dp) * ys[-1])[:, None]])
+        row = np.zeros(len(yt))
+        row[1] = 1.0
+        return np.concatenate([r, [yt[1] - sgn]]), np.vstack([Jf, row])
+
+    y0 = np.concatenate([x0, [cycle.omega], [_value(params0, parameter)]]) / ys
+    y, _, _, it, nr = newton(fun, y0, rscale=np.ones(len(y0)), yscale=np.ones(len(y0)), rtol=1e-12, xtol=1e-12,
+                             max_iter=30, what=f"Hopf point in {parameter}")
+    y = y * ys
+    return {"kind": "hopf", "value": float(y[-1]), "peak_to_peak_velocity": 0.0,
+            "frequency_hz": float(y[-2] / (2 * np.pi)), "between": None, "amplitude": eps}
 
 
 def _assemble(parameter, cycles, down, up, seconds, tangents=None, ys=None) -> Branch:

@@ -62,6 +62,9 @@ def hb_cycle(what, base: ModalBase | None = None, params: ModelParameters = Mode
     if guess == "mode" or (guess == "auto" and is_mode):
         try:
             W, om = guess_from_mode(base, params, what)
+            for h in sorted({1, min(8, harmonics)}):        # a ladder in H: Newton starts close
+                c1 = solve_cycle(base, params, W, om, harmonics=h, name=str(what))
+                W, om = c1.W, c1.omega
             cyc = solve_cycle(base, params, W, om, harmonics=harmonics, name=str(what))
         except (ValidationError, HBError):
             if guess == "mode" or str(what) not in CASES:

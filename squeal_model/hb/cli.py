@@ -1,0 +1,132 @@
+"""The ``hb`` and ``bifurcation`` commands (registered by :mod:`squeal_model.cli`).
+
+    hb CASE_OR_MODE [--harmonics H] [--json]
+    bifurcation CYCLE --parameter NAME --range MIN:MAX [--points N] [--json] [--out DIR] [--no-runs]
+"""
+from __future__ import annotations
+
+import json
+import math
+
+from ..parameters import ValidationError
+from .newton import HBError
+
+__all__ = ["add_cli"]
+
+
+def _model(args):
+    from ..cli import _load_base, _params
+    return _load_base(args.base), _params(args)
+
+
+def _harmonics(h):
+    if not (1 <= h <= 512):
+        raise ValidationError([f"harmonics = {h!r} is outside the allowed range [1, 512]"], "hb")
+    return h
+
+
+def cmd_hb(args):
+    from .study import hb_cycle
+    base, params = _model(args)
+    try:
+        c = hb_cycle(args.target, base, params, harmonics=_harmonics(args.harmonics))
+    except HBError as exc:
+        raise ValidationError([str(exc)], "hb") from None
+    d = c.to_dict()
+    if args.json:
+        print(json.dumps(d, indent=1))
+    else:
+        print(f"HB cycle {c.name}: {c.frequency_hz:.4f} Hz, peak-to-peak contact velocity "
+              f"{c.peak_to_peak_velocity:.6f} m/s, {'stable' if c.stable else 'UNSTABLE'} (Hill: max non-trivial "
+              f"|mu| = {c.floquet_max:.6f}); H = {c.harmonics}, N = {c.samples} samples, residual {c.residual:.1e}, "
+              f"mean shift U0 = {c.U0 * 1e6:.3f} um, {c.seconds:.3f} s")
+
+
+def _range(text):
+    try:
+        lo, hi = (float(x) for x in text.split(":"))
+    except ValueError:
+        raise ValidationError([f"range = {text!r} is not MIN:MAX"], "bifurcation") from None
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise ValidationError([f"range = {text!r}: MIN and MAX must be finite"], "bifurcation")
+    return lo, hi
+
+
+def end_states(base, params, parameter, values, cases=("V_0.1", "0L2", "All_unstable_V2.0"), duration=1.0):
+    """(value, p-p [m/s], case) of short time integrations (exponential scheme, 1e-5 s) at
+    ``values`` of ``parameter`` from several Table 3 cases."""
+    from ..analysis import analyse
+    from ..integrate import simulate
+    from ..parameters import IntegrationSettings
+    from .continuation import _params_at
+    out = []
+    for v in values:
+        pr = _params_at(params, parameter, v)
+        for cs in cases:
+            res = simulate(cs, base, pr, IntegrationSettings(dt=1e-5, duration=duration, scheme="exponential"))
+            out.append((float(v), float(analyse(res, window=min(1.25, 0.5 * duration)).peak_to_peak_velocity), cs))
+    return out
+
+
+def cmd_bifurcation(args):
+    import os
+
+    import numpy as np
+
+    from .continuation import continue_cycle
+    from .study import hb_cycle
+    base, params = _model(args)
+    lo, hi = _range(args.range)
+    try:
+        c = hb_cycle(args.cycle, base, params, harmonics=_harmonics(args.harmonics))
+        br = continue_cycle(c, args.parameter, lo, hi, max_points=args.points)
+    except HBError as exc:
+        raise ValidationError([str(exc)], "bifurcation") from None
+    d = br.to_dict()
+    runs = []
+    if not args.no_runs:
+        runs = end_states(base, params, args.parameter, np.linspace(lo, hi, 5)[1:-1] if hi > lo else [lo])
+        d["time_integration"] = [{"value": v, "peak_to_peak_velocity": a, "case": cs} for v, a, cs in runs]
+    if args.out:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        os.makedirs(args.out, exist_ok=True)
+        br.plot(runs=[(v, a) for v, a, _ in runs])
+        png = os.path.join(args.out, f"bifurcation_{args.parameter}.png")
+        plt.savefig(png, dpi=120)
+        plt.close("all")
+        with open(os.path.join(args.out, f"bifurcation_{args.parameter}.json"), "w") as f:
+            json.dump(d, f, indent=1)
+        d["figure"] = png
+    if args.json:
+        print(json.dumps(d, indent=1))
+    else:
+        print(f"branch of {c.name} in {args.parameter}: {len(br.values)} points, {br.seconds:.1f} s; end: {br.end}")
+        for b in br.bifurcations:
+            print(f"  {b['kind']} at {args.parameter} = {b['value']:.6g}")
+        if args.out:
+            print(f"wrote {d['figure']}")
+
+
+def add_cli(sub) -> None:
+    from ..cli import _add_model_options
+    from .continuation import PARAMETERS
+    from .periodic import DEFAULT_HARMONICS
+    sp = sub.add_parser("hb", help="periodic limit cycle by harmonic balance, Floquet stability by Hill's method")
+    sp.add_argument("target", metavar="CASE_OR_MODE", help="a mode (0L2 or a number) or a Table 3 case")
+    sp.add_argument("--harmonics", type=int, default=DEFAULT_HARMONICS, help=f"H (default {DEFAULT_HARMONICS})")
+    sp.add_argument("--json", action="store_true", help="print JSON")
+    _add_model_options(sp)
+    sp.set_defaults(func=cmd_hb)
+    sp = sub.add_parser("bifurcation", help="continuation of a periodic cycle in one parameter, bifurcations")
+    sp.add_argument("cycle", metavar="CYCLE", help="the start cycle: a mode or a Table 3 case (as for hb)")
+    sp.add_argument("--parameter", required=True, choices=tuple(PARAMETERS), help="continuation parameter")
+    sp.add_argument("--range", required=True, metavar="MIN:MAX", help="parameter range (its SI unit)")
+    sp.add_argument("--points", type=int, default=100, help="at most this many points (default 100)")
+    sp.add_argument("--harmonics", type=int, default=DEFAULT_HARMONICS, help=f"H (default {DEFAULT_HARMONICS})")
+    sp.add_argument("--no-runs", action="store_true", help="skip the time-integration end states")
+    sp.add_argument("--json", action="store_true", help="print JSON")
+    sp.add_argument("--out", metavar="DIR", help="write the bifurcation diagram PNG and the branch JSON here")
+    _add_model_options(sp)
+    sp.set_defaults(func=cmd_bifurcation)
