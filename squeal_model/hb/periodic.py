@@ -226,8 +226,12 @@ def solve_cycle(base: ModalBase, params: ModelParameters, W0, omega0: float, *, 
     amp = max(float(np.linalg.norm(W0)), 1e-12)
     yscale = np.concatenate([np.full(2 * H, amp), [omega0]])
     rscale = np.concatenate([np.full(2 * H, amp), [amp]])
-    y, r, J, it, nr = newton(sysm.fun, y0, rscale=rscale, yscale=yscale, rtol=tol, xtol=tol, max_iter=max_iter,
-                             max_step=0.5, what=f"harmonic balance of {name or 'the cycle'} (H = {H})")
+    try:
+        y, r, J, it, nr = newton(sysm.fun, y0, rscale=rscale, yscale=yscale, rtol=tol, xtol=tol, max_iter=max_iter,
+                                 max_step=0.5, what=f"harmonic balance of {name or 'the cycle'} (H = {H})")
+    except HBError as exc:
+        raise HBError(f"{exc}: no limit cycle found near the guess (f = {omega0 / 2 / np.pi:.6g} Hz, "
+                      f"|W| = {amp:.3g} m/s)", **exc.info) from None
     x, om = y[:-1], float(y[-1])
     W = x[0::2] + 1j * x[1::2]
     op = params.operating
