@@ -190,11 +190,12 @@ def _multiple(x: float, dt: float) -> float:
 
 
 def reproduce(out_dir="report", jobs=None, duration=2.0, cases=None, fmu=None, report=True, progress=True,
-              orbits=True, fmu_kind: str = "native", scheme: str = "newmark", dt: float | None = None) -> dict:
+              orbits=True, fmu_kind: str = "native", scheme: str = "newmark", dt: float | None = None,
+              direct: bool = True) -> dict:
     """Build the FMUs if missing or stale (dist/ of a checkout, else the user cache), run the
     cases through the native FMU (``fmu_kind="python"``: the pythonfmu one) with ``scheme`` at
     the step ``dt`` (module doc) and write the report (with the shooting/Floquet section unless
-    ``orbits`` is False)."""
+    ``orbits`` is False, and the harmonic-balance section unless ``direct`` is False)."""
     from .fmu_build import build_all, default_fmu_path, is_stale
     from .stability import stability
     all_cases = case_names()
@@ -231,7 +232,7 @@ def reproduce(out_dir="report", jobs=None, duration=2.0, cases=None, fmu=None, r
     results, projections = {}, {}
     with ProcessPoolExecutor(max_workers=min(jobs, len(cases))) as pool:
         futs = {pool.submit(_worker, fmu, c, duration, scheme, dt): c for c in cases}
-        proj, spec, extra = {}, {}, None
+        proj, spec, extra, hb_fut = {}, {}, None, None
         if report:  # the report's modal projections and orbit study: library runs, same pool
             from .report import PROJECTION_CASES, SPECTRA_CASES, library_spectra, projection_envelopes
             proj = {pool.submit(_library_job, projection_envelopes, c, scheme, dt, _multiple(2e-5, dt)): c
@@ -239,6 +240,9 @@ def reproduce(out_dir="report", jobs=None, duration=2.0, cases=None, fmu=None, r
             spec = {pool.submit(_library_job, library_spectra, c, scheme, dt, _multiple(2e-6, dt)): c
                     for c in SPECTRA_CASES if c in cases}
             extra = pool.submit(_extra_sections, scheme) if orbits else None
+            if direct:
+                from .hb.report import direct_rows
+                hb_fut = pool.submit(direct_rows)
         from tqdm.auto import tqdm
         with tqdm(total=len(cases), desc="reproduce", unit="case", file=sys.stderr, disable=not progress,
                   mininterval=0.2 if sys.stderr.isatty() else 5.0) as bar:
@@ -248,6 +252,10 @@ def reproduce(out_dir="report", jobs=None, duration=2.0, cases=None, fmu=None, r
         projections = {c: f.result() for f, c in proj.items()}
         spectra = {c: f.result() for f, c in spec.items()}
         extra_sections = extra.result() if extra is not None else []
+        if hb_fut is not None:
+            from .hb.report import direct_markdown
+            extra_sections.append(("Direct methods: harmonic balance beside the time integration",
+                                   direct_markdown(hb_fut.result(), [results[c][0] for c in cases])))
     runs_seconds = time.perf_counter() - t_start
     summaries = [results[c][0] for c in cases]
     st = stability(default_base(), ModelParameters())
@@ -280,7 +288,7 @@ def _extra_sections(scheme="newmark"):
 def _cmd(args):
     cases = args.cases or None
     s = reproduce(args.out, args.jobs, args.duration, cases, orbits=not args.no_orbits, fmu_kind=args.fmu,
-                  scheme=args.scheme, dt=args.dt)
+                  scheme=args.scheme, dt=args.dt, direct=not args.no_direct)
     w = max(len(c["case"]) for c in s["cases"])
     for c in s["cases"]:
         print(f"{c['case']:<{w}}  {c['regime']:<15} p-p {c['peak_to_peak_velocity']:.4f} m/s  "
@@ -296,6 +304,7 @@ def add_cli(sub):
     sp.add_argument("--duration", type=float, default=2.0, help="simulated time per case [s] (default 2)")
     sp.add_argument("--cases", nargs="+", metavar="CASE", help="subset of cases (default: all 22)")
     sp.add_argument("--no-orbits", action="store_true", help="leave out the shooting/Floquet section (~7 s)")
+    sp.add_argument("--no-direct", action="store_true", help="leave out the harmonic-balance section (~1 s)")
     sp.add_argument("--fmu", choices=("native", "python"), default="native",
                     help="run the cases through the native FMI 2.0 FMU (default) or the pythonfmu one")
     sp.add_argument("--scheme", choices=SCHEMES, default="newmark",
