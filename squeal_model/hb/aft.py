@@ -14,7 +14,7 @@ is evaluated at the samples and transformed back,
 
     F_0 = (1/N) sum_n F(w_n),   F_k = (2/N) sum_n F(w_n) e^(-i k theta_n)    (k = 1..H).
 
-Jacobian (exact for the sampled problem): dF_k/da_j = (2/N) sum_n F'(w_n) cos(j theta_n)
+Both transforms are real FFTs (numpy.fft). Jacobian (exact for the sampled problem): dF_k/da_j = (2/N) sum_n F'(w_n) cos(j theta_n)
 e^(-i k theta_n), dF_k/db_j = -(2/N) sum_n F'(w_n) sin(j theta_n) e^(-i k theta_n).
 
 Aliasing. The product F'(w) w has harmonics up to far above H (the law is not a
@@ -78,17 +78,20 @@ class AFT:
         self.A = (2.0 / self.N) * np.exp(-1j * np.outer(k, th))   # F_k = A @ F_n
 
     def synth(self, x):
-        """Samples w_n of the series with real coefficients x = (a_1, b_1, ...)."""
-        return self.T @ x
+        """Samples w_n of the series with real coefficients x = (a_1, b_1, ...) (inverse real FFT)."""
+        c = np.zeros(self.N // 2 + 1, complex)
+        c[1:self.H + 1] = x[0::2] + 1j * x[1::2]
+        return np.fft.irfft(c, self.N) * (self.N / 2.0)
 
     def analyse(self, f):
-        """(f_0, f_k for k = 1..H) of samples f."""
-        return float(np.mean(f)), self.A @ f
+        """(f_0, f_k for k = 1..H) of samples f (a real FFT along the first axis)."""
+        c = np.fft.rfft(f, axis=0)
+        return c[0].real / self.N, (2.0 / self.N) * c[1:self.H + 1]
 
     def force(self, law: ContactForce, x):
         """(F_0 [N], F_k [N] complex, dF_k/dx [N s/m] complex (H x 2H), dF_0/dx, w_n, F_n, F'_n)."""
         w = self.synth(x)
         F, dF = law(w)
-        J = self.A @ (dF[:, None] * self.T)
-        J0 = np.mean(dF[:, None] * self.T, axis=0)
-        return float(np.mean(F)), self.A @ F, J, J0, w, F, dF
+        J0, J = self.analyse(dF[:, None] * self.T)
+        F0, Fk = self.analyse(F)
+        return float(F0), Fk, J, J0, w, F, dF
