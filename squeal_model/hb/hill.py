@@ -61,8 +61,7 @@ class HillResult:
 def _coeff_harmonics(cycle, K: int, N: int | None = None):
     """G_m, m = -2K..2K, of g(t) = F'(w(t)) [N s/m] sampled at N points."""
     N = max(16 * K, 8 * cycle.harmonics, 256) if N is None else N
-    th = 2 * np.pi * np.arange(N) / N
-    _, dF = ContactForce(cycle.params)(cycle.velocity(th))
+    _, dF = ContactForce(cycle.params)(cycle.velocity_uniform(N))
     c = np.fft.fft(dF) / N
     m = np.arange(-2 * K, 2 * K + 1)
     return c[m % N]
@@ -101,10 +100,11 @@ class _Hill:
     def real_root(self, estimate: float):
         """(trivial, lambda_a): the real zeros of det M(lambda) nearest 0 (the trivial one, 0
         up to the truncation) and, among the others, nearest ``estimate`` [1/s] (the carrier's
-        amplitude exponent), by a scan of +-[1e-6, 10] x omega/2pi and Brent; None if none."""
+        amplitude exponent), by a scan of +-[1e-6, 10] x omega/2pi (64 points a side) and Brent; None if none."""
         from scipy.optimize import brentq
         f0 = self.om / (2 * np.pi)
-        grid = np.concatenate([-np.geomspace(1e-6, 10.0, 160)[::-1], [0.0], np.geomspace(1e-6, 10.0, 160)]) * f0
+        g = np.geomspace(1e-6, 10.0, 64)
+        grid = np.concatenate([-g[::-1], [0.0], g]) * f0
         v = np.array([self.det_real(x) for x in grid])
         roots = [brentq(self.det_real, grid[j], grid[j + 1], xtol=1e-14 * f0)
                  for j in np.flatnonzero(np.sign(v[:-1]) != np.sign(v[1:]))]

@@ -93,6 +93,12 @@ class HBCycle:
         k = np.arange(1, self.harmonics + 1)
         return np.real(np.exp(1j * np.outer(np.atleast_1d(theta), k)) @ self.W)
 
+    def velocity_uniform(self, n: int) -> np.ndarray:
+        """w at theta = 2 pi j / n, j = 0..n-1 [m/s] (inverse real FFT; n > 2H)."""
+        c = np.zeros(n // 2 + 1, complex)
+        c[1:self.harmonics + 1] = self.W
+        return np.fft.irfft(c, n) * (n / 2.0)
+
     def displacement(self, theta) -> np.ndarray:
         """u(theta) - U_st [m], the mean shift U0 included."""
         k = np.arange(1, self.harmonics + 1)
@@ -108,7 +114,7 @@ class HBCycle:
     def peak_to_peak_velocity(self) -> float:
         """max - min of w over the period [m/s] (8192 points, extrema refined by parabolas)."""
         from ..shooting import peak_to_peak
-        return peak_to_peak(self.velocity(2 * np.pi * np.arange(8192) / 8192), periodic=True)
+        return peak_to_peak(self.velocity_uniform(8192), periodic=True)
 
     @property
     def stable(self) -> bool:
