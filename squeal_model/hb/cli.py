@@ -1,6 +1,7 @@
 """The ``hb`` and ``bifurcation`` commands (registered by :mod:`squeal_model.cli`).
 
     hb CASE_OR_MODE [--harmonics H] [--json]
+    hb CASE --torus [--torus-order K] [--json]
     bifurcation CYCLE --parameter NAME --range MIN:MAX [--points N] [--json] [--out DIR] [--no-runs]
 """
 from __future__ import annotations
@@ -28,6 +29,8 @@ def _harmonics(h):
 def cmd_hb(args):
     from .study import hb_cycle
     base, params = _model(args)
+    if args.torus:
+        return _cmd_torus(args, base, params)
     try:
         c = hb_cycle(args.target, base, params, harmonics=_harmonics(args.harmonics))
     except HBError as exc:
@@ -40,6 +43,26 @@ def cmd_hb(args):
               f"{c.peak_to_peak_velocity:.6f} m/s, {'stable' if c.stable else 'UNSTABLE'} (Hill: max non-trivial "
               f"|mu| = {c.floquet_max:.6f}); H = {c.harmonics}, N = {c.samples} samples, residual {c.residual:.1e}, "
               f"mean shift U0 = {c.U0 * 1e6:.3f} um, {c.seconds:.3f} s")
+
+
+def _cmd_torus(args, base, params):
+    from .study import torus_from_case
+    if not (2 <= args.torus_order <= 40):
+        raise ValidationError([f"torus-order = {args.torus_order!r} is outside the allowed range [2, 40]"], "hb")
+    try:
+        ts, ref = torus_from_case(args.target, base, params, K=args.torus_order)
+    except HBError as exc:
+        raise ValidationError([str(exc)], "hb") from None
+    d = dict(ts.to_dict(), time_integration=ref)
+    if args.json:
+        print(json.dumps(d, indent=1))
+    else:
+        f1, f2 = ts.frequencies_hz
+        print(f"torus HB near {args.target}: {'converged' if ts.converged else 'NOT converged'} ({ts.message}); "
+              f"f1 = {f1:.3f} Hz, f2 = {f2:.3f} Hz (run: {ref['f1_hz']:.3f}, {ref['f2_hz']:.3f}), f2 - f1 = "
+              f"{f2 - f1:.3f} Hz, 5 f2 - 6 f1 = {5 * f2 - 6 * f1:.3f} Hz; p-p {ts.peak_to_peak_velocity:.5f} m/s "
+              f"(run {ref['peak_to_peak_velocity']:.5f}); K = {ts.K}, {len(ts.indices)} combinations, N = {ts.N}^2 "
+              f"samples, residual {ts.residual:.1e}, {ts.seconds:.2f} s")
 
 
 def _range(text):
@@ -116,6 +139,10 @@ def add_cli(sub) -> None:
     sp = sub.add_parser("hb", help="periodic limit cycle by harmonic balance, Floquet stability by Hill's method")
     sp.add_argument("target", metavar="CASE_OR_MODE", help="a mode (0L2 or a number) or a Table 3 case")
     sp.add_argument("--harmonics", type=int, default=DEFAULT_HARMONICS, help=f"H (default {DEFAULT_HARMONICS})")
+    sp.add_argument("--torus", action="store_true",
+                    help="the quasi-periodic regime: two-frequency HB on a torus, started from the case's run")
+    sp.add_argument("--torus-order", dest="torus_order", type=int, default=12,
+                    help="K: combinations |k1| + |k2| <= K (default 12)")
     sp.add_argument("--json", action="store_true", help="print JSON")
     _add_model_options(sp)
     sp.set_defaults(func=cmd_hb)

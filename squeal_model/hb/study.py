@@ -22,7 +22,7 @@ from .hill import hill_multipliers
 from .newton import HBError
 from .periodic import DEFAULT_HARMONICS, HBCycle, guess_from_mode, guess_from_samples, solve_cycle
 
-__all__ = ["hb_cycle", "with_stability", "shooting_multipliers", "cycle_from_run"]
+__all__ = ["hb_cycle", "with_stability", "shooting_multipliers", "cycle_from_run", "torus_from_case"]
 
 
 def with_stability(cycle: HBCycle, K: int | None = None) -> HBCycle:
@@ -89,3 +89,39 @@ def shooting_multipliers(cycle: HBCycle, dt: float = 1e-6, scheme: str = "expone
     o = np.argsort(-np.abs(mu))
     n = cycle.base.n_modes
     return mu[o], np.argmax(np.abs(vec[:n, o]) ** 2 + np.abs(vec[n:, o]) ** 2, axis=0)
+
+
+def torus_from_case(case: str = "All_unstable_V2.0", base: ModalBase | None = None,
+                    params: ModelParameters = ModelParameters(), *, K: int = 12, N: int = 64, duration: float = 2.0,
+                    scheme: str = "exponential"):
+    """The quasi-periodic torus (:mod:`.torus`) near the final state of ``case``: a
+    ``duration`` [s] run (``scheme`` at 1e-6 s), 0.02 s more recorded at every step, the
+    least-squares fit on the combinations of its two highest fundamentals, Newton.
+    Returns (TorusSolution, reference dict of the run: f1, f2 [Hz], p-p over the 0.02 s [m/s])."""
+    from ..analysis import analyse
+    from ..integrate import SC, Stepper, simulate
+    from .torus import solve_torus, torus_from_run
+    base = default_base() if base is None else base
+    params.validate()
+    if str(case) not in CASES:
+        raise ValidationError([f"case = {case!r} is not a Table 3 case; allowed: " + ", ".join(CASES)], "torus")
+    res = simulate(str(case), base, params, IntegrationSettings(duration=duration, scheme=scheme))
+    lc = analyse(res)
+    if lc.regime != "quasi-periodic" or len(lc.fundamentals_hz) < 2:
+        raise HBError(f"case {case}: the time integration ends on a {lc.regime} state, not the quasi-periodic one "
+                      "(no torus to start from)")
+    op = params.operating
+    inp = (op.angle_of_attack, op.speed, op.normal_load)
+    st = Stepper(base, params, 1e-6, scheme=scheme)
+    st.set_state(res.final_state)
+    st.sc[SC["rec_idx"]] = 0.0
+    n = 20000
+    rec = np.zeros((3, n))
+    st._k.set_recording(1, rec)
+    st.advance(n, *inp)
+    f2, f1 = sorted(lc.fundamentals_hz[:2], reverse=True)
+    W0 = torus_from_run(np.arange(n) * 1e-6, rec[1], f1, f2, K)
+    ts = solve_torus(base, params, W0, f1, f2, K=K, N=N)
+    ref = {"case": str(case), "f1_hz": float(f1), "f2_hz": float(f2), "fundamentals_hz": list(lc.fundamentals_hz),
+           "peak_to_peak_velocity": float(rec[1].max() - rec[1].min()), "scheme": scheme}
+    return ts, ref

@@ -1,0 +1,37 @@
+"""The quasi-periodic regime as a 2-torus (squeal_model.hb.torus) against the time integration."""
+import numpy as np
+import pytest
+
+from squeal_model import ModelParameters, default_base
+from squeal_model.hb.study import torus_from_case
+from squeal_model.hb.torus import solve_torus, torus_indices
+
+
+@pytest.fixture(scope="module")
+def torus():
+    return torus_from_case("All_unstable_V2.0", default_base(), ModelParameters(), K=12)
+
+
+def test_torus_converges_onto_the_time_integration(torus):
+    ts, ref = torus
+    assert ts.converged and ts.residual < 1e-9
+    f1, f2 = ts.frequencies_hz
+    # the run is the exponential scheme (free modes exact): the frequencies agree closely
+    assert abs(f1 - ref["f1_hz"]) < 0.05 and abs(f2 - ref["f2_hz"]) < 0.05
+    f0 = min(ref["fundamentals_hz"])
+    assert abs((5 * f2 - 6 * f1) - f0) < 0.1          # the 385 Hz fundamental lies on the torus
+    assert abs(ts.peak_to_peak_velocity / ref["peak_to_peak_velocity"] - 1) < 3e-3
+    assert ts.guess_residual > 100 * ts.residual       # Newton did move the fit
+
+
+def test_torus_convergence_in_order_and_samples(torus):
+    ts, _ = torus
+    S = torus_indices(16)
+    idx = {tuple(k): j for j, k in enumerate(ts.indices)}
+    W0 = np.array([ts.W[idx[tuple(k)]] if tuple(k) in idx else 0.0 for k in S], complex)
+    t16 = solve_torus(default_base(), ModelParameters(), W0, *ts.frequencies_hz, K=16, N=64)
+    assert t16.converged
+    assert np.allclose(t16.frequencies_hz, ts.frequencies_hz, atol=0.01)
+    assert abs(t16.peak_to_peak_velocity / ts.peak_to_peak_velocity - 1) < 1e-3
+    t128 = solve_torus(default_base(), ModelParameters(), ts.W, *ts.frequencies_hz, K=12, N=128)
+    assert abs(t128.peak_to_peak_velocity / ts.peak_to_peak_velocity - 1) < 1e-6
