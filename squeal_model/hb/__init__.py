@@ -11,7 +11,8 @@ Modules (each opens with the equations it implements):
 - ``hill``: Floquet multipliers by Hill's method;
 - ``continuation``: pseudo-arclength continuation in one operating parameter, bifurcations;
 - ``torus``: two-frequency harmonic balance of the quasi-periodic regime;
-- ``study``: the entry points ``hb_cycle`` (case or mode), the bifurcation study, the report section;
+- ``study``: the entry points ``hb_cycle`` (case or mode), ``torus_from_case``, ``shooting_multipliers``;
+- ``report``: the reproduction report's section;
 - ``cli``: the ``hb`` and ``bifurcation`` commands.
 
 Imports: numpy/scipy, and from the library only its public names and ``contact``,
