@@ -45,18 +45,26 @@ def main():
     t = time.perf_counter()
     br = continue_cycle(start, "angle_of_attack", 0.0055, 0.03, direction=+1, max_points=100, ds_max=0.03)
     t_branch = time.perf_counter() - t
+    from squeal_model.hb.study import torus_from_case
+    t = time.perf_counter()
+    ts, _ = torus_from_case("All_unstable_V2.0", b, p, K=12)
+    t_torus_all = time.perf_counter() - t
+    t_torus = ts.seconds
     rows = [("time integration, case 0L2, 2 s Newmark at 1e-6 s (baseline)", t_sim, 1.0),
             ("shooting orbit 0L2 (Newmark, from the mode)", t_shoot, t_shoot / t_sim),
             ("HB solve, H = 32, from the H = 8 cycle (Newton only)", t_solve, t_solve / t_sim),
             ("HB cycle from the mode: guess + H ladder 1, 8, 32 (no stability)", t_full, t_full / t_sim),
             ("Hill multipliers (K = 16, 37 modes)", t_hill, t_hill / t_sim),
             ("hb_cycle('0L2') with Hill stability", t_hbst, t_hbst / t_sim),
-            (f"branch in alpha, {len(br.values)} points with Hill stability", t_branch, t_branch / t_sim)]
+            (f"branch in alpha, {len(br.values)} points with Hill stability", t_branch, t_branch / t_sim),
+            (f"torus HB, K = 12 ({len(ts.indices)} combinations, N = 64^2), Newton from the fit", t_torus,
+             t_torus / t_sim),
+            ("torus from the case: 2 s run + 0.02 s record + fit + Newton", t_torus_all, t_torus_all / t_sim)]
     lines = ["# Harmonic balance speed (bench/bench_hb.py)", "", machine(), "",
              "| what | seconds | ratio to the time integration |", "|---|---|---|"]
     lines += [f"| {w} | {s:.3f} | {r:.2f} |" for w, s, r in rows]
     lines += ["", "Targets: a periodic HB solve of the full model <= 0.5 s; a 100-point branch <= 60 s. "
-              "The quasi-periodic (torus) solve is not implemented, so it has no time."]
+              "The quasi-periodic (torus) solve's time is the last two lines."]
     out = os.path.join(os.path.dirname(__file__), "results_hb.md")
     with open(out, "w") as f:
         f.write("\n".join(lines) + "\n")
