@@ -55,7 +55,8 @@ PARAMETERS = {"angle_of_attack": ("angle_of_attack", "rad", (-0.1, 0.1)), "speed
 @dataclass(eq=False)
 class Branch:
     """A branch of periodic cycles: parameter [its unit], values, peak_to_peak [m/s],
-    frequency_hz [Hz], stable, floquet_max [-] per point; bifurcations (dicts with kind,
+    frequency_hz [Hz], stable, floquet_max [-] per point (nan: Hill's method failed there,
+    stability unknown); bifurcations (dicts with kind,
     value, between); end (why the branch stopped); cycles (the HBCycle of every point)."""
     parameter: str
     values: np.ndarray
@@ -71,7 +72,7 @@ class Branch:
     def to_dict(self) -> dict:
         return {"parameter": self.parameter, "unit": PARAMETERS[self.parameter][1],
                 "points": [{"value": float(v), "peak_to_peak_velocity": float(a), "frequency_hz": float(f),
-                            "stable": bool(s), "floquet_max": float(m)}
+                            "stable": bool(s) if np.isfinite(m) else None, "floquet_max": float(m)}
                            for v, a, f, s, m in zip(self.values, self.peak_to_peak, self.frequency_hz, self.stable,
                                                     self.floquet_max)],
                 "bifurcations": self.bifurcations, "end": self.end, "seconds": self.seconds}
@@ -132,6 +133,30 @@ def hopf_crossing(base, params: ModelParameters, name: str, mode: int, lo: float
     return brentq(xi, lo, hi, xtol=1e-14 * max(abs(lo), abs(hi)), rtol=1e-13)
 
 
+def _nearest_log_modulus(cycle, kind: int) -> float:
+    """log|mu| of the non-trivial multiplier nearest the unit circle among the real negative
+    (kind 0) or the complex (kind 1) ones: the test function of that bifurcation."""
+    m = np.delete(cycle.floquet, cycle.hill.trivial)
+    real = np.abs(m.imag) <= 1e-9 * np.abs(m)
+    sel = m[real & (m.real < 0)] if kind == 0 else m[~real]
+    if not len(sel):
+        return -np.inf
+    lm = np.log(np.abs(sel))
+    return float(lm[np.argmin(np.abs(lm))])
+
+
+def _safe_stability(c):
+    """Hill's multipliers of c, or (floquet None, floquet_max nan) when Hill's Newton fails:
+    the point's stability is then unknown, the branch goes on."""
+    from .study import with_stability
+    try:
+        with_stability(c)
+    except HBError as exc:
+        c.floquet, c.floquet_max, c.hill = None, float("nan"), None
+        c.stability_error = str(exc)
+    return c
+
+
 def _count(mult, trivial):
     m = np.delete(mult, trivial)
     real = np.abs(m.imag) <= 1e-9 * np.abs(m)
@@ -144,7 +169,6 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
     """Continue ``cycle`` in ``parameter`` over [lo, hi] (module doc). ``direction``: +1 or -1
     (initial sense of the parameter), 0: both ways from the start, joined. ``ds``: first step
     in scaled arclength."""
-    from .study import with_stability
     t0 = time.perf_counter()
     p: list = []
     if parameter not in PARAMETERS:
@@ -199,7 +223,7 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
     e = np.zeros_like(yt)
     e[-1] = float(direction)
     t = tangent(yt, e)
-    cycles = [cycle if cycle.floquet is not None or not stability else with_stability(cycle)]
+    cycles = [cycle if cycle.floquet is not None or not stability else _safe_stability(cycle)]
     tangents = [t]
     end = "max_points"
     hopf = None
@@ -232,7 +256,7 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
         c = HBCycle(omega=float(om), W=W, F0=F0, F=Fk, U0=sysm.rec.static * F0, harmonics=H, samples=cycle.samples,
                     residual=float(nr), iterations=it, seconds=0.0, base=base, params=pr, name=cycle.name)
         if stability:
-            with_stability(c)
+            _safe_stability(c)
         t_new = tangent(y_new, t)
         yt, t = y_new, t_new
         cycles.append(c)
@@ -299,11 +323,11 @@ def _assemble(parameter, cycles, down, up, seconds, tangents=None, ys=None) -> B
             ca, cb = _count(a.floquet, a.hill.trivial), _count(b.floquet, b.hill.trivial)
             for kind, i in (("period_doubling", 0), ("neimark_sacker", 1)):
                 if ca[i] != cb[i]:
-                    ga, gb = np.log(a.floquet_max), np.log(b.floquet_max)
-                    s = ga / (ga - gb) if ga != gb else 0.5
+                    ga, gb = _nearest_log_modulus(a, i), _nearest_log_modulus(b, i)
+                    s = float(np.clip(ga / (ga - gb), 0.0, 1.0)) if ga != gb else 0.5
                     bif.append({"kind": kind, "value": float(vals[j] + s * (vals[j + 1] - vals[j])),
                                 "peak_to_peak_velocity": float(pp[j] + s * (pp[j + 1] - pp[j])),
-                                "between": [j, j + 1]})
+                                "frequency_hz": float(fr[j] + s * (fr[j + 1] - fr[j])), "between": [j, j + 1]})
     if tangents is not None and len(tangents) > 2:
         tp = np.array([tg[-1] for tg in tangents[:len(cycles)]])
         for j in range(len(tp) - 1):
