@@ -63,3 +63,53 @@ def test_cli_hb_json_and_errors():
     bad = subprocess.run([sys.executable, "-m", "squeal_model", "bifurcation", "0L2", "--parameter", "speed",
                           "--range", "0:200"], capture_output=True, text=True, timeout=120)
     assert bad.returncode == 2 and "Traceback" not in bad.stderr and "speed" in bad.stderr
+
+
+def _perturbation_growth(alpha, mode_name, T=0.5):
+    """Growth over T [s] of a 1e-4 perturbation of ``mode_name``'s velocity on the 0L3 HB
+    cycle at ``alpha``: two exponential-scheme runs (1e-5 s) side by side, the norm of their
+    modal-velocity difference over 0.004 s windows; and Hill's prediction mu^(f T)."""
+    from squeal_model.integrate import Stepper
+    p = ModelParameters().replace(angle_of_attack=alpha)
+    cy = hb_cycle("0L3", BASE, p)
+    mode = BASE.index(mode_name)
+    q, v = cy.modal_state(0.0)
+    op = p.operating
+    inp = (op.angle_of_attack, op.speed, op.normal_load)
+    runs = []
+    for eps in (0.0, 1e-4):
+        vv = v.copy()
+        vv[mode] += eps * abs(cy.W[0]) / abs(BASE.phi[mode])
+        st = Stepper(BASE, p, 1e-5, scheme="exponential")
+        st.reset(st.q_ref + q, vv, *inp)
+        runs.append(st)
+
+    def envelope(n=400):
+        a = 0.0
+        for _ in range(n):
+            for st in runs:
+                st.advance(1, *inp)
+            a = max(a, float(np.linalg.norm(runs[1].V - runs[0].V)))
+        return a
+
+    for st in runs:
+        st.advance(2000, *inp)
+    a1 = envelope()
+    for st in runs:
+        st.advance(int(round(T / 1e-5)), *inp)
+    a2 = envelope()
+    h = cy.hill
+    j = [i for i in range(len(h.multipliers)) if i != h.trivial and BASE.names[h.mode_of[i]] == mode_name][0]
+    return a2 / a1, abs(h.multipliers[j]) ** (cy.frequency_hz * T)
+
+
+def test_neimark_sacker_of_the_0L3_cycle_confirmed_by_time_integration():
+    start = hb_cycle("0L3", BASE, ModelParameters().replace(angle_of_attack=0.0095))
+    br = continue_cycle(start, "angle_of_attack", 0.007, 0.0095, direction=-1, max_points=40)
+    ns = [b["value"] for b in br.bifurcations if b["kind"] == "neimark_sacker"]
+    assert len(ns) == 1 and 0.008 < ns[0] < 0.0092
+    below, hill_below = _perturbation_growth(ns[0] - 0.0008, "0L7")
+    above, hill_above = _perturbation_growth(ns[0] + 0.0008, "0L7")
+    assert below < 0.5 and above > 2.0                       # 0L7 decays below the NS point, grows above
+    assert abs(np.log(below) / np.log(hill_below) - 1) < 0.3
+    assert abs(np.log(above) / np.log(hill_above) - 1) < 0.3
