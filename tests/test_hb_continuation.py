@@ -113,3 +113,15 @@ def test_neimark_sacker_of_the_0L3_cycle_confirmed_by_time_integration():
     assert below < 0.5 and above > 2.0                       # 0L7 decays below the NS point, grows above
     assert abs(np.log(below) / np.log(hill_below) - 1) < 0.3
     assert abs(np.log(above) / np.log(hill_above) - 1) < 0.3
+
+
+def test_branch_from_the_hopf_point_reaches_the_11_mrad_cycle():
+    from squeal_model.hb.continuation import cycle_from_hopf
+    c = cycle_from_hopf(BASE, ModelParameters(), "0L2", "angle_of_attack", 0.0055, 0.02)
+    assert abs(c.params.operating.angle_of_attack / c.hopf_value - 1) < 1e-4      # 1e-4 m/s cycle next to p_H
+    br = continue_cycle(c, "angle_of_attack", 0.0055, 0.0115, direction=1, max_points=60)
+    v, a = br.values, br.peak_to_peak
+    i = np.flatnonzero((v[:-1] <= 0.011) & (v[1:] > 0.011))[0]
+    s = (0.011 - v[i]) / (v[i + 1] - v[i])
+    ref = hb_cycle("0L2", BASE, ModelParameters(), stability=False).peak_to_peak_velocity
+    assert abs((a[i] + s * (a[i + 1] - a[i])) / ref - 1) < 1e-4

@@ -2,7 +2,8 @@
 
     hb CASE_OR_MODE [--harmonics H] [--json]
     hb CASE --torus [--torus-order K] [--json]
-    bifurcation CYCLE --parameter NAME --range MIN:MAX [--points N] [--json] [--out DIR] [--no-runs]
+    bifurcation CYCLE --parameter NAME --range MIN:MAX [--start cycle|hopf] [--points N] [--json] [--out DIR]
+                [--no-runs]
 """
 from __future__ import annotations
 
@@ -75,7 +76,7 @@ def _range(text):
     return lo, hi
 
 
-def end_states(base, params, parameter, values, cases=("V_0.1", "0L2", "All_unstable_V2.0"), duration=1.0):
+def end_states(base, params, parameter, values, cases=("V_0.1", "0L2", "All_unstable_V2.0"), duration=2.0):
     """(value, p-p [m/s], case) of short time integrations (exponential scheme, 1e-5 s) at
     ``values`` of ``parameter`` from several Table 3 cases."""
     from ..analysis import analyse
@@ -101,8 +102,17 @@ def cmd_bifurcation(args):
     base, params = _model(args)
     lo, hi = _range(args.range)
     try:
-        c = hb_cycle(args.cycle, base, params, harmonics=_harmonics(args.harmonics))
-        br = continue_cycle(c, args.parameter, lo, hi, max_points=args.points)
+        if args.start == "hopf":
+            from .continuation import cycle_from_hopf
+            from .study import with_stability
+            if not lo < hi:
+                raise ValidationError([f"range {lo!r}:{hi!r} is empty: MIN must be below MAX"], "bifurcation")
+            c = with_stability(cycle_from_hopf(base, params, args.cycle, args.parameter, lo, hi,
+                                               harmonics=_harmonics(args.harmonics)))
+            br = continue_cycle(c, args.parameter, lo, hi, max_points=args.points)
+        else:
+            c = hb_cycle(args.cycle, base, params, harmonics=_harmonics(args.harmonics))
+            br = continue_cycle(c, args.parameter, lo, hi, max_points=args.points)
     except HBError as exc:
         raise ValidationError([str(exc)], "bifurcation") from None
     d = br.to_dict()
@@ -150,6 +160,9 @@ def add_cli(sub) -> None:
     sp.add_argument("cycle", metavar="CYCLE", help="the start cycle: a mode or a Table 3 case (as for hb)")
     sp.add_argument("--parameter", required=True, choices=tuple(PARAMETERS), help="continuation parameter")
     sp.add_argument("--range", required=True, metavar="MIN:MAX", help="parameter range (its SI unit)")
+    sp.add_argument("--start", choices=("cycle", "hopf"), default="cycle",
+                    help="cycle: from the HB cycle of CYCLE at the given operating point (default); hopf: from "
+                         "the Hopf point of mode CYCLE in the range (small cycle along the critical mode)")
     sp.add_argument("--points", type=int, default=100, help="at most this many points (default 100)")
     sp.add_argument("--harmonics", type=int, default=DEFAULT_HARMONICS, help=f"H (default {DEFAULT_HARMONICS})")
     sp.add_argument("--no-runs", action="store_true", help="skip the time-integration end states")

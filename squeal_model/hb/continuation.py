@@ -3,7 +3,7 @@ with the bifurcations read from Hill's Floquet multipliers.
 
 Unknowns y = (x, omega, p): the velocity harmonics x = (a_1, b_1, ..., a_H, b_H) [m/s],
 omega [rad/s] and the parameter p (angle_of_attack [rad], speed [m/s], normal_load [N], mu0
-or lam [-]), scaled by y_s = (|W|, omega, p range) to y~ = y / y_s. With the balance
+or lam [-]), scaled by y_s = (max(|W|, 0.5 alpha V_x), omega, p range) to y~ = y / y_s. With the balance
 r(x, omega; p) and the phase condition of :mod:`.periodic` (2H + 1 equations):
 
     predictor:  y~_pred = y~_j + ds t_j,   [J(y_j); t_(j-1)^T] t_j = [0; 1], |t_j| = 1,
@@ -44,7 +44,7 @@ from ..parameters import ModelParameters, ValidationError, check_range
 from .newton import HBError, newton
 from .periodic import HBCycle, _System
 
-__all__ = ["Branch", "continue_cycle", "PARAMETERS", "hopf_crossing"]
+__all__ = ["Branch", "continue_cycle", "PARAMETERS", "hopf_crossing", "locate_hopf", "cycle_from_hopf"]
 
 # parameter -> (ModelParameters field, unit, validated range)
 PARAMETERS = {"angle_of_attack": ("angle_of_attack", "rad", (-0.1, 0.1)), "speed": ("speed", "m/s", (0.0, 100.0)),
@@ -196,9 +196,10 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
         return _assemble(parameter, cyc, down, up, time.perf_counter() - t0)
     H = cycle.harmonics
     base, params0 = cycle.base, cycle.params
-    amp0 = float(np.linalg.norm(cycle.W))
+    op0 = params0.operating
+    amp0 = max(float(np.linalg.norm(cycle.W)), 0.5 * abs(op0.angle_of_attack * op0.speed))   # a start at a Hopf point is tiny
     ys = np.concatenate([np.full(2 * H, amp0), [cycle.omega], [hi - lo]])
-    floor = 1e-3 * amp0 if min_amplitude is None else min_amplitude
+    floor = min(1e-3 * amp0, 0.5 * float(np.linalg.norm(cycle.W))) if min_amplitude is None else min_amplitude
 
     proto = _System(base, params0, H, cycle.samples)
 
@@ -271,6 +272,7 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
                 cycles.pop()
                 tangents.pop()
             hopf = locate_hopf(cycles[-1], parameter, lo, hi)
+            hopf.pop("y")
             break
     br = _assemble(parameter, cycles, None, None, time.perf_counter() - t0, tangents=tangents, ys=ys)
     br.end = end
@@ -279,13 +281,14 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
     return br
 
 
-def locate_hopf(cycle: HBCycle, parameter: str, lo: float, hi: float, eps: float = 1e-7):
+def locate_hopf(cycle: HBCycle, parameter: str, lo: float, hi: float, eps: float = 1e-7, sign: float | None = None,
+                shift: float = 0.0):
     """The Hopf point at the zero-amplitude end of a branch: the HB equations solved for
     (x, omega, p) with the first harmonic's amplitude held at Im W_1 = eps sign [m/s] (tiny),
     p(eps) = p_H + O(eps^2) (Newton from ``cycle`` scaled down). Returns the bifurcation dict."""
     H = cycle.harmonics
     base, params0 = cycle.base, cycle.params
-    sgn = np.sign(cycle.W[0].imag) or 1.0
+    sgn = (np.sign(cycle.W[0].imag) or 1.0) if sign is None else sign
     x0 = cycle.x * (eps / abs(cycle.W[0].imag))
     proto = _System(base, params0, H, cycle.samples)
     ys = np.concatenate([np.full(2 * H, eps), [cycle.omega], [hi - lo]])
@@ -302,12 +305,55 @@ def locate_hopf(cycle: HBCycle, parameter: str, lo: float, hi: float, eps: float
         row[1] = 1.0
         return np.concatenate([r, [yt[1] - sgn]]), np.vstack([Jf, row])
 
-    y0 = np.concatenate([x0, [cycle.omega], [_value(params0, parameter)]]) / ys
+    y0 = np.concatenate([x0, [cycle.omega], [_value(params0, parameter) + shift]]) / ys
     y, _, _, it, nr = newton(fun, y0, rscale=np.ones(len(y0)), yscale=np.ones(len(y0)), rtol=1e-12, xtol=1e-12,
                              max_iter=30, what=f"Hopf point in {parameter}")
     y = y * ys
     return {"kind": "hopf", "value": float(y[-1]), "peak_to_peak_velocity": 0.0,
-            "frequency_hz": float(y[-2] / (2 * np.pi)), "between": None, "amplitude": eps}
+            "frequency_hz": float(y[-2] / (2 * np.pi)), "between": None, "amplitude": eps, "y": y}
+
+
+def cycle_from_hopf(base, params: ModelParameters, mode, parameter: str, lo: float, hi: float, *,
+                    harmonics: int = 32, amplitude: float = 1e-4) -> HBCycle:
+    """A small cycle born at the Hopf point of ``mode`` in ``parameter`` over [lo, hi]: the
+    stability analysis's crossing p_H (``hopf_crossing``), then the HB equations solved with
+    Im W_1 held at ``amplitude`` [m/s], from W_1 along the critical mode (the condensed
+    eigenvector: the contact velocity alone), omega = the crossing's frequency."""
+    from ..stability import stability
+    i = base.index(mode)
+    ph = hopf_crossing(base, params, parameter, i, lo, hi)
+    if ph is None:
+        raise HBError(f"no Hopf point of mode {base.names[i]} in {parameter} over [{lo:g}, {hi:g}]: its xi_eq "
+                      "does not change sign there")
+    pr = _params_at(params, parameter, ph)
+    om = 2 * np.pi * float(stability(base, pr).frequency_hz[i])
+    W = np.zeros(harmonics, complex)
+    W[0] = 1j * amplitude
+    seed = HBCycle(omega=om, W=W, F0=0.0, F=np.zeros(harmonics, complex), U0=0.0, harmonics=harmonics,
+                   samples=None, residual=np.nan, iterations=0, seconds=0.0, base=base, params=pr,
+                   name=f"{base.names[i]} (Hopf)")
+    from .aft import default_samples
+    seed.samples = default_samples(harmonics)
+    # one side of p_H has the cycle: try both for the amplitude-held solve
+    last = None
+    for side in (1.0, -1.0):
+        try:
+            sol = locate_hopf(seed, parameter, lo, hi, eps=amplitude, sign=1.0, shift=side * 1e-6 * (hi - lo))
+            break
+        except HBError as exc:
+            last = exc
+    else:
+        raise HBError(f"no small cycle next to the Hopf point of {base.names[i]} at {parameter} = {ph:.8g}: {last}")
+    y = sol["y"]
+    pr = _params_at(params, parameter, y[-1])
+    sysm = _System(base, pr, harmonics, seed.samples)
+    x, omega = y[:-2], float(y[-2])
+    _, _, _, F0, Fk = sysm.balance(x, omega)
+    c = HBCycle(omega=omega, W=x[0::2] + 1j * x[1::2], F0=F0, F=Fk, U0=sysm.rec.static * F0, harmonics=harmonics,
+                samples=seed.samples, residual=0.0, iterations=0, seconds=0.0, base=base, params=pr,
+                name=f"{base.names[i]} (Hopf)")
+    c.hopf_value = ph
+    return c
 
 
 def _assemble(parameter, cycles, down, up, seconds, tangents=None, ys=None) -> Branch:
