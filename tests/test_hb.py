@@ -112,3 +112,36 @@ def test_bad_starts_name_what_failed():
         solve_cycle(BASE, P, [1e-9j], 2 * np.pi * 386.3, harmonics=8)           # no cycle near the guess
     with pytest.raises(HBError, match="no limit cycle found near the guess"):
         solve_cycle(BASE, P, [50j, 30.0, 20j], 2 * np.pi * 120.0, harmonics=8, max_iter=6)
+
+
+def test_hill_against_the_dense_hill_matrix():
+    """Condensed Hill (Newton per mode on det M) against the full Hill matrix's eigenvalues
+    (tests/naive_hill.py) on a four-mode base: a wheelset mode, 0L2, 0L3, 0L7."""
+    from naive_hill import dense_hill_multipliers
+    from squeal_model.hb.hill import hill_multipliers
+    sub = BASE.select([1, 6, 9, 28])
+    W, om = guess_from_mode(sub, P, "0L3")
+    c = refine_harmonics(solve_cycle(sub, P, W, om, harmonics=8), 32)
+    K = 8
+    hr = hill_multipliers(c, K)
+    N = 512
+    _, dF = ContactForce(P)(c.velocity_uniform(N))
+    ref = dense_hill_multipliers(sub, c.omega, dF, K)
+    a = np.sort_complex(np.round(hr.multipliers, 9))
+    b = np.sort_complex(np.round(ref, 9))
+    assert np.allclose(np.sort(np.abs(hr.multipliers)), np.sort(np.abs(ref)), atol=1e-7)
+    # the complex multipliers themselves (copies lambda + i k omega give the same mu)
+    for mu in hr.multipliers:
+        assert np.min(np.abs(ref - mu)) < 1e-6
+    assert a.shape == b.shape
+
+
+def test_aft_jacobian_against_finite_differences():
+    from squeal_model.hb.periodic import _System
+    s = _System(BASE, P, 6)
+    rng = np.random.default_rng(3)
+    y = np.concatenate([0.02 * rng.standard_normal(12), [2 * np.pi * 386.0]])
+    _, J = s.fun(y)
+    Jn = np.column_stack([(s.fun(y + e)[0] - s.fun(y - e)[0]) / (2 * e.max())
+                          for e in np.diag(np.maximum(1e-7 * np.abs(y), 1e-9))])
+    assert np.abs(J - Jn).max() < 1e-6 * np.abs(Jn).max()
