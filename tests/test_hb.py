@@ -122,7 +122,7 @@ def test_hill_against_the_dense_hill_matrix():
     sub = BASE.select([1, 6, 9, 28])
     W, om = guess_from_mode(sub, P, "0L3")
     c = refine_harmonics(solve_cycle(sub, P, W, om, harmonics=8), 32)
-    K = 8
+    K = 12                       # the same truncation in both; at K = 8 the copies differ by 1e-4
     hr = hill_multipliers(c, K)
     N = 512
     _, dF = ContactForce(P)(c.velocity_uniform(N))
