@@ -96,7 +96,7 @@ def torus_from_case(case: str = "All_unstable_V2.0", base: ModalBase | None = No
                     scheme: str = "exponential"):
     """The quasi-periodic torus (:mod:`.torus`) near the final state of ``case``: a
     ``duration`` [s] run (``scheme`` at 1e-6 s), 0.02 s more recorded at every step, the
-    least-squares fit on the combinations of its two highest fundamentals, Newton.
+    least-squares fit (every 4th step) on the combinations of its two highest fundamentals, Newton.
     Returns (TorusSolution, reference dict of the run: f1, f2 [Hz], p-p over the 0.02 s [m/s])."""
     from ..analysis import analyse
     from ..integrate import SC, Stepper, simulate
@@ -120,7 +120,8 @@ def torus_from_case(case: str = "All_unstable_V2.0", base: ModalBase | None = No
     st._k.set_recording(1, rec)
     st.advance(n, *inp)
     f2, f1 = sorted(lc.fundamentals_hz[:2], reverse=True)
-    W0 = torus_from_run(np.arange(n) * 1e-6, rec[1], f1, f2, K)
+    # every 4th step (a 125 kHz Nyquist frequency, above K f2 for K <= 20) keeps the fit cheap
+    W0 = torus_from_run(np.arange(0, n, 4) * 1e-6, rec[1][::4], f1, f2, K)
     ts = solve_torus(base, params, W0, f1, f2, K=K, N=N)
     ref = {"case": str(case), "f1_hz": float(f1), "f2_hz": float(f2), "fundamentals_hz": list(lc.fundamentals_hz),
            "peak_to_peak_velocity": float(rec[1].max() - rec[1].min()), "scheme": scheme}
