@@ -35,3 +35,17 @@ def test_torus_convergence_in_order_and_samples(torus):
     assert abs(t16.peak_to_peak_velocity / ts.peak_to_peak_velocity - 1) < 1e-3
     t128 = solve_torus(default_base(), ModelParameters(), ts.W, *ts.frequencies_hz, K=12, N=128)
     assert abs(t128.peak_to_peak_velocity / ts.peak_to_peak_velocity - 1) < 1e-6
+
+
+def test_report_section_sets_hb_beside_the_runs(torus):
+    from squeal_model.hb.report import direct_markdown
+    from squeal_model.hb.study import hb_cycle
+    ts, ref = torus
+    c = hb_cycle("0L2", stability=True)
+    rows = [c.to_dict(), {"name": "torus", **ts.to_dict(), "time_integration": ref}]
+    cases = [{"case": "0L2", "regime": "periodic", "fundamentals_hz": [386.3], "peak_to_peak_velocity": 0.11726},
+             {"case": "All_unstable_V2.0", "regime": "quasi-periodic", "fundamentals_hz": [5792.8, 4763.2, 384.9],
+              "peak_to_peak_velocity": 0.2044}]
+    md = direct_markdown(rows, cases)
+    assert f"{c.frequency_hz:.3f}" in md and "-0.0" in md          # the p-p difference to the run, in %
+    assert f"{ts.frequencies_hz[0]:.3f}" in md and "the report's FMU run of All_unstable_V2.0" in md
