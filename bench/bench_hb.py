@@ -17,7 +17,7 @@ from squeal_model.hb.continuation import continue_cycle  # noqa: E402
 from squeal_model.hb.hill import hill_multipliers  # noqa: E402
 from squeal_model.hb.periodic import guess_from_mode, solve_cycle  # noqa: E402
 from squeal_model.hb.study import hb_cycle  # noqa: E402
-from squeal_model.shooting import orbit  # noqa: E402
+from squeal_model.studies.shooting import orbit  # noqa: E402
 
 
 def best(f, n=3):

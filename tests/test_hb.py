@@ -10,7 +10,7 @@ from squeal_model.hb import HBError, solve_cycle
 from squeal_model.hb.aft import ContactForce
 from squeal_model.hb.periodic import guess_from_mode, refine_harmonics
 from squeal_model.hb.study import hb_cycle, shooting_multipliers
-from squeal_model.shooting import orbit
+from squeal_model.studies.shooting import orbit
 
 BASE = default_base()
 P = ModelParameters()

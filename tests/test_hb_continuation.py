@@ -9,7 +9,7 @@ import pytest
 from squeal_model import ModelParameters, ValidationError, default_base
 from squeal_model.hb.continuation import continue_cycle, hopf_crossing
 from squeal_model.hb.study import hb_cycle
-from squeal_model.shooting import orbit
+from squeal_model.studies.shooting import orbit
 
 BASE = default_base()
 
@@ -69,7 +69,7 @@ def _perturbation_growth(alpha, mode_name, T=0.5):
     """Growth over T [s] of a 1e-4 perturbation of ``mode_name``'s velocity on the 0L3 HB
     cycle at ``alpha``: two exponential-scheme runs (1e-5 s) side by side, the norm of their
     modal-velocity difference over 0.004 s windows; and Hill's prediction mu^(f T)."""
-    from squeal_model.integrate import Stepper
+    from squeal_model import Stepper
     p = ModelParameters().replace(angle_of_attack=alpha)
     cy = hb_cycle("0L3", BASE, p)
     mode = BASE.index(mode_name)

@@ -15,10 +15,12 @@ Modules (each opens with the equations it implements):
 - ``report``: the reproduction report's section;
 - ``cli``: the ``hb`` and ``bifurcation`` commands.
 
-Imports: numpy/scipy, and from the library only its public names and ``contact``,
-``friction``, ``modal``, ``parameters``, ``shooting`` (peak_to_peak, the cross-check),
-``integrate``, ``analysis``, ``stability``. Nothing in the library imports this package but
-``cli`` and ``reproduce`` (lazily), so there is no import circle.
+May import: numpy/scipy; the library's public top-level names (``squeal_model``);
+``squeal_model.parameters`` (check_range), ``squeal_model.physics.integrate`` (SC, the
+recording index), ``squeal_model.studies.shooting`` (peak_to_peak, the period map of the
+cross-check) and ``squeal_model.cli`` (its model options, from ``hb.cli`` only). Imported by
+``squeal_model.cli`` (the command registry, by name) and ``squeal_model.report.reproduce``
+(its report section, inside a function); nothing else, so there is no import circle.
 """
 from .newton import HBError
 from .periodic import DEFAULT_HARMONICS, HBCycle, solve_cycle

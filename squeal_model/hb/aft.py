@@ -27,9 +27,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..contact import creep_stiffness
-from ..friction import friction_law
-from ..parameters import ModelParameters
+from .. import ModelParameters, creep_stiffness, friction_law
 
 __all__ = ["ContactForce", "default_samples"]
 

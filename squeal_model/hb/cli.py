@@ -79,9 +79,7 @@ def _range(text):
 def end_states(base, params, parameter, values, cases=("V_0.1", "0L2", "All_unstable_V2.0"), duration=2.0):
     """(value, p-p [m/s], case) of short time integrations (exponential scheme, 1e-5 s) at
     ``values`` of ``parameter`` from several Table 3 cases."""
-    from ..analysis import analyse
-    from ..integrate import simulate
-    from ..parameters import IntegrationSettings
+    from .. import IntegrationSettings, analyse, simulate
     from .continuation import _params_at
     out = []
     for v in values:

@@ -122,7 +122,7 @@ def hopf_crossing(base, params: ModelParameters, name: str, mode: int, lo: float
     zero (Brent), or None when it does not change sign there."""
     from scipy.optimize import brentq
 
-    from ..stability import stability
+    from .. import stability
 
     def xi(v):
         return float(stability(base, _params_at(params, name, v)).damping_ratio[mode])
@@ -319,7 +319,7 @@ def cycle_from_hopf(base, params: ModelParameters, mode, parameter: str, lo: flo
     stability analysis's crossing p_H (``hopf_crossing``), then the HB equations solved with
     Im W_1 held at ``amplitude`` [m/s], from W_1 along the critical mode (the condensed
     eigenvector: the contact velocity alone), omega = the crossing's frequency."""
-    from ..stability import stability
+    from .. import stability
     i = base.index(mode)
     ph = hopf_crossing(base, params, parameter, i, lo, hi)
     if ph is None:

@@ -33,8 +33,8 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..modal import ModalBase
-from ..parameters import ModelParameters, ValidationError, check_range
+from .. import ModalBase, ModelParameters, ValidationError
+from ..parameters import check_range
 from .aft import AFT, ContactForce
 from .newton import HBError, newton
 from .receptance import Receptance
@@ -113,7 +113,7 @@ class HBCycle:
     @property
     def peak_to_peak_velocity(self) -> float:
         """max - min of w over the period [m/s] (8192 points, extrema refined by parabolas)."""
-        from ..shooting import peak_to_peak
+        from ..studies.shooting import peak_to_peak
         return peak_to_peak(self.velocity_uniform(8192), periodic=True)
 
     @property

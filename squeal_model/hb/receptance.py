@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..modal import ModalBase
+from .. import ModalBase
 
 __all__ = ["Receptance"]
 

@@ -7,7 +7,7 @@ its Hill stability (and, on request, the shooting monodromy at the HB state as a
                     then Newton on H harmonics and Hill's multipliers (:mod:`.hill`).
 
 shooting_multipliers(cycle): the eigenvalues of the shooting module's monodromy
-(:mod:`squeal_model.shooting`, central differences of the period map of the exponential
+(:mod:`squeal_model.studies.shooting`, central differences of the period map of the exponential
 scheme at steps near 1e-6 s) evaluated at the HB cycle's modal state, without a Newton
 correction: the independent check of Hill's method.
 """
@@ -15,9 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..initial_conditions import CASES
-from ..modal import ModalBase, default_base
-from ..parameters import IntegrationSettings, ModelParameters, ValidationError
+from .. import CASES, IntegrationSettings, ModalBase, ModelParameters, ValidationError, default_base
 from .hill import hill_multipliers
 from .newton import HBError
 from .periodic import DEFAULT_HARMONICS, HBCycle, guess_from_mode, guess_from_samples, solve_cycle
@@ -35,7 +33,7 @@ def with_stability(cycle: HBCycle, K: int | None = None) -> HBCycle:
 
 def cycle_from_run(res, harmonics: int = DEFAULT_HARMONICS, name: str = "") -> HBCycle:
     """HB cycle started from the final periods of a SimulationResult ``res`` (periodic)."""
-    from ..analysis import analyse
+    from .. import analyse
     lc = analyse(res)
     if lc.regime != "periodic":
         raise HBError(f"case {res.name}: the time integration ends on a {lc.regime} state, not a periodic cycle "
@@ -52,7 +50,7 @@ def hb_cycle(what, base: ModalBase | None = None, params: ModelParameters = Mode
     """The periodic cycle near a mode (``guess`` "mode") or near a Table 3 case's final state
     (``guess`` "time", its ``duration`` [s] run, Newmark at 1e-6 s); "auto": the mode when
     ``what`` names one that self-excites, else the case."""
-    from ..integrate import simulate
+    from .. import simulate
     base = default_base() if base is None else base
     params.validate()
     if guess not in ("auto", "mode", "time"):
@@ -81,7 +79,7 @@ def hb_cycle(what, base: ModalBase | None = None, params: ModelParameters = Mode
 def shooting_multipliers(cycle: HBCycle, dt: float = 1e-6, scheme: str = "exponential"):
     """Eigenvalues of the shooting monodromy at the HB cycle's state (module doc), largest
     modulus first, and the index of the mode dominating each eigenvector."""
-    from ..shooting import _PeriodMap
+    from ..studies.shooting import _PeriodMap
     q, v = cycle.modal_state(0.0)
     pm = _PeriodMap(cycle.base, cycle.params, max(8, int(round(cycle.period / dt))), scheme)
     M, _ = pm.jacobians(np.concatenate([q, v]) * pm.sz, cycle.period)
@@ -98,8 +96,8 @@ def torus_from_case(case: str = "All_unstable_V2.0", base: ModalBase | None = No
     ``duration`` [s] run (``scheme`` at 1e-6 s), 0.02 s more recorded at every step, the
     least-squares fit (every 4th step) on the combinations of its two highest fundamentals, Newton.
     Returns (TorusSolution, reference dict of the run: f1, f2 [Hz], p-p over the 0.02 s [m/s])."""
-    from ..analysis import analyse
-    from ..integrate import SC, Stepper, simulate
+    from .. import Stepper, analyse, simulate
+    from ..physics.integrate import SC
     from .torus import solve_torus, torus_from_run
     base = default_base() if base is None else base
     params.validate()

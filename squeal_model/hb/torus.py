@@ -27,8 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..modal import ModalBase
-from ..parameters import ModelParameters
+from .. import ModalBase, ModelParameters
 from .aft import ContactForce
 from .newton import HBError, newton
 from .receptance import Receptance
