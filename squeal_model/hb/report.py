@@ -1,8 +1,8 @@
 """The reproduction report's section on the direct methods: the harmonic-balance cycles of
 the periodic families beside the time integration's end states of the same-named cases.
 
-    rows = direct_rows()                 # HB (H = 32) + Hill for 0L2, 0L4, 0L5, 0L6 (~1 s) and the
-                                         # torus (K = 12) near All_unstable_V2.0's end state (~1.5 s)
+    rows = direct_rows()                 # HB (H = 32) + Hill for 0L2, 0L4, 0L5, 0L6 (~0.5 s) and the
+                                         # torus (K = 12) near All_unstable_V2.0 (its 2 s run, fit, Newton: 2-5 s)
     md = direct_markdown(rows, cases)    # cases: the reproduce summary's per-case dicts
 """
 from __future__ import annotations

@@ -304,7 +304,7 @@ def add_cli(sub):
     sp.add_argument("--duration", type=float, default=2.0, help="simulated time per case [s] (default 2)")
     sp.add_argument("--cases", nargs="+", metavar="CASE", help="subset of cases (default: all 22)")
     sp.add_argument("--no-orbits", action="store_true", help="leave out the shooting/Floquet section (~7 s)")
-    sp.add_argument("--no-direct", action="store_true", help="leave out the harmonic-balance section (~1 s)")
+    sp.add_argument("--no-direct", action="store_true", help="leave out the harmonic-balance section (HB of the periodic families and the torus, 3-6 s)")
     sp.add_argument("--fmu", choices=("native", "python"), default="native",
                     help="run the cases through the native FMI 2.0 FMU (default) or the pythonfmu one")
     sp.add_argument("--scheme", choices=SCHEMES, default="newmark",
