@@ -125,3 +125,26 @@ def test_branch_from_the_hopf_point_reaches_the_11_mrad_cycle():
     s = (0.011 - v[i]) / (v[i + 1] - v[i])
     ref = hb_cycle("0L2", BASE, ModelParameters(), stability=False).peak_to_peak_velocity
     assert abs((a[i] + s * (a[i + 1] - a[i])) / ref - 1) < 1e-4
+
+
+def test_cli_bifurcation_writes_the_diagram_and_json(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "squeal_model", "bifurcation", "0L2", "--parameter", "angle_of_attack",
+                          "--range", "0.009:0.012", "--points", "12", "--no-runs", "--json", "--out", str(tmp_path)],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    d = json.loads(out.stdout)
+    assert d["points"] and {"value", "peak_to_peak_velocity", "frequency_hz", "stable"} <= set(d["points"][0])
+    assert all(0.009 - 1e-3 <= p["value"] <= 0.012 + 1e-3 for p in d["points"])
+    assert (tmp_path / "bifurcation_angle_of_attack.png").stat().st_size > 1000
+    assert json.loads((tmp_path / "bifurcation_angle_of_attack.json").read_text())["parameter"] == "angle_of_attack"
+
+
+def test_result_objects_plot():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    c = hb_cycle("0L2", BASE, ModelParameters())
+    assert len(c.plot()) == 2
+    br = continue_cycle(c, "angle_of_attack", 0.0105, 0.0115, max_points=6)
+    assert br.plot(runs=[(0.011, 0.1172)]) is not None
+    plt.close("all")

@@ -36,14 +36,17 @@ def cmd_hb(args):
         c = hb_cycle(args.target, base, params, harmonics=_harmonics(args.harmonics))
     except HBError as exc:
         raise ValidationError([str(exc)], "hb") from None
-    d = c.to_dict()
+    from .periodic import refine_harmonics
+    c2 = refine_harmonics(c, min(2 * c.harmonics, 1024))
+    d = dict(c.to_dict(), convergence_2H=abs(c2.peak_to_peak_velocity / c.peak_to_peak_velocity - 1))
     if args.json:
         print(json.dumps(d, indent=1))
     else:
         print(f"HB cycle {c.name}: {c.frequency_hz:.4f} Hz, peak-to-peak contact velocity "
               f"{c.peak_to_peak_velocity:.6f} m/s, {'stable' if c.stable else 'UNSTABLE'} (Hill: max non-trivial "
               f"|mu| = {c.floquet_max:.6f}); H = {c.harmonics}, N = {c.samples} samples, residual {c.residual:.1e}, "
-              f"mean shift U0 = {c.U0 * 1e6:.3f} um, {c.seconds:.3f} s")
+              f"mean shift U0 = {c.U0 * 1e6:.3f} um, {c.seconds:.3f} s; p-p change to H = {c2.harmonics}: "
+              f"{d['convergence_2H']:.1e}")
 
 
 def _cmd_torus(args, base, params):

@@ -37,7 +37,7 @@ def cycle_from_run(res, harmonics: int = DEFAULT_HARMONICS, name: str = "") -> H
     lc = analyse(res)
     if lc.regime != "periodic":
         raise HBError(f"case {res.name}: the time integration ends on a {lc.regime} state, not a periodic cycle "
-                      "(see the torus solver for the quasi-periodic one)")
+                      "(one frequency cannot represent it: use the torus, hb CASE --torus)")
     f = lc.fundamentals_hz[0]
     n = int(round(10.0 / f / (res.t[1] - res.t[0])))
     W, om = guess_from_samples(res.t[-n:], res.ud[-n:], f, H=min(8, harmonics))
