@@ -9,7 +9,8 @@ Modules (each opens with the equations it implements):
 - ``newton``: the damped Newton shared by the solvers, ``HBError``;
 - ``periodic``: harmonic balance of a periodic cycle (``solve_cycle``, ``HBCycle``);
 - ``hill``: Floquet multipliers by Hill's method;
-- ``continuation``: pseudo-arclength continuation in one operating parameter, bifurcations;
+- ``continuation``: pseudo-arclength continuation in one operating parameter;
+- ``bifurcations``: the test functions from the multipliers, their location, the Hopf point;
 - ``torus``: two-frequency harmonic balance of the quasi-periodic regime;
 - ``study``: the entry points ``hb_cycle`` (case or mode), ``torus_from_case``, ``shooting_multipliers``;
 - ``report``: the reproduction report's section;

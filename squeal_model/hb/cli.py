@@ -83,7 +83,7 @@ def end_states(base, params, parameter, values, cases=("V_0.1", "0L2", "All_unst
     """(value, p-p [m/s], case) of short time integrations (exponential scheme, 1e-5 s) at
     ``values`` of ``parameter`` from several Table 3 cases."""
     from .. import IntegrationSettings, analyse, simulate
-    from .continuation import _params_at
+    from .bifurcations import params_at as _params_at
     out = []
     for v in values:
         pr = _params_at(params, parameter, v)

@@ -15,8 +15,9 @@ covers omega). Step control: ds *= clip(4 / iterations, 0.5, 1.5), halved on a f
 corrector, within [ds_min, ds_max]; a branch stops at the range ends, at ``max_points``,
 below ``min_amplitude`` (the Hopf end) or when ds < ds_min (reported as such).
 
-Bifurcations between consecutive points j, j+1 (located by linear interpolation of the
-test function in the parameter):
+Bifurcations between consecutive points j, j+1 (test functions and their location in
+:mod:`.bifurcations`; first by linear interpolation of the test function in the parameter, then, for period doublings and Neimark-Sacker points, by regula
+falsi on log|mu| of the crossing multiplier with HB solves at fixed p: ``located`` says which):
 
     fold:             dp/ds (the tangent's p component) changes sign;
     period doubling:  a real multiplier crosses -1 (count of real mu < -1 changes);
@@ -29,7 +30,8 @@ test function in the parameter):
 
 Why not a library: pacopy (natural and Euler-Newton continuation of equilibria of F(u, p)),
 pycont-lite (matrix-free arclength for equilibria) and pycobi (a front end of AUTO-07p, a
-Fortran build) were checked; none takes Floquet multipliers of a periodic solution from the
+Fortran build) were checked from their PyPI descriptions and documentation (not installed);
+none takes Floquet multipliers of a periodic solution from the
 caller for the bifurcation tests, and the corrector needs the analytical AFT Jacobian and
 the phase condition; the predictor-corrector is 60 lines here.
 """
@@ -41,16 +43,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..parameters import ModelParameters, ValidationError, check_range
+from .bifurcations import (PARAMETERS, count_outside, hopf_crossing, locate_hopf, params_at, refine_crossing,
+                           safe_stability, test_function, value_of)
 from .newton import HBError, newton
 from .periodic import HBCycle, _System
 
 __all__ = ["Branch", "continue_cycle", "PARAMETERS", "hopf_crossing", "locate_hopf", "cycle_from_hopf"]
-
-# parameter -> (ModelParameters field, unit, validated range)
-PARAMETERS = {"angle_of_attack": ("angle_of_attack", "rad", (-0.1, 0.1)), "speed": ("speed", "m/s", (0.0, 100.0)),
-              "normal_load": ("normal_load", "N", (0.0, 1e6)), "mu0": ("mu0", "-", (0.0, 2.0)),
-              "lam": ("lam", "-", (0.0, 1.0))}
-
 
 @dataclass(eq=False)
 class Branch:
@@ -105,67 +103,9 @@ class Branch:
         return ax
 
 
-def _params_at(params: ModelParameters, name: str, value: float) -> ModelParameters:
-    return params.replace(**{PARAMETERS[name][0]: float(value)})
-
-
-def _value(params: ModelParameters, name: str) -> float:
-    f = PARAMETERS[name][0]
-    for g in (params.operating, params.friction):
-        if hasattr(g, f):
-            return float(getattr(g, f))
-    raise KeyError(name)
-
-
-def hopf_crossing(base, params: ModelParameters, name: str, mode: int, lo: float, hi: float):
-    """Parameter value in [lo, hi] where the stability analysis's xi_eq of ``mode`` crosses
-    zero (Brent), or None when it does not change sign there."""
-    from scipy.optimize import brentq
-
-    from .. import stability
-
-    def xi(v):
-        return float(stability(base, _params_at(params, name, v)).damping_ratio[mode])
-
-    a, b = xi(lo), xi(hi)
-    if np.sign(a) == np.sign(b):
-        return None
-    return brentq(xi, lo, hi, xtol=1e-14 * max(abs(lo), abs(hi)), rtol=1e-13)
-
-
-def _nearest_log_modulus(cycle, kind: int) -> float:
-    """log|mu| of the non-trivial multiplier nearest the unit circle among the real negative
-    (kind 0) or the complex (kind 1) ones: the test function of that bifurcation."""
-    m = np.delete(cycle.floquet, cycle.hill.trivial)
-    real = np.abs(m.imag) <= 1e-9 * np.abs(m)
-    sel = m[real & (m.real < 0)] if kind == 0 else m[~real]
-    if not len(sel):
-        return -np.inf
-    lm = np.log(np.abs(sel))
-    return float(lm[np.argmin(np.abs(lm))])
-
-
-def _safe_stability(c):
-    """Hill's multipliers of c, or (floquet None, floquet_max nan) when Hill's Newton fails:
-    the point's stability is then unknown, the branch goes on."""
-    from .study import with_stability
-    try:
-        with_stability(c)
-    except HBError as exc:
-        c.floquet, c.floquet_max, c.hill = None, float("nan"), None
-        c.stability_error = str(exc)
-    return c
-
-
-def _count(mult, trivial):
-    m = np.delete(mult, trivial)
-    real = np.abs(m.imag) <= 1e-9 * np.abs(m)
-    return int(np.sum(real & (m.real < -1.0))), int(np.sum(~real & (np.abs(m) > 1.0)) // 2)
-
-
 def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, direction: int = 0,
                    ds: float = 0.02, ds_min: float = 1e-5, ds_max: float = 0.08, max_points: int = 200,
-                   min_amplitude: float | None = None, stability: bool = True) -> Branch:
+                   min_amplitude: float | None = None, stability: bool = True, _refine_points: bool = True) -> Branch:
     """Continue ``cycle`` in ``parameter`` over [lo, hi] (module doc). ``direction``: +1 or -1
     (initial sense of the parameter), 0: both ways from the start, joined. ``ds``: first step
     in scaled arclength."""
@@ -180,8 +120,8 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
         p.append(f"range {lo!r}:{hi!r} of {parameter} is empty: MIN must be below MAX")
     if not p:
         for v in (lo, hi):
-            p += [f"{parameter} = {v!r} at the range end: {q}" for q in _params_at(cycle.params, parameter, v).problems()]
-    v0 = _value(cycle.params, parameter)
+            p += [f"{parameter} = {v!r} at the range end: {q}" for q in params_at(cycle.params, parameter, v).problems()]
+    v0 = value_of(cycle.params, parameter)
     if not p and not lo <= v0 <= hi:
         p.append(f"the start cycle's {parameter} = {v0!r} {unit} is outside the range [{lo!r}, {hi!r}]")
     check_range(p, "max_points", max_points, 2, 10000)
@@ -189,9 +129,11 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
         raise ValidationError(p, "continuation")
     if direction == 0:
         down = continue_cycle(cycle, parameter, lo, hi, direction=-1, ds=ds, ds_min=ds_min, ds_max=ds_max,
-                              max_points=max_points // 2, min_amplitude=min_amplitude, stability=stability)
+                              max_points=max_points // 2, min_amplitude=min_amplitude, stability=stability,
+                              _refine_points=False)
         up = continue_cycle(cycle, parameter, lo, hi, direction=+1, ds=ds, ds_min=ds_min, ds_max=ds_max,
-                            max_points=max_points - max_points // 2, min_amplitude=min_amplitude, stability=stability)
+                            max_points=max_points - max_points // 2, min_amplitude=min_amplitude, stability=stability,
+                            _refine_points=False)
         cyc = down.cycles[::-1] + up.cycles[1:]
         return _assemble(parameter, cyc, down, up, time.perf_counter() - t0)
     H = cycle.harmonics
@@ -204,7 +146,7 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
     proto = _System(base, params0, H, cycle.samples)
 
     def sys_at(v):
-        return _System(base, _params_at(params0, parameter, v), H, aft=proto.aft, rec=proto.rec)
+        return _System(base, params_at(params0, parameter, v), H, aft=proto.aft, rec=proto.rec)
 
     def full(yt):
         y = yt * ys
@@ -224,7 +166,7 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
     e = np.zeros_like(yt)
     e[-1] = float(direction)
     t = tangent(yt, e)
-    cycles = [cycle if cycle.floquet is not None or not stability else _safe_stability(cycle)]
+    cycles = [cycle if cycle.floquet is not None or not stability else safe_stability(cycle)]
     tangents = [t]
     end = "max_points"
     hopf = None
@@ -257,7 +199,7 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
         c = HBCycle(omega=float(om), W=W, F0=F0, F=Fk, U0=sysm.rec.static * F0, harmonics=H, samples=cycle.samples,
                     residual=float(nr), iterations=it, seconds=0.0, base=base, params=pr, name=cycle.name)
         if stability:
-            _safe_stability(c)
+            safe_stability(c)
         t_new = tangent(y_new, t)
         yt, t = y_new, t_new
         cycles.append(c)
@@ -274,43 +216,12 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
             hopf = locate_hopf(cycles[-1], parameter, lo, hi)
             hopf.pop("y")
             break
-    br = _assemble(parameter, cycles, None, None, time.perf_counter() - t0, tangents=tangents, ys=ys)
+    br = _assemble(parameter, cycles, None, None, time.perf_counter() - t0, tangents=tangents, ys=ys,
+                   refine=_refine_points)
     br.end = end
     if hopf is not None:
         br.bifurcations.append(hopf)
     return br
-
-
-def locate_hopf(cycle: HBCycle, parameter: str, lo: float, hi: float, eps: float = 1e-7, sign: float | None = None,
-                shift: float = 0.0):
-    """The Hopf point at the zero-amplitude end of a branch: the HB equations solved for
-    (x, omega, p) with the first harmonic's amplitude held at Im W_1 = eps sign [m/s] (tiny),
-    p(eps) = p_H + O(eps^2) (Newton from ``cycle`` scaled down). Returns the bifurcation dict."""
-    H = cycle.harmonics
-    base, params0 = cycle.base, cycle.params
-    sgn = (np.sign(cycle.W[0].imag) or 1.0) if sign is None else sign
-    x0 = cycle.x * (eps / abs(cycle.W[0].imag))
-    proto = _System(base, params0, H, cycle.samples)
-    ys = np.concatenate([np.full(2 * H, eps), [cycle.omega], [hi - lo]])
-
-    def fun(yt):
-        y = yt * ys
-        sysm = _System(base, _params_at(params0, parameter, y[-1]), H, aft=proto.aft, rec=proto.rec)
-        r, J = sysm.fun(y[:-1])
-        dp = 1e-6 * (hi - lo)
-        rp = _System(base, _params_at(params0, parameter, y[-1] + dp), H, aft=proto.aft, rec=proto.rec).fun(y[:-1])[0]
-        rm = _System(base, _params_at(params0, parameter, y[-1] - dp), H, aft=proto.aft, rec=proto.rec).fun(y[:-1])[0]
-        Jf = np.hstack([J * ys[:-1], ((rp - rm) / (2 * dp) * ys[-1])[:, None]])
-        row = np.zeros(len(yt))
-        row[1] = 1.0
-        return np.concatenate([r, [yt[1] - sgn]]), np.vstack([Jf, row])
-
-    y0 = np.concatenate([x0, [cycle.omega], [_value(params0, parameter) + shift]]) / ys
-    y, _, _, it, nr = newton(fun, y0, rscale=np.ones(len(y0)), yscale=np.ones(len(y0)), rtol=1e-12, xtol=1e-12,
-                             max_iter=30, what=f"Hopf point in {parameter}")
-    y = y * ys
-    return {"kind": "hopf", "value": float(y[-1]), "peak_to_peak_velocity": 0.0,
-            "frequency_hz": float(y[-2] / (2 * np.pi)), "between": None, "amplitude": eps, "y": y}
 
 
 def cycle_from_hopf(base, params: ModelParameters, mode, parameter: str, lo: float, hi: float, *,
@@ -325,7 +236,7 @@ def cycle_from_hopf(base, params: ModelParameters, mode, parameter: str, lo: flo
     if ph is None:
         raise HBError(f"no Hopf point of mode {base.names[i]} in {parameter} over [{lo:g}, {hi:g}]: its xi_eq "
                       "does not change sign there")
-    pr = _params_at(params, parameter, ph)
+    pr = params_at(params, parameter, ph)
     om = 2 * np.pi * float(stability(base, pr).frequency_hz[i])
     W = np.zeros(harmonics, complex)
     W[0] = 1j * amplitude
@@ -345,7 +256,7 @@ def cycle_from_hopf(base, params: ModelParameters, mode, parameter: str, lo: flo
     else:
         raise HBError(f"no small cycle next to the Hopf point of {base.names[i]} at {parameter} = {ph:.8g}: {last}")
     y = sol["y"]
-    pr = _params_at(params, parameter, y[-1])
+    pr = params_at(params, parameter, y[-1])
     sysm = _System(base, pr, harmonics, seed.samples)
     x, omega = y[:-2], float(y[-2])
     _, _, _, F0, Fk = sysm.balance(x, omega)
@@ -356,8 +267,8 @@ def cycle_from_hopf(base, params: ModelParameters, mode, parameter: str, lo: flo
     return c
 
 
-def _assemble(parameter, cycles, down, up, seconds, tangents=None, ys=None) -> Branch:
-    vals = np.array([_value(c.params, parameter) for c in cycles])
+def _assemble(parameter, cycles, down, up, seconds, tangents=None, ys=None, refine=True) -> Branch:
+    vals = np.array([value_of(c.params, parameter) for c in cycles])
     pp = np.array([c.peak_to_peak_velocity for c in cycles])
     fr = np.array([c.frequency_hz for c in cycles])
     fm = np.array([c.floquet_max for c in cycles])
@@ -366,14 +277,18 @@ def _assemble(parameter, cycles, down, up, seconds, tangents=None, ys=None) -> B
     for j in range(len(cycles) - 1):
         a, b = cycles[j], cycles[j + 1]
         if a.floquet is not None and b.floquet is not None:
-            ca, cb = _count(a.floquet, a.hill.trivial), _count(b.floquet, b.hill.trivial)
+            ca, cb = count_outside(a.floquet, a.hill.trivial), count_outside(b.floquet, b.hill.trivial)
             for kind, i in (("period_doubling", 0), ("neimark_sacker", 1)):
                 if ca[i] != cb[i]:
-                    ga, gb = _nearest_log_modulus(a, i), _nearest_log_modulus(b, i)
+                    ga, gb = test_function(a, i), test_function(b, i)
                     s = float(np.clip(ga / (ga - gb), 0.0, 1.0)) if ga != gb else 0.5
-                    bif.append({"kind": kind, "value": float(vals[j] + s * (vals[j + 1] - vals[j])),
-                                "peak_to_peak_velocity": float(pp[j] + s * (pp[j + 1] - pp[j])),
-                                "frequency_hz": float(fr[j] + s * (fr[j + 1] - fr[j])), "between": [j, j + 1]})
+                    d = {"kind": kind, "value": float(vals[j] + s * (vals[j + 1] - vals[j])),
+                         "peak_to_peak_velocity": float(pp[j] + s * (pp[j + 1] - pp[j])),
+                         "frequency_hz": float(fr[j] + s * (fr[j + 1] - fr[j])), "between": [j, j + 1],
+                         "located": "interpolated"}
+                    if refine and np.isfinite(ga) and np.isfinite(gb) and ga * gb < 0:
+                        d.update(refine_crossing(a, b, parameter, i))
+                    bif.append(d)
     if tangents is not None and len(tangents) > 2:
         tp = np.array([tg[-1] for tg in tangents[:len(cycles)]])
         for j in range(len(tp) - 1):

@@ -29,7 +29,7 @@ saturates). From a time integration: the Fourier coefficients of its last period
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
