@@ -49,3 +49,21 @@ def test_report_section_sets_hb_beside_the_runs(torus):
     md = direct_markdown(rows, cases)
     assert f"{c.frequency_hz:.3f}" in md and "-0.0" in md          # the p-p difference to the run, in %
     assert f"{ts.frequencies_hz[0]:.3f}" in md and "the report's FMU run of All_unstable_V2.0" in md
+
+
+def test_torus_continued_in_alpha_against_a_run(torus):
+    from squeal_model import IntegrationSettings, analyse, simulate
+    from squeal_model.hb.torus import continue_torus
+    ts, _ = torus
+    ts.params_value = 0.011
+    p = ModelParameters()
+    br = continue_torus(default_base(), ts, p, "angle_of_attack", [0.012, 0.013, 0.014, 0.015])
+    assert [t.converged for t in br] == [True] * 4
+    t = br[-1]
+    lc = analyse(simulate("All_unstable_V2.0", default_base(), p.replace(angle_of_attack=0.015),
+                          IntegrationSettings(scheme="exponential", dt=1e-6)))
+    assert lc.regime == "quasi-periodic"
+    f2, f1 = sorted(lc.fundamentals_hz[:2], reverse=True)
+    assert abs(t.frequencies_hz[0] - f1) < 0.05 and abs(t.frequencies_hz[1] - f2) < 0.05
+    assert abs(t.peak_to_peak_velocity / lc.peak_to_peak_velocity - 1) < 3e-3
+    assert t.peak_to_peak_velocity > 1.5 * ts.peak_to_peak_velocity      # 0.345 against 0.204 m/s

@@ -3,7 +3,7 @@
     hb CASE_OR_MODE [--harmonics H] [--json]
     hb CASE --torus [--torus-order K] [--json]
     bifurcation CYCLE --parameter NAME --range MIN:MAX [--start cycle|hopf] [--points N] [--json] [--out DIR]
-                [--no-runs]
+                [--no-runs] [--torus CASE]
 """
 from __future__ import annotations
 
@@ -93,6 +93,30 @@ def end_states(base, params, parameter, values, cases=("V_0.1", "0L2", "All_unst
     return out
 
 
+def torus_branch(base, params, case, parameter, lo, hi, n=20):
+    """(value, p-p [m/s], [f1, f2] [Hz]) of the torus near ``case``'s end state, continued in
+    ``parameter`` over [lo, hi] in n steps each way from the operating point (stops where the
+    torus Newton fails)."""
+    import numpy as np
+
+    from .bifurcations import value_of
+    from .study import torus_from_case
+    from .torus import continue_torus
+    try:
+        ts, _ = torus_from_case(case, base, params)
+    except HBError as exc:
+        raise ValidationError([str(exc)], "bifurcation --torus") from None
+    v0 = value_of(params, parameter)
+    ts.params_value = v0
+    out = [(v0, ts.peak_to_peak_velocity, [float(f) for f in ts.frequencies_hz])]
+    step = (hi - lo) / n
+    for vals in (np.arange(v0 + step, hi + 1e-12 * abs(hi), step), np.arange(v0 - step, lo - 1e-12 * abs(lo), -step)):
+        for t in continue_torus(base, ts, params, parameter, vals):
+            if t.converged:
+                out.append((t.params_value, t.peak_to_peak_velocity, [float(f) for f in t.frequencies_hz]))
+    return sorted(out)
+
+
 def cmd_bifurcation(args):
     import os
 
@@ -117,6 +141,10 @@ def cmd_bifurcation(args):
     except HBError as exc:
         raise ValidationError([str(exc)], "bifurcation") from None
     d = br.to_dict()
+    torus = []
+    if args.torus:
+        torus = torus_branch(base, params, args.torus, args.parameter, lo, hi)
+        d["torus_points"] = [{"value": v, "peak_to_peak_velocity": a, "frequencies_hz": f} for v, a, f in torus]
     runs = []
     if not args.no_runs:
         runs = end_states(base, params, args.parameter, np.linspace(lo, hi, 5)[1:-1] if hi > lo else [lo])
@@ -126,7 +154,7 @@ def cmd_bifurcation(args):
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         os.makedirs(args.out, exist_ok=True)
-        br.plot(runs=[(v, a) for v, a, _ in runs])
+        br.plot(runs=[(v, a) for v, a, _ in runs], torus=[(v, a) for v, a, _ in torus])
         png = os.path.join(args.out, f"bifurcation_{args.parameter}.png")
         plt.savefig(png, dpi=120)
         plt.close("all")
@@ -167,6 +195,8 @@ def add_cli(sub) -> None:
     sp.add_argument("--points", type=int, default=100, help="at most this many points (default 100)")
     sp.add_argument("--harmonics", type=int, default=DEFAULT_HARMONICS, help=f"H (default {DEFAULT_HARMONICS})")
     sp.add_argument("--no-runs", action="store_true", help="skip the time-integration end states")
+    sp.add_argument("--torus", metavar="CASE", help="also continue the quasi-periodic torus found near CASE's end "
+                    "state (e.g. All_unstable_V2.0) over the range, natural steps of range/20")
     sp.add_argument("--json", action="store_true", help="print JSON")
     sp.add_argument("--out", metavar="DIR", help="write the bifurcation diagram PNG and the branch JSON here")
     _add_model_options(sp)

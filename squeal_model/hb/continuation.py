@@ -75,9 +75,10 @@ class Branch:
                                                     self.floquet_max)],
                 "bifurcations": self.bifurcations, "end": self.end, "seconds": self.seconds}
 
-    def plot(self, ax=None, runs=None):
+    def plot(self, ax=None, runs=None, torus=None):
         """Bifurcation diagram: p-p contact velocity against the parameter, stable solid,
-        unstable dashed, bifurcations marked; ``runs``: (value, p-p) of time integrations."""
+        unstable dashed, bifurcations marked; ``runs``: (value, p-p) of time integrations;
+        ``torus``: (value, p-p) of a quasi-periodic torus branch (stability not computed)."""
         import matplotlib.pyplot as plt
         if ax is None:
             _, ax = plt.subplots(figsize=(8, 4.8), constrained_layout=True)
@@ -91,6 +92,9 @@ class Branch:
         for b in self.bifurcations:
             ax.plot(b["value"], b.get("peak_to_peak_velocity", 0.0), marks[b["kind"]], color="k", mfc="none", ms=9,
                     label=b["kind"])
+        if torus:
+            tv, ta = zip(*sorted(torus))
+            ax.plot(tv, ta, ":", color="C1", lw=2, label="torus HB (quasi-periodic), stability not computed")
         if runs:
             rv, ra = zip(*runs)
             ax.plot(rv, ra, "x", color="C2", ms=7, label="time integration end states")

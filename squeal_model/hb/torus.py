@@ -202,3 +202,44 @@ def solve_torus(base: ModalBase, params: ModelParameters, W0, f1: float, f2: flo
     return TorusSolution(omega=y[2 * m:].copy(), indices=sysm.S, W=W, residual=res if ok else float(nr),
                          history=history, converged=ok, K=K, N=N, seconds=time.perf_counter() - t0, message=msg,
                          guess_W=W0, guess_residual=g_res)
+
+
+def continue_torus(base: ModalBase, start: TorusSolution, params: ModelParameters, parameter: str, values,
+                   max_iter: int = 15, halvings: int = 3) -> list:
+    """Natural-parameter continuation of the torus over ``values`` of ``parameter`` (an
+    operating or friction parameter, its SI unit): each solve starts from the previous
+    solution extrapolated linearly from the last two; a failed step is retried through
+    intermediate values (up to ``halvings`` halvings); stops at the first value still failing
+    (that solution is returned with ``converged`` False). Returns the solutions at ``values``."""
+    from .bifurcations import params_at
+    hist = [start]
+
+    def step(v):
+        prev = hist[-1]
+        W0, om0 = prev.W, prev.omega
+        if len(hist) > 1 and hist[-2].params_value != prev.params_value:
+            s = (v - prev.params_value) / (prev.params_value - hist[-2].params_value)
+            W0, om0 = prev.W + s * (prev.W - hist[-2].W), prev.omega + s * (prev.omega - hist[-2].omega)
+        ts = solve_torus(base, params_at(params, parameter, v), W0, *(om0 / (2 * np.pi)), K=start.K, N=start.N,
+                         max_iter=max_iter)
+        ts.params_value = float(v)
+        return ts
+
+    def reach(v, depth):
+        ts = step(v)
+        if ts.converged or depth == 0:
+            return ts
+        mid = reach(0.5 * (hist[-1].params_value + v), depth - 1)
+        if not mid.converged:
+            return mid
+        hist.append(mid)
+        return reach(v, depth - 1)
+
+    out = []
+    for v in values:
+        ts = reach(float(v), halvings)
+        out.append(ts)
+        if not ts.converged:
+            break
+        hist.append(ts)
+    return out
