@@ -60,11 +60,16 @@ def main():
             (f"torus HB, K = 12 ({len(ts.indices)} combinations, N = 64^2), Newton from the fit", t_torus,
              t_torus / t_sim),
             ("torus from the case: 2 s run + 0.02 s record + fit + Newton", t_torus_all, t_torus_all / t_sim)]
-    lines = ["# Harmonic balance speed (bench/bench_hb.py)", "", machine(), "",
+    load = os.getloadavg()
+    lines = ["# Harmonic balance speed (bench/bench_hb.py)", "", machine(),
+             f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; load average {load[0]:.1f} / {load[1]:.1f} "
+             "(1 / 5 min) on the shared machine: read the ratios", "",
              "| what | seconds | ratio to the time integration |", "|---|---|---|"]
     lines += [f"| {w} | {s:.3f} | {r:.2f} |" for w, s, r in rows]
     lines += ["", "Targets: a periodic HB solve of the full model <= 0.5 s; a 100-point branch <= 60 s. "
-              "The quasi-periodic (torus) solve's time is the last two lines."]
+              "The quasi-periodic (torus) solve's time is the last two lines. "
+              "The HB solves use real FFTs only (no complex BLAS products: on this shared machine multithreaded "
+              "BLAS products ran 40 times slower under load)."]
     out = os.path.join(os.path.dirname(__file__), "results_hb.md")
     with open(out, "w") as f:
         f.write("\n".join(lines) + "\n")
