@@ -62,16 +62,16 @@ def hopf_crossing(base, params: ModelParameters, name: str, mode: int, lo: float
     return brentq(xi, lo, hi, xtol=1e-14 * max(abs(lo), abs(hi)), rtol=1e-13)
 
 
-def test_function(cycle, kind: int) -> float:
-    """log|mu| of the non-trivial multiplier nearest the unit circle among the real negative
-    (kind 0) or the complex (kind 1) ones: the test function of that bifurcation."""
+def test_function(cycle, kind: int, rank: int = 1) -> float:
+    """log|mu| of the ``rank``-th largest non-trivial multiplier among the real negative ones
+    (kind 0) or the complex pairs (kind 1, one per pair): the test function of the crossing
+    that changes the count outside the unit circle from rank - 1 to rank."""
     m = np.delete(cycle.floquet, cycle.hill.trivial)
     real = np.abs(m.imag) <= 1e-9 * np.abs(m)
-    sel = m[real & (m.real < 0)] if kind == 0 else m[~real]
-    if not len(sel):
+    sel = m[real & (m.real < 0)] if kind == 0 else m[~real & (m.imag > 0)]
+    if len(sel) < rank:
         return -np.inf
-    lm = np.log(np.abs(sel))
-    return float(lm[np.argmin(np.abs(lm))])
+    return float(np.sort(np.log(np.abs(sel)))[::-1][rank - 1])
 
 
 def safe_stability(c):
@@ -124,12 +124,12 @@ def locate_hopf(cycle: HBCycle, parameter: str, lo: float, hi: float, eps: float
             "frequency_hz": float(y[-2] / (2 * np.pi)), "between": None, "amplitude": eps, "y": y}
 
 
-def refine_crossing(a: HBCycle, b: HBCycle, parameter: str, kind: int, max_iter: int = 8) -> dict:
+def refine_crossing(a: HBCycle, b: HBCycle, parameter: str, kind: int, rank: int = 1, max_iter: int = 8) -> dict:
     """Regula falsi (Illinois) on the test function tau = log|mu| (:func:`test_function`)
     between the branch points a and b: HB solves at fixed p from the interpolated cycle, Hill's
     multipliers at each. Returns the located value, p-p, frequency and tau there."""
     pa, pb = value_of(a.params, parameter), value_of(b.params, parameter)
-    ta, tb = test_function(a, kind), test_function(b, kind)
+    ta, tb = test_function(a, kind, rank), test_function(b, kind, rank)
     best, side = None, 0
     try:
         for _ in range(max_iter):
@@ -141,7 +141,7 @@ def refine_crossing(a: HBCycle, b: HBCycle, parameter: str, kind: int, max_iter:
             safe_stability(c)
             if c.floquet is None:
                 break
-            t = test_function(c, kind)
+            t = test_function(c, kind, rank)
             best = (p, c, t)
             if abs(t) < 1e-10 or abs(pb - pa) < 1e-12 * max(abs(pa), abs(pb), 1e-300):
                 break

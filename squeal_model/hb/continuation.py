@@ -284,14 +284,15 @@ def _assemble(parameter, cycles, down, up, seconds, tangents=None, ys=None, refi
             ca, cb = count_outside(a.floquet, a.hill.trivial), count_outside(b.floquet, b.hill.trivial)
             for kind, i in (("period_doubling", 0), ("neimark_sacker", 1)):
                 if ca[i] != cb[i]:
-                    ga, gb = test_function(a, i), test_function(b, i)
+                    rank = max(ca[i], cb[i])
+                    ga, gb = test_function(a, i, rank), test_function(b, i, rank)
                     s = float(np.clip(ga / (ga - gb), 0.0, 1.0)) if ga != gb else 0.5
                     d = {"kind": kind, "value": float(vals[j] + s * (vals[j + 1] - vals[j])),
                          "peak_to_peak_velocity": float(pp[j] + s * (pp[j + 1] - pp[j])),
                          "frequency_hz": float(fr[j] + s * (fr[j + 1] - fr[j])), "between": [j, j + 1],
                          "located": "interpolated"}
                     if refine and np.isfinite(ga) and np.isfinite(gb) and ga * gb < 0:
-                        d.update(refine_crossing(a, b, parameter, i))
+                        d.update(refine_crossing(a, b, parameter, i, rank))
                     bif.append(d)
     if tangents is not None and len(tangents) > 2:
         tp = np.array([tg[-1] for tg in tangents[:len(cycles)]])
