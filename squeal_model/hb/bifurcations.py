@@ -77,7 +77,7 @@ def test_function(cycle, kind: int, rank: int = 1) -> float:
 def safe_stability(c):
     """Hill's multipliers of c, or (floquet None, floquet_max nan) when Hill's Newton fails:
     the point's stability is then unknown, the branch goes on."""
-    from .study import with_stability
+    from .hill import with_stability
     try:
         with_stability(c)
     except HBError as exc:

@@ -129,7 +129,7 @@ def cmd_bifurcation(args):
     try:
         if args.start == "hopf":
             from .continuation import cycle_from_hopf
-            from .study import with_stability
+            from .hill import with_stability
             if not lo < hi:
                 raise ValidationError([f"range {lo!r}:{hi!r} is empty: MIN must be below MAX"], "bifurcation")
             c = with_stability(cycle_from_hopf(base, params, args.cycle, args.parameter, lo, hi,

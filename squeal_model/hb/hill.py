@@ -42,7 +42,7 @@ import numpy as np
 from .aft import ContactForce
 from .newton import HBError
 
-__all__ = ["HillResult", "hill_multipliers"]
+__all__ = ["HillResult", "hill_multipliers", "with_stability"]
 
 
 class HillResult:
@@ -188,3 +188,11 @@ def hill_multipliers(cycle, K: int | None = None, carrier: int | None = None) ->
     hr = HillResult(exps, mult, trivial, modes, K)
     hr.trivial_error = float(abs(lam_t) * 2 * np.pi / cycle.omega) if lam_t is not None else np.nan
     return hr
+
+
+def with_stability(cycle, K: int | None = None):
+    """Fill ``cycle.floquet`` and ``floquet_max`` of an HBCycle from Hill's method; return the cycle."""
+    hr = hill_multipliers(cycle, K)
+    cycle.floquet, cycle.floquet_max = hr.multipliers, hr.max_nontrivial
+    cycle.hill = hr
+    return cycle

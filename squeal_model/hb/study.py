@@ -16,19 +16,11 @@ from __future__ import annotations
 import numpy as np
 
 from .. import CASES, IntegrationSettings, ModalBase, ModelParameters, ValidationError, default_base
-from .hill import hill_multipliers
+from .hill import with_stability
 from .newton import HBError
 from .periodic import DEFAULT_HARMONICS, HBCycle, guess_from_mode, guess_from_samples, solve_cycle
 
 __all__ = ["hb_cycle", "with_stability", "shooting_multipliers", "cycle_from_run", "torus_from_case"]
-
-
-def with_stability(cycle: HBCycle, K: int | None = None) -> HBCycle:
-    """Fill ``cycle.floquet`` and ``floquet_max`` from Hill's method; return the cycle."""
-    hr = hill_multipliers(cycle, K)
-    cycle.floquet, cycle.floquet_max = hr.multipliers, hr.max_nontrivial
-    cycle.hill = hr
-    return cycle
 
 
 def cycle_from_run(res, harmonics: int = DEFAULT_HARMONICS, name: str = "") -> HBCycle:
