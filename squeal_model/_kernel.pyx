@@ -44,6 +44,10 @@ cdef extern from "sq_step.h":
         double *ring
     int sq_coefficients(int scheme, int n, const double *m, const double *c, const double *k,
                         const double *phi, double h, double *coef, double *Ga, double *Gb)
+    void sq_coefficients_at_phi(int scheme, int n, const double *unit, const double *phi, double *coef,
+                                double *Ga, double *Gb)
+    void sq_loop_move_contact(sq_loop *L, double *coef, const double *unit, const double *phi, double s0,
+                              double inv_v, double load, double f22)
     long long sq_advance(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
                          double f22, double fref) nogil
     double sq_force(double w, double s0, double inv_v, double load, double f22, double mu0,
@@ -64,10 +68,23 @@ cdef extern from "sq_contact.h":
                            double n_ref, double *s0, double *inv_v, double *n_eff, double *f22)
 
 cdef extern from "sq_base.h":
+    int SQ_NAME_LEN
     ctypedef struct sq_base:
         int n
+        int *number
+        char (*name)[64]
+        double *f
+        double *zeta
         double *phi
         double *m
+        int n_pos
+        double *pos
+        double *table
+    int sq_base_from_csv_file(sq_base *b, const char *path, char *err, size_t errlen)
+    int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *source, char *err, size_t errlen)
+    int sq_base_set_table(sq_base *b, int n_pos, const double *pos, const double *table, char *err, size_t errlen)
+    int sq_base_phi_at(const sq_base *b, double y, double *phi)
+    int sq_base_check_position(const sq_base *b, double y, const char *name, char *msg, size_t len)
     int sq_base_from_arrays(sq_base *b, int n, const int *number, const char *const *names, const double *f,
                             const double *zeta, const double *m, const double *phi, char *err, size_t errlen)
     void sq_base_free(sq_base *b)
@@ -104,6 +121,9 @@ cdef extern from "sq_wheel.h":
         int n_cases
         const sq_case *cases
         const char *base_label
+        int n_pos
+        const double *pos
+        const double *table
     ctypedef struct sq_wheel:
         pass
     sq_wheel *sq_wheel_new(const sq_wheel_data *data, sq_log_fn log, void *env)
@@ -173,6 +193,137 @@ def coefficients(str scheme, const double[::1] m, const double[::1] c, const dou
     if sq_coefficients(SCHEMES[scheme], n, &m[0], &c[0], &k[0], &phi[0], h, &cv[0, 0], &Ga, &Gb) != 0:
         return None
     return coef, Ga, Gb
+
+
+def coefficients_at_phi(str scheme, const double[:, ::1] unit, const double[::1] phi):
+    """(coef (12, n), Ga, Gb) at phi from the block ``unit`` of the scheme at phi = 1 (sq_step.h)."""
+    import numpy as np
+    n = phi.shape[0]
+    if unit.shape[0] != SQ_COEF_ROWS or unit.shape[1] != n:
+        raise ValueError(f"unit must be ({SQ_COEF_ROWS}, {n})")
+    coef = np.zeros((SQ_COEF_ROWS, n))
+    cdef double[:, ::1] cv = coef
+    cdef double Ga = 0.0, Gb = 0.0
+    sq_coefficients_at_phi(SCHEMES[scheme], n, &unit[0, 0], &phi[0], &cv[0, 0], &Ga, &Gb)
+    return coef, Ga, Gb
+
+
+# -- the modal base: the CSV reader, the checks, the phi table (sq_base.h) ---------------------
+
+cdef dict _base_dict(sq_base *b):
+    import numpy as np
+    cdef int n = b.n, i, j, npos = b.n_pos
+    d = {"numbers": np.array([b.number[i] for i in range(n)], dtype=int),
+         "names": [(<bytes>b.name[i]).decode("utf-8", "replace") for i in range(n)],
+         "frequency_hz": np.array([b.f[i] for i in range(n)]),
+         "damping_ratio": np.array([b.zeta[i] for i in range(n)]),
+         "modal_mass": np.array([b.m[i] for i in range(n)]),
+         "phi": np.array([b.phi[i] for i in range(n)]),
+         "phi_table_positions": None, "phi_table": None}
+    if npos >= 2:
+        d["phi_table_positions"] = np.array([b.pos[j] for j in range(npos)])
+        d["phi_table"] = np.array([[b.table[i * npos + j] for j in range(npos)] for i in range(n)])
+    return d
+
+
+def _problems(char *err):
+    return [ln for ln in err.decode("utf-8", "replace").split("\n") if ln]
+
+
+def base_from_csv_file(str path):
+    """The base of a CSV file as a dict of arrays (sq_base_csv.c); raises ValueError(problems)."""
+    cdef sq_base b
+    cdef char *err = <char *>calloc(16384, 1)
+    enc = path.encode("utf-8", "surrogateescape")
+    try:
+        if sq_base_from_csv_file(&b, enc, err, 16384) != 0:
+            raise ValueError(_problems(err))
+        d = _base_dict(&b)
+        sq_base_free(&b)
+        return d
+    finally:
+        free(err)
+
+
+def base_from_csv_text(str text, str source):
+    """The base of CSV text (sq_base_csv.c); raises ValueError(problems)."""
+    cdef sq_base b
+    cdef char *err = <char *>calloc(16384, 1)
+    data = text.encode("utf-8", "surrogateescape")
+    src = source.encode("utf-8", "surrogateescape")
+    try:
+        if sq_base_from_csv_text(&b, data, len(data), src, err, 16384) != 0:
+            raise ValueError(_problems(err))
+        d = _base_dict(&b)
+        sq_base_free(&b)
+        return d
+    finally:
+        free(err)
+
+
+cdef int _base_from(sq_base *b, numbers, names, f, zeta, m, phi, pos, table, char *err, size_t errlen) except -2:
+    """sq_base_from_arrays (+ sq_base_set_table); 0 or -1 with the problems in err."""
+    import numpy as np
+    cdef int n = len(numbers), i
+    nums = np.array(numbers, dtype=np.intc)
+    arrs = [np.array(a, dtype=float) for a in (f, zeta, m, phi)]
+    enc = [str(s).encode("utf-8", "replace")[:63] for s in names]
+    cdef const char **cn = <const char **>malloc(sizeof(char *) * max(n, 1))
+    cdef int[::1] nv
+    cdef double[::1] fv, zv, mv, pv, posv, tabv
+    cdef int rc
+    try:
+        for i in range(n):
+            cn[i] = enc[i]
+        if n == 0:
+            return sq_base_from_arrays(b, 0, NULL, NULL, NULL, NULL, NULL, NULL, err, errlen)
+        nv, fv, zv, mv, pv = nums, arrs[0], arrs[1], arrs[2], arrs[3]
+        rc = sq_base_from_arrays(b, n, &nv[0], cn, &fv[0], &zv[0], &mv[0], &pv[0], err, errlen)
+        if rc == 0 and pos is not None:
+            posv = np.array(pos, dtype=float)
+            tabv = np.array(table, dtype=float).ravel()
+            rc = sq_base_set_table(b, posv.shape[0], &posv[0], &tabv[0], err, errlen)
+            if rc != 0:
+                sq_base_free(b)
+        return rc
+    finally:
+        free(cn)
+
+
+def base_problems(numbers, names, f, zeta, m, phi, pos=None, table=None):
+    """Every problem of a base given as arrays (the core's checks, sq_base.h); [] when valid."""
+    cdef sq_base b
+    cdef char *err = <char *>calloc(16384, 1)
+    try:
+        if _base_from(&b, numbers, names, f, zeta, m, phi, pos, table, err, 16384) != 0:
+            return _problems(err)
+        sq_base_free(&b)
+        return []
+    finally:
+        free(err)
+
+
+def phi_at(const double[::1] pos, const double[:, ::1] table, double y, str name="contact_position"):
+    """phi (n,) at contact position y [m] of the table (sq_base_phi_at); raises ValueError naming
+    ``name``, y and the range when y is outside."""
+    import numpy as np
+    cdef sq_base b
+    cdef int n = table.shape[0]
+    cdef char msg[1024]
+    out = np.zeros(n)
+    cdef double[::1] o = out
+    b.n = n
+    b.n_pos = pos.shape[0]
+    b.pos = <double *>&pos[0]
+    b.table = <double *>&table[0, 0]
+    b.phi = NULL
+    if pos.shape[0] < 2 or table.shape[1] != pos.shape[0]:
+        raise ValueError("the phi table needs at least two positions and one column per position")
+    enc = name.encode()
+    if not sq_base_check_position(&b, y, enc, msg, 1024):
+        raise ValueError(msg.decode("utf-8", "replace"))
+    sq_base_phi_at(&b, y, &o[0])
+    return out
 
 
 cdef sq_kalker _kalker_struct(table):
@@ -340,6 +491,20 @@ cdef class Kernel:
         cdef double mu = 0.0
         self.L.sc[SC_F] = sq_force(self.L.sc[SC_W], s0, inv_v, load, f22, self.L.mu0, self.L.kappa, self.L.lam, &mu)
 
+    def move_contact(self, const double[:, ::1] unit, const double[::1] phi, double s0, double inv_v, double load,
+                     double f22):
+        """The contact point moved to where the mode shapes are phi (sq_loop_move_contact): the
+        coefficients (the array given at construction, updated in place), Ga, Gb, w, u and F."""
+        cdef double[:, ::1] coef = self._keep[0]
+        if unit.shape[0] != SQ_COEF_ROWS or unit.shape[1] != self.L.n or phi.shape[0] != self.L.n:
+            raise ValueError("unit must be (12, n) and phi (n,)")
+        sq_loop_move_contact(&self.L, &coef[0, 0], &unit[0, 0], &phi[0], s0, inv_v, load, f22)
+
+    @property
+    def gains(self):
+        """(Ga, Gb) of the loop now."""
+        return self.L.Ga, self.L.Gb
+
     def advance(self, long long nsteps, double s0, double inv_v, double load, double f22, double fref):
         """Advance ``nsteps`` steps at constant inputs; returns the number of steps done."""
         cdef long long done
@@ -382,7 +547,8 @@ cdef class Wheel:
         self.w = NULL
         self.own = NULL
 
-    def __init__(self, numbers, names, f, zeta, m, phi, kalker_table, cases, str label="built-in base"):
+    def __init__(self, numbers, names, f, zeta, m, phi, kalker_table, cases, str label="built-in base",
+                 pos=None, table=None):
         import numpy as np
         self.messages = []
         nums = np.array(numbers, dtype=np.intc)
@@ -414,7 +580,18 @@ cdef class Wheel:
         self.own.data.n_cases = nc
         self.own.data.cases = cc
         self.own.data.base_label = "built-in base"
-        self._keep = (nums, arrays, enc_names, enc_cases)
+        cdef double[::1] posv, tabv
+        self.own.data.n_pos = 0
+        self.own.data.pos = NULL
+        self.own.data.table = NULL
+        tab_arrays = None
+        if pos is not None:
+            tab_arrays = (np.array(pos, dtype=float), np.array(table, dtype=float).ravel())
+            posv, tabv = tab_arrays
+            self.own.data.n_pos = posv.shape[0]
+            self.own.data.pos = &posv[0]
+            self.own.data.table = &tabv[0]
+        self._keep = (nums, arrays, enc_names, enc_cases, tab_arrays)
         self.w = sq_wheel_new(&self.own.data, _log_cb, <void *>self.messages)
         if self.w == NULL:
             raise MemoryError

@@ -1,21 +1,32 @@
 """Modal base of the wheel at the contact point, tangential (lateral) direction.
 
     M = diag(m_i),  C = diag(2 xi_i omega_i m_i),  K = diag(omega_i^2 m_i),
-    omega_i = 2 pi f_i,  u = Phi Q  with Phi_i the mode shape at the contact point.
+    omega_i = 2 pi f_i,  u = Phi(y) Q  with Phi_i(y) the mode shape at the contact point,
+    Phi_i(y) = Phi_i(y_j) + t (Phi_i(y_{j+1}) - Phi_i(y_j)),  t = (y - y_j) / (y_{j+1} - y_j)
+
+between the nodes y_j <= y < y_{j+1} of a phi table over the tread (y the lateral contact
+position [m] from the nominal rolling circle, positive towards the flange).
 
 CSV format (UTF-8, comma separated, ``#`` comment lines allowed, one header row):
 
-    mode,name,frequency_hz,damping_ratio,modal_mass_kg,phi
-    5,0L0,304.43,0.001,1.0,0.0931
+    mode,name,frequency_hz,damping_ratio,modal_mass_kg,phi[,phi@-0.02,phi@0,phi@0.015]
+    5,0L0,304.43,0.001,1.0,0.0931[,0.071,0.0931,0.112]
 
 - ``mode``          mode number (integer >= 1, unique)
 - ``name``          mode name (text, unique, may be empty: then ``mode<N>``)
 - ``frequency_hz``  natural frequency f_i [Hz] (> 0)
 - ``damping_ratio`` modal damping ratio xi_i [-] in [0, 10)
 - ``modal_mass_kg`` generalized mass m_i [kg] (> 0)
-- ``phi``           mode shape at the contact point, lateral [m per unit modal coordinate]
+- ``phi``           mode shape at the nominal contact point (y = 0), lateral [m per unit modal coordinate]
+- ``phi@Y``         optional, at least two, Y strictly increasing: phi at lateral contact position Y [m]
 
-With unit modal mass (mass normalization) Phi is in kg^-1/2.
+Comment lines ``# source: ...`` and ``# contact_angle_rad: ...`` record provenance and the
+contact angle [rad] the tangential direction was taken at. With unit modal mass (mass
+normalization) Phi is in kg^-1/2.
+
+The reader and every check are the C core's (``core/sq_base_csv.c``, through the kernel): the
+FMU's ``modal_base_file`` and :meth:`ModalBase.from_csv` are the same code, and so is the
+interpolation of :meth:`ModalBase.at_contact_position` (``sq_base_phi_at``).
 """
 from __future__ import annotations
 
@@ -23,19 +34,20 @@ import csv
 import io
 import math
 import os
+import re
 from dataclasses import dataclass, field
-from functools import lru_cache
 from importlib import resources
 
 import numpy as np
 
+from . import _kernel
 from .parameters import ValidationError
 
-__all__ = ["ModalBase", "default_base", "COLUMNS", "MAX_MODES"]
+__all__ = ["ModalBase", "default_base", "COLUMNS", "MAX_MODES", "MAX_POSITIONS"]
 
 COLUMNS = ("mode", "name", "frequency_hz", "damping_ratio", "modal_mass_kg", "phi")
 MAX_MODES = 2000
-_MAX_FILE_BYTES = 4 * 1024 * 1024
+MAX_POSITIONS = 256
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,8 +59,12 @@ class ModalBase:
     frequency_hz:   natural frequencies f_i [Hz]
     damping_ratio:  modal damping ratios xi_i [-]
     modal_mass:     generalized masses m_i [kg]
-    phi:            tangential mode shape at the contact point Phi_i [m per unit modal coordinate]
+    phi:            tangential mode shape at the nominal contact point (y = 0) Phi_i
+                    [m per unit modal coordinate]
     description:    free text (provenance); written as ``#`` comments in the CSV
+    phi_table_positions: lateral contact positions y_j [m] of the phi table, strictly
+                    increasing, at least two (None: no table, the base is valid at y = 0 only)
+    phi_table:      Phi_i(y_j), shape (n_modes, n_positions) [m per unit modal coordinate]
     """
     numbers: np.ndarray
     names: tuple
@@ -57,6 +73,8 @@ class ModalBase:
     modal_mass: np.ndarray
     phi: np.ndarray
     description: str = field(default="")
+    phi_table_positions: np.ndarray | None = None
+    phi_table: np.ndarray | None = None
 
     def __post_init__(self):
         for name in ("numbers", "frequency_hz", "damping_ratio", "modal_mass", "phi"):
@@ -64,6 +82,21 @@ class ModalBase:
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
         object.__setattr__(self, "names", tuple(str(n) for n in self.names))
+        if (self.phi_table_positions is None) != (self.phi_table is None):
+            raise ValidationError(["phi_table_positions and phi_table go together: give both or neither"],
+                                  "modal base")
+        if self.phi_table is not None:
+            pos = np.array(self.phi_table_positions, dtype=float).reshape(-1)
+            tab = np.array(self.phi_table, dtype=float)
+            if tab.ndim == 1 and len(self.numbers) == 1:
+                tab = tab.reshape(1, -1)
+            if tab.shape != (len(self.numbers), len(pos)):
+                raise ValidationError([f"phi_table has shape {tab.shape}; expected (n_modes, n_positions) = "
+                                       f"({len(self.numbers)}, {len(pos)})"], "modal base")
+            for arr in (pos, tab):
+                arr.setflags(write=False)
+            object.__setattr__(self, "phi_table_positions", pos)
+            object.__setattr__(self, "phi_table", tab)
         self.validate()
 
     # -- derived quantities -------------------------------------------------------------
@@ -102,142 +135,119 @@ class ModalBase:
                               "mode")
 
     def validate(self) -> "ModalBase":
-        """Raise :class:`ValidationError` listing every problem of the base."""
+        """Raise :class:`ValidationError` listing every problem of the base (the core's checks,
+        ``core/sq_base.c``: ranges, NaN, duplicates, the phi table)."""
         p: list[str] = []
         n = len(self.numbers)
-        if n == 0:
-            p.append("the modal base has no modes; at least 1 is needed")
         if n > MAX_MODES:
             p.append(f"the modal base has {n} modes; at most {MAX_MODES} are allowed")
         for name in ("names", "frequency_hz", "damping_ratio", "modal_mass", "phi"):
             if len(getattr(self, name)) != n:
                 p.append(f"{name} has {len(getattr(self, name))} entries, numbers has {n}")
-        if p:
-            raise ValidationError(p, "modal base")
-        for i in range(n):
-            lbl = f"mode {int(self.numbers[i])} ({self.names[i]})"
-            f, z, m, ph = (float(self.frequency_hz[i]), float(self.damping_ratio[i]), float(self.modal_mass[i]),
-                          float(self.phi[i]))
-            if not (math.isfinite(f) and 0 < f <= 1e6):
-                p.append(f"{lbl}: frequency_hz = {f!r} Hz is outside the allowed range (0, 1e6] Hz")
-            if not (math.isfinite(z) and 0 <= z < 10):
-                p.append(f"{lbl}: damping_ratio = {z!r} is outside the allowed range [0, 10)")
-            if not (math.isfinite(m) and 0 < m <= 1e9):
-                p.append(f"{lbl}: modal_mass_kg = {m!r} kg is outside the allowed range (0, 1e9] kg")
-            if not (math.isfinite(ph) and abs(ph) <= 1e3):
-                p.append(f"{lbl}: phi = {ph!r} is outside the allowed range [-1e3, 1e3]")
-            if self.numbers[i] < 1:
-                p.append(f"mode = {int(self.numbers[i])} is outside the allowed range [1, inf)")
-        for what, seq in (("mode number", list(self.numbers)), ("mode name", list(self.names))):
-            seen, dup = set(), []
-            for x in seq:
-                if x in seen and x not in dup:
-                    dup.append(x)
-                seen.add(x)
-            if dup:
-                p.append(f"duplicate {what}s: {', '.join(str(d) for d in dup)}; each must be unique")
-        if n and not np.any(self.phi != 0):
-            p.append("phi is zero for every mode: the contact does not move the wheel")
+        if not p:
+            if np.any(np.abs(self.numbers) > 2_000_000_000):
+                p.append("mode numbers must be integers of at most 2e9 in magnitude")
+            else:
+                p = _kernel.base_problems(self.numbers, self.names, self.frequency_hz, self.damping_ratio,
+                                          self.modal_mass, self.phi, self.phi_table_positions, self.phi_table)
         if p:
             raise ValidationError(p, "modal base")
         return self
 
+    # -- the contact position ---------------------------------------------------------------
+    @property
+    def has_phi_table(self) -> bool:
+        """True when phi is tabulated over the tread (``phi@Y`` columns)."""
+        return self.phi_table is not None
+
+    @property
+    def contact_position_range(self) -> tuple:
+        """(y_min, y_max) [m] of the valid contact positions ((0, 0) without a table)."""
+        if self.phi_table is None:
+            return (0.0, 0.0)
+        return (float(self.phi_table_positions[0]), float(self.phi_table_positions[-1]))
+
+    @property
+    def contact_angle(self) -> float | None:
+        """The contact angle [rad] of the ``# contact_angle_rad: ...`` comment line, else None."""
+        m = re.search(r"^\s*contact_angle_rad\s*:\s*(\S+)", self.description, re.MULTILINE)
+        try:
+            return float(m.group(1)) if m else None
+        except ValueError:
+            return None
+
+    def phi_at(self, y: float, name: str = "contact_position") -> np.ndarray:
+        """Phi_i(y) [m per unit modal coordinate] of every mode at lateral contact position y [m]
+        (the core's linear interpolation, ``sq_base_phi_at``); :class:`ValidationError` naming
+        ``name``, y and the table's range when y is outside it."""
+        try:
+            y = float(y)
+        except (TypeError, ValueError):
+            raise ValidationError([f"{name} = {y!r} is not a number (a lateral contact position in m)"],
+                                  "contact position") from None
+        if self.phi_table is None:
+            if y == 0.0:
+                return self.phi
+            raise ValidationError([f"{name} = {y!r} m is outside the range [0, 0] m of the modal base: it has one "
+                                   "phi (no phi@Y table over the tread), valid at the nominal contact position 0 only"],
+                                  "contact position")
+        try:
+            return _kernel.phi_at(self.phi_table_positions, np.ascontiguousarray(self.phi_table), y, name)
+        except ValueError as exc:
+            raise ValidationError([str(exc)], "contact position") from None
+
+    def at_contact_position(self, y: float) -> "ModalBase":
+        """The base with phi interpolated at lateral contact position y [m] and no table (valid at
+        that point only); ``self`` for a base without a table at y = 0."""
+        phi = self.phi_at(y)
+        if self.phi_table is None:
+            return self
+        desc = (self.description + "\n" if self.description else "") + \
+            f"phi at contact position y = {float(y)!r} m (interpolated in the phi@Y table)"
+        return ModalBase(numbers=self.numbers, names=self.names, frequency_hz=self.frequency_hz,
+                         damping_ratio=self.damping_ratio, modal_mass=self.modal_mass, phi=phi, description=desc)
+
     # -- CSV ----------------------------------------------------------------------------
     @classmethod
     def from_csv(cls, path) -> "ModalBase":
-        """Load a base from the CSV format of the module docstring (never executes code)."""
+        """Load a base from the CSV format of the module docstring with the core's reader
+        (``core/sq_base_csv.c``, the FMU's; never executes code)."""
         where = os.fspath(path)
-        if not os.path.exists(where):
-            raise ValidationError([f"modal base file {where!r} does not exist"], "modal base file")
-        if os.path.isdir(where):
-            raise ValidationError([f"modal base file {where!r} is a directory, not a CSV file"],
-                                  "modal base file")
-        size = os.path.getsize(where)
-        if size > _MAX_FILE_BYTES:
-            raise ValidationError([f"modal base file {where!r} has {size} bytes; at most "
-                                   f"{_MAX_FILE_BYTES} (about {MAX_MODES} modes) are allowed"],
-                                  "modal base file")
         try:
-            with open(where, "rb") as fh:
-                raw = fh.read()
-        except OSError as exc:
-            raise ValidationError([f"modal base file {where!r} cannot be read: {exc}"], "modal base file")
-        if b"\x00" in raw:
-            raise ValidationError([f"modal base file {where!r} is binary, not a CSV text file"],
-                                  "modal base file")
-        try:
-            text = raw.decode("utf-8-sig")
-        except UnicodeDecodeError:
-            raise ValidationError([f"modal base file {where!r} is not UTF-8 text"], "modal base file")
-        return cls.from_csv_text(text, source=where)
+            d = _kernel.base_from_csv_file(where)
+        except ValueError as exc:
+            raise ValidationError(exc.args[0], "modal base file") from None
+        with open(where, encoding="utf-8-sig", errors="replace") as fh:   # the comment lines only
+            d["description"] = _comments(fh.read())
+        return cls._from_dict(d)
 
     @classmethod
     def from_csv_text(cls, text: str, source: str = "<text>") -> "ModalBase":
-        """Parse the CSV format from a string."""
-        lines = text.splitlines()
-        comments = [ln[1:].strip() for ln in lines if ln.lstrip().startswith("#")]
-        body = [ln for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
-        if not body:
-            raise ValidationError([f"{source}: no header and no data rows; expected columns "
-                                   f"{','.join(COLUMNS)}"], "modal base file")
-        reader = csv.reader(io.StringIO("\n".join(body)))
-        header = [h.strip() for h in next(reader)]
-        missing = [c for c in COLUMNS if c not in header]
-        extra = [h for h in header if h not in COLUMNS]
-        p = []
-        if missing:
-            p.append(f"{source}: missing column(s) {', '.join(missing)}; expected {','.join(COLUMNS)}")
-        if extra:
-            p.append(f"{source}: unknown column(s) {', '.join(extra)}; expected {','.join(COLUMNS)}")
-        if p:
-            raise ValidationError(p, "modal base file")
-        cols = {c: header.index(c) for c in COLUMNS}
-        data = {c: [] for c in COLUMNS}
-        for lineno, row in enumerate(reader, start=2):
-            if len(data["mode"]) > MAX_MODES:
-                raise ValidationError([f"{source}: more than {MAX_MODES} modes; at most {MAX_MODES} allowed"],
-                                      "modal base file")
-            if len(row) != len(header):
-                p.append(f"{source} row {lineno}: {len(row)} fields, expected {len(header)}")
-                continue
-            for c in COLUMNS:
-                cell = row[cols[c]].strip()
-                if c == "name":
-                    data[c].append(cell)
-                    continue
-                try:
-                    val = float(cell)
-                    if c == "mode":
-                        if not val.is_integer():
-                            raise ValueError
-                        val = int(val)
-                except ValueError:
-                    p.append(f"{source} row {lineno}: {c} = {cell!r} is not "
-                             f"{'an integer' if c == 'mode' else 'a number'}")
-                    val = 0 if c == "mode" else float("nan")
-                data[c].append(val)
-        if p:
-            raise ValidationError(p[:50] + ([f"... and {len(p) - 50} more"] if len(p) > 50 else []),
-                                  "modal base file")
-        if not data["mode"]:
-            raise ValidationError([f"{source}: the file has a header but no modes"], "modal base file")
-        names = [nm if nm else f"mode{num}" for nm, num in zip(data["name"], data["mode"])]
-        order = np.argsort(np.array(data["frequency_hz"]), kind="stable")
-        pick = lambda c: [data[c][i] for i in order]  # noqa: E731
-        return cls(numbers=pick("mode"), names=[names[i] for i in order],
-                   frequency_hz=pick("frequency_hz"), damping_ratio=pick("damping_ratio"),
-                   modal_mass=pick("modal_mass_kg"), phi=pick("phi"), description="\n".join(comments))
+        """Parse the CSV format from a string (the core's reader)."""
+        try:
+            d = _kernel.base_from_csv_text(text, source)
+        except ValueError as exc:
+            raise ValidationError(exc.args[0], "modal base file") from None
+        d["description"] = _comments(text)
+        return cls._from_dict(d)
+
+    @classmethod
+    def _from_dict(cls, d: dict) -> "ModalBase":
+        if "description" not in d:
+            d = dict(d, description="")
+        return cls(**d)
 
     def to_csv_text(self) -> str:
         out = io.StringIO()
         for line in self.description.splitlines():
             out.write(f"# {line}\n")
         w = csv.writer(out, lineterminator="\n")
-        w.writerow(COLUMNS)
+        pos = [] if self.phi_table is None else list(self.phi_table_positions)
+        w.writerow(list(COLUMNS) + [f"phi@{float(y)!r}" for y in pos])
         for i in range(self.n_modes):
             w.writerow([int(self.numbers[i]), self.names[i], repr(float(self.frequency_hz[i])),
                         repr(float(self.damping_ratio[i])), repr(float(self.modal_mass[i])),
-                        repr(float(self.phi[i]))])
+                        repr(float(self.phi[i]))] + [repr(float(x)) for x in (self.phi_table[i] if pos else ())])
         return out.getvalue()
 
     def to_csv(self, path) -> None:
@@ -251,10 +261,18 @@ class ModalBase:
         return ModalBase(numbers=self.numbers[idx], names=[self.names[i] for i in idx],
                          frequency_hz=self.frequency_hz[idx], damping_ratio=self.damping_ratio[idx],
                          modal_mass=self.modal_mass[idx], phi=self.phi[idx],
-                         description=self.description)
+                         description=self.description, phi_table_positions=self.phi_table_positions,
+                         phi_table=None if self.phi_table is None else self.phi_table[idx])
 
     def __repr__(self):
-        return f"ModalBase({self.n_modes} modes, {self.frequency_hz.min():.1f}-{self.frequency_hz.max():.1f} Hz)"
+        tab = "" if self.phi_table is None else \
+            f", phi table at {len(self.phi_table_positions)} positions {self.contact_position_range} m"
+        return f"ModalBase({self.n_modes} modes, {self.frequency_hz.min():.1f}-{self.frequency_hz.max():.1f} Hz{tab})"
+
+
+def _comments(text: str) -> str:
+    """The ``#`` comment lines of a CSV text, without the ``#``: the base's description."""
+    return "\n".join(ln.lstrip()[1:].strip() for ln in text.splitlines() if ln.lstrip().startswith("#"))
 
 
 DEFAULT_BASE_FILE = "default_modal_base.csv"

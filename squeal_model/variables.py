@@ -89,6 +89,10 @@ WHEEL_VARIABLES = (
     _r("angle_of_attack", "input", 0.011, "rad", -0.2, 0.2, "Angle of attack alpha of the wheelset [rad]"),
     _r("rolling_speed", "input", 30.0 / 3.6, "m/s", -100.0, 100.0, "Rolling speed V_x [m/s]"),
     _r("normal_load", "input", 51e3, "N", -1e6, 1e6, "Normal load N on the wheel [N]; <= 0 is wheel lift"),
+    _r("contact_position", "input", 0.0, "m", -1.0, 1.0,
+       "Lateral contact position y on the tread from the nominal rolling circle, positive towards the flange [m]; "
+       "phi is interpolated in the modal base's phi@Y table, whose range it must stay in (a base without a table: "
+       "0 only)"),
     # outputs
     _r("contact_velocity", "output", 0.0, "m/s", desc="Lateral contact velocity u_dot of the wheel [m/s]"),
     _r("contact_force", "output", 0.0, "N", desc="Lateral friction force F = -N mu on the wheel [N]"),
@@ -116,8 +120,6 @@ WHEEL_VARIABLES = (
     _r("youngs_modulus", "parameter", 210e9, "Pa", 1e9, 1e12, "Young's modulus E of wheel and rail [Pa]",
        lo_open=True),
     _r("poisson_ratio", "parameter", 0.3, "1", 0.0, 0.5, "Poisson's ratio nu [-]"),
-    _r("contact_offset", "parameter", 0.015, "m", -0.1, 0.1, "Lateral offset of the contact point (documented only) [m]"),
-    _r("contact_angle", "parameter", -0.0145, "rad", -0.5, 0.5, "Contact plane angle (documented only) [rad]"),
     _r("time_step", "parameter", 1e-6, "s", 0.0, 1e-4, "Internal time step dt of the integrator [s]", lo_open=True),
     _r("min_speed", "parameter", 0.1, "m/s", 0.0, 10.0, "Speed below which the creepage is regularized [m/s]",
        lo_open=True),

@@ -1,4 +1,5 @@
-/* Modal base, CSV reader and initial conditions (equations and format in sq_base.h). */
+/* Modal base, its phi table and the initial conditions (equations in sq_base.h; the CSV reader is
+ * sq_base_csv.c). */
 #include "sq_base.h"
 
 #include <ctype.h>
@@ -8,7 +9,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "sq_step.h"
 #include "sq_var.h"
@@ -17,10 +17,8 @@
 #define M_PI 3.14159265358979323846
 #endif
 
-static const char *COLUMNS[6] = {"mode", "name", "frequency_hz", "damping_ratio", "modal_mass_kg", "phi"};
-
 /* Append one problem line to err. */
-static void add(char *err, size_t errlen, int *count, const char *fmt, ...)
+void sq_base_problem_(char *err, size_t errlen, int *count, const char *fmt, ...)
 {
     if (!err || !errlen) { ++*count; return; }
     size_t used = strlen(err);
@@ -55,8 +53,12 @@ void sq_base_free(sq_base *b)
     free(b->number);
     free(b->name);
     free(b->f);
+    free(b->pos);
+    free(b->table);
     memset(b, 0, sizeof *b);
 }
+
+#define add sq_base_problem_
 
 static void derive(sq_base *b)
 {
@@ -136,226 +138,102 @@ int sq_base_from_arrays(sq_base *b, int n, const int *number, const char *const 
         else snprintf(b->name[i], SQ_NAME_LEN, "mode%d", number[i]);
         b->f[i] = f[i]; b->zeta[i] = zeta[i]; b->m[i] = m[i]; b->phi[i] = phi[i];
     }
+    return sq_base_finish_(b, err, errlen);
+}
+
+int sq_base_finish_(sq_base *b, char *err, size_t errlen)
+{
     if (validate(b, err, errlen)) { sq_base_free(b); return -1; }
     derive(b);
     return 0;
 }
 
-/* -- CSV ----------------------------------------------------------------------------------- */
+/* -- the phi table over the tread ------------------------------------------------------------ */
 
-static int utf8_valid(const unsigned char *s, size_t n)
+int sq_base_set_table(sq_base *b, int n_pos, const double *pos, const double *table, char *err, size_t errlen)
 {
-    size_t i = 0;
-    while (i < n) {
-        unsigned char c = s[i];
-        int extra = c < 0x80 ? 0 : (c >> 5) == 6 ? 1 : (c >> 4) == 14 ? 2 : (c >> 3) == 30 ? 3 : -1;
-        if (extra < 0 || i + (size_t)extra >= n + (extra ? 0 : 1)) return 0;
-        for (int k = 1; k <= extra; ++k) if ((s[i + k] & 0xC0) != 0x80) return 0;
-        i += (size_t)extra + 1;
+    int count = 0;
+    char v[40], u[40];
+    if (n_pos < 2 || n_pos > SQ_MAX_POSITIONS) {
+        add(err, errlen, &count, "the phi table has %d contact positions; allowed 2..%d", n_pos, SQ_MAX_POSITIONS);
+        return -1;
     }
-    return 1;
-}
-
-static char *strip(char *s)
-{
-    while (*s && isspace((unsigned char)*s)) ++s;
-    char *e = s + strlen(s);
-    while (e > s && isspace((unsigned char)e[-1])) *--e = 0;
-    return s;
-}
-
-/* Split a CSV line into at most maxf fields (double quotes allowed, "" inside quotes). */
-static int split(char *line, char **fields, int maxf)
-{
-    int nf = 0;
-    char *p = line;
-    for (;;) {
-        char *out = p, *start = p;
-        if (nf < maxf) fields[nf] = start;
-        int quoted = 0;
-        while (*p && (quoted || *p != ',')) {
-            if (*p == '"') {
-                if (quoted && p[1] == '"') { *out++ = '"'; p += 2; continue; }
-                quoted = !quoted; ++p; continue;
-            }
-            *out++ = *p++;
+    for (int j = 0; j < n_pos; ++j) {
+        if (!isfinite(pos[j]) || fabs(pos[j]) > 1.0) {
+            sq_format_double(pos[j], v, sizeof v);
+            add(err, errlen, &count, "phi table position %d = %s m is outside the allowed range [-1, 1] m", j + 1, v);
+        } else if (j && !(pos[j] > pos[j - 1])) {
+            sq_format_double(pos[j], v, sizeof v);
+            sq_format_double(pos[j - 1], u, sizeof u);
+            add(err, errlen, &count, "phi table position %d = %s m is not greater than the previous %s m; positions "
+                "must be strictly increasing", j + 1, v, u);
         }
-        int end = *p == 0;
-        *out = 0;
-        ++nf;
-        if (end) break;
-        ++p;
     }
-    return nf;
-}
-
-static int parse_number(const char *cell, double *out)
-{
-    if (!*cell) return -1;
-    for (const char *c = cell; *c; ++c) if (*c == 'x' || *c == 'X') return -1;
-    char *end;
-    errno = 0;
-    double v = strtod(cell, &end);
-    if (*end) return -1;
-    *out = v;
+    for (int i = 0; i < b->n; ++i)
+        for (int j = 0; j < n_pos; ++j) {
+            double x = table[(size_t)i * n_pos + j];
+            if (!(isfinite(x) && fabs(x) <= 1e3)) {
+                sq_format_double(x, v, sizeof v);
+                sq_format_double(pos[j], u, sizeof u);
+                add(err, errlen, &count, "mode %d (%s): phi@%s = %s is outside the allowed range [-1e3, 1e3]",
+                    b->number[i], b->name[i], u, v);
+            }
+        }
+    if (count) return -1;
+    free(b->pos);
+    free(b->table);
+    b->pos = malloc(sizeof(double) * (size_t)n_pos);
+    b->table = malloc(sizeof(double) * (size_t)n_pos * (size_t)b->n);
+    if (!b->pos || !b->table) {
+        free(b->pos); free(b->table); b->pos = b->table = NULL; b->n_pos = 0;
+        add(err, errlen, &count, "out of memory for the phi table");
+        return -1;
+    }
+    memcpy(b->pos, pos, sizeof(double) * (size_t)n_pos);
+    memcpy(b->table, table, sizeof(double) * (size_t)n_pos * (size_t)b->n);
+    b->n_pos = n_pos;
     return 0;
 }
 
-typedef struct { int number; char name[SQ_NAME_LEN]; double f, z, m, phi; int order; } row_t;
-
-static int cmp_rows(const void *a, const void *b)
+int sq_base_phi_at(const sq_base *b, double y, double *phi)
 {
-    const row_t *x = a, *y = b;
-    if (x->f < y->f) return -1;
-    if (x->f > y->f) return 1;
-    if (isnan(x->f) != isnan(y->f)) return isnan(x->f) ? 1 : -1;
-    return x->order - y->order;
-}
-
-int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *source, char *err, size_t errlen)
-{
-    int count = 0;
-    memset(b, 0, sizeof *b);
-    char *buf = malloc(len + 1);
-    row_t *rows = malloc(sizeof(row_t) * (SQ_MAX_MODES + 1));
-    if (!buf || !rows) { free(buf); free(rows); add(err, errlen, &count, "%s: out of memory", source); return -1; }
-    memcpy(buf, text, len);
-    buf[len] = 0;
-    char *p = buf;
-    if ((unsigned char)p[0] == 0xEF && (unsigned char)p[1] == 0xBB && (unsigned char)p[2] == 0xBF) p += 3;
-    int col[6] = {-1, -1, -1, -1, -1, -1}, nh = 0, have_header = 0, nrows = 0, lineno = 1, too_many = 0;
-    char *fields[64];
-    while (p && *p) {
-        char *nl = strpbrk(p, "\r\n");
-        char *next = NULL;
-        if (nl) { next = nl + 1; if (*nl == '\r' && *next == '\n') ++next; *nl = 0; }
-        char *line = strip(p);
-        p = next;
-        if (!*line || *line == '#') continue;
-        if (!have_header) {
-            have_header = 1;
-            nh = split(line, fields, 64);
-            char missing[256] = "", extra[512] = "";
-            for (int i = 0; i < nh && i < 64; ++i) {
-                char *h = strip(fields[i]);
-                int known = 0;
-                for (int c = 0; c < 6; ++c)
-                    if (strcmp(h, COLUMNS[c]) == 0) { if (col[c] < 0) col[c] = i; known = 1; }
-                if (!known && strlen(extra) + strlen(h) + 3 < sizeof extra)
-                    snprintf(extra + strlen(extra), sizeof extra - strlen(extra), "%s%s", extra[0] ? ", " : "", h);
-            }
-            for (int c = 0; c < 6; ++c)
-                if (col[c] < 0)
-                    snprintf(missing + strlen(missing), sizeof missing - strlen(missing), "%s%s",
-                             missing[0] ? ", " : "", COLUMNS[c]);
-            if (missing[0])
-                add(err, errlen, &count, "%s: missing column(s) %s; expected mode,name,frequency_hz,damping_ratio,"
-                    "modal_mass_kg,phi", source, missing);
-            if (extra[0])
-                add(err, errlen, &count, "%s: unknown column(s) %s; expected mode,name,frequency_hz,damping_ratio,"
-                    "modal_mass_kg,phi", source, extra);
-            if (count) break;
-            continue;
-        }
-        ++lineno;
-        if (nrows >= SQ_MAX_MODES) { too_many = 1; break; }
-        int nf = split(line, fields, 64);
-        if (nf != nh) {
-            add(err, errlen, &count, "%s row %d: %d fields, expected %d", source, lineno, nf, nh);
-            continue;
-        }
-        row_t *r = &rows[nrows];
-        r->order = nrows;
-        double vals[6] = {0};
-        for (int c = 0; c < 6; ++c) {
-            char *cell = strip(fields[col[c]]);
-            if (c == 1) { snprintf(r->name, SQ_NAME_LEN, "%s", cell); continue; }
-            double v;
-            if (parse_number(cell, &v) || (c == 0 && (v != floor(v) || !isfinite(v) || fabs(v) > 2e9))) {
-                add(err, errlen, &count, "%s row %d: %s = '%.60s' is not %s", source, lineno, COLUMNS[c], cell,
-                    c == 0 ? "an integer" : "a number");
-                v = c == 0 ? 0.0 : NAN;
-            }
-            vals[c] = v;
-        }
-        r->number = (int)vals[0];
-        r->f = vals[2]; r->z = vals[3]; r->m = vals[4]; r->phi = vals[5];
-        if (!r->name[0]) snprintf(r->name, SQ_NAME_LEN, "mode%d", r->number);
-        ++nrows;
+    int np = b->n_pos;
+    if (np < 2) {
+        if (y != 0.0) return -1;
+        memcpy(phi, b->phi, sizeof(double) * (size_t)b->n);
+        return 0;
     }
-    free(buf);
-    if (too_many) {
-        free(rows);
-        err[0] = 0; count = 0;
-        add(err, errlen, &count, "%s: more than %d modes; at most %d allowed", source, SQ_MAX_MODES, SQ_MAX_MODES);
-        return -1;
+    const double *pos = b->pos;
+    if (!(y >= pos[0] && y <= pos[np - 1])) return -1;
+    int j = 0;
+    while (j + 2 < np && pos[j + 1] <= y) ++j;    /* the last node <= y, at most np - 2 */
+    if (y == pos[j + 1]) {                         /* the last node itself */
+        for (int i = 0; i < b->n; ++i) phi[i] = b->table[(size_t)i * np + j + 1];
+        return 0;
     }
-    if (!have_header) {
-        add(err, errlen, &count, "%s: no header and no data rows; expected columns mode,name,frequency_hz,"
-            "damping_ratio,modal_mass_kg,phi", source);
-    } else if (!count && !nrows) {
-        add(err, errlen, &count, "%s: the file has a header but no modes", source);
+    const double t = (y - pos[j]) / (pos[j + 1] - pos[j]);
+    for (int i = 0; i < b->n; ++i) {
+        const double a = b->table[(size_t)i * np + j], c = b->table[(size_t)i * np + j + 1];
+        phi[i] = a + t * (c - a);
     }
-    if (count) { free(rows); return -1; }
-    qsort(rows, (size_t)nrows, sizeof(row_t), cmp_rows);
-    if (sq_base_alloc(b, nrows)) { free(rows); add(err, errlen, &count, "%s: out of memory", source); return -1; }
-    for (int i = 0; i < nrows; ++i) {
-        b->number[i] = rows[i].number;
-        memcpy(b->name[i], rows[i].name, SQ_NAME_LEN);
-        b->f[i] = rows[i].f; b->zeta[i] = rows[i].z; b->m[i] = rows[i].m; b->phi[i] = rows[i].phi;
-    }
-    free(rows);
-    if (validate(b, err, errlen)) { sq_base_free(b); return -1; }
-    derive(b);
     return 0;
 }
 
-int sq_base_from_csv_file(sq_base *b, const char *path, char *err, size_t errlen)
+int sq_base_check_position(const sq_base *b, double y, const char *name, char *msg, size_t len)
 {
-    int count = 0;
-    struct stat st;
-    memset(b, 0, sizeof *b);
-    if (stat(path, &st) != 0) {
-        add(err, errlen, &count, "modal base file '%s' does not exist", path);
-        return -1;
+    char v[40], lo[40], hi[40];
+    int np = b->n_pos;
+    if (isfinite(y) && (np < 2 ? y == 0.0 : (y >= b->pos[0] && y <= b->pos[np - 1]))) return 1;
+    sq_format_double(y, v, sizeof v);
+    if (np < 2) {
+        snprintf(msg, len, "%s = %s m is outside the range [0, 0] m of the modal base: it has one phi (no phi@Y "
+                 "table over the tread), valid at the nominal contact position 0 only", name, v);
+    } else {
+        sq_format_double(b->pos[0], lo, sizeof lo);
+        sq_format_double(b->pos[np - 1], hi, sizeof hi);
+        snprintf(msg, len, "%s = %s m is outside the range [%s, %s] m of the modal base's phi table", name, v, lo, hi);
     }
-    if (S_ISDIR(st.st_mode)) {
-        add(err, errlen, &count, "modal base file '%s' is a directory, not a CSV file", path);
-        return -1;
-    }
-    if ((long long)st.st_size > SQ_MAX_FILE_BYTES) {
-        add(err, errlen, &count, "modal base file '%s' has %lld bytes; at most %d (about %d modes) are allowed",
-            path, (long long)st.st_size, SQ_MAX_FILE_BYTES, SQ_MAX_MODES);
-        return -1;
-    }
-    FILE *fh = fopen(path, "rb");
-    if (!fh) {
-        add(err, errlen, &count, "modal base file '%s' cannot be read: %s", path, strerror(errno));
-        return -1;
-    }
-    size_t cap = (size_t)st.st_size + 1, n = 0;
-    unsigned char *raw = malloc(cap);
-    if (!raw) { fclose(fh); add(err, errlen, &count, "modal base file '%s': out of memory", path); return -1; }
-    n = fread(raw, 1, cap, fh);
-    fclose(fh);
-    if (n > (size_t)SQ_MAX_FILE_BYTES) {
-        free(raw);
-        add(err, errlen, &count, "modal base file '%s' is larger than %d bytes", path, SQ_MAX_FILE_BYTES);
-        return -1;
-    }
-    if (memchr(raw, 0, n)) {
-        free(raw);
-        add(err, errlen, &count, "modal base file '%s' is binary, not a CSV text file", path);
-        return -1;
-    }
-    if (!utf8_valid(raw, n)) {
-        free(raw);
-        add(err, errlen, &count, "modal base file '%s' is not UTF-8 text", path);
-        return -1;
-    }
-    int rc = sq_base_from_csv_text(b, (const char *)raw, n, path, err, errlen);
-    free(raw);
-    return rc;
+    return 0;
 }
 
 int sq_base_index(const sq_base *b, const char *token)

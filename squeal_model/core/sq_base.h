@@ -1,12 +1,20 @@
-/* Modal base of the wheel at the contact point, its CSV reader, and the initial conditions.
+/* Modal base of the wheel at the contact point, its phi table over the tread, and the initial
+ * conditions (the CSV reader is sq_base_csv.c).
  *
  *     M = diag(m_i), C = diag(2 xi_i omega_i m_i), K = diag(omega_i^2 m_i), omega_i = 2 pi f_i,
- *     u = Phi Q.
- * CSV (modal.py's format): UTF-8, '#' comment lines, one header row with the columns
- * mode,name,frequency_hz,damping_ratio,modal_mass_kg,phi (any order); the same checks as
- * modal.py (missing or unknown columns, field counts, numbers, NaN and ranges, duplicate
- * numbers and names, at most SQ_MAX_MODES modes and SQ_MAX_FILE_BYTES bytes, no NUL bytes);
- * modes are sorted by frequency (stable).
+ *     u = Phi(y) Q.
+ * Phi(y), y the lateral contact position [m] on the tread from the nominal rolling circle
+ * (positive towards the flange): with a table of n_pos >= 2 strictly increasing positions
+ * y_0 < ... < y_{n_pos-1}, linear between the nodes,
+ *     Phi_i(y) = Phi_i(y_j) + t (Phi_i(y_{j+1}) - Phi_i(y_j)),  t = (y - y_j) / (y_{j+1} - y_j),
+ * j the last node with y_j <= y (at a node: the node's value exactly); outside [y_0, y_last]
+ * an error. Without a table the base has one phi, valid at y = 0 only.
+ * CSV (modal.py's format; sq_base_csv.c): UTF-8, '#' comment lines, one header row with the
+ * columns mode,name,frequency_hz,damping_ratio,modal_mass_kg,phi (any order) and optional
+ * phi@Y columns (Y in m, strictly increasing, at least two); the checks: missing or unknown
+ * columns, bad phi@Y headers, field counts, numbers, NaN and ranges, missing table values,
+ * duplicate numbers and names, at most SQ_MAX_MODES modes, SQ_MAX_POSITIONS positions and
+ * SQ_MAX_FILE_BYTES bytes, no NUL bytes; modes are sorted by frequency (stable).
  *
  * Initial conditions (spec section 7), relative to the quasi-static point Q_st, with
  * u_dot0 = eps alpha V_x:
@@ -22,6 +30,7 @@
 #define SQ_MAX_MODES 2000
 #define SQ_MAX_FILE_BYTES (4 * 1024 * 1024)
 #define SQ_NAME_LEN 64
+#define SQ_MAX_POSITIONS 256
 
 typedef struct {
     int n;
@@ -29,6 +38,9 @@ typedef struct {
     char (*name)[SQ_NAME_LEN];
     double *f, *zeta, *m, *phi;     /* [Hz], [-], [kg], [m per unit modal coordinate] */
     double *k, *c;                  /* derived: omega^2 m, 2 xi omega m */
+    int n_pos;                      /* phi table: number of positions, 0 for none */
+    double *pos;                    /* [m], strictly increasing */
+    double *table;                  /* n x n_pos: table[i * n_pos + j] = Phi_i(pos[j]) [m per unit modal coordinate] */
 } sq_base;
 
 /* Problems are appended to err (one per line, at most errlen bytes); returns 0 or -1. */
@@ -36,8 +48,20 @@ int sq_base_alloc(sq_base *b, int n);
 void sq_base_free(sq_base *b);
 int sq_base_from_arrays(sq_base *b, int n, const int *number, const char *const *names, const double *f,
                         const double *zeta, const double *m, const double *phi, char *err, size_t errlen);
+/* Attach a phi table (copied; checked: 2..SQ_MAX_POSITIONS strictly increasing finite
+ * positions, finite values |phi| <= 1e3); problems appended to err. */
+int sq_base_set_table(sq_base *b, int n_pos, const double *pos, const double *table, char *err, size_t errlen);
+/* Phi of every mode at contact position y [m] into phi (n); -1 when y is outside the table
+ * (or y != 0 without a table). */
+int sq_base_phi_at(const sq_base *b, double y, double *phi);
+/* 1 when y is a valid contact position; else 0 and a message naming `name`, y and the range. */
+int sq_base_check_position(const sq_base *b, double y, const char *name, char *msg, size_t len);
 int sq_base_from_csv_file(sq_base *b, const char *path, char *err, size_t errlen);
 int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *source, char *err, size_t errlen);
+
+/* Private to sq_base.c / sq_base_csv.c: append one problem line; validate and derive k, c. */
+void sq_base_problem_(char *err, size_t errlen, int *count, const char *fmt, ...);
+int sq_base_finish_(sq_base *b, char *err, size_t errlen);
 
 /* Position of a mode given by name or number (text); -1 if absent. */
 int sq_base_index(const sq_base *b, const char *token);

@@ -68,6 +68,41 @@ int sq_coefficients(int scheme, int n, const double *m, const double *c, const d
     return -1;
 }
 
+void sq_coefficients_at_phi(int scheme, int n, const double *unit, const double *phi, double *coef, double *Ga,
+                            double *Gb)
+{
+    for (int r = 0; r < 4; ++r) memcpy(coef + r * n, unit + r * n, sizeof(double) * (size_t)n);
+    for (int r = 4; r < 10; ++r)
+        for (int i = 0; i < n; ++i) coef[r * n + i] = unit[r * n + i] * phi[i];
+    memcpy(coef + 10 * n, unit + 10 * n, sizeof(double) * (size_t)n);
+    memcpy(coef + 11 * n, phi, sizeof(double) * (size_t)n);
+    if (scheme == SQ_SCHEME_NEWMARK) {
+        *Ga = sq_dot(n, coef + 6 * n, phi);
+        *Gb = *Ga;
+    } else {
+        double ga = 0.0, gb = 0.0;
+        for (int i = 0; i < n; ++i) {
+            ga += coef[6 * n + i] * phi[i];
+            gb += coef[7 * n + i] * phi[i];
+        }
+        *Ga = ga;
+        *Gb = gb;
+    }
+}
+
+void sq_loop_move_contact(sq_loop *L, double *coef, const double *unit, const double *phi, double s0, double inv_v,
+                          double load, double f22)
+{
+    const int n = L->n;
+    double mu;
+    sq_coefficients_at_phi(L->scheme, n, unit, phi, coef, &L->Ga, &L->Gb);
+    const double w = sq_dot(n, phi, L->V);
+    L->sc[SC_W] = w;
+    L->sc[SC_WPREV] = w;
+    L->sc[SC_U] = sq_dot(n, phi, L->Q);
+    L->sc[SC_F] = sq_force(w, s0, inv_v, load, f22, L->mu0, L->kappa, L->lam, &mu);
+}
+
 double sq_force(double w, double s0, double inv_v, double load, double f22, double mu0,
                 double kappa, double lam, double *mu)
 {

@@ -68,6 +68,20 @@ typedef struct {
 int sq_coefficients(int scheme, int n, const double *m, const double *c, const double *k,
                     const double *phi, double h, double *coef, double *Ga, double *Gb);
 
+/* The same block at another phi, from unit = sq_coefficients(scheme, ..., phi = 1, ...): rows
+ * 0-3 and 10 copied, rows 4-9 the unit rows times phi_i, row 11 phi, and the scheme's Ga, Gb
+ * (newmark: four-lane sq_dot; exponential: the sequential sums of sq_expm.c), so the result is
+ * bit-identical to sq_coefficients at phi (tested) without a matrix exponential per mode. */
+void sq_coefficients_at_phi(int scheme, int n, const double *unit, const double *phi, double *coef, double *Ga,
+                            double *Gb);
+
+/* The contact point moved to where the mode shapes are phi: L's coefficients (coef, the
+ * mutable block L->coef points to) at phi from unit, Ga and Gb, and the scalars that depend
+ * on phi: w = Phi V (w_prev = w: Newton's first guess after the move is the new w), u = Phi Q
+ * and the force at w under the held contact inputs. The modal state Q, V is unchanged. */
+void sq_loop_move_contact(sq_loop *L, double *coef, const double *unit, const double *phi, double s0, double inv_v,
+                          double load, double f22);
+
 /* Advance nsteps at constant contact inputs; returns the steps done (< nsteps on failure,
  * see sc[SC_STATUS]). */
 long long sq_advance(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,

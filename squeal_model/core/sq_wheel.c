@@ -77,7 +77,7 @@ static void drop_run(sq_wheel *w)
     free(w->coef);
     free(w->ring);
     sq_fft_free(&w->fft);
-    w->coef = w->Q = w->V = w->q_ref = w->ring = w->wz = w->wa = w->hann = w->scratch = w->power = NULL;
+    w->coef = w->Q = w->V = w->q_ref = w->unit = w->ring = w->wz = w->wa = w->hann = w->scratch = w->power = NULL;
     w->ready = 0;
 }
 
@@ -264,11 +264,30 @@ int sq_wheel_init(sq_wheel *w, double start_time)
         if (path[0]) rc = sq_base_from_csv_file(&w->base, path, berr, sizeof berr);
         else rc = sq_base_from_arrays(&w->base, w->data->n_modes, w->data->number, w->data->names, w->data->f,
                                       w->data->zeta, w->data->m, w->data->phi, berr, sizeof berr);
+        if (!rc && !path[0] && w->data->n_pos >= 2) {
+            rc = sq_base_set_table(&w->base, w->data->n_pos, w->data->pos, w->data->table, berr, sizeof berr);
+            if (rc) sq_base_free(&w->base);
+        }
         if (rc) {
             char prefix[SQ_STRING_CAPACITY + 32];
             snprintf(prefix, sizeof prefix, "modal_base_file = '%s': ", path);
             problems_from_lines(&P, prefix, berr);
-        } else w->own_base = 1;
+        } else {
+            w->own_base = 1;
+            char msg[1024];
+            const sq_var_info *vi = info(SQ_WHEEL_VR_CONTACT_POSITION);
+            double y = v->contact_position;
+            if (!sq_var_check(vi, y, "input ", msg, sizeof msg)) problem(&P, "%s", msg);
+            else if (!sq_base_check_position(&w->base, y, "input contact_position", msg, sizeof msg))
+                problem(&P, "%s", msg);
+            else if (w->base.n_pos >= 2) {   /* the base at the start position */
+                sq_base_phi_at(&w->base, y, w->base.phi);
+                int any = 0;
+                for (int i = 0; i < w->base.n; ++i) any |= w->base.phi[i] != 0.0;
+                if (!any) problem(&P, "phi is zero for every mode at contact_position = %g m: the contact does not "
+                                  "move the wheel", y);
+            }
+        }
     }
     int kind = 0, nsel = 0, *sel = NULL;
     double eps = 0.0;
@@ -301,7 +320,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
         w->ring_len = (long long)nearbyint(v->monitor_window / ((double)w->block_len * w->dt));
         if (w->ring_len < 8) w->ring_len = 8;
         size_t nl = (size_t)(w->ring_len / 2 + 1);
-        w->coef = malloc(sizeof(double) * ((size_t)n * (SQ_COEF_ROWS + 3)));
+        w->coef = malloc(sizeof(double) * ((size_t)n * (2 * SQ_COEF_ROWS + 3)));
         w->ring = malloc(sizeof(double) * (2 * (size_t)w->ring_len * 3 + 3 * nl));
         if (!w->coef || !w->ring || sq_fft_init(&w->fft, (int)w->ring_len)) problem(&P, "out of memory");
     }
@@ -313,6 +332,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->Q = w->coef + (size_t)n * SQ_COEF_ROWS;
     w->V = w->Q + n;
     w->q_ref = w->V + n;
+    w->unit = w->q_ref + n;
     w->hann = w->ring + 2 * w->ring_len;
     w->scratch = w->hann + w->ring_len;
     w->wz = w->scratch + 3 * w->ring_len;
@@ -326,6 +346,13 @@ int sq_wheel_init(sq_wheel *w, double start_time)
         return sq_wheel_fail_(w, SQ_STATUS_ERROR, "invalid FMU set-up:\n  - the %s coefficients of the modal base at "
                     "time_step = %g s are not finite", v->scheme, v->time_step);
     }
+    if (w->base.n_pos >= 2) {   /* the phi-independent coefficients, for moves of the contact point */
+        double ga, gb;
+        for (int i = 0; i < n; ++i) w->q_ref[i] = 1.0;
+        sq_coefficients(scheme, n, w->base.m, w->base.c, w->base.k, w->q_ref, w->dt, w->unit, &ga, &gb);
+    }
+    w->position = v->contact_position;
+    w->weights_dirty = 0;
     /* quasi-static point and reference of the energy balance */
     w->n_ref = op_load;
     double dmu, mu_st = sq_friction(op_alpha, w->f22_ref / op_load, w->mu0, w->kappa, w->lam, &dmu);
@@ -368,10 +395,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->L.Q = w->Q; w->L.V = w->V; w->L.sc = w->sc;
     w->L.rec_every = 0; w->L.rec_cap = 0; w->L.rec = NULL; w->L.recm = NULL;
     w->L.blk_len = w->block_len; w->L.ring_len = w->ring_len; w->L.ring = w->ring;
-    const char *names[SQ_MAX_MODES];
-    for (int i = 0; i < n; ++i) names[i] = w->base.name[i];
-    double fs = 1.0 / ((double)w->block_len * w->dt);
-    sq_radiation_weights(n, names, w->base.f, w->base.zeta, w->base.m, w->base.phi, (int)w->ring_len, fs, w->wz, w->wa);
+    sq_wheel_radiation_weights_(w);
     sq_hann((int)w->ring_len, w->hann);
     w->last_in[0] = alpha; w->last_in[1] = speed; w->last_in[2] = load;
     w->checked_in[0] = w->checked_in[1] = w->checked_in[2] = NAN;

@@ -1,6 +1,6 @@
 /* CurveSquealWheel: the co-simulation model of one wheel (what every FMU and cosim.py run).
  *
- * Inputs alpha(t) [rad], V_x(t) [m/s], N(t) [N] are held over each communication step
+ * Inputs alpha(t) [rad], V_x(t) [m/s], N(t) [N] and the contact position y(t) [m] are held over each communication step
  * [t_k, t_k + H] (sample and hold; the force at t_k follows the new inputs). H must be a
  * positive integer multiple n of the internal step dt: a step runs n steps of the chosen scheme
  * (sq_step.h) on the absolute equations
@@ -19,6 +19,13 @@
  * point; squeal_frequency (0 when quiet), sound power L_W and L_WA (0 until the window is
  * full) and the energy-balance residual |dE - (W - D)| / max(|W|, |D|, |dE|, 1e-10 E_st)
  * refreshed at the first communication point at or after each monitor_update_interval.
+ *
+ * Contact position (sq_base.h): Phi = Phi(y) of the base's phi@Y table (a base without one:
+ * y = 0 only). At set-up the base is taken at the start y; when y changes at a communication
+ * point the step's coefficients, w = Phi V, u = Phi Q and the force follow (sq_loop_move_contact;
+ * Q, V unchanged), the energy reference Q_ref = Phi F_ref / K follows with E0 shifted by the
+ * jump of E, so the power balance holds across the move; the sound-power line weights follow
+ * at the next monitor update. A y outside the table is fmi2Discard naming the range.
  *
  * Edge cases (a warning when entered, never NaN): |V_x| < min_speed regularizes the creepage,
  * V_x < 0 reverses the slip, N <= 0 is wheel lift (F = 0).
@@ -49,6 +56,8 @@ typedef struct {
     int n_cases;
     const sq_case *cases;
     const char *base_label;
+    int n_pos;                     /* phi table of the built-in base: 0 for none */
+    const double *pos, *table;     /* [m]; n_modes x n_pos */
 } sq_wheel_data;
 
 typedef struct sq_wheel sq_wheel;

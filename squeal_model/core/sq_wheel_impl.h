@@ -21,7 +21,9 @@ struct sq_wheel {
     /* run */
     sq_base base;
     int own_base;
-    double *coef, *Q, *V, *q_ref, *ring, *wz, *wa, *hann, *scratch, *power;
+    double *coef, *Q, *V, *q_ref, *unit, *ring, *wz, *wa, *hann, *scratch, *power;
+    double position;        /* contact position phi is at [m] */
+    int weights_dirty;      /* phi moved since the sound-power weights were computed */
     double sc[SC_LEN];
     sq_loop L;
     sq_fft fft;
@@ -44,6 +46,8 @@ int sq_wheel_fail_(sq_wheel *w, int status, const char *fmt, ...);
 void sq_wheel_check_inputs_(const sq_wheel *w, double alpha, double speed, double load, void *problems, char *joined,
                   size_t jlen);
 double sq_wheel_energy_(const sq_wheel *w);
+int sq_wheel_move_contact_(sq_wheel *w, double y);
+void sq_wheel_radiation_weights_(sq_wheel *w);
 void sq_wheel_set_outputs_(sq_wheel *w);
 
 #endif

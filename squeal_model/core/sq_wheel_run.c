@@ -36,6 +36,32 @@ static double energy_residual(const sq_wheel *w)
     return fabs(dE - (W - D)) / scale;
 }
 
+void sq_wheel_radiation_weights_(sq_wheel *w)
+{
+    const char *names[SQ_MAX_MODES];
+    int n = w->base.n;
+    for (int i = 0; i < n; ++i) names[i] = w->base.name[i];
+    double fs = 1.0 / ((double)w->block_len * w->dt);
+    sq_radiation_weights(n, names, w->base.f, w->base.zeta, w->base.m, w->base.phi, (int)w->ring_len, fs, w->wz, w->wa);
+    w->weights_dirty = 0;
+}
+
+/* Move the contact point to y (checked by the caller): phi, the step (sq_loop_move_contact), the
+ * energy reference with E0 shifted by the jump of E; the sound-power weights at the next update. */
+int sq_wheel_move_contact_(sq_wheel *w, double y)
+{
+    int n = w->base.n;
+    if (sq_base_phi_at(&w->base, y, w->base.phi)) return -1;
+    double e_old = sq_wheel_energy_(w);
+    for (int i = 0; i < n; ++i) w->q_ref[i] = w->base.phi[i] * w->f_ref / w->base.k[i];
+    w->u_ref = sq_dot(n, w->base.phi, w->q_ref);
+    w->energy0 += sq_wheel_energy_(w) - e_old;
+    sq_loop_move_contact(&w->L, w->coef, w->unit, w->base.phi, w->s0, w->inv_v, w->n_eff, w->f22);
+    w->position = y;
+    w->weights_dirty = 1;
+    return 0;
+}
+
 static void update_monitor(sq_wheel *w)
 {
     sq_wheel_vars *v = &w->v;
@@ -64,6 +90,7 @@ static void update_monitor(sq_wheel *w)
     double fs = 1.0 / ((double)w->block_len * w->dt);
     v->squeal_frequency = v->squeal_active ? sq_peak_frequency(w->power, nl, fs / len, 50.0) : 0.0;
     if (full) {
+        if (w->weights_dirty) sq_wheel_radiation_weights_(w);
         double sz = 0.0, sa = 0.0;
         for (int k = 0; k < nl; ++k) { sz += w->wz[k] * w->power[k]; sa += w->wa[k] * w->power[k]; }
         v->sound_power_level = sz > 0.0 ? fmax(10.0 * log10(sz), 0.0) : 0.0;
@@ -137,6 +164,14 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
         w->sc[SC_F] = sq_force(w->sc[SC_W], w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &mu);
         w->last_in[0] = alpha; w->last_in[1] = speed; w->last_in[2] = load;
     }
+    double y = v->contact_position;
+    if (!(y == w->position)) {   /* the contact point moved (held over the step like the other inputs) */
+        char msg[1024];
+        if (!sq_var_check(&SQ_WHEEL_VARS[SQ_WHEEL_VR_CONTACT_POSITION], y, "input ", msg, sizeof msg)
+            || !sq_base_check_position(&w->base, y, "input contact_position", msg, sizeof msg))
+            return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "at t = %.9g s: %s", t, msg);
+        sq_wheel_move_contact_(w, y);
+    }
     double t_model = sq_wheel_time(w);
     if (fabs(t - t_model) > 0.5 * w->dt) {
         char a[40], b[40];
@@ -161,7 +196,7 @@ typedef struct {
     double sc[SC_LEN];
     double outputs[11];
     double last_in[3], checked_in[3];
-    double next_update, energy0, h_comm;
+    double next_update, energy0, h_comm, position;
     long long n_comm;
     int lifted, slow, squeal_active, failed;
 } scalars_t;
@@ -201,6 +236,7 @@ int sq_wheel_serialize(sq_wheel *w, unsigned char *buf, size_t size)
     memcpy(s.last_in, w->last_in, sizeof s.last_in);
     memcpy(s.checked_in, w->checked_in, sizeof s.checked_in);
     s.next_update = w->next_update; s.energy0 = w->energy0; s.h_comm = w->h_comm; s.n_comm = w->n_comm;
+    s.position = w->position;
     s.lifted = w->lifted; s.slow = w->slow; s.squeal_active = w->v.squeal_active; s.failed = w->failed;
     memcpy(p, &s, sizeof s); p += sizeof s;
     size_t n = (size_t)w->base.n, r = (size_t)w->ring_len;
@@ -228,6 +264,15 @@ int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size)
     const unsigned char *p = buf + sizeof(sq_state_header);
     scalars_t s;
     memcpy(&s, p, sizeof s); p += sizeof s;
+    if (!(s.position == w->position)) {   /* the saved contact point: checked before anything is restored */
+        char msg[1024];
+        if (!sq_base_check_position(&w->base, s.position, "the saved state's contact_position", msg, sizeof msg)) {
+            sq_wheel_say_(w, SQ_LOG_ERROR, "%s", msg);
+            return SQ_STATUS_ERROR;
+        }
+        sq_wheel_move_contact_(w, s.position);
+    }
+    w->v.contact_position = s.position;
     memcpy(w->sc, s.sc, sizeof s.sc);
     for (int k = 0; k < 10; ++k) *outputs_of(&w->v, k) = s.outputs[k];
     memcpy(w->last_in, s.last_in, sizeof s.last_in);

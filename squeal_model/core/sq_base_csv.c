@@ -1,0 +1,322 @@
+/* The modal-base CSV reader, the one implementation (the library's ModalBase.from_csv calls it
+ * through the kernel; the FMU's modal_base_file reads with it). Format and checks in sq_base.h:
+ *
+ *     mode,name,frequency_hz,damping_ratio,modal_mass_kg,phi[,phi@Y_1,...,phi@Y_k]
+ *
+ * one row per mode; phi@Y columns (k >= 2, Y in m, strictly increasing from left to right)
+ * give phi at lateral contact position Y. Problems name the file, the row (data rows counted
+ * from the header, "row N") or the file line ("line L") and the column.
+ */
+#include "sq_base.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "sq_var.h"
+
+#define add sq_base_problem_
+#define MAX_FIELDS (SQ_MAX_POSITIONS + 64)
+#define EXPECTED "mode,name,frequency_hz,damping_ratio,modal_mass_kg,phi"
+
+static const char *COLUMNS[6] = {"mode", "name", "frequency_hz", "damping_ratio", "modal_mass_kg", "phi"};
+
+static int utf8_valid(const unsigned char *s, size_t n)
+{
+    size_t i = 0;
+    while (i < n) {
+        unsigned char c = s[i];
+        int extra = c < 0x80 ? 0 : (c >> 5) == 6 ? 1 : (c >> 4) == 14 ? 2 : (c >> 3) == 30 ? 3 : -1;
+        if (extra < 0 || i + (size_t)extra >= n + (extra ? 0 : 1)) return 0;
+        for (int k = 1; k <= extra; ++k) if ((s[i + k] & 0xC0) != 0x80) return 0;
+        i += (size_t)extra + 1;
+    }
+    return 1;
+}
+
+static char *strip(char *s)
+{
+    while (*s && isspace((unsigned char)*s)) ++s;
+    char *e = s + strlen(s);
+    while (e > s && isspace((unsigned char)e[-1])) *--e = 0;
+    return s;
+}
+
+/* Split a CSV line into at most maxf fields (double quotes allowed, "" inside quotes). */
+static int split(char *line, char **fields, int maxf)
+{
+    int nf = 0;
+    char *p = line;
+    for (;;) {
+        char *out = p, *start = p;
+        if (nf < maxf) fields[nf] = start;
+        int quoted = 0;
+        while (*p && (quoted || *p != ',')) {
+            if (*p == '"') {
+                if (quoted && p[1] == '"') { *out++ = '"'; p += 2; continue; }
+                quoted = !quoted; ++p; continue;
+            }
+            *out++ = *p++;
+        }
+        int end = *p == 0;
+        *out = 0;
+        ++nf;
+        if (end) break;
+        ++p;
+    }
+    return nf;
+}
+
+static int parse_number(const char *cell, double *out)
+{
+    if (!*cell) return -1;
+    for (const char *c = cell; *c; ++c) if (*c == 'x' || *c == 'X') return -1;
+    char *end;
+    errno = 0;
+    double v = strtod(cell, &end);
+    if (*end) return -1;
+    *out = v;
+    return 0;
+}
+
+typedef struct { int number; char name[SQ_NAME_LEN]; double f, z, m, phi; int order; } row_t;
+
+static int cmp_rows(const void *a, const void *b)
+{
+    const row_t *x = a, *y = b;
+    if (x->f < y->f) return -1;
+    if (x->f > y->f) return 1;
+    if (isnan(x->f) != isnan(y->f)) return isnan(x->f) ? 1 : -1;
+    return x->order - y->order;
+}
+
+/* A header cell "phi@Y": 1 and *y when Y is a finite number, 0 when the cell is not of that
+ * form, -1 when it is but Y is not a finite number. */
+static int table_header(const char *h, double *y)
+{
+    if (strncmp(h, "phi@", 4) != 0) return 0;
+    double v;
+    if (parse_number(h + 4, &v) || !isfinite(v)) return -1;
+    *y = v;
+    return 1;
+}
+
+static void parse_header(char **fields, int nh, int *col, int *tcol, double *tpos, int *ntab, const char *source,
+                         int line, char *err, size_t errlen, int *count)
+{
+    char missing[256] = "", extra[512] = "";
+    char v[40], u[40];
+    *ntab = 0;
+    for (int i = 0; i < nh && i < MAX_FIELDS; ++i) {
+        char *h = strip(fields[i]);
+        int known = 0;
+        for (int c = 0; c < 6; ++c)
+            if (strcmp(h, COLUMNS[c]) == 0) { if (col[c] < 0) col[c] = i; known = 1; }
+        double y = 0.0;
+        int t = known ? 0 : table_header(h, &y);
+        if (t < 0) {
+            add(err, errlen, count, "%s line %d, column %d '%.60s': '%.60s' is not a lateral contact position in m "
+                "(expected phi@Y with Y a finite number, e.g. phi@-0.02)", source, line, i + 1, h, h + 4);
+            known = 1;
+        } else if (t > 0) {
+            known = 1;
+            if (*ntab >= SQ_MAX_POSITIONS) {
+                add(err, errlen, count, "%s line %d: more than %d phi@Y columns; at most %d allowed", source, line,
+                    SQ_MAX_POSITIONS, SQ_MAX_POSITIONS);
+                break;
+            }
+            if (*ntab && !(y > tpos[*ntab - 1])) {
+                sq_format_double(y, v, sizeof v);
+                sq_format_double(tpos[*ntab - 1], u, sizeof u);
+                add(err, errlen, count, "%s line %d, column %d '%.60s': position %s m is not greater than the previous "
+                    "column's %s m; the phi@Y columns must be in strictly increasing Y", source, line, i + 1, h, v, u);
+            }
+            tcol[*ntab] = i;
+            tpos[(*ntab)++] = y;
+        }
+        if (!known && strlen(extra) + strlen(h) + 3 < sizeof extra)
+            snprintf(extra + strlen(extra), sizeof extra - strlen(extra), "%s%s", extra[0] ? ", " : "", h);
+    }
+    for (int c = 0; c < 6; ++c)
+        if (col[c] < 0)
+            snprintf(missing + strlen(missing), sizeof missing - strlen(missing), "%s%s", missing[0] ? ", " : "",
+                     COLUMNS[c]);
+    if (missing[0]) add(err, errlen, count, "%s: missing column(s) %s; expected " EXPECTED, source, missing);
+    if (extra[0])
+        add(err, errlen, count, "%s: unknown column(s) %s; expected " EXPECTED " and optional phi@Y columns", source,
+            extra);
+    if (*ntab == 1)
+        add(err, errlen, count, "%s line %d: one phi@Y column (%s); a phi table needs at least two positions", source,
+            line, strip(fields[tcol[0]]));
+}
+
+int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *source, char *err, size_t errlen)
+{
+    int count = 0;
+    memset(b, 0, sizeof *b);
+    char *buf = malloc(len + 1);
+    row_t *rows = malloc(sizeof(row_t) * (SQ_MAX_MODES + 1));
+    char **fields = malloc(sizeof(char *) * MAX_FIELDS);
+    int *tcol = malloc(sizeof(int) * SQ_MAX_POSITIONS);
+    double *tpos = malloc(sizeof(double) * SQ_MAX_POSITIONS), *tab = NULL;
+    if (!buf || !rows || !fields || !tcol || !tpos) {
+        free(buf); free(rows); free(fields); free(tcol); free(tpos);
+        add(err, errlen, &count, "%s: out of memory", source);
+        return -1;
+    }
+    memcpy(buf, text, len);
+    buf[len] = 0;
+    char *p = buf;
+    if ((unsigned char)p[0] == 0xEF && (unsigned char)p[1] == 0xBB && (unsigned char)p[2] == 0xBF) p += 3;
+    int col[6] = {-1, -1, -1, -1, -1, -1}, nh = 0, have_header = 0, nrows = 0, lineno = 1, too_many = 0;
+    int fileline = 0, ntab = 0;
+    while (p && *p) {
+        char *nl = strpbrk(p, "\r\n");
+        char *next = NULL;
+        if (nl) { next = nl + 1; if (*nl == '\r' && *next == '\n') ++next; *nl = 0; }
+        char *line = strip(p);
+        p = next;
+        ++fileline;
+        if (!*line || *line == '#') continue;
+        if (!have_header) {
+            have_header = 1;
+            nh = split(line, fields, MAX_FIELDS);
+            parse_header(fields, nh, col, tcol, tpos, &ntab, source, fileline, err, errlen, &count);
+            if (count) break;
+            if (ntab) {
+                tab = malloc(sizeof(double) * (size_t)ntab * (SQ_MAX_MODES + 1));
+                if (!tab) { add(err, errlen, &count, "%s: out of memory", source); break; }
+            }
+            continue;
+        }
+        ++lineno;
+        if (nrows >= SQ_MAX_MODES) { too_many = 1; break; }
+        int nf = split(line, fields, MAX_FIELDS);
+        if (nf != nh) {
+            add(err, errlen, &count, "%s row %d: %d fields, expected %d", source, lineno, nf, nh);
+            continue;
+        }
+        row_t *r = &rows[nrows];
+        r->order = nrows;
+        double vals[6] = {0};
+        for (int c = 0; c < 6; ++c) {
+            char *cell = strip(fields[col[c]]);
+            if (c == 1) { snprintf(r->name, SQ_NAME_LEN, "%s", cell); continue; }
+            double v;
+            if (parse_number(cell, &v) || (c == 0 && (v != floor(v) || !isfinite(v) || fabs(v) > 2e9))) {
+                add(err, errlen, &count, "%s row %d: %s = '%.60s' is not %s", source, lineno, COLUMNS[c], cell,
+                    c == 0 ? "an integer" : "a number");
+                v = c == 0 ? 0.0 : NAN;
+            }
+            vals[c] = v;
+        }
+        for (int j = 0; j < ntab; ++j) {
+            char *cell = strip(fields[tcol[j]]);
+            double v = NAN;
+            const char *hdr = "phi@";
+            char y[40];
+            sq_format_double(tpos[j], y, sizeof y);
+            if (!*cell)
+                add(err, errlen, &count, "%s line %d (row %d), column %d '%s%s': missing value; every phi@Y column "
+                    "needs a value for every mode", source, fileline, lineno, tcol[j] + 1, hdr, y);
+            else if (parse_number(cell, &v))
+                add(err, errlen, &count, "%s line %d (row %d), column %d '%s%s': '%.60s' is not a number", source,
+                    fileline, lineno, tcol[j] + 1, hdr, y, cell);
+            else if (!(isfinite(v) && fabs(v) <= 1e3))
+                add(err, errlen, &count, "%s line %d (row %d), column %d '%s%s': %.60s is outside the allowed range "
+                    "[-1e3, 1e3]", source, fileline, lineno, tcol[j] + 1, hdr, y, cell);
+            tab[(size_t)nrows * ntab + j] = v;
+        }
+        r->number = (int)vals[0];
+        r->f = vals[2]; r->z = vals[3]; r->m = vals[4]; r->phi = vals[5];
+        if (!r->name[0]) snprintf(r->name, SQ_NAME_LEN, "mode%d", r->number);
+        ++nrows;
+    }
+    free(buf); free(fields); free(tcol);
+    if (too_many) {
+        free(rows); free(tab); free(tpos);
+        err[0] = 0; count = 0;
+        add(err, errlen, &count, "%s: more than %d modes; at most %d allowed", source, SQ_MAX_MODES, SQ_MAX_MODES);
+        return -1;
+    }
+    if (!have_header) {
+        add(err, errlen, &count, "%s: no header and no data rows; expected columns " EXPECTED, source);
+    } else if (!count && !nrows) {
+        add(err, errlen, &count, "%s: the file has a header but no modes", source);
+    }
+    if (count) { free(rows); free(tab); free(tpos); return -1; }
+    qsort(rows, (size_t)nrows, sizeof(row_t), cmp_rows);
+    double *stab = ntab ? malloc(sizeof(double) * (size_t)ntab * (size_t)nrows) : NULL;
+    if ((ntab && !stab) || sq_base_alloc(b, nrows)) {
+        free(rows); free(tab); free(tpos); free(stab);
+        add(err, errlen, &count, "%s: out of memory", source);
+        return -1;
+    }
+    for (int i = 0; i < nrows; ++i) {
+        b->number[i] = rows[i].number;
+        memcpy(b->name[i], rows[i].name, SQ_NAME_LEN);
+        b->f[i] = rows[i].f; b->zeta[i] = rows[i].z; b->m[i] = rows[i].m; b->phi[i] = rows[i].phi;
+        for (int j = 0; j < ntab; ++j) stab[(size_t)i * ntab + j] = tab[(size_t)rows[i].order * ntab + j];
+    }
+    free(rows); free(tab);
+    int rc = sq_base_finish_(b, err, errlen);
+    if (!rc && ntab) {
+        rc = sq_base_set_table(b, ntab, tpos, stab, err, errlen);
+        if (rc) sq_base_free(b);
+    }
+    free(stab); free(tpos);
+    return rc;
+}
+
+int sq_base_from_csv_file(sq_base *b, const char *path, char *err, size_t errlen)
+{
+    int count = 0;
+    struct stat st;
+    memset(b, 0, sizeof *b);
+    if (stat(path, &st) != 0) {
+        add(err, errlen, &count, "modal base file '%s' does not exist", path);
+        return -1;
+    }
+    if (S_ISDIR(st.st_mode)) {
+        add(err, errlen, &count, "modal base file '%s' is a directory, not a CSV file", path);
+        return -1;
+    }
+    if ((long long)st.st_size > SQ_MAX_FILE_BYTES) {
+        add(err, errlen, &count, "modal base file '%s' has %lld bytes; at most %d (about %d modes) are allowed",
+            path, (long long)st.st_size, SQ_MAX_FILE_BYTES, SQ_MAX_MODES);
+        return -1;
+    }
+    FILE *fh = fopen(path, "rb");
+    if (!fh) {
+        add(err, errlen, &count, "modal base file '%s' cannot be read: %s", path, strerror(errno));
+        return -1;
+    }
+    size_t cap = (size_t)st.st_size + 1, n = 0;
+    unsigned char *raw = malloc(cap);
+    if (!raw) { fclose(fh); add(err, errlen, &count, "modal base file '%s': out of memory", path); return -1; }
+    n = fread(raw, 1, cap, fh);
+    fclose(fh);
+    if (n > (size_t)SQ_MAX_FILE_BYTES) {
+        free(raw);
+        add(err, errlen, &count, "modal base file '%s' is larger than %d bytes", path, SQ_MAX_FILE_BYTES);
+        return -1;
+    }
+    if (memchr(raw, 0, n)) {
+        free(raw);
+        add(err, errlen, &count, "modal base file '%s' is binary, not a CSV text file", path);
+        return -1;
+    }
+    if (!utf8_valid(raw, n)) {
+        free(raw);
+        add(err, errlen, &count, "modal base file '%s' is not UTF-8 text", path);
+        return -1;
+    }
+    int rc = sq_base_from_csv_text(b, (const char *)raw, n, path, err, errlen);
+    free(raw);
+    return rc;
+}
+
