@@ -37,6 +37,7 @@ def wheel_data(base: ModalBase | None = None) -> dict:
     b = default_base() if base is None else base
     return {"numbers": np.asarray(b.numbers, dtype=np.intc), "names": list(b.names),
             "f": b.frequency_hz, "zeta": b.damping_ratio, "m": b.modal_mass, "phi": b.phi,
+            "pos": b.phi_table_positions, "table": b.phi_table,
             "kalker": kalker_table(), "cases": case_table()}
 
 
@@ -47,7 +48,7 @@ class CoSimModel:
     def __init__(self, base: ModalBase | None = None):
         d = wheel_data(base)
         self._w = _kernel.Wheel(d["numbers"], d["names"], d["f"], d["zeta"], d["m"], d["phi"], d["kalker"],
-                                d["cases"])
+                                d["cases"], pos=d["pos"], table=d["table"])
         self._seen = 0
 
     # -- variables ------------------------------------------------------------------------
@@ -90,9 +91,13 @@ class CoSimModel:
         if self._w.init(float(start_time)) != 0:
             raise CoSimError(self._w.last_error)
 
-    def do_step(self, current_time: float, step_size: float, alpha: float, speed: float, load: float) -> None:
-        """Advance one communication step; raises CoSimError with the core's message."""
+    def do_step(self, current_time: float, step_size: float, alpha: float, speed: float, load: float,
+                contact_position: float | None = None) -> None:
+        """Advance one communication step (inputs held over it; ``contact_position`` [m]: None keeps
+        the last); raises CoSimError with the core's message."""
         self._w.set_inputs(alpha, speed, load)
+        if contact_position is not None:
+            self._w.set("contact_position", float(contact_position))
         if self._w.step(current_time, step_size) != 0:
             raise CoSimError(self._w.last_error)
 

@@ -61,17 +61,23 @@ def step_coefficients(base: ModalBase, dt: float, scheme: str = "newmark"):
 
 
 class Stepper:
-    """Time stepper around the compiled kernel; the FMU and :func:`simulate` share it.
+    """Time stepper around the compiled kernel (the step loop every FMU runs).
 
     ``base``: modal base; ``params``: model parameters (the operating point there is the
-    reference for f22 and the energy diagnostic); ``dt``: internal step [s];
+    reference for f22 and the energy diagnostic; ``params.contact.contact_position`` [m] the
+    start contact position unless ``contact_position`` is given); ``dt``: internal step [s];
     ``v_min``: speed below which the creepage is regularized [m/s]; ``scheme``: "newmark" or
-    "exponential".
+    "exponential". ``self.base`` is the base at the contact position; with a phi table,
+    :meth:`move_contact` moves the contact point between steps.
     """
 
     def __init__(self, base: ModalBase, params: ModelParameters, dt: float, v_min: float = 0.1,
-                 scheme: str = "newmark"):
+                 scheme: str = "newmark", contact_position: float | None = None):
         params.validate()
+        y0 = params.contact.contact_position if contact_position is None else contact_position
+        self.table_base = base if base.has_phi_table else None
+        self.contact_position = float(y0)
+        base = base.at_contact_position(y0)
         p = []
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= 1e-4):
             p.append(f"dt = {dt!r} s is outside the allowed range (0, 0.0001] s")
@@ -96,6 +102,36 @@ class Stepper:
         self.q_ref, self.u_ref, self.f_ref, _ = static_equilibrium(base, params)
         self._last_inputs = None
         self._scal = None
+        self._unit = None
+        self._held = None         # the inputs (alpha, speed, load) last stepped with
+        self.energy_shift = 0.0   # sum of the jumps of energy() at contact moves [J]
+
+    # -- the contact position ----------------------------------------------------------
+    def move_contact(self, y: float) -> None:
+        """Move the contact point to lateral position y [m] (the base's phi@Y table): the step's
+        coefficients, the contact velocity and force follow (``sq_loop_move_contact``, the FMU's
+        code), Q and V stay; the energy reference Q_ref = Phi F_ref / K follows and its jump is
+        kept in ``energy_shift``. ValidationError naming the table's range when y is outside."""
+        if float(y) == self.contact_position:
+            return
+        src = self.table_base if self.table_base is not None else self.base
+        phi = src.phi_at(y)
+        if self._unit is None:
+            self._unit = _kernel.coefficients(self.scheme, np.ascontiguousarray(self.base.modal_mass),
+                                              np.ascontiguousarray(self.base.damping),
+                                              np.ascontiguousarray(self.base.stiffness), np.ones(self.n), self.dt)[0]
+        e_old = self.energy()
+        self.base = ModalBase(numbers=self.base.numbers, names=self.base.names, frequency_hz=self.base.frequency_hz,
+                              damping_ratio=self.base.damping_ratio, modal_mass=self.base.modal_mass, phi=phi,
+                              description=self.base.description)
+        self.q_ref = self.base.phi * self.f_ref / self.base.stiffness
+        self.u_ref = float(_kernel.dot(np.ascontiguousarray(self.base.phi), self.q_ref))
+        self.energy_shift += self.energy() - e_old
+        if self._held is None:
+            raise ValidationError(["move_contact needs a state: call reset() first"], "stepper")
+        self._k.move_contact(self._unit, np.ascontiguousarray(phi), *self.contact_inputs(*self._held))
+        self.Ga, self.Gb = self._k.gains
+        self.contact_position = float(y)
 
     # -- inputs --------------------------------------------------------------------------
     def contact_inputs(self, alpha: float, speed: float, load: float):
@@ -123,6 +159,7 @@ class Stepper:
         self.V[:] = V0
         self.sc[:] = 0.0
         self._last_inputs = None
+        self._held = (alpha, speed, load)
         self._k.reset(*self.contact_inputs(alpha, speed, load), np.ascontiguousarray(self.base.damping))
 
     def get_state(self) -> np.ndarray:
@@ -143,6 +180,7 @@ class Stepper:
     def advance(self, nsteps: int, alpha: float, speed: float, load: float) -> int:
         """Advance ``nsteps`` internal steps at constant inputs; returns the steps done."""
         changed = self._last_inputs != (alpha, speed, load)
+        self._held = (alpha, speed, load)
         s0, inv_v, n_eff, f22 = self.contact_inputs(alpha, speed, load)
         if changed:  # the force at t_n follows the new inputs (sample and hold)
             self._k.resample_force(s0, inv_v, n_eff, f22)
@@ -245,10 +283,47 @@ class SimulationResult:
         return axes
 
 
+def _schedule(contact_position, params: ModelParameters, settings: IntegrationSettings):
+    """[(first step, y [m]), ...] of a contact position: None (``params``'), a number, or
+    (times [s], positions [m]) held from each time on (times[0] = 0, increasing, on the dt grid)."""
+    if contact_position is None:
+        return [(0, float(params.contact.contact_position))]
+    if np.ndim(contact_position) == 0:
+        return [(0, float(contact_position))]
+    try:
+        times, ys = (np.asarray(a, dtype=float) for a in contact_position)
+    except (TypeError, ValueError):
+        raise ValidationError([f"contact_position = {contact_position!r}: expected a number [m] or a pair "
+                               "(times [s], positions [m])"], "contact position") from None
+    p = []
+    if times.ndim != 1 or times.shape != ys.shape or len(times) == 0:
+        p.append(f"contact_position: times {times.shape} and positions {ys.shape} must be 1-D of one length >= 1")
+    elif not (np.all(np.isfinite(times)) and np.all(np.isfinite(ys))):
+        p.append("contact_position: times and positions must be finite")
+    else:
+        steps = np.rint(times / settings.dt)
+        if times[0] != 0.0:
+            p.append(f"contact_position: times[0] = {times[0]!r} s; the schedule must start at 0 s")
+        if np.any(np.abs(steps * settings.dt - times) > 1e-6 * settings.dt):
+            p.append(f"contact_position: every time must be a multiple of dt = {settings.dt!r} s")
+        if np.any(np.diff(steps) <= 0):
+            p.append("contact_position: times must be strictly increasing")
+    if p:
+        raise ValidationError(p, "contact position")
+    return [(int(k), float(y)) for k, y in zip(steps, ys)]
+
+
 def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
              params: ModelParameters = ModelParameters(),
-             settings: IntegrationSettings = IntegrationSettings()) -> SimulationResult:
-    """Integrate one run at constant inputs from the quasi-static point plus ``ic``."""
+             settings: IntegrationSettings = IntegrationSettings(), contact_position=None) -> SimulationResult:
+    """Integrate one run at constant operating inputs from the quasi-static point plus ``ic``.
+
+    ``contact_position`` [m]: None (``params.contact.contact_position``), a number, or a
+    schedule (times [s], positions [m]): the contact point moves to positions[k] at times[k]
+    and stays until the next (sample and hold, as an FMU input held over a communication
+    step; times on the dt grid, times[0] = 0). Positions other than 0 need a base with a phi
+    table. ``u`` is then relative to the quasi-static displacement at the current position.
+    """
     base = default_base() if base is None else base
     problems = params.problems() + settings.problems()
     if isinstance(ic, str):
@@ -256,8 +331,12 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
     problems += ic.problems()
     if problems:
         raise ValidationError(problems)
+    sched = _schedule(contact_position, params, settings)
+    for _, y in sched:
+        base.phi_at(y)   # every position in range, before the run
     op = params.operating
-    st = Stepper(base, params, settings.dt, scheme=settings.scheme)
+    st = Stepper(base, params, settings.dt, scheme=settings.scheme, contact_position=sched[0][1])
+    base = st.base
     q0, v0 = initial_state(ic, base, params)
     st.reset(st.q_ref + q0, v0, op.angle_of_attack, op.speed, op.normal_load)
     n_steps, every = settings.n_steps, settings.record_every
@@ -267,16 +346,27 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
     st._k.set_recording(every, rec, recm)
     e0 = st.energy()
     u0, f0, w0 = st.contact_displacement, st.contact_force, st.contact_velocity
+    u_ref0 = st.u_ref
+    u_refs = np.full(cap, st.u_ref)
     t0 = time.perf_counter()
-    done = st.advance(n_steps, op.angle_of_attack, op.speed, op.normal_load)
+    bounds = [k for k, _ in sched[1:] if k < n_steps] + [n_steps]
+    done = 0
+    for j, end in enumerate(bounds):
+        if j:
+            st.move_contact(sched[j][1])
+            u_refs[done // every:] = st.u_ref
+        seg = st.advance(end - done, op.angle_of_attack, op.speed, op.normal_load)
+        done += seg
+        if done < end:
+            break
     seconds = time.perf_counter() - t0
     nrec = int(st.sc[SC["rec_idx"]])
     t = np.arange(nrec + 1) * (every * settings.dt)
-    u = np.concatenate([[u0], rec[0, :nrec]]) - st.u_ref
+    u = np.concatenate([[u0 - u_ref0], rec[0, :nrec] - u_refs[:nrec]])
     ud = np.concatenate([[w0], rec[1, :nrec]])
     F = np.concatenate([[f0], rec[2, :nrec]])
     mv = None if recm is None else np.vstack([v0, recm[:nrec]])
-    dE = st.energy() - e0
+    dE = st.energy() - e0 - st.energy_shift
     W, D = st.sc[SC["work_trap"]], st.sc[SC["diss_trap"]]
     Wc, Dc = st.sc[SC["work_cons"]], st.sc[SC["diss_cons"]]
     floor = st.round_off_energy()

@@ -95,16 +95,17 @@ class ContactParameters(_Validated):
     rail_radius:           rail transverse (head) radius R_r [m] (0.01, 10]
     youngs_modulus:        Young's modulus E of wheel and rail [Pa] (1e9, 1e12]
     poisson_ratio:         Poisson's ratio nu [-] [0, 0.5]
-    contact_offset:        lateral offset of the contact point Delta y_c [m]; documented
-                           only: the default base is given at the contact point [-0.1, 0.1]
-    contact_angle:         contact plane angle beta_c [rad]; documented only [-0.5, 0.5]
+    contact_position:      lateral contact position y on the tread [m] from the nominal
+                           rolling circle, positive towards the flange [-1, 1]; phi is the modal
+                           base's phi@Y table interpolated at y (a base without a table: y = 0
+                           only). The contact angle is a property of the base (the direction its
+                           phi was taken in; ``# contact_angle_rad:`` in the CSV).
     """
     wheel_radius: float = 0.43
     rail_radius: float = 0.3
     youngs_modulus: float = 210e9
     poisson_ratio: float = 0.3
-    contact_offset: float = 0.015
-    contact_angle: float = -0.0145
+    contact_position: float = 0.0
 
     @property
     def shear_modulus(self) -> float:
@@ -117,8 +118,7 @@ class ContactParameters(_Validated):
         check_range(p, prefix + "rail_radius", self.rail_radius, 0.01, 10.0, lo_open=True, unit="m")
         check_range(p, prefix + "youngs_modulus", self.youngs_modulus, 1e9, 1e12, lo_open=True, unit="Pa")
         check_range(p, prefix + "poisson_ratio", self.poisson_ratio, 0.0, 0.5)
-        check_range(p, prefix + "contact_offset", self.contact_offset, -0.1, 0.1, unit="m")
-        check_range(p, prefix + "contact_angle", self.contact_angle, -0.5, 0.5, unit="rad")
+        check_range(p, prefix + "contact_position", self.contact_position, -1.0, 1.0, unit="m")
         return p
 
 

@@ -208,11 +208,13 @@ def _eig_stats(base: ModalBase, g: np.ndarray):
 
 
 def squeal_map(base: ModalBase, params: ModelParameters = ModelParameters(), x=None, y=None,
-               x_name: str = "angle_of_attack", y_name: str = "speed") -> SquealMap:
+               x_name: str = "angle_of_attack", y_name: str = "speed",
+               contact_position: float | None = None) -> SquealMap:
     """Stability of ``base`` on the grid ``x`` (of ``x_name``) by ``y`` (of ``y_name``).
 
     Defaults: alpha 0.5..30 mrad (50 points) by V_x 1..30 m/s (50 points). The parameters
-    not swept keep their values in ``params``.
+    not swept keep their values in ``params``; phi is the base's at the lateral contact
+    position ``contact_position`` [m] (default ``params.contact.contact_position``).
     """
     t0 = time.perf_counter()
     x_name, y_name = _axis_name(x_name), _axis_name(y_name)
@@ -229,6 +231,8 @@ def squeal_map(base: ModalBase, params: ModelParameters = ModelParameters(), x=N
     if p:
         raise ValidationError(p, "map")
     params.validate()
+    base = base.at_contact_position(params.contact.contact_position if contact_position is None
+                                    else contact_position)
     problems = []
     for nm, arr in ((x_name, x), (y_name, y)):
         for v in arr:  # every axis value goes through the parameters' own range check

@@ -121,11 +121,16 @@ def linearized_damping(base: ModalBase, params: ModelParameters):
     return c_lin, mu_st, dmu
 
 
-def stability(base: ModalBase, params: ModelParameters = ModelParameters()) -> StabilityResult:
-    """Complex-eigenvalue analysis of ``base`` linearized at ``params.operating``."""
+def stability(base: ModalBase, params: ModelParameters = ModelParameters(),
+              contact_position: float | None = None) -> StabilityResult:
+    """Complex-eigenvalue analysis of ``base`` linearized at ``params.operating``, with phi at
+    the lateral contact position [m] ``contact_position`` (default
+    ``params.contact.contact_position``; positions other than 0 need a phi table)."""
     from scipy.linalg import eig  # here: the FMU never runs the stability analysis
     from scipy.optimize import linear_sum_assignment
     params.validate()
+    base = base.at_contact_position(params.contact.contact_position if contact_position is None
+                                    else contact_position)
     n = base.n_modes
     c_lin, mu_st, dmu = linearized_damping(base, params)
     sq = np.sqrt(base.modal_mass)
