@@ -105,8 +105,10 @@ static int table_header(const char *h, double *y)
     return 1;
 }
 
-static void parse_header(char **fields, int nh, int *col, int *tcol, double *tpos, int *ntab, const char *source,
-                         int line, char *err, size_t errlen, int *count)
+typedef char col_name[48];
+
+static void parse_header(char **fields, int nh, int *col, int *tcol, double *tpos, col_name *tname, int *ntab,
+                         const char *source, int line, char *err, size_t errlen, int *count)
 {
     char missing[256] = "", extra[512] = "";
     char v[40], u[40];
@@ -136,6 +138,7 @@ static void parse_header(char **fields, int nh, int *col, int *tcol, double *tpo
                     "column's %s m; the phi@Y columns must be in strictly increasing Y", source, line, i + 1, h, v, u);
             }
             tcol[*ntab] = i;
+            snprintf(tname[*ntab], sizeof tname[0], "%s", h);
             tpos[(*ntab)++] = y;
         }
         if (!known && strlen(extra) + strlen(h) + 3 < sizeof extra)
@@ -162,9 +165,10 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
     row_t *rows = malloc(sizeof(row_t) * (SQ_MAX_MODES + 1));
     char **fields = malloc(sizeof(char *) * MAX_FIELDS);
     int *tcol = malloc(sizeof(int) * SQ_MAX_POSITIONS);
+    col_name *tname = malloc(sizeof(col_name) * SQ_MAX_POSITIONS);
     double *tpos = malloc(sizeof(double) * SQ_MAX_POSITIONS), *tab = NULL;
-    if (!buf || !rows || !fields || !tcol || !tpos) {
-        free(buf); free(rows); free(fields); free(tcol); free(tpos);
+    if (!buf || !rows || !fields || !tcol || !tpos || !tname) {
+        free(buf); free(rows); free(fields); free(tcol); free(tpos); free(tname);
         add(err, errlen, &count, "%s: out of memory", source);
         return -1;
     }
@@ -185,7 +189,7 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
         if (!have_header) {
             have_header = 1;
             nh = split(line, fields, MAX_FIELDS);
-            parse_header(fields, nh, col, tcol, tpos, &ntab, source, fileline, err, errlen, &count);
+            parse_header(fields, nh, col, tcol, tpos, tname, &ntab, source, fileline, err, errlen, &count);
             if (count) break;
             if (ntab) {
                 tab = malloc(sizeof(double) * (size_t)ntab * (SQ_MAX_MODES + 1));
@@ -217,18 +221,15 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
         for (int j = 0; j < ntab; ++j) {
             char *cell = strip(fields[tcol[j]]);
             double v = NAN;
-            const char *hdr = "phi@";
-            char y[40];
-            sq_format_double(tpos[j], y, sizeof y);
             if (!*cell)
-                add(err, errlen, &count, "%s line %d (row %d), column %d '%s%s': missing value; every phi@Y column "
-                    "needs a value for every mode", source, fileline, lineno, tcol[j] + 1, hdr, y);
+                add(err, errlen, &count, "%s line %d (row %d), column %d '%s': missing value; every phi@Y column "
+                    "needs a value for every mode", source, fileline, lineno, tcol[j] + 1, tname[j]);
             else if (parse_number(cell, &v))
-                add(err, errlen, &count, "%s line %d (row %d), column %d '%s%s': '%.60s' is not a number", source,
-                    fileline, lineno, tcol[j] + 1, hdr, y, cell);
+                add(err, errlen, &count, "%s line %d (row %d), column %d '%s': '%.60s' is not a number", source,
+                    fileline, lineno, tcol[j] + 1, tname[j], cell);
             else if (!(isfinite(v) && fabs(v) <= 1e3))
-                add(err, errlen, &count, "%s line %d (row %d), column %d '%s%s': %.60s is outside the allowed range "
-                    "[-1e3, 1e3]", source, fileline, lineno, tcol[j] + 1, hdr, y, cell);
+                add(err, errlen, &count, "%s line %d (row %d), column %d '%s': %.60s is outside the allowed range "
+                    "[-1e3, 1e3]", source, fileline, lineno, tcol[j] + 1, tname[j], cell);
             tab[(size_t)nrows * ntab + j] = v;
         }
         r->number = (int)vals[0];
@@ -236,7 +237,7 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
         if (!r->name[0]) snprintf(r->name, SQ_NAME_LEN, "mode%d", r->number);
         ++nrows;
     }
-    free(buf); free(fields); free(tcol);
+    free(buf); free(fields); free(tcol); free(tname);
     if (too_many) {
         free(rows); free(tab); free(tpos);
         err[0] = 0; count = 0;
