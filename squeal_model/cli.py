@@ -134,7 +134,7 @@ def build_parser():
     _add_model_options(sp)
     sp.set_defaults(func=cmd_run)
     for name, module in (("reproduce", "reproduce"), ("build-fmu", "fmu_build"), ("curve", "curve_cli"), ("map", "squeal_map"), ("orbit", "shooting"),
-                         ("sweep", "sweep")):
+                         ("sweep", "sweep"), ("import-modes", "modal_import.cli")):
         try:
             mod = __import__(f"squeal_model.{module}", fromlist=["add_cli"])
         except ImportError:
