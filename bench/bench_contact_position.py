@@ -1,0 +1,106 @@
+"""Cost of a moving contact point and of the C modal-base reader; writes
+bench/results_contact_position.md.
+
+    python bench/bench_contact_position.py [--repeats 3] [--out bench/results_contact_position.md]
+
+1. The core's wheel model (``squeal_model.cosim.CoSimModel``, what every FMU runs), case
+   V_0.1 for 0.2 s on a 37-mode base with a 5-position phi table, communication step 1e-4 s,
+   Newmark at 1e-6 s and the exponential scheme at 1e-5 s: the contact position held
+   constant against a ramp that moves it at every communication step (each move: phi
+   interpolated, the phi-dependent coefficients rescaled, w, u and F recomputed,
+   ``sq_loop_move_contact``). Ratio ramp / constant, best of ``--repeats``, in this process.
+2. Reading a 2000-mode base with a 64-position table: the core's reader
+   (``ModalBase.from_csv``, C) against the slow Python reference (tests/naive_modal.py).
+"""
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import platform
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, os.path.join(HERE, "..", "tests"))
+
+from naive_modal import read_csv_text  # noqa: E402
+from test_phi_table import table_base  # noqa: E402
+
+from squeal_model import ModalBase  # noqa: E402
+from squeal_model.cosim import CoSimModel  # noqa: E402
+
+INPUTS = (0.011, 30 / 3.6, 51e3)
+
+
+def run(path, scheme, dt, moving, h=1e-4, duration=0.2):
+    m = CoSimModel()
+    m.initialize({"initial_condition": "V_0.1", "modal_base_file": path, "scheme": scheme, "time_step": dt,
+                  "contact_position": -0.025}, INPUTS)
+    n = int(round(duration / h))
+    t0 = time.perf_counter()
+    for k in range(n):
+        y = -0.025 + 0.05 * k / n if moving else None
+        m.do_step(k * h, h, *INPUTS, contact_position=y)
+    return time.perf_counter() - t0
+
+
+def best(f, repeats):
+    return min(f() for _ in range(repeats))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--out", default=os.path.join(HERE, "results_contact_position.md"))
+    a = ap.parse_args(argv)
+    tmp = tempfile.mkdtemp()
+    path = os.path.join(tmp, "table.csv")
+    table_base().to_csv(path)
+    rows = []
+    for scheme, dt in (("newmark", 1e-6), ("exponential", 1e-5)):
+        const = best(lambda: run(path, scheme, dt, False), a.repeats)
+        ramp = best(lambda: run(path, scheme, dt, True), a.repeats)
+        rows.append((scheme, dt, const, ramp))
+    # a big file
+    rng = np.random.default_rng(0)
+    n, npos = 2000, 64
+    pos = np.round(np.linspace(-0.03, 0.03, npos), 6)
+    big = ModalBase(numbers=np.arange(1, n + 1), names=[f"m{i}" for i in range(n)],
+                    frequency_hz=np.sort(rng.uniform(10, 6000, n)), damping_ratio=np.full(n, 1e-3),
+                    modal_mass=np.ones(n), phi=rng.normal(0, 0.05, n), phi_table_positions=pos,
+                    phi_table=rng.normal(0, 0.05, (n, npos)))
+    bpath = os.path.join(tmp, "big.csv")
+    big.to_csv(bpath)
+    size = os.path.getsize(bpath)
+    c_read = best(lambda: _time(lambda: ModalBase.from_csv(bpath)), a.repeats)
+    text = open(bpath).read()
+    py_read = best(lambda: _time(lambda: read_csv_text(text)), a.repeats)
+    lines = [f"# Moving contact point and the C modal-base reader ({datetime.date.today().isoformat()})", "",
+             f"Machine: {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, Python "
+             f"{platform.python_version()}; `python bench/bench_contact_position.py` (best of {a.repeats}, "
+             "ratios measured in one process).", "",
+             "## 1. Contact position moved at every communication step (1e-4 s), case V_0.1, 0.2 s, 37 modes", "",
+             "| scheme | dt [s] | constant position [s] | moved every step [s] | ratio |", "|---|---|---|---|---|"]
+    lines += [f"| {s} | {dt:g} | {c:.3f} | {r:.3f} | {r / c:.2f} |" for s, dt, c, r in rows]
+    lines += ["", f"## 2. Reading a {n}-mode base with a {npos}-position phi table ({size / 1e6:.1f} MB)", "",
+              "| reader | seconds | ratio |", "|---|---|---|",
+              f"| core's C reader (`ModalBase.from_csv`, all checks) | {c_read:.3f} | 1 |",
+              f"| Python reference (tests/naive_modal.py, parsing only) | {py_read:.3f} | {py_read / c_read:.1f} |",
+              ""]
+    with open(a.out, "w") as fh:
+        fh.write("\n".join(lines))
+    print("\n".join(lines))
+
+
+def _time(f):
+    t0 = time.perf_counter()
+    f()
+    return time.perf_counter() - t0
+
+
+if __name__ == "__main__":
+    main()
