@@ -218,3 +218,21 @@ def test_out_of_range_positions_are_an_error_naming_the_range(fmus, table_csv, c
         s.doStep(currentCommunicationPoint=H, communicationStepSize=H)
     s.terminate()
     s.freeInstance()
+
+
+def test_a_baked_in_table_base_moves_like_a_file_base(table_csv):
+    """build-fmu --base with a table: the built-in data carry the table (cosim.wheel_data, the
+    FMU glue's POS and TABLE arrays); a ramp equals the library's."""
+    from squeal_model.fmu_build import _glue_c
+    from squeal_model.variables import WHEEL
+    glue = _glue_c(WHEEL, table_base())
+    assert "static const double TABLE[]" in glue and f"{len(POSITIONS)}, POS, TABLE" in glue
+    assert "0, NULL, NULL" in _glue_c(WHEEL)
+    lib = library_ramp()
+    m = CoSimModel(table_base())
+    m.initialize({"initial_condition": "V_0.1", "contact_position": ramp(0)}, INPUTS)
+    out = [m.contact_velocity]
+    for k in range(N_COMM):
+        m.do_step(k * H, H, *INPUTS, contact_position=ramp(k))
+        out.append(m.contact_velocity)
+    assert np.array_equal(np.array(out), lib.ud)
