@@ -24,6 +24,16 @@ cdef extern from "sq_var.h":
 cdef extern from "sq_law.h":
     double sq_friction(double s, double kf, double mu0, double kappa, double lam, double *dmu) nogil
 
+cdef extern from "sq_bogie.h":
+    ctypedef struct sq_bogie_params:
+        double semi_wheelbase, contact_distance, wheel_radius, conicity, flangeway_clearance, creep_ratio
+        double static_wheel_load, cg_height, tangent_length, transition_length, curve_length, radius, cant
+        double exit_transition_length, exit_tangent_length
+    ctypedef struct sq_bogie_outputs:
+        double alpha, v_x, n_inner, n_outer, curvature, cant, lateral_acceleration, alpha_trailing
+    int sq_bogie_eval(const sq_bogie_params *p, double x, double speed, sq_bogie_outputs *out) nogil
+    double SQ_BOGIE_GRAVITY
+
 cdef extern from "sq_step.h":
     int SC_LEN
     enum: SC_W, SC_F, SC_WPREV, SC_CV2, SC_U, SC_STEP, SC_STATUS, SC_RFILLED, SC_RSUM
@@ -99,9 +109,21 @@ cdef extern from "sq_fft.h":
     void sq_fft_power(const sq_fft *p, const double *x, double *out)
 
 cdef extern from "sq_monitor.h":
+    ctypedef struct sq_radiation_params:
+        double rho0, c0, wheel_mass, radius, area
+        int band_x_lo, band_x_hi
+    int SQ_RADIATION_BAND_X_LO, SQ_RADIATION_BAND_X_HI
     int sq_radiation_weights(int nm, const char *const *names, const double *freq_hz, const double *zeta,
-                             const double *mass, const double *phi, int n, double fs, double *wz, double *wa)
+                             const double *mass, const double *phi, const sq_radiation_params *rp, int n, double fs,
+                             double *wz, double *wa)
     double sq_peak_frequency(const double *power, int nl, double df, double f_min)
+    double sq_a_weighting_db(double f) nogil
+    double sq_radiation_efficiency(int kind, int nd, double f, double c0, double radius) nogil
+    double sq_radiation_surface_share(int kind, double mass, double phi, double wheel_mass)
+    double sq_radiation_share(int nm, const int *kind, const int *nd, const double *g, const double *freq_hz,
+                              const double *zeta, const double *mass, const double *phi,
+                              const sq_radiation_params *rp, double f, double *num) nogil
+    void sq_mode_family(const char *name, int *kind, int *nd)
 
 cdef extern from "sq_wheel.h":
     ctypedef struct sq_case:
@@ -162,6 +184,53 @@ def friction(double s, double kf, double mu0, double kappa, double lam):
     cdef double dmu = 0.0
     cdef double mu = sq_friction(s, kf, mu0, kappa, lam, &dmu)
     return mu, dmu
+
+
+def friction_many(const double[::1] s, double kf, double mu0, double kappa, double lam, double[::1] mu,
+                  double[::1] dmu):
+    """mu[i], dmu[i] = the law at s[i] (the arrays of friction.friction_law); kf = f22 / N [-]."""
+    cdef Py_ssize_t i, n = s.shape[0]
+    if mu.shape[0] != n or dmu.shape[0] != n:
+        raise ValueError("friction_many: arrays of different lengths")
+    with nogil:
+        for i in range(n):
+            mu[i] = sq_friction(s[i], kf, mu0, kappa, lam, &dmu[i])
+
+
+BOGIE_GRAVITY = SQ_BOGIE_GRAVITY
+BOGIE_PARAMS = ("semi_wheelbase", "contact_distance", "wheel_radius", "conicity", "flangeway_clearance",
+                "creep_ratio", "static_wheel_load", "cg_height", "tangent_length", "transition_length",
+                "curve_length", "radius", "cant", "exit_transition_length", "exit_tangent_length")
+BOGIE_OUTPUTS = ("alpha", "V_x", "N_inner", "N_outer", "curvature", "cant", "lateral_acceleration",
+                 "alpha_trailing")
+
+
+def bogie_eval(dict params, const double[::1] x, double speed, double[:, ::1] out):
+    """sq_bogie_eval at every x: out[j, i] is output BOGIE_OUTPUTS[j] at x[i]. Returns the first
+    non-zero status (1 bad parameters, 2 bad input), else 0."""
+    cdef sq_bogie_params p
+    p.semi_wheelbase = params["semi_wheelbase"]; p.contact_distance = params["contact_distance"]
+    p.wheel_radius = params["wheel_radius"]; p.conicity = params["conicity"]
+    p.flangeway_clearance = params["flangeway_clearance"]; p.creep_ratio = params["creep_ratio"]
+    p.static_wheel_load = params["static_wheel_load"]; p.cg_height = params["cg_height"]
+    p.tangent_length = params["tangent_length"]; p.transition_length = params["transition_length"]
+    p.curve_length = params["curve_length"]; p.radius = params["radius"]; p.cant = params["cant"]
+    p.exit_transition_length = params["exit_transition_length"]
+    p.exit_tangent_length = params["exit_tangent_length"]
+    cdef sq_bogie_outputs o
+    cdef Py_ssize_t i, n = x.shape[0]
+    cdef int st, first = 0
+    if out.shape[0] != 8 or out.shape[1] != n:
+        raise ValueError("bogie_eval: out must be (8, len(x))")
+    with nogil:
+        for i in range(n):
+            st = sq_bogie_eval(&p, x[i], speed, &o)
+            if st and not first:
+                first = st
+            out[0, i] = o.alpha; out[1, i] = o.v_x; out[2, i] = o.n_inner; out[3, i] = o.n_outer
+            out[4, i] = o.curvature; out[5, i] = o.cant; out[6, i] = o.lateral_acceleration
+            out[7, i] = o.alpha_trailing
+    return first
 
 
 def force(double w, double s0, double inv_v, double load, double f22, double mu0, double kappa, double lam):
@@ -405,21 +474,74 @@ def peak_frequency(const double[::1] power, double df, double f_min=50.0):
     return sq_peak_frequency(&power[0], power.shape[0], df, f_min)
 
 
-def radiation_weights(names, const double[::1] f, const double[::1] zeta, const double[::1] m, const double[::1] phi, int n, double fs):
-    """(wz, wa) line weights of the monitor's sound power (sq_monitor.h)."""
+RADIATION_BANDS_X = (SQ_RADIATION_BAND_X_LO, SQ_RADIATION_BAND_X_HI)
+
+
+cdef sq_radiation_params _rp(tuple constants):
+    """(rho0 [kg/m^3], c0 [m/s], M_w [kg], a [m], S [m^2], band x_lo, band x_hi) -> the C struct."""
+    cdef sq_radiation_params rp
+    rp.rho0, rp.c0, rp.wheel_mass, rp.radius, rp.area = constants[0], constants[1], constants[2], constants[3], \
+        constants[4]
+    rp.band_x_lo, rp.band_x_hi = constants[5], constants[6]
+    return rp
+
+
+def radiation_weights(names, const double[::1] f, const double[::1] zeta, const double[::1] m, const double[::1] phi,
+                      int n, double fs, tuple constants):
+    """(wz, wa) line weights of the monitor's sound power (sq_monitor.h); constants as in _rp."""
     import numpy as np
     cdef int nm = f.shape[0]
     enc = [s.encode() for s in names]
     cdef const char **cn = <const char **>malloc(sizeof(char *) * nm)
     wz, wa = np.zeros(n // 2 + 1), np.zeros(n // 2 + 1)
     cdef double[::1] a = wz, b = wa
+    cdef sq_radiation_params rp = _rp(constants)
     for i in range(nm):
         cn[i] = enc[i]
-    rc = sq_radiation_weights(nm, cn, &f[0], &zeta[0], &m[0], &phi[0], n, fs, &a[0], &b[0])
+    rc = sq_radiation_weights(nm, cn, &f[0], &zeta[0], &m[0], &phi[0], &rp, n, fs, &a[0], &b[0])
     free(cn)
     if rc != 0:
         raise ValueError("bad radiation weights input")
     return wz, wa
+
+
+def mode_family(str name):
+    """(kind 0 axial, 1 radial, 2 circumferential, 3 rigid; nodal diameters) of a mode name."""
+    cdef int kind = 0, nd = 0
+    enc = name.encode()
+    sq_mode_family(enc, &kind, &nd)
+    return kind, nd
+
+
+def a_weighting_db(const double[::1] f, double[::1] out):
+    cdef Py_ssize_t i
+    with nogil:
+        for i in range(f.shape[0]):
+            out[i] = sq_a_weighting_db(f[i])
+
+
+def radiation_efficiency(const double[::1] f, int kind, int nd, double c0, double radius, double[::1] out):
+    cdef Py_ssize_t i
+    with nogil:
+        for i in range(f.shape[0]):
+            out[i] = sq_radiation_efficiency(kind, nd, f[i], c0, radius)
+
+
+def surface_share(int kind, double mass, double phi, double wheel_mass):
+    return sq_radiation_surface_share(kind, mass, phi, wheel_mass)
+
+
+def radiation_share(const int[::1] kind, const int[::1] nd, const double[::1] g, const double[::1] fr,
+                    const double[::1] zeta, const double[::1] m, const double[::1] phi, tuple constants,
+                    const double[::1] f, double[:, ::1] num, double[::1] y2):
+    """num[k, i] = sigma_i g_i |H_i|^2 and y2[k] = |Y|^2 at the frequencies f[k] (sq_radiation_share)."""
+    cdef sq_radiation_params rp = _rp(constants)
+    cdef Py_ssize_t k
+    cdef int nm = fr.shape[0]
+    with nogil:
+        for k in range(f.shape[0]):
+            y2[k] = sq_radiation_share(nm, &kind[0], &nd[0], &g[0], &fr[0], &zeta[0], &m[0], &phi[0], &rp, f[k],
+                                       &num[k, 0])
 
 
 cdef class Kernel:

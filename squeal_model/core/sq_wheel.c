@@ -254,6 +254,9 @@ int sq_wheel_init(sq_wheel *w, double start_time)
             if (!sq_var_check_choice(vi, t, msg, sizeof msg)) problem(&P, "%s", msg);
         }
     }
+    if (isfinite(v->hub_radius) && isfinite(v->wheel_radius) && v->hub_radius >= v->wheel_radius)
+        problem(&P, "hub_radius = %g m is outside the allowed range [0, wheel_radius = %g m)", v->hub_radius,
+                v->wheel_radius);
     double alpha = v->angle_of_attack, speed = v->rolling_speed, load = v->normal_load;
     sq_wheel_check_inputs_(w, alpha, speed, load, &P, NULL, 0);
     if (!P.count) {   /* the base */

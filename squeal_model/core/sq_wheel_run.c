@@ -10,6 +10,10 @@
 #include "sq_law.h"
 #include "sq_monitor.h"
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
 static const char *STATUS_TEXT[3] = {"", "the state became non-finite (NaN or infinity)",
                                      "the per-step friction solve did not converge"};
 
@@ -42,7 +46,12 @@ void sq_wheel_radiation_weights_(sq_wheel *w)
     int n = w->base.n;
     for (int i = 0; i < n; ++i) names[i] = w->base.name[i];
     double fs = 1.0 / ((double)w->block_len * w->dt);
-    sq_radiation_weights(n, names, w->base.f, w->base.zeta, w->base.m, w->base.phi, (int)w->ring_len, fs, w->wz, w->wa);
+    const sq_wheel_vars *v = &w->v;
+    sq_radiation_params rp = {v->air_density, v->sound_speed, v->wheel_mass, v->wheel_radius,
+                              2.0 * M_PI * (v->wheel_radius * v->wheel_radius - v->hub_radius * v->hub_radius),
+                              SQ_RADIATION_BAND_X_LO, SQ_RADIATION_BAND_X_HI};
+    sq_radiation_weights(n, names, w->base.f, w->base.zeta, w->base.m, w->base.phi, &rp, (int)w->ring_len, fs, w->wz,
+                         w->wa);
     w->weights_dirty = 0;
 }
 
