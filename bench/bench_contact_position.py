@@ -8,7 +8,9 @@ bench/results_contact_position.md.
    Newmark at 1e-6 s and the exponential scheme at 1e-5 s: the contact position held
    constant against a ramp that moves it at every communication step (each move: phi
    interpolated, the phi-dependent coefficients rescaled, w, u and F recomputed,
-   ``sq_loop_move_contact``). Ratio ramp / constant, best of ``--repeats``, in this process.
+   ``sq_loop_move_contact``; the sound-power weights at the next monitor update). Ratio ramp /
+   constant, best of ``--repeats``, in this process; and the ramp with the monitor updated once
+   a second, which leaves the move alone.
 2. Reading a 2000-mode base with a 64-position table: the core's reader
    (``ModalBase.from_csv``, C) against the slow Python reference (tests/naive_modal.py).
 """
@@ -36,10 +38,10 @@ from squeal_model.cosim import CoSimModel  # noqa: E402
 INPUTS = (0.011, 30 / 3.6, 51e3)
 
 
-def run(path, scheme, dt, moving, h=1e-4, duration=0.2):
+def run(path, scheme, dt, moving, h=1e-4, duration=0.2, update=0.01):
     m = CoSimModel()
     m.initialize({"initial_condition": "V_0.1", "modal_base_file": path, "scheme": scheme, "time_step": dt,
-                  "contact_position": -0.025}, INPUTS)
+                  "contact_position": -0.025, "monitor_update_interval": update}, INPUTS)
     n = int(round(duration / h))
     t0 = time.perf_counter()
     for k in range(n):
@@ -64,7 +66,9 @@ def main(argv=None):
     for scheme, dt in (("newmark", 1e-6), ("exponential", 1e-5)):
         const = best(lambda: run(path, scheme, dt, False), a.repeats)
         ramp = best(lambda: run(path, scheme, dt, True), a.repeats)
-        rows.append((scheme, dt, const, ramp))
+        const_rare = best(lambda: run(path, scheme, dt, False, update=1.0), a.repeats)
+        rare = best(lambda: run(path, scheme, dt, True, update=1.0), a.repeats)
+        rows.append((scheme, dt, const, ramp, const_rare, rare))
     # a big file
     rng = np.random.default_rng(0)
     n, npos = 2000, 64
@@ -84,8 +88,15 @@ def main(argv=None):
              f"{platform.python_version()}; `python bench/bench_contact_position.py` (best of {a.repeats}, "
              "ratios measured in one process).", "",
              "## 1. Contact position moved at every communication step (1e-4 s), case V_0.1, 0.2 s, 37 modes", "",
-             "| scheme | dt [s] | constant position [s] | moved every step [s] | ratio |", "|---|---|---|---|---|"]
-    lines += [f"| {s} | {dt:g} | {c:.3f} | {r:.3f} | {r / c:.2f} |" for s, dt, c, r in rows]
+             "| scheme | dt [s] | monitor update [s] | constant position [s] | moved every step [s] | ratio |",
+             "|---|---|---|---|---|---|"]
+    for s_, dt, c, r, cq, q in rows:
+        lines += [f"| {s_} | {dt:g} | 0.01 | {c:.3f} | {r:.3f} | {r / c:.2f} |",
+                  f"| {s_} | {dt:g} | 1 | {cq:.3f} | {q:.3f} | {q / cq:.2f} |"]
+    lines += ["", "With `monitor_update_interval` = 1 s the sound-power "
+              "line weights (which depend on phi, recomputed at the first monitor update after a move, about 1 ms "
+              "each for 37 modes and 501 lines) are not recomputed: the rest is the move itself (phi interpolated, "
+              "the coefficients rescaled, w, u and F)."]
     lines += ["", f"## 2. Reading a {n}-mode base with a {npos}-position phi table ({size / 1e6:.1f} MB)", "",
               "| reader | seconds | ratio |", "|---|---|---|",
               f"| core's C reader (`ModalBase.from_csv`, all checks) | {c_read:.3f} | 1 |",

@@ -123,7 +123,7 @@ class Stepper:
         e_old = self.energy()
         self.base = ModalBase(numbers=self.base.numbers, names=self.base.names, frequency_hz=self.base.frequency_hz,
                               damping_ratio=self.base.damping_ratio, modal_mass=self.base.modal_mass, phi=phi,
-                              description=self.base.description)
+                              description=self.base.description, contact_position=float(y))
         self.q_ref = self.base.phi * self.f_ref / self.base.stiffness
         self.u_ref = float(_kernel.dot(np.ascontiguousarray(self.base.phi), self.q_ref))
         self.energy_shift += self.energy() - e_old

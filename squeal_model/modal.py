@@ -65,6 +65,8 @@ class ModalBase:
     phi_table_positions: lateral contact positions y_j [m] of the phi table, strictly
                     increasing, at least two (None: no table, the base is valid at y = 0 only)
     phi_table:      Phi_i(y_j), shape (n_modes, n_positions) [m per unit modal coordinate]
+    contact_position: without a table, the lateral contact position [m] phi is given at (0 for
+                    a base read from a file; y for ``at_contact_position(y)``): the one valid position
     """
     numbers: np.ndarray
     names: tuple
@@ -75,6 +77,7 @@ class ModalBase:
     description: str = field(default="")
     phi_table_positions: np.ndarray | None = None
     phi_table: np.ndarray | None = None
+    contact_position: float = 0.0
 
     def __post_init__(self):
         for name in ("numbers", "frequency_hz", "damping_ratio", "modal_mass", "phi"):
@@ -82,6 +85,14 @@ class ModalBase:
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
         object.__setattr__(self, "names", tuple(str(n) for n in self.names))
+        try:
+            object.__setattr__(self, "contact_position", float(self.contact_position))
+        except (TypeError, ValueError):
+            raise ValidationError([f"contact_position = {self.contact_position!r} is not a number [m]"],
+                                  "modal base") from None
+        if not math.isfinite(self.contact_position) or (self.phi_table is not None and self.contact_position != 0.0):
+            raise ValidationError([f"contact_position = {self.contact_position!r} m: a base with a phi table has none "
+                                   "(0); without a table it must be finite"], "modal base")
         if (self.phi_table_positions is None) != (self.phi_table is None):
             raise ValidationError(["phi_table_positions and phi_table go together: give both or neither"],
                                   "modal base")
@@ -162,9 +173,10 @@ class ModalBase:
 
     @property
     def contact_position_range(self) -> tuple:
-        """(y_min, y_max) [m] of the valid contact positions ((0, 0) without a table)."""
+        """(y_min, y_max) [m] of the valid contact positions ((y, y) without a table, y its
+        ``contact_position``)."""
         if self.phi_table is None:
-            return (0.0, 0.0)
+            return (self.contact_position, self.contact_position)
         return (float(self.phi_table_positions[0]), float(self.phi_table_positions[-1]))
 
     @property
@@ -186,10 +198,13 @@ class ModalBase:
             raise ValidationError([f"{name} = {y!r} is not a number (a lateral contact position in m)"],
                                   "contact position") from None
         if self.phi_table is None:
-            if y == 0.0:
+            if y == self.contact_position:
                 return self.phi
-            raise ValidationError([f"{name} = {y!r} m is outside the range [0, 0] m of the modal base: it has one "
-                                   "phi (no phi@Y table over the tread), valid at the nominal contact position 0 only"],
+            c = self.contact_position
+            where = "the nominal contact position 0" if c == 0.0 else f"its contact position {c!r} m"
+            hint = "" if c == 0.0 else f" (it was taken there from a table: give contact_position = {c!r})"
+            raise ValidationError([f"{name} = {y!r} m is outside the range [{c:g}, {c:g}] m of the modal base: it "
+                                   f"has one phi (no phi@Y table over the tread), valid at {where} only{hint}"],
                                   "contact position")
         try:
             return _kernel.phi_at(self.phi_table_positions, np.ascontiguousarray(self.phi_table), y, name)
@@ -198,14 +213,16 @@ class ModalBase:
 
     def at_contact_position(self, y: float) -> "ModalBase":
         """The base with phi interpolated at lateral contact position y [m] and no table (valid at
-        that point only); ``self`` for a base without a table at y = 0."""
+        that point only: its ``contact_position`` is y); ``self`` for a base without a table at
+        its own position."""
         phi = self.phi_at(y)
         if self.phi_table is None:
             return self
         desc = (self.description + "\n" if self.description else "") + \
             f"phi at contact position y = {float(y)!r} m (interpolated in the phi@Y table)"
         return ModalBase(numbers=self.numbers, names=self.names, frequency_hz=self.frequency_hz,
-                         damping_ratio=self.damping_ratio, modal_mass=self.modal_mass, phi=phi, description=desc)
+                         damping_ratio=self.damping_ratio, modal_mass=self.modal_mass, phi=phi, description=desc,
+                         contact_position=float(y))
 
     # -- CSV ----------------------------------------------------------------------------
     @classmethod
@@ -262,7 +279,8 @@ class ModalBase:
                          frequency_hz=self.frequency_hz[idx], damping_ratio=self.damping_ratio[idx],
                          modal_mass=self.modal_mass[idx], phi=self.phi[idx],
                          description=self.description, phi_table_positions=self.phi_table_positions,
-                         phi_table=None if self.phi_table is None else self.phi_table[idx])
+                         phi_table=None if self.phi_table is None else self.phi_table[idx],
+                         contact_position=self.contact_position)
 
     def __repr__(self):
         tab = "" if self.phi_table is None else \

@@ -255,6 +255,7 @@ def periodic_orbit(base: ModalBase, params: ModelParameters, guess: OrbitGuess, 
                    tol: float = 1e-10, max_iter: int = 25, name: str = "", scheme: str = "newmark") -> PeriodicOrbit:
     """Shoot the periodic orbit nearest ``guess`` of the ``scheme``'s discrete map (steps near
     ``dt`` [s]); see the module docstring."""
+    base = base.at_contact_position(params.contact.contact_position)   # phi at the contact position
     t0 = time.perf_counter()
     params.validate()
     p: list = []

@@ -64,13 +64,13 @@ def test_a_fixed_position_is_the_base_taken_there_and_0_is_todays_base():
     b = table_base()
     s = IntegrationSettings(duration=0.02, output_interval=1e-5)
     at = simulate("0L2", b, settings=s, contact_position=0.013)
-    there = simulate("0L2", b.at_contact_position(0.013), settings=s)
+    there = simulate("0L2", b.at_contact_position(0.013), settings=s, contact_position=0.013)
     assert np.array_equal(at.ud, there.ud) and np.array_equal(at.F, there.F)
     assert not np.array_equal(at.ud, simulate("0L2", b, settings=s).ud)
     # phi@0 = phi: the table base at 0 is today's default base, bit for bit
     assert np.array_equal(simulate("0L2", b, settings=s).ud, simulate("0L2", settings=s).ud)
     st = stability(b, contact_position=0.02)
-    assert np.array_equal(st.damping_ratio, stability(b.at_contact_position(0.02)).damping_ratio)
+    assert np.array_equal(st.damping_ratio, stability(b.at_contact_position(0.02), contact_position=0.02).damping_ratio)
     assert not np.array_equal(st.damping_ratio, stability(b).damping_ratio)
 
 
@@ -236,3 +236,16 @@ def test_a_baked_in_table_base_moves_like_a_file_base(table_csv):
         m.do_step(k * H, H, *INPUTS, contact_position=ramp(k))
         out.append(m.contact_velocity)
     assert np.array_equal(np.array(out), lib.ud)
+
+
+def test_a_base_taken_at_a_position_is_valid_there_only_and_orbits_take_the_position():
+    b = table_base().at_contact_position(0.02)
+    assert b.contact_position == 0.02 and b.contact_position_range == (0.02, 0.02)
+    assert b.at_contact_position(0.02) is b
+    s = IntegrationSettings(duration=0.01, output_interval=1e-5)
+    p = ModelParameters().replace(contact_position=0.02)
+    assert np.array_equal(simulate("0L2", b, p, s).ud, simulate("0L2", table_base(), p, s).ud)
+    with pytest.raises(ValidationError, match=r"outside the range \[0\.02, 0\.02\] m .*its contact position 0\.02 m"):
+        simulate("0L2", b, settings=s)
+    from squeal_model.shooting import periodic_orbit  # noqa: F401 - takes params' position (same resolution)
+    assert np.array_equal(table_base().at_contact_position(0.02).phi, table_base().phi_at(0.02))
