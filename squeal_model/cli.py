@@ -39,7 +39,8 @@ def _load_base(path):
 def _params(args):
     from .parameters import ModelParameters
     p = ModelParameters()
-    changes = {k: getattr(args, k) for k in ("speed", "angle_of_attack", "normal_load", "mu0", "kappa", "lam")
+    changes = {k: getattr(args, k) for k in ("speed", "angle_of_attack", "normal_load", "mu0", "kappa", "lam",
+                                             "contact_position")
                if getattr(args, k, None) is not None}
     p = p.replace(**changes) if changes else p
     return p.validate()
@@ -54,6 +55,8 @@ def _add_model_options(sp):
     sp.add_argument("--mu0", type=float, help="static friction coefficient [-] (default 0.3)")
     sp.add_argument("--kappa", type=float, help="friction-law parameter kappa [-] (default 0.05)")
     sp.add_argument("--lam", type=float, help="falling ratio lambda [-] (default 0.2)")
+    sp.add_argument("--contact-position", dest="contact_position", type=float, metavar="M",
+                    help="lateral contact position [m] in the base's phi@Y table (default 0)")
 
 
 def cmd_stability(args):

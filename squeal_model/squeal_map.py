@@ -284,6 +284,8 @@ def cmd_map(args):
     if len(ranges) != 2:
         raise ValidationError([f"{len(ranges)} swept parameters ({', '.join(ranges) or 'none'}); give exactly "
                                "two as MIN:MAX:N (default --alpha and --speed)"], "map")
+    if args.contact_position is not None:
+        fixed["contact_position"] = args.contact_position
     params = ModelParameters().replace(**fixed) if fixed else ModelParameters()
     (xn, xv), (yn, yv) = ranges.items()
     res = squeal_map(base, params, xv, yv, xn, yn)
@@ -315,6 +317,8 @@ def add_cli(sub) -> None:
     sp.add_argument("--kappa", metavar="MIN:MAX:N", help="friction-law parameter kappa [-] (default 0.05)")
     sp.add_argument("--normal-load", dest="normal_load", metavar="MIN:MAX:N", help="normal load [N] (default 51000)")
     sp.add_argument("--base", metavar="CSV", help="modal base CSV file (default: the shipped reconstruction)")
+    sp.add_argument("--contact-position", dest="contact_position", type=float, metavar="M",
+                    help="lateral contact position [m] in the base's phi@Y table (default 0)")
     sp.add_argument("--json", action="store_true", help="print the map as one JSON object")
     sp.add_argument("--out", metavar="FILE.png", help="save the figure")
     sp.set_defaults(func=cmd_map)

@@ -249,3 +249,15 @@ def test_a_base_taken_at_a_position_is_valid_there_only_and_orbits_take_the_posi
         simulate("0L2", b, settings=s)
     from squeal_model.shooting import periodic_orbit  # noqa: F401 - takes params' position (same resolution)
     assert np.array_equal(table_base().at_contact_position(0.02).phi, table_base().phi_at(0.02))
+
+
+def test_the_cli_takes_the_contact_position(table_csv, capsys):
+    from squeal_model.cli import main
+    assert main(["stability", "--base", table_csv, "--contact-position", "0.02", "--json"]) == 0
+    import json
+    got = json.loads(capsys.readouterr().out)
+    want = stability(table_base(), contact_position=0.02)
+    assert [r["damping_ratio"] for r in got["modes"]] == want.damping_ratio.tolist()
+    assert main(["stability", "--base", table_csv, "--contact-position", "0.05"]) == 2
+    err = capsys.readouterr().err
+    assert "contact_position = 0.05 m is outside the range [-0.03, 0.035] m" in err and "Traceback" not in err
