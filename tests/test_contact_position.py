@@ -247,7 +247,6 @@ def test_a_base_taken_at_a_position_is_valid_there_only_and_orbits_take_the_posi
     assert np.array_equal(simulate("0L2", b, p, s).ud, simulate("0L2", table_base(), p, s).ud)
     with pytest.raises(ValidationError, match=r"outside the range \[0\.02, 0\.02\] m .*its contact position 0\.02 m"):
         simulate("0L2", b, settings=s)
-    from squeal_model.shooting import periodic_orbit  # noqa: F401 - takes params' position (same resolution)
     assert np.array_equal(table_base().at_contact_position(0.02).phi, table_base().phi_at(0.02))
 
 
