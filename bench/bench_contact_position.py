@@ -3,7 +3,7 @@ bench/results_contact_position.md.
 
     python bench/bench_contact_position.py [--repeats 3] [--out bench/results_contact_position.md]
 
-1. The core's wheel model (``squeal_model.cosim.CoSimModel``, what every FMU runs), case
+1. The core's wheel model (``squeal_model.fmu.cosim.CoSimModel``, what every FMU runs), case
    V_0.1 for 0.2 s on a 37-mode base with a 5-position phi table, communication step 1e-4 s,
    Newmark at 1e-6 s and the exponential scheme at 1e-5 s: the contact position held
    constant against a ramp that moves it at every communication step (each move: phi
@@ -33,7 +33,7 @@ from naive_modal import read_csv_text  # noqa: E402
 from test_phi_table import table_base  # noqa: E402
 
 from squeal_model import ModalBase  # noqa: E402
-from squeal_model.cosim import CoSimModel  # noqa: E402
+from squeal_model.fmu.cosim import CoSimModel  # noqa: E402
 
 INPUTS = (0.011, 30 / 3.6, 51e3)
 

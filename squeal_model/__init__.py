@@ -9,15 +9,18 @@ Quick start::
     lc = analyse(res)                     # limit cycle: amplitude, spectrum, regime
     print(lc.peak_to_peak_velocity, lc.regime, lc.fundamentals_hz)
 """
-from .analysis import LimitCycle, analyse
-from .contact import contact_patch, creep_stiffness
-from .friction import friction_law
-from .initial_conditions import CASES, InitialCondition, case, case_names, initial_state
-from .integrate import SimulationError, SimulationResult, Stepper, simulate
-from .modal import ModalBase, default_base
+from .physics.analysis import LimitCycle, analyse
+from .physics.contact import contact_patch, creep_stiffness
+from .physics.friction import friction_law
+from .physics.initial_conditions import CASES, InitialCondition, case, case_names, initial_state
+from .physics.integrate import SimulationError, SimulationResult, Stepper, simulate
+from .physics.modal import ModalBase, default_base
 from .parameters import (ContactParameters, FrictionParameters, IntegrationSettings, ModelParameters,
                          OperatingPoint, ValidationError)
-from .stability import StabilityResult, stability
+from .physics.stability import StabilityResult, stability
+from .studies.curve import CurveRun, run_curve
+from .studies.ssp import SystemStructure, read_ssp, write_ssp
+from .studies.ssp_run import SspRun, run_ssp
 
 from .variables import VERSION as __version__
 
@@ -25,4 +28,5 @@ __all__ = ["LimitCycle", "analyse", "contact_patch", "creep_stiffness", "frictio
            "InitialCondition", "case", "case_names", "initial_state", "SimulationError", "SimulationResult",
            "Stepper", "simulate", "ModalBase", "default_base", "ContactParameters", "FrictionParameters",
            "IntegrationSettings", "ModelParameters", "OperatingPoint", "ValidationError", "StabilityResult",
-           "stability", "__version__"]
+           "stability", "CurveRun", "run_curve", "SystemStructure", "read_ssp", "write_ssp", "SspRun", "run_ssp",
+           "__version__"]

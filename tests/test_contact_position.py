@@ -16,8 +16,8 @@ from test_phi_table import POSITIONS, table_base
 from squeal_model import (IntegrationSettings, ModalBase, ModelParameters, ValidationError, default_base, simulate,
                           stability)
 from squeal_model import _kernel
-from squeal_model.cosim import CoSimError, CoSimModel
-from squeal_model.integrate import step_coefficients
+from squeal_model.fmu.cosim import CoSimError, CoSimModel
+from squeal_model.physics.integrate import step_coefficients
 
 H = 1e-4          # communication step [s]
 N_COMM = 400      # 0.04 s
@@ -223,7 +223,7 @@ def test_out_of_range_positions_are_an_error_naming_the_range(fmus, table_csv, c
 def test_a_baked_in_table_base_moves_like_a_file_base(table_csv):
     """build-fmu --base with a table: the built-in data carry the table (cosim.wheel_data, the
     FMU glue's POS and TABLE arrays); a ramp equals the library's."""
-    from squeal_model.fmu_build import _glue_c
+    from squeal_model.fmu.build import _glue_c
     from squeal_model.variables import WHEEL
     glue = _glue_c(WHEEL, table_base())
     assert "static const double TABLE[]" in glue and f"{len(POSITIONS)}, POS, TABLE" in glue

@@ -7,7 +7,7 @@ import pytest
 
 from naive_modal import read_csv_text
 from squeal_model import ModalBase, ValidationError, default_base
-from squeal_model.modal import COLUMNS
+from squeal_model.physics.modal import COLUMNS
 
 HEADER = ",".join(COLUMNS)
 POSITIONS = (-0.03, -0.01, 0.0, 0.02, 0.035)

@@ -16,7 +16,7 @@ What lives here, one module per concern:
     (the mass-normalization check);
   * ``cli.py``: the ``import-modes`` command.
 
-Imports: numpy, pyuff (``uff.py`` only), and from the package ``modal`` and ``parameters``
+May import: numpy, pyuff (``uff.py`` only), and from the package ``physics.modal`` and ``parameters``
 only (nothing imports this package but ``cli.py``'s registry), so no circle.
 Nastran (.op2/.f06 through pyNastran) is not implemented.
 """

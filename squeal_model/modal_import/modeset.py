@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..modal import ModalBase
+from ..physics.modal import ModalBase
 from ..parameters import ValidationError
 
 __all__ = ["ModeSet", "DampingModel", "ImportResult", "to_modal_base"]

@@ -40,8 +40,8 @@ from importlib import resources
 
 import numpy as np
 
-from . import _kernel
-from .parameters import ValidationError
+from .. import _kernel
+from ..parameters import ValidationError
 
 __all__ = ["ModalBase", "default_base", "COLUMNS", "MAX_MODES", "MAX_POSITIONS"]
 
