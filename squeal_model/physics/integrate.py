@@ -103,6 +103,7 @@ class Stepper:
         self._m_arr = np.ascontiguousarray(base.modal_mass, dtype=float)
         self._k_arr = np.ascontiguousarray(base.stiffness, dtype=float)
         self._q_ref_arr = np.ascontiguousarray(self.q_ref, dtype=float)
+        self._q_ref0 = self._q_ref_arr      # the floor's reference stays the start's (as the core's)
         self._last_inputs = None
         self._scal = None
         self._unit = None
@@ -128,6 +129,7 @@ class Stepper:
                               damping_ratio=self.base.damping_ratio, modal_mass=self.base.modal_mass, phi=phi,
                               description=self.base.description, contact_position=float(y))
         self.q_ref = self.base.phi * self.f_ref / self.base.stiffness
+        self._q_ref_arr = np.ascontiguousarray(self.q_ref, dtype=float)
         self.u_ref = float(_kernel.dot(np.ascontiguousarray(self.base.phi), self.q_ref))
         self.energy_shift += self.energy() - e_old
         if self._held is None:
@@ -212,7 +214,7 @@ class Stepper:
     def round_off_energy(self) -> float:
         """1e-10 of the static strain energy 1/2 Q_st' K Q_st [J]: the energy flows below it are
         round-off of the absolute-form integration (the floor of the residual's scale; core/sq_energy.h)."""
-        return _kernel.energy_floor(self._k_arr, self._q_ref_arr)
+        return _kernel.energy_floor(self._k_arr, self._q_ref0)
 
     def energy(self) -> float:
         """Mechanical energy relative to the quasi-static state [J] (the core's, core/sq_energy.h)."""
