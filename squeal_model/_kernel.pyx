@@ -303,19 +303,25 @@ def coefficients_at_phi(str scheme, const double[:, ::1] unit, const double[::1]
 
 # -- the modal base: the CSV reader, the checks, the phi table (sq_base.h) ---------------------
 
+cdef object _copy(const double *p, size_t n):
+    import numpy as np
+    out = np.empty(n)
+    cdef double[::1] o = out
+    if n:
+        memcpy(&o[0], p, n * sizeof(double))
+    return out
+
+
 cdef dict _base_dict(sq_base *b):
     import numpy as np
-    cdef int n = b.n, i, j, npos = b.n_pos
+    cdef int n = b.n, i, npos = b.n_pos
     d = {"numbers": np.array([b.number[i] for i in range(n)], dtype=int),
          "names": [(<bytes>b.name[i]).decode("utf-8", "replace") for i in range(n)],
-         "frequency_hz": np.array([b.f[i] for i in range(n)]),
-         "damping_ratio": np.array([b.zeta[i] for i in range(n)]),
-         "modal_mass": np.array([b.m[i] for i in range(n)]),
-         "phi": np.array([b.phi[i] for i in range(n)]),
-         "phi_table_positions": None, "phi_table": None}
+         "frequency_hz": _copy(b.f, n), "damping_ratio": _copy(b.zeta, n), "modal_mass": _copy(b.m, n),
+         "phi": _copy(b.phi, n), "phi_table_positions": None, "phi_table": None}
     if npos >= 2:
-        d["phi_table_positions"] = np.array([b.pos[j] for j in range(npos)])
-        d["phi_table"] = np.array([[b.table[i * npos + j] for j in range(npos)] for i in range(n)])
+        d["phi_table_positions"] = _copy(b.pos, npos)
+        d["phi_table"] = _copy(b.table, <size_t>n * npos).reshape(n, npos)
     return d
 
 
