@@ -120,16 +120,17 @@ class ContactParameters(_Validated):
     rail_radius:           rail transverse (head) radius R_r [m] (0.01, 10]
     youngs_modulus:        Young's modulus E of wheel and rail [Pa] (1e9, 1e12]
     poisson_ratio:         Poisson's ratio nu [-] [0, 0.5]
-    contact_offset:        lateral offset of the contact point Delta y_c [m]; documented
-                           only: the default base is given at the contact point [-0.1, 0.1]
-    contact_angle:         contact plane angle beta_c [rad]; documented only [-0.5, 0.5]
+    contact_position:      lateral contact position y on the tread [m] from the nominal
+                           rolling circle, positive towards the flange [-1, 1]; phi is the modal
+                           base's phi@Y table interpolated at y (a base without a table: y = 0
+                           only). The contact angle is a property of the base (the direction its
+                           phi was taken in; ``# contact_angle_rad:`` in the CSV).
     """
     wheel_radius: float = from_table(WHEEL, "wheel_radius")
     rail_radius: float = from_table(WHEEL, "rail_radius")
     youngs_modulus: float = from_table(WHEEL, "youngs_modulus")
     poisson_ratio: float = from_table(WHEEL, "poisson_ratio")
-    contact_offset: float = from_table(WHEEL, "contact_offset")
-    contact_angle: float = from_table(WHEEL, "contact_angle")
+    contact_position: float = from_table(WHEEL, "contact_position")
 
     @property
     def shear_modulus(self) -> float:

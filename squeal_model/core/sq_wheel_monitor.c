@@ -9,9 +9,30 @@
 #include "sq_energy.h"
 #include "sq_monitor.h"
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
 double sq_wheel_energy_(const sq_wheel *w)
 {
     return sq_energy(w->base.n, w->base.m, w->base.k, w->Q, w->V, w->q_ref);
+}
+
+/* The sound power's line weights of the base at the current phi (set-up, and the first monitor
+ * update after the contact point moved). */
+void sq_wheel_radiation_weights_(sq_wheel *w)
+{
+    const char *names[SQ_MAX_MODES];
+    int n = w->base.n;
+    for (int i = 0; i < n; ++i) names[i] = w->base.name[i];
+    double fs = 1.0 / ((double)w->block_len * w->dt);
+    const sq_wheel_vars *v = &w->v;
+    sq_radiation_params rp = {v->air_density, v->sound_speed, v->wheel_mass, v->wheel_radius,
+                              2.0 * M_PI * (v->wheel_radius * v->wheel_radius - v->hub_radius * v->hub_radius),
+                              SQ_RADIATION_BAND_X_LO, SQ_RADIATION_BAND_X_HI};
+    sq_radiation_weights(n, names, w->base.f, w->base.zeta, w->base.m, w->base.phi, &rp, (int)w->ring_len, fs, w->wz,
+                         w->wa);
+    w->weights_dirty = 0;
 }
 
 /* -- monitor ------------------------------------------------------------------------------- */
@@ -60,6 +81,7 @@ static void update_monitor(sq_wheel *w)
     double fs = 1.0 / ((double)w->block_len * w->dt);
     v->squeal_frequency = v->squeal_active ? sq_peak_frequency(w->power, nl, fs / len, 50.0) : 0.0;
     if (full) {
+        if (w->weights_dirty) sq_wheel_radiation_weights_(w);
         double sz = 0.0, sa = 0.0;
         for (int k = 0; k < nl; ++k) { sz += w->wz[k] * w->power[k]; sa += w->wa[k] * w->power[k]; }
         v->sound_power_level = sz > 0.0 ? fmax(10.0 * log10(sz), 0.0) : 0.0;
