@@ -216,6 +216,7 @@ def solve_cycle(base: ModalBase, params: ModelParameters, W0, omega0: float, *, 
     default 1e-6 alpha V_x): no cycle near the guess."""
     t0 = time.perf_counter()
     params.validate()
+    base = base.at_contact_position(params.contact.contact_position)   # phi at the contact position
     p: list = []
     check_range(p, "harmonics", harmonics, 1, 1024)
     check_range(p, "omega0", omega0, 1.0, 2 * np.pi * 1e5, unit="rad/s")
@@ -256,6 +257,7 @@ def guess_from_mode(base: ModalBase, params: ModelParameters, mode):
     """(W_1 [m/s] complex, omega [rad/s]) of the describing-function guess near ``mode``
     (module doc); ValidationError when the mode does not self-excite."""
     from scipy.optimize import brentq
+    base = base.at_contact_position(params.contact.contact_position)
     i = base.index(mode)
     rec, law = Receptance(base), ContactForce(params)
     wi, xi = float(base.omega[i]), float(base.damping_ratio[i])

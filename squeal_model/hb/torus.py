@@ -172,6 +172,7 @@ def solve_torus(base: ModalBase, params: ModelParameters, W0, f1: float, f2: flo
     Never raises on non-convergence: the result says ``converged`` and keeps the history."""
     t0 = time.perf_counter()
     params.validate()
+    base = base.at_contact_position(params.contact.contact_position)   # phi at the contact position
     sysm = _TorusSystem(base, params, K, N)
     m = sysm.m
     y0 = np.empty(2 * m + 2)
