@@ -112,3 +112,12 @@ def test_no_call_circle_between_the_c_units(tmp_path):
     if not any(graph.values()):
         pytest.fail("no dependency between the core's units was found: the check reads nothing")
     assert _cycles(graph) == []
+
+
+def test_every_subpackage_is_installed():
+    """pyproject.toml lists the packages a plain install carries: every package of the tree."""
+    import tomllib
+    root = PKG.parent
+    listed = set(tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {_module_name(p) for p in PKG.rglob("__init__.py") if "__pycache__" not in p.parts}
+    assert found <= listed, sorted(found - listed)
