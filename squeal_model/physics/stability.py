@@ -102,10 +102,15 @@ class StabilityResult:
         return ax
 
 
-def stability(base: ModalBase, params: ModelParameters = ModelParameters()) -> StabilityResult:
-    """Complex-eigenvalue analysis of ``base`` linearized at ``params.operating``."""
+def stability(base: ModalBase, params: ModelParameters = ModelParameters(),
+              contact_position: float | None = None) -> StabilityResult:
+    """Complex-eigenvalue analysis of ``base`` linearized at ``params.operating``, with phi at
+    the lateral contact position [m] ``contact_position`` (default
+    ``params.contact.contact_position``; positions other than 0 need a phi table)."""
     from scipy.linalg import eig  # here: the FMU never runs the stability analysis
     params.validate()
+    base = base.at_contact_position(params.contact.contact_position if contact_position is None
+                                    else contact_position)
     g, mu_st, dmu = coupling(params)
     lam, vec = eig(state_matrix(base, g))
     omega, xi, growth, _ = pair_modes(lam, energy_from_vectors(vec))

@@ -189,11 +189,13 @@ def _eig_stats(base: ModalBase, g: np.ndarray):
 
 
 def squeal_map(base: ModalBase, params: ModelParameters = ModelParameters(), x=None, y=None,
-               x_name: str = "angle_of_attack", y_name: str = "speed") -> SquealMap:
+               x_name: str = "angle_of_attack", y_name: str = "speed",
+               contact_position: float | None = None) -> SquealMap:
     """Stability of ``base`` on the grid ``x`` (of ``x_name``) by ``y`` (of ``y_name``).
 
     Defaults: alpha 0.5..30 mrad (50 points) by V_x 1..30 m/s (50 points). The parameters
-    not swept keep their values in ``params``.
+    not swept keep their values in ``params``; phi is the base's at the lateral contact
+    position ``contact_position`` [m] (default ``params.contact.contact_position``).
     """
     t0 = time.perf_counter()
     x_name, y_name = _axis_name(x_name), _axis_name(y_name)
@@ -210,6 +212,8 @@ def squeal_map(base: ModalBase, params: ModelParameters = ModelParameters(), x=N
     if p:
         raise ValidationError(p, "map")
     params.validate()
+    base = base.at_contact_position(params.contact.contact_position if contact_position is None
+                                    else contact_position)
     problems = []
     for nm, arr in ((x_name, x), (y_name, y)):
         for v in arr:  # every axis value goes through the parameters' own range check
@@ -280,6 +284,8 @@ def cmd_map(args):
     if len(ranges) != 2:
         raise ValidationError([f"{len(ranges)} swept parameters ({', '.join(ranges) or 'none'}); give exactly "
                                "two as MIN:MAX:N (default --alpha and --speed)"], "map")
+    if args.contact_position is not None:
+        fixed["contact_position"] = args.contact_position
     params = ModelParameters().replace(**fixed) if fixed else ModelParameters()
     (xn, xv), (yn, yv) = ranges.items()
     res = squeal_map(base, params, xv, yv, xn, yn)
@@ -311,6 +317,8 @@ def add_cli(sub) -> None:
     sp.add_argument("--kappa", metavar="MIN:MAX:N", help="friction-law parameter kappa [-] (default 0.05)")
     sp.add_argument("--normal-load", dest="normal_load", metavar="MIN:MAX:N", help="normal load [N] (default 51000)")
     sp.add_argument("--base", metavar="CSV", help="modal base CSV file (default: the shipped reconstruction)")
+    sp.add_argument("--contact-position", dest="contact_position", type=float, metavar="M",
+                    help="lateral contact position [m] in the base's phi@Y table (default 0)")
     sp.add_argument("--json", action="store_true", help="print the map as one JSON object")
     sp.add_argument("--out", metavar="FILE.png", help="save the figure")
     sp.set_defaults(func=cmd_map)
