@@ -213,7 +213,8 @@ def test_out_of_range_positions_are_an_error_naming_the_range(fmus, table_csv, c
     with pytest.raises(FMICallException) as exc:
         s.doStep(currentCommunicationPoint=H, communicationStepSize=H)
     assert exc.value.status == 2  # fmi2Discard
-    s.setReal([vr["contact_position"]], [0.0])
+    with pytest.raises(FMICallException):  # FMI 2.0 section 4.2.4: no fmi2SetReal in state stepFailed
+        s.setReal([vr["contact_position"]], [0.0])
     with pytest.raises(FMICallException):
         s.doStep(currentCommunicationPoint=H, communicationStepSize=H)
     s.terminate()
@@ -223,11 +224,11 @@ def test_out_of_range_positions_are_an_error_naming_the_range(fmus, table_csv, c
 def test_a_baked_in_table_base_moves_like_a_file_base(table_csv):
     """build-fmu --base with a table: the built-in data carry the table (cosim.wheel_data, the
     FMU glue's POS and TABLE arrays); a ramp equals the library's."""
-    from squeal_model.fmu.build import _glue_c
+    from squeal_model.fmu.sources import DATA_C, sources
     from squeal_model.variables import WHEEL
-    glue = _glue_c(WHEEL, table_base())
+    glue = sources(WHEEL, table_base())[DATA_C]   # the FMU's generated data (the glue itself is plain C)
     assert "static const double TABLE[]" in glue and f"{len(POSITIONS)}, POS, TABLE" in glue
-    assert "0, NULL, NULL" in _glue_c(WHEEL)
+    assert "0, NULL, NULL" in sources(WHEEL)[DATA_C]
     lib = library_ramp()
     m = CoSimModel(table_base())
     m.initialize({"initial_condition": "V_0.1", "contact_position": ramp(0)}, INPUTS)
