@@ -32,8 +32,8 @@ def _positive_float(name):
 
 
 def _load_base(path):
-    from .modal import ModalBase, default_base
-    return default_base() if path is None else ModalBase.from_csv(path)
+    from .bases import load_base
+    return load_base(path)
 
 
 def _params(args):
@@ -46,7 +46,8 @@ def _params(args):
 
 
 def _add_model_options(sp):
-    sp.add_argument("--base", metavar="CSV", help="modal base CSV file (default: the shipped reconstruction)")
+    sp.add_argument("--base", metavar="CSV", help="modal base CSV file, or fe-generic (the generic wheel's FE base); "
+                    "default: the shipped reconstruction")
     sp.add_argument("--speed", type=float, help="rolling speed V_x [m/s] (default 8.3333)")
     sp.add_argument("--angle-of-attack", dest="angle_of_attack", type=float,
                     help="angle of attack alpha [rad] (default 0.011)")
@@ -134,7 +135,7 @@ def build_parser():
     _add_model_options(sp)
     sp.set_defaults(func=cmd_run)
     for name, module in (("reproduce", "reproduce"), ("build-fmu", "fmu_build"), ("curve", "curve_cli"), ("map", "squeal_map"), ("orbit", "shooting"),
-                         ("sweep", "sweep")):
+                         ("sweep", "sweep"), ("wheel", "wheel.cli")):
         try:
             mod = __import__(f"squeal_model.{module}", fromlist=["add_cli"])
         except ImportError:

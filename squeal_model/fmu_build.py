@@ -276,9 +276,9 @@ def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platfo
     ``platforms``: subset of linux64, win64 (default: those with a compiler here); ``cflags``:
     extra compiler flags (the tests build sanitized binaries with them).
     Returns {kind: path}. win64 binaries need Debian's gcc-mingw-w64-x86-64."""
-    from .modal import ModalBase
     if isinstance(base, (str, os.PathLike)):
-        base = ModalBase.from_csv(base)
+        from .bases import load_base
+        base = load_base(base)
     bad = [k for k in kinds if k not in FMU_KINDS]
     if bad:
         raise ValidationError([f"kind = {k!r} is not one of {', '.join(FMU_KINDS)}" for k in bad], "FMU build")

@@ -160,7 +160,8 @@ def orbit_study(base: ModalBase | None = None, params: ModelParameters = ModelPa
 # -- command line -------------------------------------------------------------------------
 def cmd_orbit(args):
     import json
-    base = default_base() if args.base is None else ModalBase.from_csv(args.base)
+    from .bases import load_base
+    base = load_base(args.base)
     changes = {k: getattr(args, k) for k in ("speed", "angle_of_attack", "normal_load", "mu0", "kappa", "lam")
                if getattr(args, k) is not None}
     params = (ModelParameters().replace(**changes) if changes else ModelParameters()).validate()

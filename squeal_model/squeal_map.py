@@ -284,8 +284,8 @@ def _range_or_value(name: str, text: str):
 
 def cmd_map(args):
     import json
-    from .modal import ModalBase, default_base
-    base = default_base() if args.base is None else ModalBase.from_csv(args.base)
+    from .bases import load_base
+    base = load_base(args.base)
     fixed, ranges = {}, {}
     for nm in AXES:
         text = getattr(args, nm, None)

@@ -412,8 +412,8 @@ def cmd_sweep(args) -> None:
     friction = {k: getattr(args, k) for k in ("mu0", "kappa", "lam") if getattr(args, k) is not None}
     base_csv = None
     if args.base:
-        from .modal import ModalBase
-        base_csv = ModalBase.from_csv(args.base).to_csv_text()
+        from .bases import load_base
+        base_csv = load_base(args.base).to_csv_text()
     common = dict(kinds=args.kind, modes=args.modes, settings=settings, friction=friction, base_csv=base_csv)
     if args.random is not None:
         study = random_study(args.random, args.seed, epsilon_range=args.epsilon, log_epsilon=args.log_epsilon,

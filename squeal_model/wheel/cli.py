@@ -1,0 +1,134 @@
+"""The ``wheel`` command: a wheel's modes and modal base from its cross-section.
+
+    python -m squeal_model wheel (--profile FILE.csv | --generic) [--youngs-modulus PA]
+        [--poisson-ratio NU] [--density KG_M3] [--bore clamped|free] [--harmonics 0:N]
+        [--fmax HZ] [--contact-position M] [--contact-angle RAD] [--out base.csv] [--json]
+        [--plot FILE.png]
+
+Bad options exit with status 2 and a message naming the option, its value and the range.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+__all__ = ["add_cli", "cmd_wheel"]
+
+
+def _float(name, lo=None, hi=None, lo_open=False):
+    def conv(text):
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{name} = {text!r} is not a number") from None
+        bad = not math.isfinite(v) or (lo is not None and (v <= lo if lo_open else v < lo)) \
+            or (hi is not None and v > hi)
+        if bad:
+            rng = f"{'(' if lo_open else '['}{'-inf' if lo is None else f'{lo:g}'}, {'inf' if hi is None else f'{hi:g}'}]"
+            raise argparse.ArgumentTypeError(f"{name} = {text!r} is outside the allowed range {rng}")
+        return v
+    return conv
+
+
+def _harmonics(text):
+    parts = text.split(":")
+    try:
+        lo, hi = (0, int(parts[0])) if len(parts) == 1 else (int(parts[0]), int(parts[1]))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--harmonics = {text!r} is not 0:N with an integer N") from None
+    if lo != 0 or not (0 <= hi <= 60) or len(parts) > 2:
+        raise argparse.ArgumentTypeError(f"--harmonics = {text!r} must be 0:N with N in [0, 60]")
+    return hi
+
+
+def _damping(text):
+    try:
+        v = [float(x) for x in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--damping = {text!r} is not XI or XI_L,XI_R,XI_C") from None
+    v = v * 3 if len(v) == 1 else v
+    if len(v) != 3 or not all(math.isfinite(x) and 0 <= x < 10 for x in v):
+        raise argparse.ArgumentTypeError(f"--damping = {text!r}: one or three ratios in [0, 10)")
+    return tuple(v)
+
+
+def add_cli(sub) -> None:
+    sp = sub.add_parser("wheel", help="a wheel's modes and modal base from its cross-section (axisymmetric FE)")
+    src = sp.add_mutually_exclusive_group(required=True)
+    src.add_argument("--profile", metavar="FILE.csv", help="cross-section polygon, columns r,z [m]")
+    src.add_argument("--generic", action="store_true", help="the shipped generic wheel (rolling radius 0.43 m)")
+    sp.add_argument("--youngs-modulus", dest="youngs_modulus", type=_float("--youngs-modulus", 1e6, 1e13),
+                    default=2.1e11, metavar="PA", help="Young's modulus E [Pa] (default 2.1e11)")
+    sp.add_argument("--poisson-ratio", dest="poisson_ratio", type=_float("--poisson-ratio", 0.0, 0.49),
+                    default=0.3, metavar="NU", help="Poisson's ratio [-] (default 0.3)")
+    sp.add_argument("--density", type=_float("--density", 1.0, 1e5), default=7800.0, metavar="KG_M3",
+                    help="density [kg/m^3] (default 7800)")
+    sp.add_argument("--bore", choices=("clamped", "free"), default="clamped", help="bore condition (default clamped)")
+    sp.add_argument("--harmonics", type=_harmonics, default=10, metavar="0:N", help="harmonics 0..N (default 0:10)")
+    sp.add_argument("--fmax", type=_float("--fmax", 0.0, 1e6, lo_open=True), default=7000.0, metavar="HZ",
+                    help="highest frequency [Hz] (default 7000)")
+    sp.add_argument("--element-size", dest="element_size", type=_float("--element-size", 0.0, 10.0, lo_open=True),
+                    default=None, metavar="M", help="target element size [m] (default: 1/60 of the section)")
+    sp.add_argument("--contact-position", dest="contact_position", type=_float("--contact-position", -1.0, 1.0),
+                    default=0.0, metavar="M", help="lateral contact position Y [m] from the rolling circle, "
+                    "+ towards the flange (default 0)")
+    sp.add_argument("--contact-angle", dest="contact_angle", type=_float("--contact-angle", -0.5, 0.5),
+                    default=0.0, metavar="RAD", help="contact angle beta [rad] (default 0: lateral = axial)")
+    sp.add_argument("--damping", type=_damping, default=(1e-4, 1e-4, 1e-4), metavar="XI[,XI_R,XI_C]",
+                    help="modal damping ratios of axial, radial, circumferential modes (default 1e-4, Table 2's)")
+    sp.add_argument("--no-wheelset-modes", dest="wheelset_modes", action="store_false",
+                    help="leave out the three rigid 10 Hz wheelset modes of the shipped base")
+    sp.add_argument("--tread-step", dest="tread_step", type=_float("--tread-step", 0.0, 0.1), default=0.005,
+                    metavar="M", help="spacing of the phi@Y table across the tread [m] (default 0.005; 0: no table)")
+    sp.add_argument("--out", metavar="base.csv", help="write the modal base (with phi@Y columns)")
+    sp.add_argument("--json", action="store_true", help="print the modes as JSON")
+    sp.add_argument("--plot", metavar="FILE.png", help="draw the mode shapes on the cross-section")
+    sp.set_defaults(func=cmd_wheel)
+
+
+def cmd_wheel(args) -> None:
+    from ..parameters import ValidationError
+    from .base_csv import write_base_csv
+    from .contact_point import tread_positions, wheel_base
+    from .generic import generic_profile
+    from .modes import wheel_modes
+    from .profile import load_profile
+    from .settings import DampingModel, FESettings, WheelMaterial
+
+    profile = generic_profile() if args.generic else load_profile(args.profile)
+    lo, hi = profile.tread
+    if not lo <= args.contact_position <= hi:
+        raise ValidationError([f"--contact-position = {args.contact_position!r} m is outside the profile's tread "
+                               f"[{lo:g}, {hi:g}] m"], "wheel options")
+    material = WheelMaterial(args.youngs_modulus, args.poisson_ratio, args.density).validate()
+    settings = FESettings(bore=args.bore, max_harmonic=args.harmonics, fmax=args.fmax,
+                          element_size=args.element_size).validate()
+    modes = wheel_modes(profile, material, settings)
+    damping = DampingModel(*args.damping)
+    positions = tread_positions(profile, args.tread_step) if args.tread_step > 0 else None
+    wb = wheel_base(modes, args.contact_position, args.contact_angle, damping, args.wheelset_modes,
+                    positions=positions if positions is not None and len(positions) >= 2 else None)
+    if args.out:
+        write_base_csv(wb, args.out, positions=wb.positions if args.tread_step > 0 else [])
+    if args.plot:
+        import matplotlib
+        matplotlib.use("Agg")
+        modes.plot().savefig(args.plot, dpi=120)
+    phi = dict(zip(wb.base.names, wb.base.phi))
+    if args.json:
+        d = modes.to_dict()
+        for m in d["modes"]:
+            m["phi"] = float(phi.get(m["name"], 0.0))
+        d.update({"contact_position_m": args.contact_position, "contact_angle_rad": args.contact_angle})
+        if args.out:
+            d["out"] = args.out
+        print(json.dumps(d, indent=1))
+    else:
+        print(modes.table())
+        print(f"\n{modes.n_modes} modes (cos members; n >= 1 are pairs), {modes.n_elements} quadratic elements, "
+              f"{modes.n_dofs} DOFs, {modes.seconds:.2f} s")
+        if args.out:
+            print(f"wrote {args.out} ({wb.base.n_modes} modes, phi at {len(wb.positions)} tread positions)")
+        if args.plot:
+            print(f"wrote {args.plot}")

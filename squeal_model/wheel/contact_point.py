@@ -1,0 +1,168 @@
+"""The mode shapes at the contact point, in the contact's tangential (lateral) direction.
+
+The contact point at lateral position Y [m] (from the nominal rolling circle, positive
+towards the flange) is the tread point (r_s(Y), z = Y) of the section (``Profile``). The
+contact plane is tilted by the contact angle beta [rad] about the rolling direction; its
+lateral tangent, in the (r, z) plane, is
+
+    t = cos(beta) e_z + sin(beta) e_r        (beta > 0: t rises in r towards the flange, as a
+                                              tread that rises towards the flange does)
+
+so the tangential mode shape of a mode with amplitudes (U, W) at the contact point is
+
+    phi(Y) = cos(beta) W(r_s(Y), Y) + sin(beta) U(r_s(Y), Y)          [m per unit modal coordinate]
+
+The contact is at theta = 0. A mode with n >= 1 is a pair; its cos member has u_r = U cos n theta,
+u_z = W cos n theta, so at theta = 0 its displacement is (U, W) itself, while the sin member has
+zero radial and axial displacement there (it moves the contact point only circumferentially,
+which is not the lateral direction): of each pair only the cos member enters the base. Both are
+mass-normalized with the 3-D kinetic energy, whose theta integral is c_n = 2 pi for n = 0 and pi
+for n >= 1 (``assembly``); a mass-normalized cos member therefore has |U|, |W| larger by sqrt(2)
+than an n = 0 mode of the same shape. The rigid wheelset's three 10 Hz modes (not in an FE
+model of the wheel clamped at its bore) are added from the shipped base when asked.
+
+Between the positions of a table, phi is interpolated linearly (the agreed ``phi@Y`` columns).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..parameters import ValidationError, check_range
+from .settings import DampingModel
+
+__all__ = ["phi_at", "phi_table", "tread_positions", "WheelBase", "wheel_base"]
+
+
+def _contact_points(modes, positions) -> np.ndarray:
+    prof = modes.profile
+    y = np.atleast_1d(np.asarray(positions, float))
+    lo, hi = prof.tread
+    p: list[str] = []
+    for v in y:
+        check_range(p, "contact position", v, lo, hi, unit="m")
+    if p:
+        raise ValidationError(p[:5], "contact position")
+    inward = 1e-9 * prof.r_max
+    r = np.array([prof.surface_radius(v) - inward for v in y])
+    return np.vstack([r, prof.nominal_contact_z + y])
+
+
+def phi_at(modes, positions, contact_angle: float = 0.0) -> np.ndarray:
+    """(npositions, m) tangential mode shapes phi [m per unit modal coordinate] at lateral positions [m]."""
+    p: list[str] = []
+    check_range(p, "contact angle", contact_angle, -0.5, 0.5, unit="rad")
+    if p:
+        raise ValidationError(p, "contact angle")
+    pts = _contact_points(modes, positions)
+    val = modes.evaluate(pts)                      # (3, npos, m): U, W, V
+    return math.cos(contact_angle) * val[1] + math.sin(contact_angle) * val[0]
+
+
+def tread_positions(profile, step: float = 0.005) -> np.ndarray:
+    """Lateral positions [m] every ``step`` across the profile's tread (0 included)."""
+    lo, hi = profile.tread
+    k0, k1 = math.ceil(lo / step - 1e-9), math.floor(hi / step + 1e-9)
+    return np.round(np.arange(k0, k1 + 1) * step, 12)
+
+
+def phi_table(modes, positions=None, contact_angle: float = 0.0):
+    """(positions [m], phi (npositions, m)) across the tread (default: every 5 mm)."""
+    y = tread_positions(modes.profile) if positions is None else np.asarray(positions, float)
+    return y, phi_at(modes, y, contact_angle)
+
+
+class WheelBase:
+    """A modal base from an FE wheel with phi tabulated over the tread.
+
+    base:          the ModalBase (phi at ``position``) for stability / simulate / the FMUs
+    positions:     lateral positions Y [m] of the table, increasing
+    table:         (npositions, n_modes) phi(Y) [m per unit modal coordinate], columns in base order
+    position:      the contact position of ``base.phi`` [m]
+    contact_angle: beta [rad]
+    source:        provenance text
+    """
+
+    def __init__(self, base, positions, table, position, contact_angle, source):
+        self.base, self.positions, self.table = base, np.asarray(positions, float), np.asarray(table, float)
+        self.position, self.contact_angle, self.source = float(position), float(contact_angle), source
+
+    def phi(self, y: float) -> np.ndarray:
+        """phi at lateral position y [m], linear between the table's positions."""
+        lo, hi = self.positions[0], self.positions[-1]
+        p: list[str] = []
+        check_range(p, "contact position", y, lo, hi, unit="m")
+        if p:
+            raise ValidationError(p, "contact position")
+        return np.array([np.interp(y, self.positions, self.table[:, k]) for k in range(self.table.shape[1])])
+
+    def plot(self, modes=None):
+        """phi(Y) of the named modes (default: the axial 0-circle ones) across the tread."""
+        import matplotlib.pyplot as plt
+        names = self.base.names
+        modes = modes or [n for n in names if len(n) >= 3 and n[:2] == "0L"]
+        fig, ax = plt.subplots(figsize=(6, 4))
+        for nm in modes:
+            ax.plot(self.positions * 1e3, self.table[:, names.index(nm)], marker=".", label=nm)
+        ax.set_xlabel("lateral contact position Y [mm] (+ towards the flange)")
+        ax.set_ylabel("phi [m per unit modal coordinate]")
+        ax.legend(fontsize=7, ncol=2)
+        ax.grid(alpha=0.3)
+        fig.tight_layout()
+        return fig
+
+
+def wheel_base(modes, position: float = 0.0, contact_angle: float = 0.0, damping: DampingModel = DampingModel(),
+               wheelset_modes: bool = True, positions=None) -> WheelBase:
+    """The ModalBase of ``modes`` at contact position [m] and angle [rad], with its phi table.
+
+    Rigid-body modes (free bore, 0 Hz) are left out (a ModalBase needs f > 0). With
+    ``wheelset_modes`` the shipped base's three 10 Hz rigid-wheelset modes (WS1-WS3, xi = 0.8)
+    are added, their phi the same at every position."""
+    from ..modal import ModalBase, default_base
+
+    damping.validate()
+    keep = [k for k in range(modes.n_modes) if modes.family[k] != "rigid"]
+    y = tread_positions(modes.profile) if positions is None else np.asarray(positions, float)
+    if len(y) < 2 or np.any(np.diff(y) <= 0):
+        raise ValidationError([f"positions = {list(y)!r} must be at least two, strictly increasing"], "positions")
+    ph0 = phi_at(modes, [position], contact_angle)[0][keep]
+    tab = phi_at(modes, y, contact_angle)[:, keep]
+    names = [modes.names[k] for k in keep]
+    freq = list(modes.frequency_hz[keep])
+    zeta = [damping.ratio(modes.family[k]) for k in keep]
+    mass = list(modes.modal_mass[keep])
+    phis = list(ph0)
+    if wheelset_modes:
+        ws = default_base().select(["WS1", "WS2", "WS3"])
+        names = list(ws.names) + names
+        freq = list(ws.frequency_hz) + freq
+        zeta = list(ws.damping_ratio) + zeta
+        mass = list(ws.modal_mass) + mass
+        phis = list(ws.phi) + phis
+        tab = np.hstack([np.tile(ws.phi, (len(y), 1)), tab])
+    prof = modes.profile
+    mat = modes.material
+    source = (f"squeal_model.wheel FE base of {prof.name}: E {mat.youngs_modulus:g} Pa, nu {mat.poisson_ratio:g}, "
+              f"rho {mat.density:g} kg/m^3, bore {modes.settings.bore}, harmonics 0..{modes.settings.max_harmonic}, "
+              f"f <= {modes.settings.fmax:g} Hz, {modes.n_elements} quadratic elements")
+    desc = "\n".join([
+        f"source: {source}",
+        f"contact_angle_rad: {float(contact_angle)!r}",
+        f"contact_position_m: {float(position)!r}",
+        "phi: tangential mode shape at the contact point [m per unit modal coordinate], mass-normalized "
+        "(cos member of each n >= 1 pair; the sin member has phi = 0 and is left out)",
+        f"damping: axial {damping.axial:g}, radial {damping.radial:g}, circumferential {damping.circumferential:g} "
+        "(default 1e-4: Table 2's free damping)",
+        "wheelset modes WS1-WS3: the shipped base's rigid 10 Hz modes" if wheelset_modes else
+        "no rigid wheelset modes"])
+    base = ModalBase(numbers=np.arange(1, len(names) + 1), names=names, frequency_hz=freq, damping_ratio=zeta,
+                     modal_mass=mass, phi=phis, description=desc)
+    order = np.argsort(np.array(freq), kind="stable")
+    if np.any(order != np.arange(len(order))):   # ModalBase keeps the given order; keep the table aligned
+        base = ModalBase(numbers=np.arange(1, len(names) + 1), names=[names[i] for i in order],
+                         frequency_hz=np.array(freq)[order], damping_ratio=np.array(zeta)[order],
+                         modal_mass=np.array(mass)[order], phi=np.array(phis)[order], description=desc)
+        tab = tab[:, order]
+    return WheelBase(base, y, tab, position, contact_angle, source)
