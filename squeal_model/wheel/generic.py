@@ -5,15 +5,13 @@ a straight web tapered from the hub to the rim and offset axially between them, 
 a 1:40 conical tread (rolling radius 0.43 m at z = 0), and a flange 28 mm high on the
 +z side (the back of the flange 70 mm from the rolling circle, as on standard profiles).
 Its free dimensions (web thicknesses at hub and rim, rim depth, web offset) were tuned
-(``python -m squeal_model.wheel.generic --tune``, a least-squares fit on log frequencies)
+(``python -m squeal_model.wheel.make_data --tune``, a least-squares fit on log frequencies)
 so that with steel (E 210 GPa, nu 0.3, rho 7800 kg/m^3) and a clamped bore its axial
 modes 0L2 ... 0L8 fall within 5 % of the paper's Table 2; the tuned values are
 ``GENERIC_DIMENSIONS`` and the shipped file ``data/generic_wheel_profile.csv``.
 """
 from __future__ import annotations
 
-import math
-import sys
 from dataclasses import asdict, dataclass, replace
 from functools import lru_cache
 from importlib import resources
@@ -97,7 +95,9 @@ def tune(start: WheelDimensions = WheelDimensions(), element_size: float = 0.009
     return dims(sol.x)
 
 
-GENERIC_DIMENSIONS = WheelDimensions()
+# tuned by ``tune()`` (least squares on a 9 mm mesh, stopped at max |log error| < 1 %)
+GENERIC_DIMENSIONS = WheelDimensions(web_thickness_hub=0.0366, web_thickness_rim=0.0263, rim_depth=0.0538,
+                                     web_z_hub=0.0)
 
 
 @lru_cache(maxsize=1)
@@ -115,10 +115,3 @@ def write_generic_profile(path, d: WheelDimensions = GENERIC_DIMENSIONS) -> None
         fh.write("# dimensions [m]: " + ", ".join(f"{k} {v}" for k, v in asdict(d).items()) + "\n")
         fh.write(p.to_csv_text())
 
-
-if __name__ == "__main__":  # python -m squeal_model.wheel.generic [--tune] [OUT.csv]
-    args = sys.argv[1:]
-    d = tune() if "--tune" in args else GENERIC_DIMENSIONS
-    print(d)
-    out = [a for a in args if not a.startswith("--")]
-    write_generic_profile(out[0] if out else "generic_wheel_profile.csv", d)

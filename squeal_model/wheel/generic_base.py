@@ -6,12 +6,11 @@ kg/m^3), clamped bore, harmonics 0..10, modes up to 7 kHz, contact at the nomina
 circle (Y = 0) with beta = 0 (phi = the axial mode shape W), phi tabulated every 5 mm over
 the tread, damping 1e-4 for every FE mode (Table 2's free damping), and the shipped base's
 three rigid 10 Hz wheelset modes WS1-WS3 (xi = 0.8). Regenerate it with
-``python -m squeal_model.wheel.generic_base`` (tests/test_wheel_generic.py checks that the
+``python -m squeal_model.wheel.make_data`` (tests/test_wheel_generic.py checks that the
 shipped file equals a fresh computation).
 """
 from __future__ import annotations
 
-import sys
 from functools import lru_cache
 from importlib import resources
 
@@ -49,10 +48,3 @@ def generic_wheel_base():
     return WheelBase(base, y, table, 0.0, float(comments.get("contact_angle_rad", 0.0)),
                      comments.get("source", FE_GENERIC_FILE))
 
-
-if __name__ == "__main__":  # python -m squeal_model.wheel.generic_base [OUT.csv]
-    from .base_csv import write_base_csv
-    out = sys.argv[1] if len(sys.argv) > 1 else "squeal_model/data/" + FE_GENERIC_FILE
-    wb = build_generic_base()
-    write_base_csv(wb, out)
-    print(f"wrote {out}: {wb.base.n_modes} modes")

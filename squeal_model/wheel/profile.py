@@ -213,7 +213,7 @@ class Profile:
         out.write(f"# tread_m: {self.tread[0]!r}, {self.tread[1]!r}\n")
         out.write("r,z\n")
         for a, b in zip(self.r, self.z):
-            out.write(f"{a!r},{b!r}\n")
+            out.write(f"{float(a)!r},{float(b)!r}\n")
         return out.getvalue()
 
 
