@@ -57,7 +57,7 @@ def harmonic_weight(n: int) -> float:
 
 def _strains(u, n, r):
     """The six strain amplitudes of a vector field u = (U, W, V) for harmonic n."""
-    U, W, V = u.value
+    U, W, V = u[0], u[1], u[2]
     dU, dW, dV = u.grad          # each (d/dr, d/dz)
     return (dU[0], dW[1], (U + n * V) / r, dU[1] + dW[0], dV[0] - (n * U + V) / r, dV[1] - n * W / r)
 
@@ -120,7 +120,7 @@ def assemble(mesh, youngs_modulus: float, poisson_ratio: float, density: float) 
 
     @BilinearForm
     def mass(u, v, w):
-        return rho * (u.value[0] * v.value[0] + u.value[1] * v.value[1] + u.value[2] * v.value[2]) * w.x[0]
+        return rho * (u[0] * v[0] + u[1] * v[1] + u[2] * v[2]) * w.x[0]
 
     k = [stiff.assemble(basis, n=float(n)).tocsr() for n in (0, 1, 2)]
     K0 = k[0]

@@ -42,7 +42,7 @@ def rim_energies(mats, profile, X) -> np.ndarray:
     for c in range(3):
         @BilinearForm
         def m_c(u, v, w, c=c):
-            return mats.density * u.value[c] * v.value[c] * w.x[0]
+            return mats.density * u[c] * v[c] * w.x[0]
         Mc = m_c.assemble(basis)
         out[c] = np.einsum("ij,ij->j", X, Mc @ X)
     return out

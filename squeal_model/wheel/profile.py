@@ -93,14 +93,12 @@ class Profile:
             return [f"profile {self.name}: {len(r)} vertices; at most {_MAX_VERTICES} allowed"]
         if not (np.all(np.isfinite(r)) and np.all(np.isfinite(z))):
             bad = int(np.flatnonzero(~(np.isfinite(r) & np.isfinite(z)))[0])
-            return [f"profile {self.name}: vertex {bad + 1} = ({r[bad]!r}, {z[bad]!r}) is not finite"]
+            return [f"profile {self.name}: vertex {bad + 1} = ({float(r[bad])!r}, {float(z[bad])!r}) is not finite"]
         if float(r.min()) <= 0:
             i = int(np.argmin(r))
-            p.append(f"profile {self.name}: r = {r[i]!r} m at vertex {i + 1} is outside the allowed range "
+            p.append(f"profile {self.name}: r = {float(r[i])!r} m at vertex {i + 1} is outside the allowed range "
                      f"(0, inf) m: the section must not reach the axis (a wheel has a bore)")
-        if abs(self._signed_area(r, z)) <= 1e-12:
-            p.append(f"profile {self.name}: the polygon has zero area")
-        if not p:
+        if True:
             n = len(r)
             pts = np.column_stack([r, z])
             for i in range(n):
@@ -111,6 +109,8 @@ class Profile:
                         p.append(f"profile {self.name}: edges {i + 1} and {j + 1} cross; the polygon must "
                                  "not intersect itself")
                         return p
+        if abs(self._signed_area(r, z)) <= 1e-12:
+            p.append(f"profile {self.name}: the polygon has zero area")
         if self.tread is not None:
             t0, t1 = self.tread
             if not (math.isfinite(t0) and math.isfinite(t1) and t0 < t1):

@@ -1,0 +1,47 @@
+"""The shipped generic wheel: Table 2's axial modes, its stability and a 0L2 limit cycle.
+
+The paper's Table 2 (free modes) 0L2 ... 0L8 [Hz], model spec section 5, within 5 %.
+"""
+import numpy as np
+import pytest
+
+from squeal_model import IntegrationSettings, analyse, simulate, stability
+from squeal_model.bases import load_base
+from squeal_model.wheel import TABLE2_AXIAL_HZ, generic_base, generic_profile
+from squeal_model.wheel.generic_base import build_generic_base
+
+TABLE2 = {"0L2": 386.38, "0L3": 1028.8, "0L4": 1853.9, "0L5": 2776.3, "0L6": 3752.6, "0L7": 4762.2, "0L8": 5794.7}
+
+
+def test_profile_is_the_papers_size():
+    p = generic_profile()
+    assert p.rolling_radius == pytest.approx(0.43, abs=1e-12)
+    assert TABLE2_AXIAL_HZ == TABLE2
+
+
+def test_shipped_base_is_a_fresh_computation():
+    fresh = build_generic_base().base
+    shipped = generic_base()
+    assert fresh.names == shipped.names
+    np.testing.assert_allclose(fresh.frequency_hz, shipped.frequency_hz, rtol=1e-9)
+    np.testing.assert_allclose(np.abs(fresh.phi), np.abs(shipped.phi), rtol=1e-6, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", list(TABLE2))
+def test_axial_modes_within_5_percent_of_table2(name):
+    b = generic_base()
+    f = b.frequency_hz[b.names.index(name)]
+    assert abs(f / TABLE2[name] - 1) < 0.05, (name, f)
+
+
+def test_stability_and_0L2_limit_cycle():
+    b = load_base("fe-generic")
+    st = stability(b)
+    for name in TABLE2:                         # Table 2's unstable axial modes are unstable here too
+        assert name in st.unstable_modes
+    res = simulate("0L2", b, settings=IntegrationSettings(duration=1.0))
+    lc = analyse(res)
+    assert lc.regime == "periodic"
+    assert lc.fundamentals_hz[0] == pytest.approx(b.frequency_hz[b.names.index("0L2")], rel=0.01)
+    assert 0.05 < lc.peak_to_peak_velocity < 0.3
+    assert abs(res.energy_balance_residual) < 1e-4

@@ -1,0 +1,76 @@
+"""Rigid-body modes of a free wheel and the normalization of the 3-D modes.
+
+With a free bore, harmonic 0 holds two rigid modes (axial translation, rotation about the
+axle) and harmonic 1 two more (lateral translation and rotation about a diameter), each a
+cos/sin pair in 3-D: six rigid modes, at 0 Hz to round-off (relative to the first elastic
+frequency). The mass normalization is checked against the wheel's physical mass
+m = rho V (Pappus, from the polygon alone): a rigid translation of amplitude c has 3-D
+kinetic energy m c^2 / 2, so the mass-normalized translation has c = 1 / sqrt(m) for n = 0
+(u_z = c) and for n = 1 (u_r = c cos theta, u_theta = -c sin theta, i.e. u_x = c); this holds
+only with the harmonic weights 2 pi (n = 0) and pi (n >= 1) in M.
+"""
+import numpy as np
+import pytest
+
+from squeal_model.parameters import ValidationError
+from squeal_model.wheel import FESettings, Profile, WheelMaterial, make_profile, wheel_modes
+
+MAT = WheelMaterial()
+
+
+@pytest.fixture(scope="module")
+def free_ring():
+    prof = Profile([0.1, 0.2, 0.2, 0.1], [-0.03, -0.03, 0.03, 0.03], name="ring")
+    return wheel_modes(prof, MAT, FESettings(bore="free", max_harmonic=2, fmax=12000.0, element_size=0.012))
+
+
+def test_six_rigid_modes_at_zero(free_ring):
+    m = free_ring
+    rigid = [k for k in range(m.n_modes) if m.family[k] == "rigid"]
+    assert sorted(int(m.harmonic[k]) for k in rigid) == [0, 0, 1, 1]
+    assert int(m.multiplicity[rigid].sum()) == 6
+    f_el = m.frequency_hz[[k for k in range(m.n_modes) if m.family[k] != "rigid"]].min()
+    assert np.all(m.frequency_hz[rigid] < 1e-5 * f_el), (m.frequency_hz[rigid], f_el)
+
+
+def test_modal_mass_is_the_mass_normalization(free_ring):
+    m = free_ring
+    for k in range(m.n_modes):
+        M = m.matrices.mass(int(m.harmonic[k]))
+        assert m.vectors[:, k] @ (M @ m.vectors[:, k]) == pytest.approx(1.0, rel=1e-10)
+        assert m.modal_mass[k] == pytest.approx(1.0, rel=1e-10)
+
+
+@pytest.mark.parametrize("n", [0, 1])
+def test_rigid_translation_normalized_by_the_physical_mass(free_ring, n):
+    m = free_ring
+    mass = MAT.density * m.profile.volume()
+    assert mass == pytest.approx(MAT.density * np.pi * (0.2 ** 2 - 0.1 ** 2) * 0.06, rel=1e-12)
+    c = 1 / np.sqrt(mass)
+    idx = m.matrices.basis.split_indices()
+    t = np.zeros(m.n_dofs)
+    if n == 0:
+        t[idx[1]] = c                       # u_z = c
+    else:
+        t[idx[0]], t[idx[2]] = c, -c        # u_r = c cos, u_theta = -c sin: u_x = c
+    M = m.matrices.mass(n)
+    assert t @ (M @ t) == pytest.approx(1.0, rel=1e-12)
+    # the translation lies in the span of the computed rigid modes of that harmonic (M-projection)
+    rig = [k for k in range(m.n_modes) if m.family[k] == "rigid" and m.harmonic[k] == n]
+    proj = m.vectors[:, rig].T @ (M @ t)
+    assert float(proj @ proj) == pytest.approx(1.0, abs=1e-8)
+
+
+def test_profile_errors_name_the_problem():
+    with pytest.raises(ValidationError, match="r = 0.0 m at vertex 1 is outside the allowed range"):
+        Profile([0.0, 0.2, 0.2, 0.0], [0, 0, 0.1, 0.1])
+    with pytest.raises(ValidationError, match="cross"):
+        Profile([0.1, 0.2, 0.1, 0.2], [0, 0, 0.1, 0.1])
+    with pytest.raises(ValidationError, match="at least 3"):
+        Profile([0.1, 0.2], [0, 0])
+    with pytest.raises(ValidationError) as e:
+        WheelMaterial(youngs_modulus=-1, poisson_ratio=0.6).validate()
+    assert len(e.value.problems) == 2 and "youngs_modulus = -1" in str(e.value)
+    with pytest.raises(ValidationError, match="bore = 'glued'"):
+        FESettings(bore="glued").validate()
+    assert make_profile().rolling_radius == pytest.approx(0.43, abs=1e-12)
