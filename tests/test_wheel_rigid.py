@@ -74,3 +74,17 @@ def test_profile_errors_name_the_problem():
     with pytest.raises(ValidationError, match="bore = 'glued'"):
         FESettings(bore="glued").validate()
     assert make_profile().rolling_radius == pytest.approx(0.43, abs=1e-12)
+
+
+@pytest.mark.parametrize("quads", [False, True])
+def test_vectorized_assembly_equals_the_forms(quads):
+    from naive_axisym import naive_matrices
+    from squeal_model.wheel.assembly import assemble
+    from squeal_model.wheel.mesh import mesh_rectangle
+    mesh = mesh_rectangle(0.1, 0.3, -0.02, 0.03, 5, 3, quads=quads)
+    mats = assemble(mesh, 2.1e11, 0.3, 7800.0)
+    for n in (0, 1, 3, 7):
+        K, M = naive_matrices(mesh, n, 2.1e11, 0.3, 7800.0)
+        scale_k, scale_m = abs(K).max(), abs(M).max()
+        assert abs(mats.stiffness(n) - K).max() <= 1e-12 * scale_k
+        assert abs(mats.mass(n) - M).max() <= 1e-12 * scale_m

@@ -55,13 +55,6 @@ def harmonic_weight(n: int) -> float:
     return 2.0 * math.pi if n == 0 else math.pi
 
 
-def _strains(u, n, r):
-    """The six strain amplitudes of a vector field u = (U, W, V) for harmonic n."""
-    U, W, V = u[0], u[1], u[2]
-    dU, dW, dV = u.grad          # each (d/dr, d/dz)
-    return (dU[0], dW[1], (U + n * V) / r, dU[1] + dW[0], dV[0] - (n * U + V) / r, dV[1] - n * W / r)
-
-
 @dataclass(frozen=True)
 class HarmonicMatrices:
     """K(n) = c_n (K0 + n K1 + n^2 K2), M(n) = c_n M1 for a mesh and a material.
@@ -93,8 +86,17 @@ class HarmonicMatrices:
 
 
 def assemble(mesh, youngs_modulus: float, poisson_ratio: float, density: float) -> HarmonicMatrices:
-    """Assemble K0, K1, K2 and M1 on a scikit-fem MeshTri (P2) or MeshQuad (Q2) of the section."""
-    from skfem import Basis, BilinearForm, ElementQuad2, ElementTriP2, ElementVector, MeshQuad, MeshTri
+    """Assemble K0, K1, K2 and M1 on a scikit-fem MeshTri (P2) or MeshQuad (Q2) of the section.
+
+    Vectorized over elements and quadrature points: with B = B0 + n B1 the (6 x 3 nloc)
+    strain-displacement matrix of an element at a quadrature point,
+    K0 = sum B0^T D B0 r dA, K1 = sum (B0^T D B1 + B1^T D B0) r dA, K2 = sum B1^T D B1 r dA,
+    M1 = sum rho N^T N r dA (batched matrix products over elements), scattered once into CSR. scikit-fem gives
+    the shape functions, their gradients, the quadrature weights and the points' r; the DOF
+    numbering is that of its ``ElementVector`` basis (tests/naive_axisym.py is the same
+    matrices written as scikit-fem forms, the slow reference)."""
+    import scipy.sparse as sp
+    from skfem import Basis, ElementQuad2, ElementTriP2, ElementVector, MeshQuad, MeshTri
 
     if isinstance(mesh, MeshTri):
         scalar, order = ElementTriP2(), 6
@@ -108,23 +110,53 @@ def assemble(mesh, youngs_modulus: float, poisson_ratio: float, density: float) 
     lam = E * nu / ((1 + nu) * (1 - 2 * nu))
     mu = E / (2 * (1 + nu))
     basis = Basis(mesh, ElementVector(scalar, 3), intorder=order)
+    sb = Basis(mesh, scalar, intorder=order)
+    nloc = sb.Nbfun
+    N = np.stack([np.asarray(sb.basis[i][0]) for i in range(nloc)])            # (nloc, nel, nq)
+    G = np.stack([np.asarray(sb.basis[i][0].grad) for i in range(nloc)])       # (nloc, 2, nel, nq)
+    r = sb.mapping.F(sb.X)[0]                                                  # (nel, nq)
+    w = r * sb.dx                                                              # r dA
+    Nr = N / r
+    Z = np.zeros_like(N)
+    # B0, B1: (3 nloc, 6, nel, nq); local DOF a = 3 i + c, c in (U, W, V)
+    B0 = np.stack([np.stack(x, axis=1) for x in (
+        (G[:, 0], Z, Nr, G[:, 1], Z, Z),                # U
+        (Z, G[:, 1], Z, G[:, 0], Z, Z),                 # W
+        (Z, Z, Z, Z, G[:, 0] - Nr, G[:, 1]))], axis=1)  # V
+    B1 = np.stack([np.stack(x, axis=1) for x in (
+        (Z, Z, Z, Z, -Nr, Z), (Z, Z, Z, Z, Z, -Nr), (Z, Z, Nr, Z, Z, Z))], axis=1)
+    shape = (3 * nloc, 6) + N.shape[1:]
+    B0, B1 = B0.reshape(shape), B1.reshape(shape)
+    D = np.zeros((6, 6))
+    D[:3, :3] = lam
+    D[np.arange(3), np.arange(3)] += 2 * mu
+    D[np.arange(3, 6), np.arange(3, 6)] = mu
+    # element axis first: B (nel, 6 nq, 3 nloc), so each product is one batched matmul
+    nel, nq = N.shape[1], N.shape[2]
+    B0 = B0.transpose(2, 3, 1, 0).reshape(nel, nq * 6, 3 * nloc)
+    B1 = B1.transpose(2, 3, 1, 0).reshape(nel, nq * 6, 3 * nloc)
+    Dq = np.kron(np.eye(nq), D)                                                # block diagonal (6 nq)^2
+    wq = np.repeat(w, 6, axis=1)[:, :, None]                                   # (nel, 6 nq, 1)
+    DB0, DB1 = Dq @ B0 * wq, Dq @ B1 * wq
+    B0t, B1t = B0.transpose(0, 2, 1), B1.transpose(0, 2, 1)
+    k00, k01, k11 = B0t @ DB0, B0t @ DB1, B1t @ DB1
+    Nw = N.transpose(1, 0, 2)                                                  # (nel, nloc, nq)
+    m_s = rho * (Nw * w[:, None, :]) @ Nw.transpose(0, 2, 1)                   # (nel, nloc, nloc)
+    vidx = basis.split_indices()
+    gdof = np.stack([vidx[c][sb.element_dofs] for c in range(3)], axis=1)      # (nloc, 3, nel)
+    gdof = gdof.reshape(3 * nloc, -1).T                                        # (nel, 3 nloc)
+    rows = np.repeat(gdof, 3 * nloc, axis=1).ravel()
+    cols = np.tile(gdof, (1, 3 * nloc)).ravel()
+    n = basis.N
 
-    @BilinearForm
-    def stiff(u, v, w):
-        r = w.x[0]
-        eu, ev = _strains(u, w.n, r), _strains(v, w.n, r)
-        tu, tv = eu[0] + eu[1] + eu[2], ev[0] + ev[1] + ev[2]
-        dens = lam * tu * tv + 2 * mu * (eu[0] * ev[0] + eu[1] * ev[1] + eu[2] * ev[2]) \
-            + mu * (eu[3] * ev[3] + eu[4] * ev[4] + eu[5] * ev[5])
-        return dens * r
+    def csr(ke):
+        return sp.csr_matrix((ke.ravel(), (rows, cols)), shape=(n, n))
 
-    @BilinearForm
-    def mass(u, v, w):
-        return rho * (u[0] * v[0] + u[1] * v[1] + u[2] * v[2]) * w.x[0]
-
-    k = [stiff.assemble(basis, n=float(n)).tocsr() for n in (0, 1, 2)]
-    K0 = k[0]
-    K2 = ((k[2] - 2 * k[1] + k[0]) * 0.5).tocsr()
-    K1 = (k[1] - K0 - K2).tocsr()
-    M1 = mass.assemble(basis).tocsr()
+    m_e = np.zeros_like(k00)
+    for c in range(3):
+        m_e[:, c::3, c::3] = m_s
+    K0 = csr(k00)
+    K1 = csr(k01 + k01.transpose(0, 2, 1))
+    K2 = csr(k11)
+    M1 = csr(m_e)
     return HarmonicMatrices(basis, K0, K1, K2, M1, E, nu, rho)

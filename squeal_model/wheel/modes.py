@@ -140,7 +140,7 @@ class WheelModes:
         for j, k in enumerate(idx):
             ax = fig.add_subplot(nrows, min(ncols, len(idx)), j + 1)
             U, W, V = comp[0][:, j], comp[1][:, j], comp[2][:, j]
-            amp = max(np.abs(U).max(), np.abs(W).max(), 1e-300)
+            amp = max(np.abs(U).max(), np.abs(W).max(), np.abs(V).max(), 1e-300)
             s = scale * size / amp
             ax.fill(self.profile.z, self.profile.r, facecolor="none", edgecolor="0.6", lw=0.8, ls="--")
             zz, rr = mesh.p[1] + s * W, mesh.p[0] + s * U
@@ -186,8 +186,10 @@ def wheel_modes(profile: Profile, material: WheelMaterial = WheelMaterial(),
     line = profile.midline(120)
     H, F, X = [], [], []
     with threadpool_limits(limits=1, user_api="blas"):
+        k0 = 8
         for n in range(settings.max_harmonic + 1):
-            f, x = solve_harmonic(mats.stiffness(n), mats.mass(n), free, settings.fmax)
+            f, x = solve_harmonic(mats.stiffness(n), mats.mass(n), free, settings.fmax, k0=k0)
+            k0 = max(6, len(f) + 3)     # the next harmonic has about as many modes below fmax
             H.append(np.full(len(f), n))
             F.append(f)
             X.append(x)
