@@ -1,7 +1,7 @@
 """Initial-condition and operating-point studies at scale (local process pool or Dask).
 
-Each run j integrates the model (spec sections 4 and 8) from the quasi-static point plus
-the disturbance of spec section 7, with u_dot0 = eps_j alpha_j V_x,j:
+Each run j integrates the model (docs/model.md §4 and §8) from the quasi-static point plus
+the disturbance of docs/model.md §7, with u_dot0 = eps_j alpha_j V_x,j:
 
     velocity:      q0 = 0,        q_dot0 = u_dot0 M^-1 Phi^T / (Phi M^-1 Phi^T)
     displacement:  q0 = eps Q_st, q_dot0 = 0
@@ -44,6 +44,7 @@ import numpy as np
 
 from .initial_conditions import UNSTABLE_MODES, InitialCondition
 from .parameters import IntegrationSettings, ModelParameters, ValidationError, check_range
+from .optional import require_module
 from .radiation import RadiationParameters
 from .sweep_table import (BANDS, COLUMN_TYPES, COLUMNS, COORDS, SweepTable, TableFile,  # noqa: F401 - re-exported
                           empty_row, read_table)
@@ -288,6 +289,10 @@ def run_study(study: Study, out=None, *, workers: int | None = None, scheduler: 
         p.append(f"scheduler = {scheduler!r} is not a Dask address such as tcp://host:8786")
     if p:
         raise ValidationError(p, "execution")
+    if scheduler is not None:
+        require_module("distributed", "scheduler", "execution")
+    if out is not None and os.fspath(out).endswith(".parquet"):
+        require_module("pyarrow", "out = *.parquet", "output")
     out = None if out is None else os.fspath(out)
     store = TableFile(out, overwrite) if out else None
     ids = [study.run_id(s) for s in study.runs]
