@@ -16,8 +16,10 @@ _C3D20 = [(0, 0, 0), (2, 0, 0), (2, 2, 0), (0, 2, 0), (0, 0, 2), (2, 0, 2), (2, 
           (0, 0, 1), (2, 0, 1), (2, 2, 1), (0, 2, 1)]
 
 
-def write_ring_inp(path, r0, r1, z0, z1, nr, nz, nt, E, nu, rho, n_modes, clamped=True):
-    """Write the .inp of the ring [r0, r1] x [z0, z1] [m] revolved (nr x nz x nt elements)."""
+def write_ring_inp(path, r0, r1, z0, z1, nr, nz, nt, E, nu, rho, n_modes, clamped=True, shapes=False):
+    """Write the .inp of the ring [r0, r1] x [z0, z1] [m] revolved (nr x nz x nt elements);
+    with ``shapes`` the mode shapes go to the .frd file (*NODE FILE, U). Returns (nodes, elements)
+    and, with ``shapes``, also {node id: (r, theta, z)}."""
     ir, jt, kz = 2 * nr + 1, 2 * nt, 2 * nz + 1
     r = np.linspace(r0, r1, ir)
     t = np.arange(jt) * (2 * math.pi / jt)
@@ -48,9 +50,27 @@ def write_ring_inp(path, r0, r1, z0, z1, nr, nz, nt, E, nu, rho, n_modes, clampe
         lines += [", ".join(str(x) for x in bore[q:q + 16]) for q in range(0, len(bore), 16)]
         lines += ["*BOUNDARY", "BORE, 1, 3"]
     lines += ["*MATERIAL, NAME=STEEL", "*ELASTIC", f"{E:.10e}, {nu}", "*DENSITY", f"{rho}",
-              "*SOLID SECTION, ELSET=EALL, MATERIAL=STEEL", "*STEP", "*FREQUENCY", f"{n_modes}", "*END STEP"]
+              "*SOLID SECTION, ELSET=EALL, MATERIAL=STEEL", "*STEP", "*FREQUENCY", f"{n_modes}"]
+    lines += (["*NODE FILE", "U"] if shapes else []) + ["*END STEP"]
     Path(path).write_text("\n".join(lines) + "\n")
+    if shapes:
+        return len(ids), len(elems), {nid: (r[i], t[j], z[k]) for (i, j, k), nid in ids.items()}
     return len(ids), len(elems)
+
+
+def read_mode_shapes(frd_path) -> list:
+    """The DISP blocks of a CalculiX .frd file: one {node id: (ux, uy, uz)} per mode, in order."""
+    modes, cur = [], None
+    for line in Path(frd_path).read_text().splitlines():
+        if line.startswith(" -4  DISP"):
+            cur = {}
+            modes.append(cur)
+        elif cur is not None and line.startswith(" -1"):
+            nid = int(line[3:13])
+            cur[nid] = tuple(float(line[13 + 12 * q:25 + 12 * q]) for q in range(3))
+        elif cur is not None and line.startswith(" -3"):
+            cur = None
+    return modes
 
 
 def read_frequencies(dat_path) -> np.ndarray:
