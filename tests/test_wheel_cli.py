@@ -36,3 +36,19 @@ def test_bad_option_exits_2(args, option):
     r = _run(*args)
     assert r.returncode == 2, (r.returncode, r.stderr)
     assert option in r.stderr and "Traceback" not in r.stderr
+
+
+def test_contact_position_moves_the_json_phi_not_the_files(tmp_path):
+    out0, out1 = tmp_path / "a.csv", tmp_path / "b.csv"
+    common = ["--generic", "--json", "--harmonics", "0:2", "--fmax", "600"]
+    r0 = _run(*common, "--out", str(out0))
+    r1 = _run(*common, "--contact-position", "0.02", "--out", str(out1))
+    assert r0.returncode == 0 and r1.returncode == 0, r1.stderr
+    phi0 = {m["name"]: m["phi"] for m in json.loads(r0.stdout)["modes"]}
+    phi1 = {m["name"]: m["phi"] for m in json.loads(r1.stdout)["modes"]}
+    assert phi0["0L2"] != phi1["0L2"]
+    from squeal_model.wheel import read_base_csv
+    b1, ys, table, _ = read_base_csv(out1)
+    i = b1.names.index("0L2")
+    assert b1.phi[i] == pytest.approx(phi0["0L2"], rel=1e-12)          # phi column: Y = 0
+    assert table[list(ys).index(0.02), i] == pytest.approx(phi1["0L2"], rel=1e-12)

@@ -107,15 +107,19 @@ def cmd_wheel(args) -> None:
     modes = wheel_modes(profile, material, settings)
     damping = DampingModel(*args.damping)
     positions = tread_positions(profile, args.tread_step) if args.tread_step > 0 else None
-    wb = wheel_base(modes, args.contact_position, args.contact_angle, damping, args.wheelset_modes,
-                    positions=positions if positions is not None and len(positions) >= 2 else None)
+    table_at = positions if positions is not None and len(positions) >= 2 else None
+    # the file's phi column is at the nominal contact point (Y = 0, the agreed format; phi@Y
+    # carries the others); the JSON's phi is at --contact-position
+    wb = wheel_base(modes, 0.0, args.contact_angle, damping, args.wheelset_modes, positions=table_at)
+    at = wb if args.contact_position == 0.0 else wheel_base(modes, args.contact_position, args.contact_angle,
+                                                             damping, args.wheelset_modes, positions=table_at)
     if args.out:
         write_base_csv(wb, args.out, positions=wb.positions if args.tread_step > 0 else [])
     if args.plot:
         import matplotlib
         matplotlib.use("Agg")
         modes.plot().savefig(args.plot, dpi=120)
-    phi = dict(zip(wb.base.names, wb.base.phi))
+    phi = dict(zip(at.base.names, at.base.phi))
     if args.json:
         d = modes.to_dict()
         for m in d["modes"]:
