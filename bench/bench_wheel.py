@@ -5,10 +5,11 @@
 1. The target: the generic wheel's modes, harmonics 0 ... 10 up to 7 kHz, with the default
    mesh (element size 1/60 of the section), wall time of ``wheel_modes`` (mesh, assembly,
    11 factorizations and eigen-solutions, classification), best of 3; the number of elements.
-2. Convergence: the first 30 modes (cos members, in frequency) of the default mesh against a
-   mesh with half the element size (about 4x the elements), matched by harmonic and rank
-   within the harmonic: the largest relative difference (target: 0.5 %); and against a
-   third mesh (a quarter) for the observed order.
+2. Convergence: the first 30 modes (cos members, in frequency) of the default mesh against
+   meshes with 1/2 and 1/3 of the element size (about 4x and 9x the elements), matched by
+   harmonic and rank within the harmonic: the largest relative difference (target: 0.5 %),
+   the observed order from the three, and the default mesh's error estimated by Richardson
+   extrapolation with that order.
 3. Ratio, in this process: the same solve with BLAS free to use its threads (numpy's default)
    against the single-threaded BLAS ``wheel_modes`` uses: why it limits them.
 4. The larger CalculiX comparison (a free ring as in tests/test_wheel_ccx.py, 4 x 4 x 48 and
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import os
 import sys
 import tempfile
 import time
@@ -63,7 +65,8 @@ def main(argv=None) -> int:
     t_best = min(times)
     lines = ["# The axisymmetric FE wheel: speed and convergence", "",
              f"Machine: {machine()}  ", f"Date: {datetime.datetime.now():%Y-%m-%d %H:%M}  ",
-             "Produced by `python bench/bench_wheel.py`.", "",
+             "Produced by `python bench/bench_wheel.py`.  ",
+             f"Load average at the start (the machine is shared): {os.getloadavg()[0]:.1f}", "",
              "## Speed (target: harmonics 0 ... 10, modes to 7 kHz, at most 10 s)", "",
              f"Generic wheel, default mesh (element size {h * 1e3:.2f} mm): {m.n_elements} quadratic triangles, "
              f"{m.n_dofs} DOFs, {m.n_modes} modes (cos members; {int(m.multiplicity.sum())} counting pairs) up to "
@@ -72,21 +75,28 @@ def main(argv=None) -> int:
     ref = {}
     rows = []
     fine = []
-    for k in (2, 4):
+    for k in (2, 3):
         mk = wheel_modes(prof, settings=FESettings(max_harmonic=10, fmax=7500.0, element_size=h / k))
         fine.append((k, mk))
     base30 = _first30(m)
     lines += ["## Mesh convergence of the first 30 modes (target 0.5 %)", "",
-              "| mesh | elements | largest relative difference to the h/4 mesh | to the h/2 mesh |", "|---|---|---|---|"]
-    f4 = dict(zip(_key(fine[1][1]), fine[1][1].frequency_hz))
+              "| mesh | elements | largest relative difference to the h/3 mesh | to the h/2 mesh |", "|---|---|---|---|"]
+    f3 = dict(zip(_key(fine[1][1]), fine[1][1].frequency_hz))
     f2 = dict(zip(_key(fine[0][1]), fine[0][1].frequency_hz))
-    d_h4 = max(abs(base30[k] / f4[k] - 1) for k in base30)
-    d_h2 = max(abs(base30[k] / f2[k] - 1) for k in base30)
-    d_24 = max(abs(f2[k] / f4[k] - 1) for k in base30)
-    lines.append(f"| default h | {m.n_elements} | {d_h4 * 100:.3f} % | {d_h2 * 100:.3f} % |")
-    lines.append(f"| h/2 | {fine[0][1].n_elements} | {d_24 * 100:.3f} % | - |")
-    rate = np.log2(d_h2 / d_24)
-    lines += ["", f"Observed order from the largest differences: log2({d_h2:.2e} / {d_24:.2e}) = {rate:.2f}.", ""]
+    keys = list(base30)
+    fh, fh2, fh3 = (np.array([d[k] for k in keys]) for d in (base30, f2, f3))
+    lines.append(f"| default h | {m.n_elements} | {np.abs(fh / fh3 - 1).max() * 100:.3f} % | "
+                 f"{np.abs(fh / fh2 - 1).max() * 100:.3f} % |")
+    lines.append(f"| h/2 | {fine[0][1].n_elements} | {np.abs(fh2 / fh3 - 1).max() * 100:.3f} % | - |")
+    lines.append(f"| h/3 | {fine[1][1].n_elements} | - | - |")
+    # observed order p from h, h/2, h/3: (f_h - f_h2) / (f_h2 - f_h3) = (1 - 2^-p) / (2^-p - 3^-p)
+    from scipy.optimize import brentq
+    ratio = np.median(np.abs(fh - fh2) / np.maximum(np.abs(fh2 - fh3), 1e-300))
+    p = brentq(lambda q: (1 - 2 ** -q) / (2 ** -q - 3 ** -q) - ratio, 0.5, 12)
+    f_inf = fh3 + (fh3 - fh2) / ((3 / 2) ** p - 1)
+    err = np.abs(fh / f_inf - 1)
+    lines += ["", f"Observed order (median over the 30 modes): {p:.2f}. Error of the default mesh against the "
+              f"Richardson extrapolation: largest {err.max() * 100:.3f} %, median {np.median(err) * 100:.3f} %.", ""]
     # thread ratio
     import threadpoolctl
     from squeal_model.wheel import modes as modes_mod

@@ -13,7 +13,7 @@ def _run(*args):
 
 def test_generic_json(tmp_path):
     out = tmp_path / "b.csv"
-    r = _run("--generic", "--json", "--harmonics", "0:3", "--fmax", "2500", "--out", str(out))
+    r = _run("--generic", "--json", "--harmonics", "0:3", "--fmax", "2500", "--element-size", "0.012", "--out", str(out))
     assert r.returncode == 0, r.stderr
     d = json.loads(r.stdout)
     assert d["modes"]
@@ -40,7 +40,7 @@ def test_bad_option_exits_2(args, option):
 
 def test_contact_position_moves_the_json_phi_not_the_files(tmp_path):
     out0, out1 = tmp_path / "a.csv", tmp_path / "b.csv"
-    common = ["--generic", "--json", "--harmonics", "0:2", "--fmax", "600"]
+    common = ["--generic", "--json", "--harmonics", "0:2", "--fmax", "600", "--element-size", "0.015"]
     r0 = _run(*common, "--out", str(out0))
     r1 = _run(*common, "--contact-position", "0.02", "--out", str(out1))
     assert r0.returncode == 0 and r1.returncode == 0, r1.stderr
