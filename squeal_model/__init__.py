@@ -26,3 +26,15 @@ __all__ = ["LimitCycle", "analyse", "contact_patch", "creep_stiffness", "frictio
            "Stepper", "simulate", "ModalBase", "default_base", "ContactParameters", "FrictionParameters",
            "IntegrationSettings", "ModelParameters", "OperatingPoint", "ValidationError", "StabilityResult",
            "stability", "__version__"]
+
+# The wheel's FE modal analysis (squeal_model.wheel), imported on first use so that
+# ``import squeal_model`` does not load it: generic_base() is the generic wheel's FE base
+# (``--base fe-generic``), wheel_modes() the modes of a cross-section.
+_LAZY = {"generic_base": "squeal_model.wheel", "wheel_modes": "squeal_model.wheel"}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'squeal_model' has no attribute {name!r}")

@@ -45,3 +45,14 @@ def test_stability_and_0L2_limit_cycle():
     assert lc.fundamentals_hz[0] == pytest.approx(b.frequency_hz[b.names.index("0L2")], rel=0.01)
     assert 0.05 < lc.peak_to_peak_velocity < 0.3
     assert abs(res.energy_balance_residual) < 1e-4
+
+
+def test_top_level_name_is_lazy():
+    import subprocess
+    import sys
+    code = ("import sys, squeal_model; assert 'squeal_model.wheel' not in sys.modules; "
+            "b = squeal_model.generic_base(); assert 'skfem' not in sys.modules and 'gmsh' not in sys.modules; "
+            "print(b.n_modes)")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert int(r.stdout) == generic_base().n_modes
