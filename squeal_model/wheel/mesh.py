@@ -24,7 +24,7 @@ import numpy as np
 
 from ..parameters import ValidationError
 
-__all__ = ["mesh_profile", "mesh_rectangle"]
+__all__ = ["mesh_profile", "mesh_rectangle", "corner_vertices"]
 
 _GMSH_LOCK = threading.Lock()
 
@@ -39,8 +39,25 @@ def mesh_rectangle(r0: float, r1: float, z0: float, z1: float, nr: int, nz: int,
     return MeshQuad.init_tensor(rr, zz) if quads else MeshTri.init_tensor(rr, zz)
 
 
-def mesh_profile(profile, element_size: float, quads: bool = False):
-    """Unstructured mesh of ``profile`` (a :class:`Profile`) with target element size [m]."""
+def corner_vertices(profile) -> np.ndarray:
+    """Indices of the polygon's vertices where the solution is singular: re-entrant corners
+    (interior angle > 180 deg: the stresses there go like rho^(lambda - 1), lambda ~ 0.54 for 270
+    deg) and the ends of the bore (where a clamped edge meets a free face, lambda ~ 0.71). Uniform
+    meshes converge there like h^(2 lambda), about h^1 instead of the quadratic element's h^4."""
+    r, z = profile.r, profile.z
+    dr1, dz1 = r - np.roll(r, 1), z - np.roll(z, 1)
+    dr2, dz2 = np.roll(r, -1) - r, np.roll(z, -1) - z
+    turn = np.arctan2(dr1 * dz2 - dz1 * dr2, dr1 * dr2 + dz1 * dz2)   # the polygon is counter-clockwise
+    reflex = turn < -np.radians(20.0)                        # interior angle > 200 deg
+    tol = 1e-9 * max(1.0, profile.r_max)
+    bore = r <= profile.r_min + tol
+    return np.flatnonzero(reflex | bore)
+
+
+def mesh_profile(profile, element_size: float, quads: bool = False, corner_factor: float = 0.15):
+    """Unstructured mesh of ``profile`` (a :class:`Profile`) with target element size [m],
+    graded down to ``corner_factor`` x that size at the singular corners (``corner_vertices``),
+    back to the full size within two element sizes from them (a gmsh distance-threshold field)."""
     from skfem import MeshQuad, MeshTri
     import gmsh
 
@@ -62,7 +79,20 @@ def mesh_profile(profile, element_size: float, quads: bool = False):
             surf = occ.addPlaneSurface([loop])
             occ.synchronize()
             gmsh.option.setNumber("Mesh.MeshSizeMax", h)
-            gmsh.option.setNumber("Mesh.MeshSizeMin", h / 50)
+            corners = corner_vertices(profile)
+            if corner_factor < 1.0 and len(corners):
+                # size h * corner_factor at the singular corners, growing linearly to h at 2 h from them
+                dist = gmsh.model.mesh.field.add("Distance")
+                gmsh.model.mesh.field.setNumbers(dist, "PointsList", [tags[i] for i in corners])
+                thr = gmsh.model.mesh.field.add("Threshold")
+                gmsh.model.mesh.field.setNumber(thr, "InField", dist)
+                gmsh.model.mesh.field.setNumber(thr, "SizeMin", h * corner_factor)
+                gmsh.model.mesh.field.setNumber(thr, "SizeMax", h)
+                gmsh.model.mesh.field.setNumber(thr, "DistMin", 0.0)
+                gmsh.model.mesh.field.setNumber(thr, "DistMax", 2.0 * h)
+                gmsh.model.mesh.field.setAsBackgroundMesh(thr)
+                gmsh.option.setNumber("Mesh.MeshSizeExtendFromBoundary", 0)
+                gmsh.option.setNumber("Mesh.MeshSizeFromPoints", 0)
             gmsh.option.setNumber("Mesh.Algorithm", 6)          # Frontal-Delaunay
             if quads:
                 gmsh.option.setNumber("Mesh.RecombinationAlgorithm", 1)

@@ -21,7 +21,8 @@ __all__ = ["solve_harmonic"]
 def solve_harmonic(K, M, free: np.ndarray, fmax: float, k0: int = 12, max_modes: int = 400):
     """Modes of (K, M) restricted to ``free`` DOFs with f <= fmax [Hz].
 
-    Returns (frequency_hz (m,), vectors (ndof, m) with zeros on the fixed DOFs, each x^T M x = 1).
+    Returns (frequency_hz (m,), vectors (ndof, m) with zeros on the fixed DOFs, each x^T M x = 1,
+    signed so that its largest entry is positive).
     Eigenvalues that round-off leaves slightly negative (rigid modes) give f = 0.
     """
     import scipy.sparse.linalg as sla
@@ -45,6 +46,9 @@ def solve_harmonic(K, M, free: np.ndarray, fmax: float, k0: int = 12, max_modes:
     vals, vecs = vals[keep], vecs[:, keep]
     norms = np.sqrt(np.einsum("ij,ij->j", vecs, Mf @ vecs))
     vecs = vecs / norms
+    # a deterministic sign (ARPACK's is arbitrary): the largest entry of each mode positive
+    big = np.argmax(np.abs(vecs), axis=0)
+    vecs = vecs * np.sign(vecs[big, np.arange(vecs.shape[1])])
     full = np.zeros((K.shape[0], vecs.shape[1]))
     full[free] = vecs
     freq = np.sqrt(np.clip(vals, 0.0, None)) / (2 * math.pi)
