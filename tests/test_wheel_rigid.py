@@ -88,3 +88,30 @@ def test_vectorized_assembly_equals_the_forms(quads):
         scale_k, scale_m = abs(K).max(), abs(M).max()
         assert abs(mats.stiffness(n) - K).max() <= 1e-12 * scale_k
         assert abs(mats.mass(n) - M).max() <= 1e-12 * scale_m
+
+
+def test_profile_file_errors_name_file_and_line(tmp_path):
+    from squeal_model.wheel import load_profile, read_profile_text
+    with pytest.raises(ValidationError, match=r"bad.csv line 3: 'x,0.1' is not two numbers"):
+        read_profile_text("r,z\n0.1,0\nx,0.1\n0.2,0.1\n", source="bad.csv")
+    with pytest.raises(ValidationError, match=r"line 2: 3 fields, expected 2"):
+        read_profile_text("0.1,0\n0.2,0,1\n0.2,0.1\n", source="bad.csv")
+    (tmp_path / "b.bin").write_bytes(b"\x00\x01")
+    with pytest.raises(ValidationError, match="binary"):
+        load_profile(tmp_path / "b.bin")
+    p = read_profile_text("# tread_m: -0.01, 0.01\nr,z\n0.1,-0.02\n0.2,-0.02\n0.2,0.02\n0.1,0.02\n")
+    assert p.tread == (-0.01, 0.01) and p.rolling_radius == pytest.approx(0.2)
+
+
+def test_plots_draw_every_mode(tmp_path):
+    import matplotlib
+    matplotlib.use("Agg")
+    prof = Profile([0.1, 0.2, 0.2, 0.1], [-0.03, -0.03, 0.03, 0.03], name="ring")
+    m = wheel_modes(prof, MAT, FESettings(max_harmonic=2, fmax=9000.0, element_size=0.02))
+    fig = m.plot()
+    assert len(fig.axes) == min(12, m.n_modes)
+    assert [ax.get_title().split()[0] for ax in fig.axes] == list(m.names[:len(fig.axes)])
+    from squeal_model.wheel import wheel_base
+    wb = wheel_base(m, positions=[-0.02, 0.0, 0.02], wheelset_modes=False)
+    f2 = wb.plot(modes=list(wb.base.names[:3]))
+    assert len(f2.axes[0].lines) == 3
