@@ -96,7 +96,8 @@ def main(argv=None) -> int:
     f_inf = fh3 + (fh3 - fh2) / ((3 / 2) ** p - 1)
     err = np.abs(fh / f_inf - 1)
     lines += ["", f"Observed order (median over the 30 modes): {p:.2f}. Error of the default mesh against the "
-              f"Richardson extrapolation: largest {err.max() * 100:.3f} %, median {np.median(err) * 100:.3f} %.", ""]
+              f"Richardson extrapolation: largest {err.max() * 100:.3f} %, median {np.median(err) * 100:.3f} %.", "",
+              "The order is about 1, not the quadratic element's 4: the section's re-entrant corners and the clamped bore's ends are stress singularities (rho^-0.46 at a 270 deg corner); the mesh is graded there, which lowers the error (0.6 % without the grading) but not the asymptotic order.", ""]
     # thread ratio
     import threadpoolctl
     from squeal_model.wheel import modes as modes_mod

@@ -9,7 +9,7 @@ the result lists the cos member (the one that moves the contact point at theta =
 
 The matrices are assembled once per mesh (the n-dependence is a sparse sum), each harmonic
 factorized once; BLAS runs single-threaded in the eigen-solver (ARPACK's small dense
-steps are slower with threads on a shared machine: measured 7x in bench/results_wheel.md).
+steps are slower with threads on a shared machine: 7x, bench/results_wheel.md).
 """
 from __future__ import annotations
 
@@ -28,8 +28,9 @@ __all__ = ["WheelModes", "wheel_modes", "default_element_size", "bore_dofs"]
 
 
 def default_element_size(profile: Profile) -> float:
-    """Default target element size [m]: 1/60 of the section's larger extent (6.2 mm for the
-    generic wheel: converged to 0.5 % on its first 30 modes, bench/results_wheel.md)."""
+    """Default target element size [m]: 1/60 of the section's larger extent (6.05 mm for the
+    generic wheel, graded at its singular corners: its first 30 modes converged to 0.1 %,
+    bench/results_wheel.md)."""
     return max(profile.r_max - profile.r_min, float(np.ptp(profile.z))) / 60.0
 
 
