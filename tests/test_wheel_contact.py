@@ -58,11 +58,12 @@ def test_out_of_range_positions_are_errors(coarse_generic):
     with pytest.raises(ValidationError, match=r"contact position = 0.08 m is outside the allowed range \[-0.05, 0.03\]"):
         phi_at(coarse_generic, [0.08])
     wb = wheel_base(coarse_generic, wheelset_modes=False)
-    with pytest.raises(ValidationError, match="contact position"):
+    with pytest.raises(ValidationError, match="-0.2"):
         wb.phi(-0.2)
 
 
 def test_base_csv_with_tread_columns(coarse_generic, tmp_path):
+    """Our writer's file, read by the library's reader (the C core's, the FMU's)."""
     path = tmp_path / "base.csv"
     write_base_csv(coarse_generic, path, positions=[-0.02, 0.0, 0.015], contact_angle=0.01)
     text = path.read_text()
@@ -70,11 +71,15 @@ def test_base_csv_with_tread_columns(coarse_generic, tmp_path):
     assert header[:6] == ["mode", "name", "frequency_hz", "damping_ratio", "modal_mass_kg", "phi"]
     assert header[6:] == ["phi@-0.02", "phi@0", "phi@0.015"]
     assert "# source: " in text and "# contact_angle_rad: 0.01" in text
-    base, ys, table, comments = read_base_csv(path)     # our own parse (see load_base below)
+    base, ys, table, comments = read_base_csv(path)
     np.testing.assert_array_equal(ys, [-0.02, 0.0, 0.015])
     np.testing.assert_array_equal(table[1], base.phi)   # phi is phi@0
     assert base.names[:3] == ("WS1", "WS2", "WS3")
-    assert float(comments["contact_angle_rad"]) == 0.01
-    # every --base reader takes the file (main's ModalBase.from_csv, or its phi column)
+    assert base.contact_angle == 0.01
+    # the values are the FE shape at those positions (full precision through the file)
+    direct = phi_at(coarse_generic, [-0.02, 0.0, 0.015], 0.01)
+    cols = [coarse_generic.names.index(n) for n in base.names[3:]]
+    np.testing.assert_array_equal(table[:, 3:], direct[:, cols])
+    # the base reads from --base and moves its contact point with the library's interpolation
     b2 = load_base(path)
-    np.testing.assert_array_equal(b2.phi, base.phi)
+    np.testing.assert_allclose(b2.phi_at(0.0075), 0.5 * (table[1] + table[2]), rtol=1e-13, atol=1e-16)

@@ -90,7 +90,7 @@ def add_cli(sub) -> None:
 def cmd_wheel(args) -> None:
     from ..parameters import ValidationError
     from .base_csv import write_base_csv
-    from .contact_point import tread_positions, wheel_base
+    from .contact_point import phi_at, tread_positions, wheel_base
     from .generic import generic_profile
     from .modes import wheel_modes
     from .profile import load_profile
@@ -109,17 +109,15 @@ def cmd_wheel(args) -> None:
     positions = tread_positions(profile, args.tread_step) if args.tread_step > 0 else None
     table_at = positions if positions is not None and len(positions) >= 2 else None
     # the file's phi column is at the nominal contact point (Y = 0, the agreed format; phi@Y
-    # carries the others); the JSON's phi is at --contact-position
-    wb = wheel_base(modes, 0.0, args.contact_angle, damping, args.wheelset_modes, positions=table_at)
-    at = wb if args.contact_position == 0.0 else wheel_base(modes, args.contact_position, args.contact_angle,
-                                                             damping, args.wheelset_modes, positions=table_at)
+    # carries the others); the JSON's phi is the FE shape at --contact-position
+    wb = wheel_base(modes, args.contact_angle, damping, args.wheelset_modes, positions=table_at)
     if args.out:
-        write_base_csv(wb, args.out, positions=wb.positions if args.tread_step > 0 else [])
+        write_base_csv(wb, args.out, positions=None if args.tread_step > 0 else [])
     if args.plot:
         import matplotlib
         matplotlib.use("Agg")
         modes.plot().savefig(args.plot, dpi=120)
-    phi = dict(zip(at.base.names, at.base.phi))
+    phi = dict(zip(modes.names, phi_at(modes, [args.contact_position], args.contact_angle)[0]))
     if args.json:
         d = modes.to_dict()
         for m in d["modes"]:

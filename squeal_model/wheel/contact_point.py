@@ -21,7 +21,8 @@ for n >= 1 (``assembly``); a mass-normalized cos member therefore has |U|, |W| l
 than an n = 0 mode of the same shape. The rigid wheelset's three 10 Hz modes (not in an FE
 model of the wheel clamped at its bore) are added from the shipped base when asked.
 
-Between the positions of a table, phi is interpolated linearly (the agreed ``phi@Y`` columns).
+Between the positions of a table, phi is interpolated linearly (the agreed ``phi@Y`` columns;
+the library's ModalBase carries the table and does the interpolation).
 """
 from __future__ import annotations
 
@@ -74,28 +75,32 @@ def phi_table(modes, positions=None, contact_angle: float = 0.0):
 
 
 class WheelBase:
-    """A modal base from an FE wheel with phi tabulated over the tread.
+    """A modal base from an FE wheel, with phi tabulated over the tread.
 
-    base:          the ModalBase (phi at ``position``) for stability / simulate / the FMUs
-    positions:     lateral positions Y [m] of the table, increasing
-    table:         (npositions, n_modes) phi(Y) [m per unit modal coordinate], columns in base order
-    position:      the contact position of ``base.phi`` [m]
+    base:          the library's ModalBase (phi at the nominal contact point Y = 0, the phi(Y)
+                   table in ``phi_table_positions`` / ``phi_table``) for stability, simulate, the FMUs
+    modes:         the WheelModes it came from (None when read back from a file)
     contact_angle: beta [rad]
     source:        provenance text
     """
 
-    def __init__(self, base, positions, table, position, contact_angle, source):
-        self.base, self.positions, self.table = base, np.asarray(positions, float), np.asarray(table, float)
-        self.position, self.contact_angle, self.source = float(position), float(contact_angle), source
+    def __init__(self, base, contact_angle, source, modes=None):
+        self.base, self.contact_angle, self.source, self.modes = base, float(contact_angle), source, modes
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Lateral positions Y [m] of the table."""
+        return self.base.phi_table_positions
+
+    @property
+    def table(self) -> np.ndarray:
+        """(npositions, n_modes) phi(Y_j) [m per unit modal coordinate], columns in base order."""
+        return self.base.phi_table.T
 
     def phi(self, y: float) -> np.ndarray:
-        """phi at lateral position y [m], linear between the table's positions."""
-        lo, hi = self.positions[0], self.positions[-1]
-        p: list[str] = []
-        check_range(p, "contact position", y, lo, hi, unit="m")
-        if p:
-            raise ValidationError(p, "contact position")
-        return np.array([np.interp(y, self.positions, self.table[:, k]) for k in range(self.table.shape[1])])
+        """phi at lateral position y [m], linear between the table's positions (the library's
+        interpolation, ``ModalBase.phi_at``)."""
+        return self.base.phi_at(y)
 
     def plot(self, modes=None):
         """phi(Y) of the named modes (default: the axial 0-circle ones) across the tread."""
@@ -113,56 +118,53 @@ class WheelBase:
         return fig
 
 
-def wheel_base(modes, position: float = 0.0, contact_angle: float = 0.0, damping: DampingModel = DampingModel(),
+def wheel_base(modes, contact_angle: float = 0.0, damping: DampingModel = DampingModel(),
                wheelset_modes: bool = True, positions=None) -> WheelBase:
-    """The ModalBase of ``modes`` at contact position [m] and angle [rad], with its phi table.
+    """The ModalBase of ``modes`` at contact angle [rad]: phi at the nominal contact point
+    (Y = 0) and tabulated at ``positions`` [m] (default every 5 mm across the tread).
 
     Rigid-body modes (free bore, 0 Hz) are left out (a ModalBase needs f > 0). With
     ``wheelset_modes`` the shipped base's three 10 Hz rigid-wheelset modes (WS1-WS3, xi = 0.8)
-    are added, their phi the same at every position."""
-    from ..modal import ModalBase, default_base
+    are added, their phi the same at every position. ``base.at_contact_position(y)`` is the base
+    at one contact position."""
+    from ..physics.modal import ModalBase, default_base
 
     damping.validate()
     keep = [k for k in range(modes.n_modes) if modes.family[k] != "rigid"]
     y = tread_positions(modes.profile) if positions is None else np.asarray(positions, float)
     if len(y) < 2 or np.any(np.diff(y) <= 0):
         raise ValidationError([f"positions = {list(y)!r} must be at least two, strictly increasing"], "positions")
-    ph0 = phi_at(modes, [position], contact_angle)[0][keep]
+    ph0 = phi_at(modes, [0.0], contact_angle)[0][keep]
     tab = phi_at(modes, y, contact_angle)[:, keep]
     names = [modes.names[k] for k in keep]
-    freq = list(modes.frequency_hz[keep])
-    zeta = [damping.ratio(modes.family[k]) for k in keep]
-    mass = list(modes.modal_mass[keep])
-    phis = list(ph0)
+    freq = np.array(modes.frequency_hz[keep])
+    zeta = np.array([damping.ratio(modes.family[k]) for k in keep])
+    mass = np.array(modes.modal_mass[keep])
+    phis = np.array(ph0)
     if wheelset_modes:
         ws = default_base().select(["WS1", "WS2", "WS3"])
         names = list(ws.names) + names
-        freq = list(ws.frequency_hz) + freq
-        zeta = list(ws.damping_ratio) + zeta
-        mass = list(ws.modal_mass) + mass
-        phis = list(ws.phi) + phis
+        freq = np.concatenate([ws.frequency_hz, freq])
+        zeta = np.concatenate([ws.damping_ratio, zeta])
+        mass = np.concatenate([ws.modal_mass, mass])
+        phis = np.concatenate([ws.phi, phis])
         tab = np.hstack([np.tile(ws.phi, (len(y), 1)), tab])
-    prof = modes.profile
-    mat = modes.material
+    order = np.argsort(freq, kind="stable")
+    prof, mat = modes.profile, modes.material
     source = (f"squeal_model.wheel FE base of {prof.name}: E {mat.youngs_modulus:g} Pa, nu {mat.poisson_ratio:g}, "
               f"rho {mat.density:g} kg/m^3, bore {modes.settings.bore}, harmonics 0..{modes.settings.max_harmonic}, "
               f"f <= {modes.settings.fmax:g} Hz, {modes.n_elements} quadratic elements")
     desc = "\n".join([
         f"source: {source}",
         f"contact_angle_rad: {float(contact_angle)!r}",
-        f"contact_position_m: {float(position)!r}",
         "phi: tangential mode shape at the contact point [m per unit modal coordinate], mass-normalized "
-        "(cos member of each n >= 1 pair; the sin member has phi = 0 and is left out)",
+        "(cos member of each n >= 1 pair; the sin member has phi = 0 and is left out); phi@Y: at lateral "
+        "position Y [m] from the rolling circle, + towards the flange",
         f"damping: axial {damping.axial:g}, radial {damping.radial:g}, circumferential {damping.circumferential:g} "
         "(default 1e-4: Table 2's free damping)",
         "wheelset modes WS1-WS3: the shipped base's rigid 10 Hz modes" if wheelset_modes else
         "no rigid wheelset modes"])
-    base = ModalBase(numbers=np.arange(1, len(names) + 1), names=names, frequency_hz=freq, damping_ratio=zeta,
-                     modal_mass=mass, phi=phis, description=desc)
-    order = np.argsort(np.array(freq), kind="stable")
-    if np.any(order != np.arange(len(order))):   # ModalBase keeps the given order; keep the table aligned
-        base = ModalBase(numbers=np.arange(1, len(names) + 1), names=[names[i] for i in order],
-                         frequency_hz=np.array(freq)[order], damping_ratio=np.array(zeta)[order],
-                         modal_mass=np.array(mass)[order], phi=np.array(phis)[order], description=desc)
-        tab = tab[:, order]
-    return WheelBase(base, y, tab, position, contact_angle, source)
+    base = ModalBase(numbers=np.arange(1, len(names) + 1), names=[names[i] for i in order],
+                     frequency_hz=freq[order], damping_ratio=zeta[order], modal_mass=mass[order], phi=phis[order],
+                     description=desc, phi_table_positions=y, phi_table=tab[:, order].T)
+    return WheelBase(base, contact_angle, source, modes)

@@ -37,14 +37,15 @@ def _shipped():
 
 
 def generic_base():
-    """The generic wheel's FE ModalBase (phi at the nominal contact point, Y = 0)."""
+    """The generic wheel's FE ModalBase (phi at the nominal contact point Y = 0 and its phi@Y
+    table every 5 mm across the tread: ``at_contact_position(y)``, or the contact_position of
+    ``simulate`` / the FMU)."""
     return _shipped()[0]
 
 
 def generic_wheel_base():
-    """The generic wheel's WheelBase: the base with its phi table over the tread."""
+    """The generic wheel's WheelBase (the base with its table; ``.plot()`` draws phi(Y))."""
     from .contact_point import WheelBase
-    base, y, table, comments = _shipped()
-    return WheelBase(base, y, table, 0.0, float(comments.get("contact_angle_rad", 0.0)),
-                     comments.get("source", FE_GENERIC_FILE))
+    base, _, _, comments = _shipped()
+    return WheelBase(base, float(comments.get("contact_angle_rad", 0.0)), comments.get("source", FE_GENERIC_FILE))
 
