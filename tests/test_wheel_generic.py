@@ -56,3 +56,22 @@ def test_top_level_name_is_lazy():
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert int(r.stdout) == generic_base().n_modes
+
+
+@pytest.mark.parametrize("y", [-0.04, 0.02])
+def test_stability_follows_phi_over_the_tread(y):
+    """Moving the contact across the tread changes each axial mode's coupling as phi(Y)^2:
+    first-order perturbation of an isolated mode, xi - xi_eq = N |dmu/ds| phi^2 / (2 V_x omega m).
+    The second-order term (mode coupling through the rank-one contact damping) is measured below
+    0.3 % here, largest for 0L4 and 0L8, each within 1 % in frequency of a 1-circle mode: 1 %."""
+    from squeal_model import ModelParameters
+    b = generic_base()
+    op = ModelParameters().operating
+    st = stability(b, contact_position=y)
+    phi = b.phi_at(y)
+    for name in TABLE2:
+        i = b.names.index(name)
+        omega = 2 * np.pi * b.frequency_hz[i]
+        first_order = op.normal_load * abs(st.dmu_ds) * phi[i] ** 2 / (2 * op.speed * omega * b.modal_mass[i])
+        assert (b.damping_ratio[i] - st.damping_ratio[i]) == pytest.approx(first_order, rel=0.01), name
+    assert not np.allclose(phi, b.phi)             # the table does move phi
