@@ -115,3 +115,17 @@ def test_plots_draw_every_mode(tmp_path):
     wb = wheel_base(m, positions=[-0.02, 0.0, 0.02], wheelset_modes=False)
     f2 = wb.plot(modes=list(wb.base.names[:3]))
     assert len(f2.axes[0].lines) == 3
+
+
+def test_quadrilateral_elements_agree_with_triangles():
+    """The Q2 (9-node quadrilateral) path on a gmsh-recombined mesh gives the axial modes of the
+    generic wheel that the P2 default gives on the shipped base's converged mesh (0.1 %,
+    bench/results_wheel.md): within 0.5 % on a coarse quad mesh."""
+    from squeal_model.wheel import generic_base, generic_profile
+    m = wheel_modes(generic_profile(), MAT, FESettings(max_harmonic=4, fmax=2000.0, element_size=0.02, quads=True))
+    from skfem import MeshQuad
+    assert isinstance(m.matrices.basis.mesh, MeshQuad)
+    ref = generic_base()
+    for name in ("0L2", "0L3", "0L4"):
+        f_ref = ref.frequency_hz[ref.names.index(name)]
+        assert m.frequency_hz[m.index(name)] == pytest.approx(f_ref, rel=0.005), name
