@@ -129,3 +129,10 @@ def test_quadrilateral_elements_agree_with_triangles():
     for name in ("0L2", "0L3", "0L4"):
         f_ref = ref.frequency_hz[ref.names.index(name)]
         assert m.frequency_hz[m.index(name)] == pytest.approx(f_ref, rel=0.005), name
+
+
+def test_a_too_fine_mesh_is_refused_before_meshing():
+    from squeal_model.wheel import generic_profile
+    from squeal_model.wheel.mesh import mesh_profile
+    with pytest.raises(ValidationError, match=r"element_size = 0.0003 m would make about .* elements"):
+        mesh_profile(generic_profile(), 0.0003)

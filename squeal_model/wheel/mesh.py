@@ -27,6 +27,8 @@ from ..parameters import ValidationError
 __all__ = ["mesh_profile", "mesh_rectangle", "corner_vertices"]
 
 _GMSH_LOCK = threading.Lock()
+#: the largest mesh made (about 6 x 10^5 DOFs with P2: a few GB for the factorization)
+MAX_ELEMENTS = 100_000
 
 
 def mesh_rectangle(r0: float, r1: float, z0: float, z1: float, nr: int, nz: int, quads: bool = False):
@@ -35,6 +37,8 @@ def mesh_rectangle(r0: float, r1: float, z0: float, z1: float, nr: int, nz: int,
     if not (0 < r0 < r1 and z0 < z1 and nr >= 1 and nz >= 1):
         raise ValidationError([f"rectangle r in [{r0}, {r1}] m, z in [{z0}, {z1}] m with {nr} x {nz} cells "
                                "needs 0 < r0 < r1, z0 < z1 and at least one cell each way"], "mesh")
+    if nr * nz * (1 if quads else 2) > MAX_ELEMENTS:
+        raise ValidationError([f"{nr} x {nz} cells make more than {MAX_ELEMENTS} elements"], "mesh")
     rr, zz = np.linspace(r0, r1, nr + 1), np.linspace(z0, z1, nz + 1)
     return MeshQuad.init_tensor(rr, zz) if quads else MeshTri.init_tensor(rr, zz)
 
@@ -66,6 +70,11 @@ def mesh_profile(profile, element_size: float, quads: bool = False, corner_facto
     if not (np.isfinite(h) and span / 2000 <= h <= span):
         raise ValidationError([f"element_size = {element_size!r} m is outside the allowed range "
                                f"[{span / 2000:.3g}, {span:.3g}] m for this profile"], "mesh")
+    n_est = 4 * profile.area / (np.sqrt(3) * h * h)          # equilateral triangles of side h
+    if n_est > MAX_ELEMENTS:
+        h_min = np.sqrt(4 * profile.area / (np.sqrt(3) * MAX_ELEMENTS))
+        raise ValidationError([f"element_size = {element_size!r} m would make about {n_est:.3g} elements of this "
+                               f"profile; at most {MAX_ELEMENTS} are allowed (element_size >= {h_min:.3g} m)"], "mesh")
     with _GMSH_LOCK:
         gmsh.initialize(readConfigFiles=False, interruptible=False)
         try:
