@@ -11,8 +11,11 @@
    log2(|f_h - f_h/2| / |f_h/2 - f_h/4|) of its axial modes. Quadratic elements converge in
    frequency like h^4 for smooth solutions (linear ones like h^2); the section's right-angle
    traction-free corners (displacement ~ rho^1.54) bring the asymptotic rate to about 3.1..4,
-   so the test asks for > 3, which linear elements cannot give. (On the thin disc the rate
-   only reaches its asymptote once elements are smaller than the edge boundary layer, h.)
+   so the test asks for > 3, which linear elements cannot give. On the thin clamped disc itself
+   the observed rate is 1.3 ... 2 (structured meshes 20x2 ... 160x16, measured): the clamped edge's
+   corners are stress singularities (rho^-0.29, eigenvalue error ~ h^1.4) and its boundary layer
+   (width h) is resolved only by the finest meshes; its converged 3-D frequencies lie 0 ... 0.38 %
+   below Kirchhoff's (largest for n = 6 with one nodal circle), the 3-D / plate-theory difference.
 """
 import numpy as np
 import pytest
