@@ -74,6 +74,17 @@ def test_a_fixed_position_is_the_base_taken_there_and_0_is_todays_base():
     assert not np.array_equal(st.damping_ratio, stability(b).damping_ratio)
 
 
+def test_a_run_whose_schedule_starts_away_from_the_parameters_can_be_analysed():
+    """analyse() takes the run's base where the run took it (the schedule's start), not again
+    at the parameters' position; its unstable frequencies are the stability analysis's there."""
+    res = simulate("0L2", table_base(), settings=IntegrationSettings(duration=0.05, output_interval=1e-5),
+                   contact_position=([0.0, 0.02], [-0.02, 0.02]))
+    assert res.base.contact_position == -0.02
+    lc = res.analyse()
+    st = stability(table_base(), contact_position=-0.02)
+    assert lc.peak_to_peak_velocity > 0 and "0L2" in st.unstable_modes
+
+
 def test_the_power_balance_holds_across_the_moves():
     res = library_ramp()
     assert res.energy["residual_consistent"] < 1e-8, res.energy

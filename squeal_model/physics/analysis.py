@@ -195,7 +195,8 @@ def analyse(result, window: float = 1.25, ptp_window: float = 0.05, rel_threshol
     pf, pa = find_peaks(freq, vs, rel_threshold, f_min)
     if unstable_hz is None:
         from .stability import stability
-        st = stability(result.base, result.params)
+        b = result.base   # a run's base is taken at its start position: analyse it there
+        st = stability(b, result.params, contact_position=None if b.phi_table is not None else b.contact_position)
         unstable_hz = st.frequency_hz[st.unstable]
     ptp = float(ud[-n_pp:].max() - ud[-n_pp:].min())
     if ptp < 1e-9:
