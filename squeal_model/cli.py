@@ -16,7 +16,7 @@ __all__ = ["main", "COMMAND_MODULES"]
 
 #: The modules that add commands beyond stability, cases and run (each has add_cli(sub)).
 COMMAND_MODULES = ("report.reproduce", "fmu.build", "studies.curve_cli", "studies.squeal_map", "studies.orbit_study",
-                   "hb.cli", "studies.sweep", "modal_import.cli")
+                   "hb.cli", "studies.sweep", "modal_import.cli", "wheel.cli")
 
 
 class CliError(Exception):
@@ -36,8 +36,8 @@ def _positive_float(name):
 
 
 def _load_base(path):
-    from .physics.modal import ModalBase, default_base
-    return default_base() if path is None else ModalBase.from_csv(path)
+    from .bases import load_base
+    return load_base(path)
 
 
 def _params(args):
@@ -51,7 +51,8 @@ def _params(args):
 
 
 def _add_model_options(sp):
-    sp.add_argument("--base", metavar="CSV", help="modal base CSV file (default: the shipped reconstruction)")
+    sp.add_argument("--base", metavar="CSV", help="modal base CSV file, or fe-generic (the generic wheel's FE base); "
+                    "default: the shipped reconstruction")
     sp.add_argument("--speed", type=float, help="rolling speed V_x [m/s] (default 8.3333)")
     sp.add_argument("--angle-of-attack", dest="angle_of_attack", type=float,
                     help="angle of attack alpha [rad] (default 0.011)")

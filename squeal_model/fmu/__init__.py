@@ -5,5 +5,5 @@ linux64, win64 and aarch64-linux, pythonfmu, CurvingBogie), and the Python holde
 wheel model that every FMU runs (cosim.py). The FMI wrappers themselves are C, in
 fmu_src/native/ (installed as squeal_model.fmu_src; their state machine in sq_fmi_common.h).
 
-May import: squeal_model.parameters, .variables, .c_sources, ._kernel, .physics.
+May import: squeal_model.parameters, .variables, .c_sources, .bases, ._kernel, .physics.
 """

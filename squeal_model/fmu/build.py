@@ -153,9 +153,9 @@ def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platfo
     binaries (the tests build sanitized binaries with them). Every native FMU carries its
     ``sources/`` (fmu_sources.source_tree). Returns {kind: path}. win64 binaries need Debian's
     gcc-mingw-w64-x86-64, aarch64-linux ones gcc-aarch64-linux-gnu."""
-    from ..physics.modal import ModalBase
     if isinstance(base, (str, os.PathLike)):
-        base = ModalBase.from_csv(base)
+        from ..bases import load_base
+        base = load_base(base)
     bad = [k for k in kinds if k not in FMU_KINDS]
     if bad:
         raise ValidationError([f"kind = {k!r} is not one of {', '.join(FMU_KINDS)}" for k in bad], "FMU build")
