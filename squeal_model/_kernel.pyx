@@ -42,6 +42,9 @@ cdef extern from "sq_step.h":
         double *recm
         long long blk_len, ring_len
         double *ring
+        int simd
+    int sq_simd_choice()
+    const char *sq_simd_name(int simd)
     int sq_coefficients(int scheme, int n, const double *m, const double *c, const double *k,
                         const double *phi, double h, double *coef, double *Ga, double *Gb)
     long long sq_advance(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
@@ -135,6 +138,11 @@ assert len(SCALARS) == SC_LEN, "SCALARS must name every slot of sq_step.h"
 COEF_ROWS = SQ_COEF_ROWS
 SCHEMES = {"newmark": 0, "exponential": 1}
 IC_KINDS = {"quasi_static": 0, "velocity": 1, "displacement": 2, "modal": 3}
+
+
+def simd_path():
+    """The mode loop's code path a set-up now picks: "avx2" or "portable" (sq_step.h)."""
+    return sq_simd_name(sq_simd_choice()).decode()
 
 
 def friction(double s, double kf, double mu0, double kappa, double lam):
@@ -298,6 +306,7 @@ cdef class Kernel:
         self.L.blk_len = 0
         self.L.ring_len = 0
         self.L.ring = NULL
+        self.L.simd = sq_simd_choice()   # read at set-up (SQUEAL_SIMD=portable forces the portable path)
 
     def set_recording(self, long long rec_every, double[:, ::1] rec, double[:, ::1] recm=None):
         """Record (u, w, F) every ``rec_every`` steps into rec (3, cap); modal velocities into recm."""
@@ -339,6 +348,11 @@ cdef class Kernel:
     def resample_force(self, double s0, double inv_v, double load, double f22):
         cdef double mu = 0.0
         self.L.sc[SC_F] = sq_force(self.L.sc[SC_W], s0, inv_v, load, f22, self.L.mu0, self.L.kappa, self.L.lam, &mu)
+
+    @property
+    def simd(self):
+        """The code path of this kernel's mode loop: "avx2" or "portable"."""
+        return sq_simd_name(self.L.simd).decode()
 
     def advance(self, long long nsteps, double s0, double inv_v, double load, double f22, double fref):
         """Advance ``nsteps`` steps at constant inputs; returns the number of steps done."""

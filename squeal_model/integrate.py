@@ -187,9 +187,9 @@ class SimulationResult:
     F: lateral contact force on the wheel [N]; modal_velocity: q_dot_i (None unless
     recorded) [per unit modal coordinate / s]; u_static [m], F_static [N];
     energy: power-balance terms [J] and residuals [-] ("residual": trapezoidal quadrature,
-    O(dt^2), either scheme; "residual_consistent": the scheme-consistent endpoint means,
-    round-off for Newmark, NaN for the exponential scheme, whose map those sums do not
-    follow); integration_seconds: wall time of the kernel alone [s]; name: case name.
+    O(dt^2), either scheme; "residual_consistent" and the "..._consistent" terms: the
+    scheme-consistent endpoint means, round-off for Newmark, NaN for the exponential scheme,
+    whose map those sums do not follow); integration_seconds: wall time of the kernel alone [s]; name: case name.
     """
     t: np.ndarray
     u: np.ndarray
@@ -278,7 +278,9 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
     mv = None if recm is None else np.vstack([v0, recm[:nrec]])
     dE = st.energy() - e0
     W, D = st.sc[SC["work_trap"]], st.sc[SC["diss_trap"]]
-    Wc, Dc = st.sc[SC["work_cons"]], st.sc[SC["diss_cons"]]
+    # newmark's scheme-consistent sums; the exponential loop does not accumulate them (sq_step.c)
+    Wc, Dc = ((st.sc[SC["work_cons"]], st.sc[SC["diss_cons"]]) if settings.scheme == "newmark"
+              else (math.nan, math.nan))
     floor = st.round_off_energy()
     energy = {"delta_energy": dE, "friction_work": W, "damping_dissipation": D,
               "friction_work_consistent": Wc, "damping_dissipation_consistent": Dc,

@@ -6,6 +6,7 @@
 #include "sq_expm.h"
 #include "sq_law.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 /* Four lanes of doubles (GCC/clang vector extension): on AVX2 one register, on SSE2 two; the
@@ -79,8 +80,10 @@ double sq_force(double w, double s0, double inv_v, double load, double f22, doub
 
 /* The loop body, specialized at compile time for the two schemes (same_b: g0 = g1, newmark).
  * Exponential only (!same_b): Newton starts from the force extrapolation of sq_step.h (the
- * force history in Fp, Fpp), and u = Phi Q is accumulated in the mode loop (lane order of
- * sq_dot) instead of a separate sq_dot per recorded step. */
+ * force history in Fp, Fpp), u = Phi Q is accumulated in the mode loop (lane order of sq_dot)
+ * instead of a separate sq_dot per recorded step, and only when steps are recorded; the
+ * scheme-consistent sums Wc, Dc (Newmark's exact balance, not the exponential map's) are not
+ * accumulated (they stay 0). */
 static inline __attribute__((always_inline)) long long
 advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double load, double f22,
              double fref, const int same_b)
@@ -105,6 +108,7 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
     const int contact = load > 0.0;
     const double kf = contact ? f22 / load : 0.0;
     const double half_h = 0.5 * h;
+    const int rec_u = !same_b && rec_every > 0 && rec != NULL;   /* u = Phi Q only when recorded */
     int status = SQ_OK;
     long long k;
 
@@ -145,12 +149,14 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
                                   : load4(p21 + i) * q + load4(p22 + i) * v + load4(g0v + i) * Fv + load4(g1v + i) * Fnv;
             store4(Q + i, qn);
             store4(V + i, vn);
-            if (!same_b) lu += load4(phi + i) * qn;
+            if (rec_u) lu += load4(phi + i) * qn;
             lh += load4(a21 + i) * qn + load4(a22 + i) * vn;
             const v4d c4 = load4(cc + i);
             lc += c4 * vn * vn;
-            const v4d vs = v + vn;
-            ld += c4 * vs * vs;
+            if (same_b) {
+                const v4d vs = v + vn;
+                ld += c4 * vs * vs;
+            }
         }
         for (; i < n; ++i) {   /* the same arithmetic in lane i & 3 */
             const double q = Q[i], v = V[i];
@@ -160,11 +166,13 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
                                      : p21[i] * q + p22[i] * v + g0v[i] * F + g1v[i] * Fn;
             Q[i] = qn;
             V[i] = vn;
-            if (!same_b) lu[i & 3] += phi[i] * qn;
+            if (rec_u) lu[i & 3] += phi[i] * qn;
             lh[i & 3] += a21[i] * qn + a22[i] * vn;
             lc[i & 3] += cc[i] * vn * vn;
-            const double vs = v + vn;
-            ld[i & 3] += cc[i] * vs * vs;
+            if (same_b) {
+                const double vs = v + vn;
+                ld[i & 3] += cc[i] * vs * vs;
+            }
         }
         const double Hn = (lh[0] + lh[1]) + (lh[2] + lh[3]);
         const double cv2n = (lc[0] + lc[1]) + (lc[2] + lc[3]);
@@ -178,8 +186,10 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
         }
         Wt += half_h * ((F - fref) * w + (Fn - fref) * wn);
         Dt += half_h * (cv2 + cv2n);
-        Wc += h * 0.25 * (F + Fn - 2.0 * fref) * (w + wn);
-        Dc += h * 0.25 * dsum;
+        if (same_b) {   /* newmark's consistent sums (not a balance of the exponential map) */
+            Wc += h * 0.25 * (F + Fn - 2.0 * fref) * (w + wn);
+            Dc += h * 0.25 * dsum;
+        }
         if (!same_b) { Fpp = Fp; Fp = F; }
         wprev = w; w = wn; F = Fn; cv2 = cv2n; H = Hn;
         ++step;
@@ -220,29 +230,69 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
     return k;
 }
 
-/* x86-64 ELF with gcc: an AVX2 clone of each loop is picked at load time where the CPU has
- * it. The fixed-lane sums keep the results bit-identical to the baseline clone. */
-#if defined(__GNUC__) && defined(__x86_64__) && defined(__ELF__) && !defined(__clang__)
-#define SQ_CLONES __attribute__((target_clones("avx2", "default")))
+/* The SIMD code paths. The loop body is compiled twice: a portable clone (the vector extension
+ * lowered to the target's baseline: SSE2 on x86-64, NEON on aarch64, scalar elsewhere) and, on
+ * x86-64 with GCC (Linux and mingw-w64), an AVX2 clone (target("avx2") only: no FMA
+ * instructions, and -ffp-contract=off keeps the compiler from contracting a*b+c). Each lane does
+ * the same operations in the same order in both clones and the sums are reduced in the fixed
+ * order (l0 + l1) + (l2 + l3), so the two paths give bit-identical results. The path is chosen
+ * at set-up (sq_simd_choice): the AVX2 clone where the CPU has AVX2 (__builtin_cpu_supports),
+ * unless the environment variable SQUEAL_SIMD=portable forces the portable one. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define SQ_HAVE_AVX2_PATH 1
+#define SQ_AVX2 __attribute__((target("avx2")))
 #else
-#define SQ_CLONES
+#define SQ_HAVE_AVX2_PATH 0
 #endif
 
-SQ_CLONES static long long advance_newmark(const sq_loop *L, long long nsteps, double s0, double inv_v,
-                                           double load, double f22, double fref)
+int sq_simd_choice(void)
+{
+    const char *env = getenv("SQUEAL_SIMD");
+    if (env && strcmp(env, "portable") == 0) return SQ_SIMD_PORTABLE;
+#if SQ_HAVE_AVX2_PATH
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2")) return SQ_SIMD_AVX2;
+#endif
+    return SQ_SIMD_PORTABLE;
+}
+
+const char *sq_simd_name(int simd) { return simd == SQ_SIMD_AVX2 ? "avx2" : "portable"; }
+
+static long long advance_newmark(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
+                                 double f22, double fref)
 {
     return advance_body(L, nsteps, s0, inv_v, load, f22, fref, 1);
 }
 
-SQ_CLONES static long long advance_exponential(const sq_loop *L, long long nsteps, double s0, double inv_v,
-                                               double load, double f22, double fref)
+static long long advance_exponential(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
+                                     double f22, double fref)
 {
     return advance_body(L, nsteps, s0, inv_v, load, f22, fref, 0);
 }
 
+#if SQ_HAVE_AVX2_PATH
+SQ_AVX2 static long long advance_newmark_avx2(const sq_loop *L, long long nsteps, double s0, double inv_v,
+                                              double load, double f22, double fref)
+{
+    return advance_body(L, nsteps, s0, inv_v, load, f22, fref, 1);
+}
+
+SQ_AVX2 static long long advance_exponential_avx2(const sq_loop *L, long long nsteps, double s0, double inv_v,
+                                                  double load, double f22, double fref)
+{
+    return advance_body(L, nsteps, s0, inv_v, load, f22, fref, 0);
+}
+#endif
+
 long long sq_advance(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
                      double f22, double fref)
 {
+#if SQ_HAVE_AVX2_PATH
+    if (L->simd == SQ_SIMD_AVX2) {
+        if (L->scheme == SQ_SCHEME_NEWMARK) return advance_newmark_avx2(L, nsteps, s0, inv_v, load, f22, fref);
+        return advance_exponential_avx2(L, nsteps, s0, inv_v, load, f22, fref);
+    }
+#endif
     if (L->scheme == SQ_SCHEME_NEWMARK) return advance_newmark(L, nsteps, s0, inv_v, load, f22, fref);
     return advance_exponential(L, nsteps, s0, inv_v, load, f22, fref);
 }

@@ -30,7 +30,8 @@
  *
  * Sums over the modes run in four fixed lanes, (l0 + l1) + (l2 + l3), whatever the vector
  * width the compiler picks: the results are bit-identical on every x86-64 CPU and compiler
- * that does not contract a*b+c into an FMA (-ffp-contract=off).
+ * that does not contract a*b+c into an FMA (-ffp-contract=off), and between the portable and
+ * the AVX2 code path of the loop (sq_simd_choice; SQUEAL_SIMD=portable forces the portable one).
  */
 #ifndef SQ_STEP_H
 #define SQ_STEP_H
@@ -43,6 +44,7 @@ enum { SC_W, SC_F, SC_WPREV, SC_CV2, SC_WT, SC_DT, SC_WC, SC_DC, SC_STEP, SC_REC
 
 enum { SQ_OK = 0, SQ_NONFINITE = 1, SQ_NOCONVERGE = 2 };
 enum { SQ_SCHEME_NEWMARK = 0, SQ_SCHEME_EXPONENTIAL = 1 };
+enum { SQ_SIMD_PORTABLE = 0, SQ_SIMD_AVX2 = 1 };
 
 /* sc[SC_FPREV], sc[SC_FPREV2] (the two previous contact forces) are kept by the exponential
  * branch only (0 for newmark). With the exponential scheme the recorded u = Phi Q is summed
@@ -62,6 +64,7 @@ typedef struct {
     double *rec, *recm;
     long long blk_len, ring_len;
     double *ring;
+    int simd;   /* SQ_SIMD_*: the code path of the mode loop (sq_simd_choice() at set-up; 0 portable) */
 } sq_loop;
 
 /* Coefficients of either scheme into coef (12 x n); Ga, Gb. Returns 0, or -1 for bad input. */
@@ -76,6 +79,12 @@ long long sq_advance(const sq_loop *L, long long nsteps, double s0, double inv_v
 /* Friction force F [N] at contact velocity w and the contact inputs; writes mu. */
 double sq_force(double w, double s0, double inv_v, double load, double f22, double mu0,
                 double kappa, double lam, double *mu);
+
+/* The SIMD path for this process: SQ_SIMD_AVX2 where the CPU has AVX2 and the core was built for
+ * x86-64 by GCC, SQ_SIMD_PORTABLE otherwise or when the environment variable SQUEAL_SIMD is
+ * "portable". Both paths give bit-identical results (sq_step.c). */
+int sq_simd_choice(void);
+const char *sq_simd_name(int simd);
 
 /* Sum over the modes of a[i] * b[i] in the loop's four lanes. */
 double sq_dot(int n, const double *a, const double *b);

@@ -368,6 +368,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->L.Q = w->Q; w->L.V = w->V; w->L.sc = w->sc;
     w->L.rec_every = 0; w->L.rec_cap = 0; w->L.rec = NULL; w->L.recm = NULL;
     w->L.blk_len = w->block_len; w->L.ring_len = w->ring_len; w->L.ring = w->ring;
+    w->L.simd = sq_simd_choice();   /* SIMD path, read at set-up (SQUEAL_SIMD=portable: portable) */
     const char *names[SQ_MAX_MODES];
     for (int i = 0; i < n; ++i) names[i] = w->base.name[i];
     double fs = 1.0 / ((double)w->block_len * w->dt);
