@@ -13,6 +13,14 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 _BUILT = {}
 
 
+def fmu_settings(**kw):
+    """IntegrationSettings of the wheel FMU's start values (``scheme``, ``time_step``): the library
+    run an FMU run at default parameters must equal bit for bit."""
+    from squeal_model import IntegrationSettings
+    from squeal_model.variables import WHEEL
+    return IntegrationSettings(scheme=WHEEL.var("scheme").start, dt=WHEEL.var("time_step").start, **kw)
+
+
 def built_fmus() -> dict:
     """{kind: path} of the three FMUs (fmi2, fmi3, python), built once per process."""
     if not _BUILT:

@@ -12,6 +12,7 @@ from squeal_model import ContactParameters, ModelParameters, _kernel, default_ba
 from squeal_model.analysis import parabolic_vertex
 from squeal_model.contact import contact_patch, kalker_table
 from squeal_model.cosim import CoSimError, CoSimModel
+from fmu_helpers import fmu_settings
 
 
 @pytest.mark.parametrize("n", [1, 2, 3, 5, 7, 8, 16, 17, 60, 97, 128, 250, 999, 1000, 1024])
@@ -86,14 +87,14 @@ def test_core_initial_states_follow_the_spec(base):
 
 
 def test_the_core_model_is_the_library_run_and_its_state_round_trips():
-    from squeal_model import IntegrationSettings, simulate
+    from squeal_model import simulate
     m = CoSimModel()
     m.initialize({"initial_condition": "V_0.1"}, (0.011, 30 / 3.6, 51e3))
     out = []
     for k in range(300):
         m.do_step(k * 1e-4, 1e-4, 0.011, 30 / 3.6, 51e3)
         out.append(m.contact_velocity)
-    lib = simulate("V_0.1", settings=IntegrationSettings(duration=0.03, output_interval=1e-4))
+    lib = simulate("V_0.1", settings=fmu_settings(duration=0.03, output_interval=1e-4))
     assert np.array_equal(np.array(out), lib.ud[1:])
     assert m.static_displacement == pytest.approx(lib.u_static, rel=1e-15)
     blob = m.get_state()
@@ -127,7 +128,7 @@ def test_the_variable_table_is_the_compiled_one():
 
 def test_the_core_base_reader_equals_the_library_reader(tmp_path, base):
     """The same file, read by the C core (through a run) and by modal.py: the same trajectory."""
-    from squeal_model import IntegrationSettings, ModalBase, simulate
+    from squeal_model import ModalBase, simulate
     path = tmp_path / "b.csv"
     lines = base.to_csv_text().splitlines()
     comments = [ln for ln in lines if ln.startswith("#")]
@@ -140,6 +141,6 @@ def test_the_core_base_reader_equals_the_library_reader(tmp_path, base):
     for k in range(200):
         m.do_step(k * 1e-4, 1e-4, 0.011, 30 / 3.6, 51e3)
         got.append(m.contact_velocity)
-    lib = simulate("0L2", read, settings=IntegrationSettings(duration=0.02, output_interval=1e-4))
+    lib = simulate("0L2", read, settings=fmu_settings(duration=0.02, output_interval=1e-4))
     assert np.array_equal(np.array(got), lib.ud[1:])
     assert read.n_modes == default_base().n_modes

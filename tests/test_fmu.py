@@ -7,8 +7,9 @@ from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
-from squeal_model import IntegrationSettings, simulate, stability
+from squeal_model import simulate, stability
 from squeal_model.cosim import dominant_frequency
+from fmu_helpers import fmu_settings
 
 
 @pytest.fixture(scope="module", params=["fmi2", "python"])
@@ -39,7 +40,7 @@ def test_fmu_validates_with_units(fmu):
 def test_fmpy_run_of_0L2_matches_the_library(fmu):
     r = simulate_fmu(fmu, start_values={"initial_condition": "0L2"}, stop_time=2.0, output_interval=5e-5,
                      output=["contact_velocity", "contact_force"])
-    lib = simulate("0L2", settings=IntegrationSettings(duration=2.0, output_interval=5e-5))
+    lib = simulate("0L2", settings=fmu_settings(duration=2.0, output_interval=5e-5))
     assert len(r) == len(lib.t) and r["time"][-1] == pytest.approx(2.0)
     assert np.array_equal(r["contact_velocity"], lib.ud)  # the library's own C core: bit for bit
     assert np.array_equal(r["contact_force"], lib.F)
@@ -126,7 +127,7 @@ def test_two_instances_do_not_interact(fmu, unpacked):
         b.doStep(currentCommunicationPoint=k * 1e-4, communicationStepSize=1e-4)
         ua.append(a.getReal([vra["contact_velocity"]])[0])
         ub.append(b.getReal([vrb["contact_velocity"]])[0])
-    lib = simulate("0L2", settings=IntegrationSettings(duration=0.03, output_interval=1e-4))
+    lib = simulate("0L2", settings=fmu_settings(duration=0.03, output_interval=1e-4))
     assert np.array_equal(np.array(ua), lib.ud[1:])
     assert not np.array_equal(np.array(ua), np.array(ub))
     for s in (a, b):
@@ -137,8 +138,9 @@ def test_two_instances_do_not_interact(fmu, unpacked):
 def test_monitor_at_1ms_agrees_with_the_full_rate_run(fmu):
     r = simulate_fmu(fmu, start_values={"initial_condition": "0L2"}, stop_time=0.6, output_interval=1e-3,
                      output=["contact_velocity_rms", "squeal_frequency", "squeal_active"])
-    lib = simulate("0L2", settings=IntegrationSettings(duration=0.6, output_interval=1e-6))
-    blocks = lib.ud[1:].reshape(-1, 50)  # 50 us blocks of the full-rate (1 us) contact velocity
+    dt = fmu_settings().dt
+    lib = simulate("0L2", settings=fmu_settings(duration=0.6, output_interval=dt))
+    blocks = lib.ud[1:].reshape(-1, int(round(50e-6 / dt)))  # 50 us blocks of u_dot at every internal step
     for t_check in (0.1, 0.35, 0.6):
         k = int(round(t_check / 1e-3))
         nb = int(round(t_check / 50e-6))
@@ -155,7 +157,7 @@ def test_sound_power_output_agrees_with_the_radiation_model(fmu):
     from squeal_model.radiation import sound_power_level_from_signal
     r = simulate_fmu(fmu, start_values={"initial_condition": "0L2"}, stop_time=1.5, output_interval=1e-3,
                      output=["sound_power_level", "sound_power_level_a"])
-    lib = simulate("0L2", settings=IntegrationSettings(duration=1.5, output_interval=1e-5))
+    lib = simulate("0L2", settings=fmu_settings(duration=1.5, output_interval=1e-5))
     last = lib.ud[-5000:]  # the final 50 ms window at 100 kHz, no block averaging
     for weighting, name in (("Z", "sound_power_level"), ("A", "sound_power_level_a")):
         ref = sound_power_level_from_signal(last, 1e5, base=lib.base, weighting=weighting)
@@ -178,7 +180,7 @@ def test_libcosimpy_master_gives_the_same_outputs(fmu):
     for _ in range(200):
         assert ex.step(step_count=1)
         got.append(obs.last_real_values(idx, [vr["contact_velocity"]])[0])
-    lib = simulate("0L2", settings=IntegrationSettings(duration=0.02, output_interval=1e-4))
+    lib = simulate("0L2", settings=fmu_settings(duration=0.02, output_interval=1e-4))
     assert np.array_equal(np.array(got), lib.ud[1:])
 
 

@@ -5,14 +5,14 @@ import numpy as np
 import pytest
 from pythonfmu.enums import Fmi2Status
 
-from fmu_helpers import make_slave, set_value, step_slave, value
-from squeal_model import IntegrationSettings, ModalBase, simulate
+from fmu_helpers import make_slave, set_value, step_slave, value, fmu_settings
+from squeal_model import ModalBase, simulate
 
 
 def test_slave_reproduces_the_library_run():
     s = make_slave(initial_condition="0L2")
     ud = step_slave(s, 2000, 5e-5)
-    lib = simulate("0L2", settings=IntegrationSettings(duration=0.1, output_interval=5e-5))
+    lib = simulate("0L2", settings=fmu_settings(duration=0.1, output_interval=5e-5))
     assert np.array_equal(ud, lib.ud[1:])  # the same C core: bit for bit
 
 

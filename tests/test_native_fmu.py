@@ -15,8 +15,8 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from tools import require
-from fmu_helpers import unpack
-from squeal_model import IntegrationSettings, simulate
+from fmu_helpers import unpack, fmu_settings
+from squeal_model import simulate
 from squeal_model.initial_conditions import case_names
 from squeal_model.variables import WHEEL
 
@@ -70,7 +70,7 @@ def test_the_win64_binary_needs_only_the_c_runtime(fmus):
 def test_native_run_of_0L2_equals_the_library_bit_for_bit(fmus, kind):
     r = simulate_fmu(str(fmus[kind]), start_values={"initial_condition": "0L2"}, stop_time=2.0, output_interval=5e-5,
                      output=["contact_velocity", "contact_force"])
-    lib = simulate("0L2", settings=IntegrationSettings(duration=2.0, output_interval=5e-5))
+    lib = simulate("0L2", settings=fmu_settings(duration=2.0, output_interval=5e-5))
     assert np.array_equal(r["contact_velocity"], lib.ud) and np.array_equal(r["contact_force"], lib.F)
 
 
@@ -219,7 +219,7 @@ def test_a_custom_base_file_runs_the_same_as_the_library(fmus, tmp_path, base):
     for case in ("V_0.1", "U_0.5", "0L2"):
         r = _run(fmus["fmi2"], {"modal_base_file": str(path), "initial_condition": case}, stop=0.05, h=1e-5,
                  outputs=("contact_velocity",))
-        lib = simulate(case, small, settings=IntegrationSettings(duration=0.05, output_interval=1e-5))
+        lib = simulate(case, small, settings=fmu_settings(duration=0.05, output_interval=1e-5))
         assert np.array_equal(r["contact_velocity"], lib.ud), case
 
 

@@ -124,10 +124,11 @@ def test_two_different_builds_in_one_process_each_run_their_own(fmus, other_buil
 
 def test_a_host_that_imported_the_library_runs_the_fmus_own_code(other_build, tmp_path):
     import squeal_model  # this process has the library (and its default base) loaded
-    from squeal_model import IntegrationSettings, simulate
+    from squeal_model import simulate
+    from fmu_helpers import fmu_settings
     before = set(sys.modules)
     got = here(other_build["python"], "0L2")
-    lib = simulate("0L2", settings=IntegrationSettings(duration=STOP, output_interval=H))
+    lib = simulate("0L2", settings=fmu_settings(duration=STOP, output_interval=H))
     assert not np.array_equal(got[:, 1], lib.ud)  # not the host's base ...
     assert np.array_equal(got, fresh(FRESH_FMPY, other_build["python"], "0L2", tmp_path))  # ... the FMU's
     new = {m for m in set(sys.modules) - before if "squeal" in m.lower()}
