@@ -28,6 +28,7 @@ still holds a transient and the classification describes a transition.
 """
 from __future__ import annotations
 
+import functools
 import itertools
 from dataclasses import dataclass, field
 
@@ -77,6 +78,14 @@ def _combinations(funds, kmax=3, order_max=6):
     return out
 
 
+@functools.lru_cache(maxsize=256)
+def _combination_table(funds: tuple):
+    """(frequencies, coefficients) of :func:`_combinations` of ``funds``, the frequencies as an
+    array (the same floats, in the same order: the first match below is the loop's)."""
+    combos = _combinations(list(funds))
+    return np.array([fc for fc, _ in combos]), [ks for _, ks in combos]
+
+
 def classify(peak_f, peak_a, tol_hz, f_min=50.0, unstable_hz=()):
     """(regime, fundamentals [Hz], combination peaks) from the peak list; see module doc."""
     if len(peak_f) == 0:
@@ -107,10 +116,10 @@ def classify(peak_f, peak_a, tol_hz, f_min=50.0, unstable_hz=()):
         f = peak_f[j]
         hit = None
         if funds:
-            for fc, ks in _combinations(funds):
-                if abs(fc - f) <= tol_hz:
-                    hit = ks
-                    break
+            fcs, kss = _combination_table(tuple(funds))
+            first = np.flatnonzero(np.abs(fcs - f) <= tol_hz)
+            if len(first):
+                hit = kss[first[0]]
         if hit is None and len(funds) < 4:
             funds.append(float(f))
         elif hit is not None:

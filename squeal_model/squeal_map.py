@@ -284,6 +284,9 @@ def _range_or_value(name: str, text: str):
 
 def cmd_map(args):
     import json
+    if getattr(args, "nonlinear", False):
+        from .nonlinear_map import cmd_nonlinear_map
+        return cmd_nonlinear_map(args, _range_or_value)
     from .modal import ModalBase, default_base
     base = default_base() if args.base is None else ModalBase.from_csv(args.base)
     fixed, ranges = {}, {}
@@ -321,7 +324,8 @@ def cmd_map(args):
 
 def add_cli(sub) -> None:
     """Add the ``map`` subcommand to the CLI's subparsers."""
-    sp = sub.add_parser("map", help="squeal map: stability over angle of attack and speed (or mu0, lam)")
+    sp = sub.add_parser("map", help="squeal map: stability over angle of attack and speed (or mu0, lam); "
+                                    "--nonlinear: the final state of the time integration")
     sp.add_argument("--alpha", "--angle-of-attack", dest="angle_of_attack", metavar="MIN:MAX:N",
                     help="angle of attack [rad], a range or one value (default 0.0005:0.03:50)")
     sp.add_argument("--speed", metavar="MIN:MAX:N", help="rolling speed [m/s] (default 1:30:50)")
@@ -332,4 +336,6 @@ def add_cli(sub) -> None:
     sp.add_argument("--base", metavar="CSV", help="modal base CSV file (default: the shipped reconstruction)")
     sp.add_argument("--json", action="store_true", help="print the map as one JSON object")
     sp.add_argument("--out", metavar="FILE.png", help="save the figure")
+    from .nonlinear_map import add_options
+    add_options(sp)   # --nonlinear and its options (nonlinear_map.py)
     sp.set_defaults(func=cmd_map)

@@ -49,6 +49,7 @@ from .sweep_table import (BANDS, COLUMN_TYPES, COLUMNS, COORDS, SweepTable, Tabl
                           empty_row, read_table)
 
 __all__ = ["RunSpec", "Study", "SweepTable", "grid_study", "random_study", "run_study", "execute_run",
+           "execute_run_cycle", "execute", "study_of",
            "read_table", "add_cli", "COLUMNS", "family_label", "DEFAULT_DT", "SWEEP_SCHEME"]
 
 KINDS = ("velocity", "displacement", "modal")
@@ -117,7 +118,7 @@ def _common(settings, friction, base_csv, radiation):
     bad = [k for k in (friction or {}) if k not in ("mu0", "kappa", "lam")]
     if bad:
         raise ValidationError([f"friction parameter {k!r} is unknown; allowed: mu0, kappa, lam" for k in bad], "study")
-    return settings, dict(mu0=0.3, kappa=0.05, lam=0.2, **(friction or {})), _base(base_csv), radiation
+    return settings, {"mu0": 0.3, "kappa": 0.05, "lam": 0.2, **(friction or {})}, _base(base_csv), radiation
 
 
 def _make(specs, settings, friction, base_csv, radiation) -> Study:
@@ -134,6 +135,16 @@ def _make(specs, settings, friction, base_csv, radiation) -> Study:
     if p:
         raise ValidationError(sorted(set(p)), "study")
     return Study(tuple(specs), settings, tuple(sorted(friction.items())), base_csv, radiation)
+
+
+def study_of(runs, settings=IntegrationSettings(), friction=None, base_csv=None,
+             radiation=RadiationParameters()) -> Study:
+    """A study of the given runs, each (kind, epsilon, modes, speed, angle_of_attack,
+    normal_load) with modes a "+"-joined set ("" unless modal), validated like the others."""
+    settings, fr, base, radiation = _common(settings, friction, base_csv, radiation)
+    specs = [RunSpec(j, kind, float(eps), _mode_set(m, base) if kind == "modal" else "", float(v), float(a), float(n))
+             for j, (kind, eps, m, v, a, n) in enumerate(runs)]
+    return _make(specs, settings, fr, base_csv, radiation)
 
 
 def grid_study(kinds=("velocity",), epsilons=(0.1,), modes=("all_unstable",), speeds=(30 / 3.6,),
@@ -204,6 +215,11 @@ def family_label(lc, base, st) -> str:
 
 def execute_run(spec: RunSpec, config: dict) -> dict:
     """Run one spec and return its table row (never raises for a failed run)."""
+    return execute_run_cycle(spec, config)[0]
+
+
+def execute_run_cycle(spec: RunSpec, config: dict):
+    """(table row, :class:`~squeal_model.analysis.LimitCycle` or None if the run failed) of one spec."""
     from .analysis import analyse
     from .integrate import simulate
     from .radiation import _model
@@ -217,6 +233,7 @@ def execute_run(spec: RunSpec, config: dict) -> dict:
     scheme = config.get("scheme", "newmark")
     row = empty_row()
     row.update(dataclasses.asdict(spec), duration=duration, settled=False)
+    lc = None
     try:
         params = ModelParameters().replace(speed=spec.speed, angle_of_attack=spec.angle_of_attack,
                                            normal_load=spec.normal_load, **config["friction"])
@@ -246,8 +263,9 @@ def execute_run(spec: RunSpec, config: dict) -> dict:
             row[f"lwa_{c:g}"] = float(v)
     except Exception as exc:  # noqa: BLE001 - a failed run is a row, not the end of the study
         row.update(status="failed", message=f"{type(exc).__name__}: {exc}"[:300], regime="failed", family="failed")
+        lc = None
     row["wall_seconds"] = time.perf_counter() - t0
-    return row
+    return row, lc
 
 
 # -- running a study ------------------------------------------------------------------
@@ -308,13 +326,7 @@ def run_study(study: Study, out=None, *, workers: int | None = None, scheduler: 
             progress(len(done), total, el, (total - len(done)) / rate if rate > 0 else math.inf, rate)
 
     try:
-        if todo and (scheduler or client):
-            _run_dask(todo, cfg, record, scheduler, client)
-        elif todo and (workers or os.cpu_count() or 1) > 1 and len(todo) > 1:
-            _run_pool(todo, cfg, record, workers or os.cpu_count())
-        else:
-            for rid, s in todo:
-                record(rid, execute_run(s, cfg))
+        execute(todo, cfg, record, workers=workers, scheduler=scheduler, client=client)
     finally:
         if store:
             store.close()
@@ -324,11 +336,26 @@ def run_study(study: Study, out=None, *, workers: int | None = None, scheduler: 
     return table
 
 
-def _run_pool(todo, cfg, record, workers):
+def execute(todo, cfg, record, fn=None, *, workers=None, scheduler=None, client=None) -> None:
+    """Run ``fn(spec, cfg)`` (default :func:`execute_run`, a module-level function so that it
+    pickles) for every (key, spec) of ``todo`` on Dask (``scheduler`` or ``client``), a local
+    process pool (``workers``, default all cores) or in this process (one worker or one run),
+    calling ``record(key, result)`` as results arrive (in completion order)."""
+    fn = execute_run if fn is None else fn
+    if todo and (scheduler or client):
+        _run_dask(todo, cfg, record, scheduler, client, fn)
+    elif todo and (workers or os.cpu_count() or 1) > 1 and len(todo) > 1:
+        _run_pool(todo, cfg, record, workers or os.cpu_count(), fn)
+    else:
+        for rid, s in todo:
+            record(rid, fn(s, cfg))
+
+
+def _run_pool(todo, cfg, record, workers, fn):
     from concurrent.futures import ProcessPoolExecutor, as_completed
     ex = ProcessPoolExecutor(max_workers=min(workers, len(todo)))
     try:
-        futs = {ex.submit(execute_run, s, cfg): rid for rid, s in todo}
+        futs = {ex.submit(fn, s, cfg): rid for rid, s in todo}
         for f in as_completed(futs):
             record(futs[f], f.result())
     except BaseException:  # interrupted: stop the workers now, finished rows are already saved
@@ -339,7 +366,7 @@ def _run_pool(todo, cfg, record, workers):
     ex.shutdown(wait=True)
 
 
-def _run_dask(todo, cfg, record, scheduler, client):
+def _run_dask(todo, cfg, record, scheduler, client, fn):
     try:
         from distributed import Client, as_completed
     except ImportError:
@@ -354,7 +381,7 @@ def _run_dask(todo, cfg, record, scheduler, client):
     futs = {}
     try:
         for rid, s in todo:
-            futs[client.submit(execute_run, s, cfg, key=f"squeal-run-{rid}", pure=False)] = rid
+            futs[client.submit(fn, s, cfg, key=f"squeal-run-{rid}", pure=False)] = rid
         for f in as_completed(list(futs)):
             record(futs[f], f.result())
     finally:
