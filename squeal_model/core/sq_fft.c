@@ -32,8 +32,21 @@ static int plan(sq_fft *p, int n)
         if (m % f == 0) { p->factors[p->nfactors++] = f; m /= f; }
         else { f = (f == 2) ? 3 : f + 2; if ((long long)f * f > m) f = m; }
     }
-    p->tw_re = malloc(sizeof(double) * (size_t)n * 4);
+    size_t nidx = 0;   /* the DFT index tables of the radices above 4, after the twiddles */
+    for (int i = 0; i < p->nfactors; ++i)
+        if (p->factors[i] != 2 && p->factors[i] != 4 && p->factors[i] != 5) nidx += (size_t)p->factors[i] * (size_t)p->factors[i];
+    p->tw_re = malloc(sizeof(double) * (size_t)n * 4 + sizeof(int) * nidx);
     if (!p->tw_re) return -1;
+    int *idx = (int *)(p->tw_re + (size_t)n * 4);
+    for (int i = 0; i < p->nfactors; ++i) {
+        const int r = p->factors[i];
+        if (r == 2 || r == 4 || r == 5) continue;
+        const long rstep = n / r;
+        p->widx[i] = idx;
+        for (int q = 0; q < r; ++q)
+            for (int s = 0; s < r; ++s) idx[q * r + s] = (int)(((long)q * s % r) * rstep);
+        idx += r * r;
+    }
     p->tw_im = p->tw_re + n;
     p->work_re = p->tw_re + 2 * n;
     p->work_im = p->tw_re + 3 * n;
@@ -58,24 +71,20 @@ static void fft_rec(const sq_fft *p, const double *xr, const double *xi, int str
 {
     if (len == 1) { yr[0] = xr[0]; yi[0] = xi[0]; return; }
     const int r = p->factors[fi], m = len / r, N = p->n;
-    for (int q = 0; q < r; ++q)
-        fft_rec(p, xr + (long)q * stride, xi + (long)q * stride, stride * r, yr + q * m, yi + q * m, m, fi + 1);
+    if (m == 1)   /* the last factor: the sub-transforms of length 1 are the inputs */
+        for (int q = 0; q < r; ++q) { yr[q] = xr[(long)q * stride]; yi[q] = xi[(long)q * stride]; }
+    else
+        for (int q = 0; q < r; ++q)
+            fft_rec(p, xr + (long)q * stride, xi + (long)q * stride, stride * r, yr + q * m, yi + q * m, m, fi + 1);
     const long tstep = N / len;     /* W_len^j = W_N^(j * tstep); q k < len: no reduction needed */
     double tr[64], ti[64];
     double *br = tr, *bi = ti;
     double *heap = NULL;
-    int widx_small[64];
-    int *widx = widx_small;          /* W_r^(q s) as an index into the table, q, s < r */
-    if (r > 8) {
-        heap = malloc(sizeof(double) * 2 * (size_t)r + sizeof(int) * (size_t)r * (size_t)r);
+    const int *widx = p->widx[fi];   /* W_r^(q s) as an index into the table, q, s < r (r not 2, 4) */
+    if (r > 64) {
+        heap = malloc(sizeof(double) * 2 * (size_t)r);
         if (!heap) return;
         br = heap; bi = heap + r;
-        widx = (int *)(heap + 2 * r);
-    }
-    if (r != 2 && r != 4) {
-        const long rstep = N / r;
-        for (int q = 0; q < r; ++q)
-            for (int s = 0; s < r; ++s) widx[q * r + s] = (int)(((long)q * s % r) * rstep);
     }
     for (int k = 0; k < m; ++k) {
         for (int q = 0; q < r; ++q) {      /* twiddled inputs t_q = W_len^(q k) Y_q[k] */
@@ -95,6 +104,20 @@ static void fft_rec(const sq_fft *p, const double *xr, const double *xi, int str
             yr[k + 2 * m] = s0r - s1r;  yi[k + 2 * m] = s0i - s1i;
             yr[k + m] = d0r + d1i;      yi[k + m] = d0i - d1r;       /* d0 - i d1 */
             yr[k + 3 * m] = d0r - d1i;  yi[k + 3 * m] = d0i + d1r;   /* d0 + i d1 */
+        } else if (r == 5) {   /* W = e^(-2 pi i / 5): y_s = sum_q t_q W^(q s), by the symmetric pairs */
+            const double c1 = 0.30901699437494745, c2 = -0.80901699437494734;   /* cos(2 pi/5), cos(4 pi/5) */
+            const double s1 = 0.95105651629515353, s2 = 0.58778525229247325;   /* sin(2 pi/5), sin(4 pi/5) */
+            double a1r = br[1] + br[4], a1i = bi[1] + bi[4], b1r = br[1] - br[4], b1i = bi[1] - bi[4];
+            double a2r = br[2] + br[3], a2i = bi[2] + bi[3], b2r = br[2] - br[3], b2i = bi[2] - bi[3];
+            double m1r = br[0] + c1 * a1r + c2 * a2r, m1i = bi[0] + c1 * a1i + c2 * a2i;
+            double m2r = br[0] + c2 * a1r + c1 * a2r, m2i = bi[0] + c2 * a1i + c1 * a2i;
+            double n1r = s1 * b1r + s2 * b2r, n1i = s1 * b1i + s2 * b2i;
+            double n2r = s2 * b1r - s1 * b2r, n2i = s2 * b1i - s1 * b2i;
+            yr[k] = br[0] + a1r + a2r;     yi[k] = bi[0] + a1i + a2i;
+            yr[k + m] = m1r + n1i;         yi[k + m] = m1i - n1r;           /* m1 - i n1 */
+            yr[k + 4 * m] = m1r - n1i;     yi[k + 4 * m] = m1i + n1r;       /* m1 + i n1 */
+            yr[k + 2 * m] = m2r + n2i;     yi[k + 2 * m] = m2i - n2r;       /* m2 - i n2 */
+            yr[k + 3 * m] = m2r - n2i;     yi[k + 3 * m] = m2i + n2r;       /* m2 + i n2 */
         } else {
             for (int s = 0; s < r; ++s) {
                 double accr = br[0], acci = bi[0];

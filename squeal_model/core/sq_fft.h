@@ -7,7 +7,8 @@
  * O_k = (Z_k - conj Z_(M-k)) / 2i  (Z_M = Z_0).
  * Written by hand: the FMU must link it statically for linux64 and win64 from the project's
  * own sources; FFTW (GPL) would impose its licence on the FMU, and the monitor window
- * (1000 samples by default, one transform every 10 ms of simulated time) needs nothing faster.
+ * (1000 samples by default, one transform every 10 ms of simulated time) needs nothing faster
+ * than a plan with its twiddle and DFT index tables, and radix-2, 4 and 5 butterflies.
  * The tests compare it with numpy.fft.
  */
 #ifndef SQ_FFT_H
@@ -19,6 +20,7 @@ typedef struct sq_fft {
     int factors[64];
     double *tw_re, *tw_im;    /* exp(-2 pi i k / n), k < n */
     double *work_re, *work_im;   /* n each */
+    int *widx[64];            /* per factor r other than 2 and 4: W_r^(q s) as indices into the table (r x r), set in the plan */
     struct sq_fft *half;      /* plan of n/2 for real input (n even), or NULL */
 } sq_fft;
 

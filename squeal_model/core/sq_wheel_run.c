@@ -21,8 +21,11 @@ int sq_wheel_window(const sq_wheel *w, double *out, int cap)
     long long filled = (long long)w->sc[SC_RFILLED], pos = (long long)w->sc[SC_RPOS];
     long long len = filled < w->ring_len ? filled : w->ring_len;
     if (len > cap) len = cap;
-    for (long long j = 0; j < len; ++j)
-        out[j] = filled >= w->ring_len ? w->ring[(pos + j) % w->ring_len] : w->ring[j];
+    if (filled >= w->ring_len) {   /* oldest first: the ring from pos to its end, then from 0 */
+        long long head = w->ring_len - pos < len ? w->ring_len - pos : len;
+        memcpy(out, w->ring + pos, sizeof(double) * (size_t)head);
+        memcpy(out + head, w->ring, sizeof(double) * (size_t)(len - head));
+    } else memcpy(out, w->ring, sizeof(double) * (size_t)len);
     return (int)len;
 }
 

@@ -1,0 +1,300 @@
+"""Speed of the co-simulation defaults (issue 20); writes bench/results_speed.md.
+
+    python bench/bench_speed.py [--quick] [--baseline REV] [--no-map]
+
+Every figure is measured in one run of this script, as a ratio against a baseline measured
+alongside it (interleaved repeats, best of the repeats):
+
+1. the core: case 0L2 over 2 s with the wheel FMUs' default scheme and step, the step loop
+   driven by bench/core_driver.c (recording every step, as simulate() does), compiled against
+   this checkout's core (AVX2 and portable paths) and against the core of ``--baseline``
+   (default: the revision the speed work started from, d372a06, read with ``git show``), its
+   exponential scheme at 1e-5 s being "today's" time;
+2. eight native wheel FMUs (FMI 2.0) with their defaults in a minimal fmpy master loop
+   (FMU2Slave: per step and wheel one doStep and one getReal of four outputs) at 1 ms
+   communication steps over 2 s, and the same with the old defaults (Newmark, 1e-6 s): the
+   real-time factor (simulated time / wall time) of the vehicle;
+3. the same eight wheels in the C host (tests/c_host/native_host.c) at 1 ms: eight runs of one
+   wheel in one process (the host's processor time per run), real-time factor of the eight;
+4. the monitor (RMS window, FFT, sound power) at 1 ms communication: the co-simulation model's
+   time per communication step with the monitor refreshed every 10 ms (default) against the
+   bare step loop on the same internal steps (Stepper, no monitor), and against a refresh
+   every 1 s (RMS ring only);
+5. the nonlinear squeal map, 50 x 50 operating points x 3 initial conditions, 1 s each, on all
+   cores (``--no-map`` skips it; ``--quick``: 10 x 10).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, HERE)
+from bench_core import machine  # noqa: E402
+
+BASELINE = "d372a06"
+SCHEME_ID = {"newmark": 0, "exponential": 1}
+
+
+# -- 1. the core -------------------------------------------------------------------------
+def _dump(path, scheme, dt, case="0L2"):
+    from squeal_model import ModelParameters, default_base
+    from squeal_model.initial_conditions import case as get_case
+    from squeal_model.initial_conditions import initial_state
+    from squeal_model.integrate import Stepper
+    base, p = default_base(), ModelParameters()
+    op = p.operating
+    st = Stepper(base, p, dt, scheme=scheme)
+    q0, v0 = initial_state(get_case(case), base, p)
+    st.reset(st.q_ref + q0, v0, op.angle_of_attack, op.speed, op.normal_load)
+    s0, inv_v, n_eff, f22 = st.contact_inputs(op.angle_of_attack, op.speed, op.normal_load)
+    fr = p.friction
+    rows = 12  # the rows every version of the core shares (sq_step.h)
+    sc = st.sc[:23]  # the scalars every version shares
+    hdr = [st.n, rows, len(sc), st.Ga, st.Gb, dt, fr.mu0, fr.kappa, fr.lam, s0, inv_v, n_eff, f22, st.f_ref]
+    np.concatenate([hdr, st.coef[:rows].ravel(), st.Q, st.V, sc]).tofile(path)
+
+
+def _build_driver(core_dir, exe, new):
+    srcs = [os.path.join(core_dir, f) for f in ("sq_step.c", "sq_expm.c")]
+    cmd = ["gcc", "-std=gnu11", "-O3", "-fno-math-errno", "-ffp-contract=off", "-Wno-psabi", f"-I{core_dir}",
+           *(["-DSQ_HAS_SIMD_CHOICE"] if new else []), "-o", exe, os.path.join(HERE, "core_driver.c"), *srcs, "-lm"]
+    subprocess.run(cmd, check=True, capture_output=True, text=True)
+
+
+def _baseline_core(rev, dest):
+    os.makedirs(dest, exist_ok=True)
+    for f in ("sq_step.c", "sq_step.h", "sq_expm.c", "sq_expm.h", "sq_law.h"):
+        text = subprocess.run(["git", "-C", ROOT, "show", f"{rev}:squeal_model/core/{f}"], check=True,
+                              capture_output=True, text=True).stdout
+        with open(os.path.join(dest, f), "w") as fh:
+            fh.write(text)
+    return dest
+
+
+def bench_core(repeats, baseline):
+    from squeal_model.variables import WHEEL
+    scheme, dt = WHEEL.var("scheme").start, WHEEL.var("time_step").start
+    tmp = tempfile.mkdtemp(prefix="bench_speed_")
+    core = os.path.join(ROOT, "squeal_model", "core")
+    new = os.path.join(tmp, "driver_new")
+    _build_driver(core, new, True)
+    old = None
+    note = ""
+    try:
+        old = os.path.join(tmp, "driver_old")
+        _build_driver(_baseline_core(baseline, os.path.join(tmp, "old_core")), old, False)
+    except (subprocess.CalledProcessError, OSError) as exc:
+        old, note = None, f"baseline {baseline} not built: {exc}"
+    configs = {"today (baseline core), exponential 1e-05 s": (old, "exponential", 1e-5, {}),
+               f"this core, defaults ({scheme} {dt:g} s), AVX2 path": (new, scheme, dt, {}),
+               f"this core, defaults ({scheme} {dt:g} s), portable path": (new, scheme, dt, {"SQUEAL_SIMD": "portable"})}
+    dumps = {}
+    times = {k: [] for k in configs}
+    info = {}
+    for _ in range(repeats):
+        for name, (exe, sch, h, env) in configs.items():
+            if exe is None:
+                continue
+            key = (sch, h)
+            if key not in dumps:
+                dumps[key] = os.path.join(tmp, f"dump_{sch}_{h:g}.bin")
+                _dump(dumps[key], sch, h)
+            out = subprocess.run([exe, dumps[key], str(SCHEME_ID[sch]), str(int(round(2.0 / h))), "3"],
+                                 capture_output=True, text=True, check=True, env={**os.environ, **env}).stdout.split()
+            times[name].append(float(out[0]))
+            info[name] = (float(out[1]), float(out[2]))
+    return {k: (min(v), info[k]) for k, v in times.items() if v}, note
+
+
+# -- 2. eight FMUs in fmpy ----------------------------------------------------------------
+def _fmpy_vehicle(fmu, params, wheels=8, h=1e-3, duration=2.0):
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    md = read_model_description(fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    d = extract(fmu, tempfile.mkdtemp(prefix="bench_speed_fmu_"))
+    slaves = []
+    for w in range(wheels):
+        s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
+                      instanceName=f"wheel{w}")
+        s.instantiate()
+        s.setString([vr["initial_condition"]], ["0L2"])
+        for k, v in params.items():
+            (s.setString if isinstance(v, str) else s.setReal)([vr[k]], [v])
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        slaves.append(s)
+    refs = [vr[o] for o in ("contact_velocity", "contact_force", "squeal_frequency", "sound_power_level_a")]
+    n = int(round(duration / h))
+    t0 = time.perf_counter()
+    for k in range(n):
+        for s in slaves:
+            s.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
+            s.getReal(refs)
+    wall = time.perf_counter() - t0
+    for s in slaves:
+        s.terminate()
+        s.freeInstance()
+    return duration / wall
+
+
+def bench_fmpy(fmu, repeats):
+    cfgs = {"defaults": {}, "old defaults (newmark, 1e-6 s)": {"scheme": "newmark", "time_step": 1e-6}}
+    out = {k: [] for k in cfgs}
+    for _ in range(repeats):
+        for k, p in cfgs.items():
+            out[k].append(_fmpy_vehicle(fmu, p))
+    return {k: max(v) for k, v in out.items()}
+
+
+# -- 3. the C host --------------------------------------------------------------------------
+def bench_c_host(fmu, repeats, h=1e-3):
+    import zipfile
+
+    import fmpy
+    from fmpy import read_model_description
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    res = {}
+    with tempfile.TemporaryDirectory() as d:
+        with zipfile.ZipFile(fmu) as z:
+            z.extractall(d)
+        exe = os.path.join(d, "native_host")
+        subprocess.run(["gcc", "-O2", "-o", exe, os.path.join(ROOT, "tests", "c_host", "native_host.c"),
+                        "-I" + os.path.join(os.path.dirname(fmpy.__file__), "c-code"), "-ldl", "-lm"], check=True)
+        for label, extra in (("defaults", []), ("old defaults (newmark, 1e-6 s)",
+                                                [f"s{vr['scheme']}=newmark", f"r{vr['time_step']}=1e-6"])):
+            best = []
+            for _ in range(repeats):
+                out = subprocess.run([exe, os.path.join(d, "binaries/linux64/CurveSquealWheel.so"), md.guid, repr(h),
+                                      "2.0", os.devnull, "8", str(vr["contact_velocity"]),
+                                      f"s{vr['initial_condition']}=0L2", *extra],
+                                     capture_output=True, text=True, check=True).stdout
+                best.append(float(out.split("best run")[1].split()[0]))
+            res[label] = 2.0 / (8 * min(best))   # eight wheels, one after the other in one process
+    return res
+
+
+# -- 4. the monitor ------------------------------------------------------------------------
+def bench_monitor(repeats, h=1e-3, duration=1.0):
+    from squeal_model import ModelParameters, default_base
+    from squeal_model.cosim import CoSimModel
+    from squeal_model.initial_conditions import case, initial_state
+    from squeal_model.integrate import Stepper
+    from squeal_model.variables import WHEEL
+    scheme, dt = WHEEL.var("scheme").start, WHEEL.var("time_step").start
+    inp = (0.011, 30 / 3.6, 51e3)
+    n = int(round(duration / h))
+    per = int(round(h / dt))
+
+    def cosim(interval):
+        m = CoSimModel()
+        m.initialize({"initial_condition": "0L2", "monitor_update_interval": interval}, inp)
+        t0 = time.perf_counter()
+        for k in range(n):
+            m.do_step(k * h, h, *inp)
+        return (time.perf_counter() - t0) / n
+
+    def bare():
+        base, p = default_base(), ModelParameters()
+        st = Stepper(base, p, dt, scheme=scheme)
+        q0, v0 = initial_state(case("0L2"), base, p)
+        st.reset(st.q_ref + q0, v0, *inp)
+        t0 = time.perf_counter()
+        for _ in range(n):
+            st.advance(per, *inp)
+        return (time.perf_counter() - t0) / n
+
+    t = {"model, monitor every 10 ms (default)": [], "model, monitor every 1 s": [], "bare step loop": []}
+    for _ in range(repeats):
+        t["model, monitor every 10 ms (default)"].append(cosim(0.01))
+        t["model, monitor every 1 s"].append(cosim(1.0))
+        t["bare step loop"].append(bare())
+    return {k: min(v) for k, v in t.items()}
+
+
+# -- 5. the nonlinear map ---------------------------------------------------------------------
+def bench_map(n_grid):
+    from squeal_model.nonlinear_map import nonlinear_map
+    t0 = time.perf_counter()
+    m = nonlinear_map(np.linspace(0.0005, 0.03, n_grid), np.linspace(1.0, 30.0, n_grid))
+    wall = time.perf_counter() - t0
+    return wall, m
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--baseline", default=BASELINE, help="git revision of 'today's' core (default %(default)s)")
+    ap.add_argument("--no-map", action="store_true")
+    ap.add_argument("--out", default=os.path.join(HERE, "results_speed.md"))
+    args = ap.parse_args(argv)
+    reps = 2 if args.quick else args.repeats
+    from squeal_model import _kernel
+    from squeal_model.fmu_build import build_all
+    from squeal_model.variables import WHEEL
+    scheme, dt = WHEEL.var("scheme").start, WHEEL.var("time_step").start
+    lines = ["# Speed of the co-simulation defaults", "", f"Machine: {machine()}  ",
+             f"Date: {time.strftime('%Y-%m-%d %H:%M')}  ",
+             f"Produced by `python bench/bench_speed.py{' --quick' if args.quick else ''}`; the wheel FMUs' defaults: "
+             f"{scheme} at {dt:g} s; SIMD path of this CPU: {_kernel.simd_path()}; load average at the start: "
+             f"{', '.join(f'{x:.1f}' for x in os.getloadavg())} (2 cores shared with other work: read the ratios).", ""]
+    core, note = bench_core(reps, args.baseline)
+    lines += ["## 1. The core: 0L2 over 2 s, every step recorded (bench/core_driver.c), best of the repeats", "",
+              "| core and settings | integration [s] | final u_dot [m/s] | Newton evaluations / step | ratio to today |",
+              "|---|---|---|---|---|"]
+    ref = next((v[0] for k, v in core.items() if k.startswith("today")), None)
+    for k, (t, (w, it)) in core.items():
+        lines.append(f"| {k} | {t:.4f} | {w:.9f} | {it:.2f} | {'-' if ref is None else f'{t / ref:.2f}'} |")
+    if note:
+        lines += ["", note]
+    lines += ["", "Target: at most a quarter of today's exponential time at 1e-5 s (ratio <= 0.25)."]
+    fmu = str(build_all(tempfile.mkdtemp(prefix="bench_speed_build_"), quiet=True, kinds=("fmi2",),
+                        platforms=["linux64"])["fmi2"])
+    fm = bench_fmpy(fmu, 2 if args.quick else 3)
+    lines += ["", "## 2. Eight wheel FMUs in a minimal fmpy master loop, 1 ms communication, 2 s of 0L2", "",
+              "| FMU settings | real-time factor of the eight wheels |", "|---|---|"]
+    lines += [f"| {k} | {v:.1f}x |" for k, v in fm.items()]
+    lines += ["", "Target: at least 8x real time with the defaults."]
+    ch = bench_c_host(fmu, 2 if args.quick else 3)
+    lines += ["", "## 3. The same eight wheels in the C host (tests/c_host/native_host.c), 1 ms", "",
+              "| FMU settings | real-time factor of the eight wheels |", "|---|---|"]
+    lines += [f"| {k} | {v:.1f}x |" for k, v in ch.items()]
+    lines += ["", "Target: at least 40x real time with the defaults."]
+    mon = bench_monitor(reps)
+    bare = mon["bare step loop"]
+    lines += ["", "## 4. The monitor at 1 ms communication (one wheel, 0L2, 1 s, time per communication step)", "",
+              "| | time per 1 ms step [us] | over the bare step loop |", "|---|---|---|"]
+    lines += [f"| {k} | {1e6 * v:.1f} | {100 * (v / bare - 1):+.1f} % |" for k, v in mon.items()]
+    share = 1 - bare / mon["model, monitor every 10 ms (default)"]
+    lines += ["", f"Monitor share of a communication step (model with the default monitor against the bare loop, "
+              f"which also leaves out the Python-side output reads and input checks): **{100 * share:.1f} %** "
+              "(target <= 10 %)."]
+    if not args.no_map:
+        n_grid = 10 if args.quick else 50
+        wall, m = bench_map(n_grid)
+        lines += ["", f"## 5. Nonlinear squeal map, {n_grid} x {n_grid} x 3 initial conditions, 1 s each, "
+                  f"{os.cpu_count()} processes", "",
+                  f"- wall time **{wall:.1f} s** for {m.regime.size} runs ({1e3 * wall / m.regime.size:.1f} ms per run "
+                  f"on {os.cpu_count()} cores); target <= 60 s for 50 x 50 x 3",
+                  f"- {int(m.coexisting.sum())} of {m.n_states.size} points with coexisting final states; "
+                  f"{int(np.sum(m.regime == 'failed'))} failed runs"]
+    text = "\n".join(lines) + "\n"
+    with open(args.out, "w") as fh:
+        fh.write(text)
+    print(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
