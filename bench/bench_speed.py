@@ -40,7 +40,7 @@ sys.path.insert(0, HERE)
 from bench_core import machine  # noqa: E402
 
 BASELINE = "d372a06"
-SCHEME_ID = {"newmark": 0, "exponential": 1}
+SCHEME_ID = {"newmark": 0, "exponential": 1, "hermite": 2}
 
 
 # -- 1. the core -------------------------------------------------------------------------
@@ -56,14 +56,17 @@ def _dump(path, scheme, dt, case="0L2"):
     st.reset(st.q_ref + q0, v0, op.angle_of_attack, op.speed, op.normal_load)
     s0, inv_v, n_eff, f22 = st.contact_inputs(op.angle_of_attack, op.speed, op.normal_load)
     fr = p.friction
-    rows = 12  # the rows every version of the core shares (sq_step.h)
-    sc = st.sc[:23]  # the scalars every version shares
+    # the exponential and newmark schemes use the rows and scalars every version of the core has
+    # (sq_step.h), so that one dump drives today's core and this one; hermite needs all of them
+    rows, nsc = (st.coef.shape[0], len(st.sc)) if scheme == "hermite" else (12, 23)
+    sc = st.sc[:nsc]
     hdr = [st.n, rows, len(sc), st.Ga, st.Gb, dt, fr.mu0, fr.kappa, fr.lam, s0, inv_v, n_eff, f22, st.f_ref]
     np.concatenate([hdr, st.coef[:rows].ravel(), st.Q, st.V, sc]).tofile(path)
 
 
 def _build_driver(core_dir, exe, new):
-    srcs = [os.path.join(core_dir, f) for f in ("sq_step.c", "sq_expm.c")]
+    srcs = [os.path.join(core_dir, f) for f in ("sq_step.c", "sq_expm.c", "sq_hermite.c")
+            if os.path.exists(os.path.join(core_dir, f))]
     cmd = ["gcc", "-std=gnu11", "-O3", "-fno-math-errno", "-ffp-contract=off", "-Wno-psabi", f"-I{core_dir}",
            *(["-DSQ_HAS_SIMD_CHOICE"] if new else []), "-o", exe, os.path.join(HERE, "core_driver.c"), *srcs, "-lm"]
     subprocess.run(cmd, check=True, capture_output=True, text=True)

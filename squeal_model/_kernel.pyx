@@ -26,7 +26,7 @@ cdef extern from "sq_law.h":
 
 cdef extern from "sq_step.h":
     int SC_LEN
-    enum: SC_W, SC_F, SC_WPREV, SC_CV2, SC_U, SC_STEP, SC_STATUS, SC_RFILLED, SC_RSUM
+    enum: SC_W, SC_F, SC_WPREV, SC_CV2, SC_U, SC_STEP, SC_STATUS, SC_RFILLED, SC_RSUM, SC_HIST
     int SQ_COEF_ROWS
     ctypedef struct sq_loop:
         int n
@@ -45,6 +45,7 @@ cdef extern from "sq_step.h":
         int simd
     int sq_simd_choice()
     const char *sq_simd_name(int simd)
+    int sq_phi_functions(double m, double c, double k, double h, double E[4], double out[4][2])
     int sq_coefficients(int scheme, int n, const double *m, const double *c, const double *k,
                         const double *phi, double h, double *coef, double *Ga, double *Gb)
     long long sq_advance(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
@@ -132,17 +133,28 @@ cdef extern from "sq_wheel_vars.h":
 
 SCALARS = ("w", "F", "w_prev", "cv2", "work_trap", "diss_trap", "work_cons", "diss_cons",
            "step", "rec_idx", "blk_count", "blk_sum", "blk_sumsq", "ring_pos", "ring_filled",
-           "status", "newton_iterations", "max_iterations", "fail_step", "u", "ring_ms_sum", "F_prev", "F_prev2")
+           "status", "newton_iterations", "max_iterations", "fail_step", "u", "ring_ms_sum", "F_prev", "F_prev2",
+           "F_dot", "hist")
 N_SCALARS = SC_LEN
 assert len(SCALARS) == SC_LEN, "SCALARS must name every slot of sq_step.h"
 COEF_ROWS = SQ_COEF_ROWS
-SCHEMES = {"newmark": 0, "exponential": 1}
+SCHEMES = {"newmark": 0, "exponential": 1, "hermite": 2}
 IC_KINDS = {"quasi_static": 0, "velocity": 1, "displacement": 2, "modal": 3}
 
 
 def simd_path():
     """The mode loop's code path a set-up now picks: "avx2" or "portable" (sq_step.h)."""
     return sq_simd_name(sq_simd_choice()).decode()
+
+
+def phi_functions(double m, double c, double k, double h):
+    """(E (2, 2), h phi_j(A h) b for j = 1..4 (4, 2)) of one mode (sq_hermite.c); None for bad input."""
+    import numpy as np
+    cdef double E[4]
+    cdef double out[4][2]
+    if sq_phi_functions(m, c, k, h, E, out) != 0:
+        return None
+    return np.array([[E[0], E[1]], [E[2], E[3]]]), np.array([[out[j][0], out[j][1]] for j in range(4)])
 
 
 def friction(double s, double kf, double mu0, double kappa, double lam):
@@ -172,7 +184,7 @@ def dot(const double[::1] a, const double[::1] b):
 
 
 def coefficients(str scheme, const double[::1] m, const double[::1] c, const double[::1] k, const double[::1] phi, double h):
-    """(coef (12, n), Ga, Gb) of the scheme (sq_step.h); None when the inputs are bad."""
+    """(coef (SQ_COEF_ROWS, n), Ga, Gb) of the scheme (sq_step.h); None when the inputs are bad."""
     import numpy as np
     n = m.shape[0]
     coef = np.zeros((SQ_COEF_ROWS, n))
@@ -348,6 +360,7 @@ cdef class Kernel:
     def resample_force(self, double s0, double inv_v, double load, double f22):
         cdef double mu = 0.0
         self.L.sc[SC_F] = sq_force(self.L.sc[SC_W], s0, inv_v, load, f22, self.L.mu0, self.L.kappa, self.L.lam, &mu)
+        self.L.sc[SC_HIST] = 0.0   # the force jumped: the Hermite scheme recomputes its rate
 
     @property
     def simd(self):

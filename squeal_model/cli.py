@@ -122,7 +122,7 @@ def build_parser():
     sp = sub.add_parser("run", help="integrate one case and analyse its limit cycle")
     sp.add_argument("case", help="case name (see `cases`), or quasi_static")
     sp.add_argument("--duration", type=_positive_float("duration"), default=2.0, help="simulated time [s] (default 2)")
-    sp.add_argument("--scheme", choices=("newmark", "exponential"), default="newmark",
+    sp.add_argument("--scheme", choices=("newmark", "exponential", "hermite"), default="newmark",
                     help="time integration: newmark (average acceleration, the paper's; default) or exponential "
                          "(each mode exact, contact force held first-order over the step; docs/exponential.md)")
     sp.add_argument("--dt", type=_positive_float("dt"), default=None,

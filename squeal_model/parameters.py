@@ -142,7 +142,7 @@ class OperatingPoint(_Validated):
         return p
 
 
-SCHEMES = ("newmark", "exponential")
+SCHEMES = ("newmark", "exponential", "hermite")
 
 
 @dataclass(frozen=True)
@@ -153,8 +153,10 @@ class IntegrationSettings(_Validated):
     duration:        simulated time [s] (0, 1e4]
     output_interval: recording interval [s]; a positive integer multiple of dt
     record_modes:    also record the modal velocities q_dot_i [m/s per unit modal coordinate]
-    scheme:          "newmark" (average acceleration, the paper's) or "exponential" (each mode
-                     advanced exactly with the contact force held first-order over the step)
+    scheme:          "newmark" (average acceleration, the paper's), "exponential" (each mode
+                     advanced exactly with the contact force held first-order over the step) or
+                     "hermite" (each mode exact, the force held as the cubic through its end
+                     values and rates; core/sq_hermite.c)
     """
     dt: float = 1e-6
     duration: float = 2.0

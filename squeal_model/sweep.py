@@ -57,7 +57,7 @@ MAX_RUNS = 1_000_000
 # The time step of each scheme when none is given (sweep, run and reproduce commands): newmark
 # at the paper's 1e-6 s; exponential at 1e-5 s, the largest step its accuracy table supports
 # (docs/exponential.md, bench/results_exponential.md).
-DEFAULT_DT = {"newmark": 1e-6, "exponential": 1e-5}
+DEFAULT_DT = {"newmark": 1e-6, "exponential": 1e-5, "hermite": 2.5e-5}
 SWEEP_SCHEME = "exponential"  # the sweep command's default scheme
 
 

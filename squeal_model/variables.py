@@ -118,7 +118,7 @@ WHEEL_VARIABLES = (
     _r("poisson_ratio", "parameter", 0.3, "1", 0.0, 0.5, "Poisson's ratio nu [-]"),
     _r("contact_offset", "parameter", 0.015, "m", -0.1, 0.1, "Lateral offset of the contact point (documented only) [m]"),
     _r("contact_angle", "parameter", -0.0145, "rad", -0.5, 0.5, "Contact plane angle (documented only) [rad]"),
-    _r("time_step", "parameter", 1e-5, "s", 0.0, 1e-4, "Internal time step dt of the integrator [s]; the communication "
+    _r("time_step", "parameter", 2.5e-5, "s", 0.0, 1e-4, "Internal time step dt of the integrator [s]; the communication "
        "step must be an integer multiple of it", lo_open=True),
     _r("min_speed", "parameter", 0.1, "m/s", 0.0, 10.0, "Speed below which the creepage is regularized [m/s]",
        lo_open=True),
@@ -131,9 +131,10 @@ WHEEL_VARIABLES = (
     _s("initial_kind", "velocity", "Custom initial condition: velocity, displacement or modal",
        ("velocity", "displacement", "modal")),
     _s("initial_modes", "", "Custom modal initial condition: comma-separated mode names or numbers"),
-    _s("scheme", "exponential", "Time integration scheme: exponential (exact modal step, first-order hold of the "
-                                "contact force; the co-simulation default) or newmark (average acceleration, the "
-                                "paper's scheme)", ("newmark", "exponential")),
+    _s("scheme", "hermite", "Time integration scheme: hermite (exact modal step, cubic Hermite hold of the "
+                            "contact force; the co-simulation default), exponential (exact modal step, first-order "
+                            "hold) or newmark (average acceleration, the paper's scheme)",
+       ("newmark", "exponential", "hermite")),
 )
 
 WHEEL = Model(

@@ -1,8 +1,9 @@
 """The wheel FMUs' defaults agree everywhere they are written: the variable table
 (squeal_model/variables.py), the modelDescription.xml of the FMI 2.0 and FMI 3.0 FMUs, the
 pythonfmu slave's table, the core's compiled defaults and the README's FMU variable table. The
-co-simulation default is the exponential scheme at 1e-5 s (docs/exponential.md); `run` and
-`reproduce` keep the paper's Newmark at 1e-6 s."""
+co-simulation default is the Hermite-hold scheme at 2.5e-5 s (docs/exponential.md: at least as close
+to the converged solution as the first-order hold at 1e-5 s); `run` and `reproduce` keep the
+paper's Newmark at 1e-6 s."""
 import json
 import re
 import zipfile
@@ -37,8 +38,8 @@ def _same(text: str, var) -> bool:
     return float(text) == pytest.approx(float(var.start), rel=1e-5)  # the README rounds to 6 digits
 
 
-def test_the_co_simulation_default_is_the_exponential_scheme_at_1e_5_s():
-    assert WHEEL.var("scheme").start == "exponential" and WHEEL.var("time_step").start == 1e-5
+def test_the_co_simulation_default_is_the_hermite_scheme_at_2_5e_5_s():
+    assert WHEEL.var("scheme").start == "hermite" and WHEEL.var("time_step").start == 2.5e-5
     # the DefaultExperiment's step and the usual master steps are multiples of it
     for h in (WHEEL.step_size, 1e-4, 1e-3):
         assert abs(h / WHEEL.var("time_step").start - round(h / WHEEL.var("time_step").start)) < 1e-9

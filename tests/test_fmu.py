@@ -157,10 +157,11 @@ def test_sound_power_output_agrees_with_the_radiation_model(fmu):
     from squeal_model.radiation import sound_power_level_from_signal
     r = simulate_fmu(fmu, start_values={"initial_condition": "0L2"}, stop_time=1.5, output_interval=1e-3,
                      output=["sound_power_level", "sound_power_level_a"])
-    lib = simulate("0L2", settings=fmu_settings(duration=1.5, output_interval=1e-5))
-    last = lib.ud[-5000:]  # the final 50 ms window at 100 kHz, no block averaging
+    dt = fmu_settings().dt
+    lib = simulate("0L2", settings=fmu_settings(duration=1.5, output_interval=dt))
+    last = lib.ud[-int(round(0.05 / dt)):]  # the final 50 ms window at every internal step, no block averaging
     for weighting, name in (("Z", "sound_power_level"), ("A", "sound_power_level_a")):
-        ref = sound_power_level_from_signal(last, 1e5, base=lib.base, weighting=weighting)
+        ref = sound_power_level_from_signal(last, 1.0 / dt, base=lib.base, weighting=weighting)
         assert r[name][-1] == pytest.approx(ref, abs=0.2)
     assert r["sound_power_level"][0] == 0.0 and np.all(np.isfinite(r["sound_power_level"]))
 

@@ -29,16 +29,16 @@ def test_bad_communication_step_is_a_clean_stop(h):
     s = make_slave()
     assert s.do_step(0.0, h) is False
     assert any(st == Fmi2Status.error and "communication step size" in m for st, m in s.logs)
-    assert s.do_step(0.0, 1e-5) is False  # stays stopped
+    assert s.do_step(0.0, 5e-5) is False  # stays stopped
 
 
 @pytest.mark.parametrize("name, value", [("angle_of_attack", math.nan), ("rolling_speed", math.inf),
                                          ("normal_load", -math.inf), ("angle_of_attack", 0.5)])
 def test_bad_input_mid_run_is_named(name, value):
     s = make_slave()
-    assert len(step_slave(s, 5, 1e-5)) == 5
+    assert len(step_slave(s, 5, 5e-5)) == 5
     set_value(s, name, value)
-    assert s.do_step(5e-5, 1e-5) is False
+    assert s.do_step(2.5e-4, 5e-5) is False
     msg = [m for st, m in s.logs if st == Fmi2Status.error][0]
     assert name in msg and repr(value) in msg and "allowed range" in msg
 
@@ -47,7 +47,7 @@ def test_bad_parameters_are_all_reported_at_initialization(tmp_path):
     s = make_slave(mu0=-1.0, time_step=0.0, initial_condition="nope")
     errors = [m for st, m in s.logs if st == Fmi2Status.error]
     assert len(errors) == 1 and "mu0 = -1.0" in errors[0] and "time_step = 0.0" in errors[0]
-    assert s.do_step(0.0, 1e-5) is False
+    assert s.do_step(0.0, 5e-5) is False
     s = make_slave(modal_base_file=str(tmp_path / "missing.csv"))
     assert any("does not exist" in m for _, m in s.logs)
     s = make_slave(initial_condition="nope")

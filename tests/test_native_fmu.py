@@ -217,9 +217,9 @@ def test_a_custom_base_file_runs_the_same_as_the_library(fmus, tmp_path, base):
     small = base.select(["WS1", "0L2", "0L3"])
     small.to_csv(path)
     for case in ("V_0.1", "U_0.5", "0L2"):
-        r = _run(fmus["fmi2"], {"modal_base_file": str(path), "initial_condition": case}, stop=0.05, h=1e-5,
+        r = _run(fmus["fmi2"], {"modal_base_file": str(path), "initial_condition": case}, stop=0.05, h=5e-5,
                  outputs=("contact_velocity",))
-        lib = simulate(case, small, settings=fmu_settings(duration=0.05, output_interval=1e-5))
+        lib = simulate(case, small, settings=fmu_settings(duration=0.05, output_interval=5e-5))
         assert np.array_equal(r["contact_velocity"], lib.ud), case
 
 

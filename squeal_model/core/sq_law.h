@@ -14,11 +14,18 @@
 #define SQ_LAW_H
 #include <math.h>
 
-/* Shen-Hedrick-Elkins law with falling friction: returns mu, writes dmu/ds and, in the
- * saturated zone (x >= 3, where mu = mu_sat), d2mu/ds2 (0 is written in the creep zone,
- * where the caller does not use it). kf = f22 / N. */
-static inline double sq_friction2(double s, double kf, double mu0, double kappa, double lam,
-                                  double *dmu, double *d2mu, int *saturated)
+/* Shen-Hedrick-Elkins law with falling friction: returns mu, writes dmu/ds and d2mu/ds2.
+ * creep_d2 = 0 (sq_friction2): d2mu is written only in the saturated zone (x >= 3, where
+ * mu = mu_sat), as the derivative in r = |s| (0 in the creep zone, where those callers do not
+ * use it); creep_d2 = 1 (sq_friction3): d2mu = d2mu/ds2 in both zones, with its sign (mu is
+ * odd in s, so d2mu/ds2 is too). In r, with mu_sat' and mu_sat'' = mu_sat' (kappa / r - 2) / r,
+ *     x' = (kf / mu_sat) (1 - r mu_sat' / mu_sat),
+ *     x'' = (kf / mu_sat^2) (-2 mu_sat' - r mu_sat'' + 2 r mu_sat'^2 / mu_sat),
+ *     mu'' = mu_sat'' f + 2 mu_sat' f' x' + mu_sat (f'' x'^2 + f' x''),  f' = (1 - x/3)^2,
+ *     f'' = -(2/3)(1 - x/3).  kf = f22 / N. */
+static inline __attribute__((always_inline)) double
+sq_friction_d(double s, double kf, double mu0, double kappa, double lam, double *dmu, double *d2mu, int *saturated,
+              const int creep_d2)
 {
     double r = fabs(s);
     if (r == 0.0) { *dmu = kf; *d2mu = 0.0; *saturated = 0; return 0.0; }
@@ -30,6 +37,7 @@ static inline double sq_friction2(double s, double kf, double mu0, double kappa,
     if (kf * r >= 3.0 * musat) {            /* x = kf r / mu_sat >= 3: f = 1, f' = 0 */
         *dmu = dmusat;
         *d2mu = dmusat * (kappa * inv_r - 2.0) * inv_r;
+        if (creep_d2 && s < 0.0) *d2mu = -*d2mu;
         *saturated = 1;
         mu = musat;
     } else {
@@ -39,11 +47,30 @@ static inline double sq_friction2(double s, double kf, double mu0, double kappa,
         double fx = x * (1.0 - x / 3.0 + x * x / 27.0);
         double dxdr = kf * inv_musat * (1.0 - r * dmusat * inv_musat);
         *dmu = dmusat * fx + musat * t * t * dxdr;
-        *d2mu = 0.0;
+        if (creep_d2) {
+            double d2musat = dmusat * (kappa * inv_r - 2.0) * inv_r;
+            double d2xdr = kf * inv_musat * inv_musat * (-2.0 * dmusat - r * d2musat + 2.0 * r * dmusat * dmusat * inv_musat);
+            double d2 = d2musat * fx + 2.0 * dmusat * t * t * dxdr
+                        + musat * (-(2.0 / 3.0) * t * dxdr * dxdr + t * t * d2xdr);
+            *d2mu = s > 0.0 ? d2 : -d2;
+        } else *d2mu = 0.0;
         *saturated = 0;
         mu = musat * fx;
     }
     return s > 0.0 ? mu : -mu;
+}
+
+static inline double sq_friction2(double s, double kf, double mu0, double kappa, double lam,
+                                  double *dmu, double *d2mu, int *saturated)
+{
+    return sq_friction_d(s, kf, mu0, kappa, lam, dmu, d2mu, saturated, 0);
+}
+
+static inline double sq_friction3(double s, double kf, double mu0, double kappa, double lam,
+                                  double *dmu, double *d2mu)
+{
+    int sat;
+    return sq_friction_d(s, kf, mu0, kappa, lam, dmu, d2mu, &sat, 1);
 }
 
 static inline double sq_friction(double s, double kf, double mu0, double kappa, double lam,
@@ -94,6 +121,55 @@ static inline double sq_solve(double c0, double G, double guess, double s0, doub
     }
     *iters = -1;
     *F_out = NAN;
+    return NAN;
+}
+
+/* The per-step equation of the Hermite-hold scheme (sq_hermite.c), in the new contact velocity w:
+ *     r(w) = w - c0 - Gb F(w) - Gdb g(w) = 0,   g(w) = D (P + SL F) / (1 + D Ldb),
+ * F(w) = -N mu(s), D = dF/dw = -N mu'(s) inv_v, s = s0 + w inv_v; g is the force rate dF/dt at
+ * the step's end (D times the contact acceleration, itself linear in F and dF/dt). Newton's
+ * method with r' = 1 - Gb D - Gdb g' (g' from mu''), kept inside the bracket of the signs of r
+ * met so far (bisection when a step leaves it); converged as sq_solve (the step below tol, or in the
+ * saturated zone the quadratic estimate of the error left after it, with r'' ~ -Gb dD/dw: the
+ * Gdb term is O(h^2) smaller). Returns w, writes F and g; *iters = -1 when it does not converge
+ * in 100 iterations. */
+static inline double sq_solve_hermite(double c0, double Gb, double Gdb, double P, double SL, double Ldb, double guess,
+                                      double s0, double inv_v, double load, double kf, double mu0, double kappa,
+                                      double lam, double *F_out, double *g_out, int *iters)
+{
+    double lo = -HUGE_VAL, hi = HUGE_VAL;
+    double w = guess;
+    double tol = 1e-15 * (fabs(c0) + fabs(Gb * load) * mu0) + 1e-300;
+    for (int it = 1; it <= 100; ++it) {
+        double dmu, d2mu;
+        int sat;
+        double mu = sq_friction_d(s0 + w * inv_v, kf, mu0, kappa, lam, &dmu, &d2mu, &sat, 1);
+        double F = -load * mu, D = -load * dmu * inv_v, dD = -load * d2mu * inv_v * inv_v;
+        double num = D * (P + SL * F), den = 1.0 + D * Ldb;
+        double g = num / den;
+        double dg = ((dD * (P + SL * F) + D * SL * D) * den - num * dD * Ldb) / (den * den);
+        double r = w - c0 - Gb * F - Gdb * g;
+        if (r > 0.0) hi = w; else if (r < 0.0) lo = w; else { *F_out = F; *g_out = g; *iters = it; return w; }
+        double dr = 1.0 - Gb * D - Gdb * dg;
+        double step = dr > 0.0 ? -r / dr : 0.0;
+        /* converged: the step is below tol, or (saturated zone, as in sq_solve) the quadratic
+         * estimate of the error left after it, |Gb dD/dw| step^2 / (2 r'), is */
+        if (dr > 0.0 && (fabs(step) <= tol || (sat && fabs(Gb * dD) * step * step <= 2.0 * dr * tol))) {
+            *F_out = F + D * step;
+            *g_out = g + dg * step;
+            *iters = it;
+            return w + step;
+        }
+        double wn = w + step;
+        if (!(dr > 0.0) || !(wn > lo && wn < hi)) {
+            if (isfinite(lo) && isfinite(hi)) wn = 0.5 * (lo + hi);
+            else wn = w + (r > 0.0 ? -1.0 : 1.0) * (fabs(r) + fabs(Gb * load) * mu0 + 1e-12);
+        }
+        w = wn;
+    }
+    *iters = -1;
+    *F_out = NAN;
+    *g_out = NAN;
     return NAN;
 }
 

@@ -5,18 +5,10 @@
 
 #include "sq_expm.h"
 #include "sq_law.h"
+#include "sq_step_impl.h"
 
 #include <stdlib.h>
 #include <string.h>
-
-/* Four lanes of doubles (GCC/clang vector extension): on AVX2 one register, on SSE2 two; the
- * arithmetic per lane is the same, so are the results. */
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wpsabi"   /* static inline helpers only: no ABI crosses */
-#endif
-typedef double v4d __attribute__((vector_size(32)));
-static inline v4d load4(const double *p) { v4d v; memcpy(&v, p, sizeof v); return v; }
-static inline void store4(double *p, v4d v) { memcpy(p, &v, sizeof v); }
 
 double sq_dot(int n, const double *a, const double *b)
 {
@@ -64,6 +56,8 @@ int sq_coefficients(int scheme, int n, const double *m, const double *c, const d
                     const double *phi, double h, double *coef, double *Ga, double *Gb)
 {
     if (n < 1 || !(h > 0.0) || !isfinite(h)) return -1;
+    if (scheme == SQ_SCHEME_HERMITE) return sq_hermite_coefficients(n, m, c, k, phi, h, coef, Ga, Gb);
+    for (size_t j = 12 * (size_t)n; j < SQ_COEF_ROWS * (size_t)n; ++j) coef[j] = 0.0;   /* the Hermite rows */
     if (scheme == SQ_SCHEME_NEWMARK) return newmark_coefficients(n, m, c, k, phi, h, coef, Ga, Gb);
     if (scheme == SQ_SCHEME_EXPONENTIAL) return sq_exponential_coefficients(n, m, c, k, phi, h, coef, Ga, Gb);
     return -1;
@@ -93,16 +87,15 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
     const double *p11 = coef, *p12 = coef + n, *p21 = coef + 2 * n, *p22 = coef + 3 * n;
     const double *g0q = coef + 4 * n, *g1q = coef + 5 * n, *g0v = coef + 6 * n, *g1v = coef + 7 * n;
     const double *a21 = coef + 8 * n, *a22 = coef + 9 * n, *cc = coef + 10 * n, *phi = coef + 11 * n;
-    double *Q = L->Q, *V = L->V, *sc = L->sc, *ring = L->ring, *rec = L->rec, *recm = L->recm;
-    const long long blk_len = L->blk_len, ring_len = L->ring_len;
+    double *Q = L->Q, *V = L->V, *sc = L->sc, *rec = L->rec, *recm = L->recm;
+    const long long blk_len = L->blk_len;
     const long long rec_every = L->rec_every, rec_cap = L->rec_cap;
     const double Ga = L->Ga, Gb = L->Gb, h = L->h, mu0 = L->mu0, kappa = L->kappa, lam = L->lam;
     double w = sc[SC_W], F = sc[SC_F], wprev = sc[SC_WPREV], cv2 = sc[SC_CV2];
     double Wt = sc[SC_WT], Dt = sc[SC_DT], Wc = sc[SC_WC], Dc = sc[SC_DC];
     long long step = (long long)sc[SC_STEP], recidx = (long long)sc[SC_RECIDX];
-    long long bcount = (long long)sc[SC_BCOUNT], rpos = (long long)sc[SC_RPOS];
-    long long rfilled = (long long)sc[SC_RFILLED];
-    double bsum = sc[SC_BSUM], bsq = sc[SC_BSQ], rsum = sc[SC_RSUM];
+    sq_ring_acc ra;
+    sq_ring_load(&ra, L);
     double newton = sc[SC_NEWTON], maxit = sc[SC_MAXIT];
     double Fp = sc[SC_FPREV], Fpp = sc[SC_FPREV2];
     const int contact = load > 0.0;
@@ -193,22 +186,7 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
         if (!same_b) { Fpp = Fp; Fp = F; }
         wprev = w; w = wn; F = Fn; cv2 = cv2n; H = Hn;
         ++step;
-        if (blk_len > 0) {
-            bsum += w; bsq += w * w;
-            if (++bcount == blk_len) {
-                double ms = bsq / (double)blk_len;
-                rsum += ms - (rfilled >= ring_len ? ring[ring_len + rpos] : 0.0);
-                ring[rpos] = bsum / (double)blk_len;
-                ring[ring_len + rpos] = ms;
-                rpos = (rpos + 1) % ring_len;
-                ++rfilled;
-                if (rpos == 0) {   /* re-sum exactly once per wrap: no drift of the running sum */
-                    rsum = 0.0;
-                    for (long long j = 0; j < ring_len; ++j) rsum += ring[ring_len + j];
-                }
-                bcount = 0; bsum = 0.0; bsq = 0.0;
-            }
-        }
+        if (blk_len > 0) sq_ring_push(&ra, w);
         if (rec_every > 0 && step % rec_every == 0 && recidx < rec_cap) {
             rec[recidx] = same_b ? sq_dot(n, phi, Q) : (lu[0] + lu[1]) + (lu[2] + lu[3]);
             rec[rec_cap + recidx] = w;
@@ -218,12 +196,10 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
         }
     }
     sc[SC_U] = sq_dot(n, phi, Q);
-    sc[SC_RSUM] = rsum;
     sc[SC_W] = w; sc[SC_F] = F; sc[SC_WPREV] = wprev; sc[SC_CV2] = cv2;
     sc[SC_WT] = Wt; sc[SC_DT] = Dt; sc[SC_WC] = Wc; sc[SC_DC] = Dc;
     sc[SC_STEP] = (double)step; sc[SC_RECIDX] = (double)recidx;
-    sc[SC_BCOUNT] = (double)bcount; sc[SC_BSUM] = bsum; sc[SC_BSQ] = bsq;
-    sc[SC_RPOS] = (double)rpos; sc[SC_RFILLED] = (double)rfilled;
+    sq_ring_store(&ra, sc);
     if (!same_b) { sc[SC_FPREV] = Fp; sc[SC_FPREV2] = Fpp; }
     sc[SC_STATUS] = (double)status; sc[SC_NEWTON] = newton; sc[SC_MAXIT] = maxit;
     if (status != SQ_OK) sc[SC_FAILSTEP] = (double)step;
@@ -238,12 +214,6 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
  * order (l0 + l1) + (l2 + l3), so the two paths give bit-identical results. The path is chosen
  * at set-up (sq_simd_choice): the AVX2 clone where the CPU has AVX2 (__builtin_cpu_supports),
  * unless the environment variable SQUEAL_SIMD=portable forces the portable one. */
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define SQ_HAVE_AVX2_PATH 1
-#define SQ_AVX2 __attribute__((target("avx2")))
-#else
-#define SQ_HAVE_AVX2_PATH 0
-#endif
 
 int sq_simd_choice(void)
 {
@@ -290,9 +260,11 @@ long long sq_advance(const sq_loop *L, long long nsteps, double s0, double inv_v
 #if SQ_HAVE_AVX2_PATH
     if (L->simd == SQ_SIMD_AVX2) {
         if (L->scheme == SQ_SCHEME_NEWMARK) return advance_newmark_avx2(L, nsteps, s0, inv_v, load, f22, fref);
+        if (L->scheme == SQ_SCHEME_HERMITE) return sq_advance_hermite_avx2(L, nsteps, s0, inv_v, load, f22, fref);
         return advance_exponential_avx2(L, nsteps, s0, inv_v, load, f22, fref);
     }
 #endif
     if (L->scheme == SQ_SCHEME_NEWMARK) return advance_newmark(L, nsteps, s0, inv_v, load, f22, fref);
+    if (L->scheme == SQ_SCHEME_HERMITE) return sq_advance_hermite(L, nsteps, s0, inv_v, load, f22, fref);
     return advance_exponential(L, nsteps, s0, inv_v, load, f22, fref);
 }

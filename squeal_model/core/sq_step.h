@@ -19,8 +19,17 @@
  * force extrapolation needs ~1.4. The guess only changes where Newton starts (the root is
  * the same to the solve's tolerance); the newmark branch is untouched (bit-identical).
  *
- * coef is a (12, n) row-major block: P11, P12, P21, P22, g0_q Phi, g1_q Phi, g0_v Phi,
- * g1_v Phi, Phi P21, Phi P22, c, Phi.
+ * coef is a (SQ_COEF_ROWS = 21, n) row-major block: P11, P12, P21, P22, g0_q Phi, g1_q Phi,
+ * g0_v Phi, g1_v Phi, Phi P21, Phi P22, c, Phi; rows 12-20 are the Hermite-hold scheme's
+ * (sq_hermite.c; zero for the other two).
+ *
+ * hermite (cubic Hermite hold of F over the step, sq_hermite.c): P = exp(A h) and four force
+ * weights, on F_n, F_{n+1} (rows 4-7) and on the force rates dF/dt at both ends (rows 12-15);
+ * the rate at the end is dF/dw times the contact acceleration, so the step is still one scalar
+ * equation in the new contact velocity (sq_law.h, sq_solve_hermite). sc[SC_FD] holds dF/dt at
+ * the current step, valid when sc[SC_HIST] != 0 (else recomputed from the state: after a reset,
+ * and after the contact inputs changed, where the force jumps); sc[SC_FPREV] the previous step's
+ * rate (valid when sc[SC_HIST] = 2), for Newton's starting guess only.
  *
  * Power balance, relative to the reference state (Q_ref, F_ref):
  *     E = 1/2 v'Mv + 1/2 (Q-Q_ref)'K(Q-Q_ref),  dE/dt = (F - F_ref) w - v'Cv,
@@ -36,14 +45,14 @@
 #ifndef SQ_STEP_H
 #define SQ_STEP_H
 
-#define SQ_COEF_ROWS 12
+#define SQ_COEF_ROWS 21
 
 enum { SC_W, SC_F, SC_WPREV, SC_CV2, SC_WT, SC_DT, SC_WC, SC_DC, SC_STEP, SC_RECIDX,
        SC_BCOUNT, SC_BSUM, SC_BSQ, SC_RPOS, SC_RFILLED, SC_STATUS, SC_NEWTON, SC_MAXIT,
-       SC_FAILSTEP, SC_U, SC_RSUM, SC_FPREV, SC_FPREV2, SC_LEN };
+       SC_FAILSTEP, SC_U, SC_RSUM, SC_FPREV, SC_FPREV2, SC_FD, SC_HIST, SC_LEN };
 
 enum { SQ_OK = 0, SQ_NONFINITE = 1, SQ_NOCONVERGE = 2 };
-enum { SQ_SCHEME_NEWMARK = 0, SQ_SCHEME_EXPONENTIAL = 1 };
+enum { SQ_SCHEME_NEWMARK = 0, SQ_SCHEME_EXPONENTIAL = 1, SQ_SCHEME_HERMITE = 2 };
 enum { SQ_SIMD_PORTABLE = 0, SQ_SIMD_AVX2 = 1 };
 
 /* sc[SC_FPREV], sc[SC_FPREV2] (the two previous contact forces) are kept by the exponential
@@ -70,6 +79,15 @@ typedef struct {
 /* Coefficients of either scheme into coef (12 x n); Ga, Gb. Returns 0, or -1 for bad input. */
 int sq_coefficients(int scheme, int n, const double *m, const double *c, const double *k,
                     const double *phi, double h, double *coef, double *Ga, double *Gb);
+
+/* Coefficients of the Hermite-hold scheme (sq_hermite.c; called by sq_coefficients). */
+int sq_hermite_coefficients(int n, const double *m, const double *c, const double *k, const double *phi, double h,
+                            double *coef, double *Ga, double *Gb);
+
+/* h phi_j(A h) b, j = 1..4 (out[j-1][0..1]: q and v components) and E = exp(A h) (row-major) of one
+ * mode (m, c, k) at step h, by Taylor series of the balanced, scaled matrix and doubling
+ * (sq_hermite.c). Returns 0, or -1 for bad input. */
+int sq_phi_functions(double m, double c, double k, double h, double E[4], double out[4][2]);
 
 /* Advance nsteps at constant contact inputs; returns the steps done (< nsteps on failure,
  * see sc[SC_STATUS]). */

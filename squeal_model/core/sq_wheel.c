@@ -319,7 +319,8 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->power = w->wz + 2 * (w->ring_len / 2 + 1);
     w->wa = w->wz + (w->ring_len / 2 + 1);
     memset(w->ring, 0, sizeof(double) * 2 * (size_t)w->ring_len);
-    int scheme = strcmp(v->scheme, "exponential") == 0 ? SQ_SCHEME_EXPONENTIAL : SQ_SCHEME_NEWMARK;
+    int scheme = strcmp(v->scheme, "exponential") == 0 ? SQ_SCHEME_EXPONENTIAL
+               : strcmp(v->scheme, "hermite") == 0 ? SQ_SCHEME_HERMITE : SQ_SCHEME_NEWMARK;
     if (sq_coefficients(scheme, n, w->base.m, w->base.c, w->base.k, w->base.phi, w->dt, w->coef, &w->L.Ga, &w->L.Gb)) {
         free(sel);
         drop_run(w);

@@ -138,6 +138,7 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
         sq_contact_inputs(alpha, speed, load, w->v_min, w->f22_ref, w->n_ref, &w->s0, &w->inv_v, &w->n_eff, &w->f22);
         double mu;   /* sample and hold: the force at t_n follows the new inputs */
         w->sc[SC_F] = sq_force(w->sc[SC_W], w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &mu);
+        w->sc[SC_HIST] = 0.0;   /* the force jumped: the Hermite scheme recomputes its rate (sq_hermite.c) */
         w->last_in[0] = alpha; w->last_in[1] = speed; w->last_in[2] = load;
     }
     double t_model = sq_wheel_time(w);
