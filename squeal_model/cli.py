@@ -123,10 +123,11 @@ def build_parser():
     sp.add_argument("case", help="case name (see `cases`), or quasi_static")
     sp.add_argument("--duration", type=_positive_float("duration"), default=2.0, help="simulated time [s] (default 2)")
     sp.add_argument("--scheme", choices=("newmark", "exponential", "hermite"), default="newmark",
-                    help="time integration: newmark (average acceleration, the paper's; default) or exponential "
-                         "(each mode exact, contact force held first-order over the step; docs/exponential.md)")
+                    help="time integration: newmark (average acceleration, the paper's; default), exponential "
+                         "(each mode exact, contact force held first-order over the step) or hermite (cubic "
+                         "Hermite hold of the force; docs/exponential.md)")
     sp.add_argument("--dt", type=_positive_float("dt"), default=None,
-                    help="time step [s] (default 1e-6 with newmark, 1e-5 with exponential)")
+                    help="time step [s] (default 1e-6 with newmark, 1e-5 with exponential, 2.5e-5 with hermite)")
     sp.add_argument("--output-interval", dest="output_interval", type=_positive_float("output_interval"),
                     default=1e-5, help="recording interval [s] (default 1e-5)")
     sp.add_argument("--json", action="store_true", help="print one JSON object")

@@ -6,8 +6,9 @@ the absolute equations of motion (spec section 4)
     M Q_dd + C Q_d + K Q = Phi^T F(s, N),   F = -N mu(s),   s = alpha + u_dot / V_x,
 
 are integrated from the quasi-static point plus the disturbance of c_k (spec section 7,
-u_dot0 = eps alpha V_x) over ``duration`` seconds with the fast scheme (exponential at
-1e-5 s by default, docs/exponential.md), and the final state is classified as a single
+u_dot0 = eps alpha V_x) over ``duration`` seconds with the fast scheme (by default the
+Hermite hold at 2.5e-5 s, the wheel FMUs' default, recorded every 5e-5 s; docs/exponential.md),
+and the final state is classified as a single
 ``run`` of that case classifies it: :func:`squeal_model.analysis.analyse` (regime,
 fundamentals, p-p of u_dot over the final 0.05 s) and the radiated sound power L_WA over the
 final window (:mod:`squeal_model.radiation`). Each run is one :func:`squeal_model.sweep.execute_run_cycle`,
@@ -178,7 +179,7 @@ def nonlinear_map(alpha, speed, initial_conditions=DEFAULT_INITIAL_CONDITIONS, p
                   settings: IntegrationSettings | None = None, base_csv: str | None = None, *, workers=None,
                   scheduler=None, client=None, progress=None) -> NonlinearMap:
     """Run the grid alpha [rad] x speed [m/s] x initial conditions (Table 3 case names) and
-    classify each final state (module doc). ``settings`` default: exponential at 1e-5 s, 1 s,
+    classify each final state (module doc). ``settings`` default: hermite at 2.5e-5 s, 1 s,
     5e-5 s samples (20 kHz, above twice the base's 6.25 kHz). ``workers`` / ``scheduler`` /
     ``client``: as :func:`squeal_model.sweep.run_study`; ``progress(done, total)``."""
     from .sweep import execute, study_of
@@ -196,7 +197,7 @@ def nonlinear_map(alpha, speed, initial_conditions=DEFAULT_INITIAL_CONDITIONS, p
             p += [f"--initial-conditions: {m}" for m in exc.problems]
     if p:
         raise ValidationError(p, "nonlinear map")
-    settings = settings or IntegrationSettings(scheme="exponential", dt=1e-5, duration=1.0, output_interval=5e-5)
+    settings = settings or IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=1.0, output_interval=5e-5)
     op, fr = params.operating, params.friction
     runs = [(c.kind, c.epsilon, "+".join(c.modes), vj, ai, op.normal_load) for ai in a for vj in v for c in cases]
     study = study_of(runs, settings, dict(mu0=fr.mu0, kappa=fr.kappa, lam=fr.lam), base_csv)
@@ -235,8 +236,8 @@ def add_options(sp) -> None:
     sp.add_argument("--initial-conditions", dest="initial_conditions", nargs="+", metavar="CASE",
                     help=f"with --nonlinear: Table 3 cases (default {' '.join(DEFAULT_INITIAL_CONDITIONS)})")
     sp.add_argument("--duration", metavar="S", help="with --nonlinear: simulated time per run [s] (default 1)")
-    sp.add_argument("--scheme", choices=("exponential", "newmark"), default=None,
-                    help="with --nonlinear: time integration (default exponential at 1e-5 s)")
+    sp.add_argument("--scheme", choices=("hermite", "exponential", "newmark"), default=None,
+                    help="with --nonlinear: time integration (default hermite at 2.5e-5 s)")
     sp.add_argument("--dt", metavar="S", help="with --nonlinear: time step [s] (default: the scheme's)")
     sp.add_argument("--jobs", metavar="N", help="with --nonlinear: local worker processes (default: all cores)")
     sp.add_argument("--scheduler", metavar="ADDRESS", help="with --nonlinear: Dask scheduler, e.g. tcp://host:8786")
@@ -280,7 +281,7 @@ def cmd_nonlinear_map(args, parse_axis) -> None:
     fixed = {nm: float(getattr(args, nm)) for nm in ("mu0", "lam", "kappa", "normal_load")
              if getattr(args, nm, None) is not None}
     params = ModelParameters().replace(**fixed).validate() if fixed else ModelParameters()
-    scheme = args.scheme or "exponential"
+    scheme = args.scheme or "hermite"
     settings = IntegrationSettings(scheme=scheme, dt=dt or DEFAULT_DT[scheme], duration=duration or 1.0,
                                    output_interval=5e-5).validate()
     base_csv = None

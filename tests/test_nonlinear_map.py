@@ -20,12 +20,12 @@ ICS = ("V_0.1", "0L4")
 
 @pytest.fixture(scope="module")
 def small_map():
-    s = IntegrationSettings(scheme="exponential", dt=1e-5, duration=DURATION, output_interval=5e-5)
+    s = IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=DURATION, output_interval=5e-5)
     return nonlinear_map(ALPHA, SPEED, ICS, settings=s, workers=2)
 
 
 def _run_json(capsys, case, alpha, speed):
-    rc = main(["run", case, "--scheme", "exponential", "--duration", str(DURATION), "--output-interval", "5e-5",
+    rc = main(["run", case, "--scheme", "hermite", "--duration", str(DURATION), "--output-interval", "5e-5",
                "--angle-of-attack", repr(alpha), "--speed", repr(speed), "--json"])
     assert rc == 0
     return json.loads(capsys.readouterr().out)
@@ -37,7 +37,7 @@ def test_map_points_equal_single_runs(small_map, capsys):
         for j, v in enumerate(SPEED):
             for k, name in enumerate(ICS):
                 one = _run_json(capsys, name, a, v)
-                assert one["dt"] == 1e-5 and one["scheme"] == "exponential"
+                assert one["dt"] == 2.5e-5 and one["scheme"] == "hermite"  # the map's default scheme and step
                 pp = small_map.peak_to_peak_velocity[i, j, k]
                 assert pp == one["peak_to_peak_velocity"]  # the same integration and analysis: bit for bit
                 if pp >= QUIET_PP:
@@ -52,7 +52,7 @@ def test_map_points_equal_single_runs(small_map, capsys):
 
 def _lib(name, a, v):
     return simulate(name, params=ModelParameters().replace(angle_of_attack=a, speed=v),
-                    settings=IntegrationSettings(scheme="exponential", dt=1e-5, duration=DURATION,
+                    settings=IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=DURATION,
                                                  output_interval=5e-5))
 
 
