@@ -188,41 +188,47 @@ def bench_c_host(fmu, repeats, h=1e-3):
 
 
 # -- 4. the monitor ------------------------------------------------------------------------
-def bench_monitor(repeats, h=1e-3, duration=1.0):
-    from squeal_model import ModelParameters, default_base
-    from squeal_model.cosim import CoSimModel
-    from squeal_model.initial_conditions import case, initial_state
-    from squeal_model.integrate import Stepper
+def bench_monitor(fmu, repeats, h=1e-3):
+    """Monitor share of a step at 1 ms, in C: (a) the refresh every 10 ms (FFT, peak, sound
+    power, residual): the C host with monitor_update_interval 0.01 s (default) against 1 s;
+    (b) the ring of block means inside the step loop: core_driver with the ring against none."""
+    import zipfile
+
+    import fmpy
+    from fmpy import read_model_description
+
     from squeal_model.variables import WHEEL
     scheme, dt = WHEEL.var("scheme").start, WHEEL.var("time_step").start
-    inp = (0.011, 30 / 3.6, 51e3)
-    n = int(round(duration / h))
-    per = int(round(h / dt))
-
-    def cosim(interval):
-        m = CoSimModel()
-        m.initialize({"initial_condition": "0L2", "monitor_update_interval": interval}, inp)
-        t0 = time.perf_counter()
-        for k in range(n):
-            m.do_step(k * h, h, *inp)
-        return (time.perf_counter() - t0) / n
-
-    def bare():
-        base, p = default_base(), ModelParameters()
-        st = Stepper(base, p, dt, scheme=scheme)
-        q0, v0 = initial_state(case("0L2"), base, p)
-        st.reset(st.q_ref + q0, v0, *inp)
-        t0 = time.perf_counter()
-        for _ in range(n):
-            st.advance(per, *inp)
-        return (time.perf_counter() - t0) / n
-
-    t = {"model, monitor every 10 ms (default)": [], "model, monitor every 1 s": [], "bare step loop": []}
-    for _ in range(repeats):
-        t["model, monitor every 10 ms (default)"].append(cosim(0.01))
-        t["model, monitor every 1 s"].append(cosim(1.0))
-        t["bare step loop"].append(bare())
-    return {k: min(v) for k, v in t.items()}
+    md = read_model_description(str(fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    out = {}
+    with tempfile.TemporaryDirectory() as d:
+        with zipfile.ZipFile(fmu) as z:
+            z.extractall(d)
+        exe = os.path.join(d, "native_host")
+        subprocess.run(["gcc", "-O2", "-o", exe, os.path.join(ROOT, "tests", "c_host", "native_host.c"),
+                        "-I" + os.path.join(os.path.dirname(fmpy.__file__), "c-code"), "-ldl", "-lm"], check=True)
+        host = {"refresh every 10 ms (default)": [], "refresh every 1 s": []}
+        for _ in range(repeats):
+            for label, interval in (("refresh every 10 ms (default)", 0.01), ("refresh every 1 s", 1.0)):
+                o = subprocess.run([exe, os.path.join(d, "binaries/linux64/CurveSquealWheel.so"), md.guid, repr(h),
+                                    "2.0", os.devnull, "3", str(vr["contact_velocity"]),
+                                    f"s{vr['initial_condition']}=0L2", f"r{vr['monitor_update_interval']}={interval}"],
+                                   capture_output=True, text=True, check=True).stdout
+                host[label].append(float(o.split("best run")[1].split()[0]))
+        out.update({f"C host, {k}": min(v) for k, v in host.items()})
+        drv = os.path.join(d, "driver")
+        _build_driver(os.path.join(ROOT, "squeal_model", "core"), drv, True)
+        dump = os.path.join(d, "dump.bin")
+        _dump(dump, scheme, dt)
+        loop = {"step loop with the ring": [], "step loop without the ring": []}
+        for _ in range(repeats):
+            for label, mode in (("step loop with the ring", "ring"), ("step loop without the ring", "none")):
+                o = subprocess.run([drv, dump, str(SCHEME_ID[scheme]), str(int(round(2.0 / dt))), "3", mode],
+                                   capture_output=True, text=True, check=True).stdout.split()
+                loop[label].append(float(o[0]))
+        out.update({k: min(v) for k, v in loop.items()})
+    return out
 
 
 # -- 5. the nonlinear map ---------------------------------------------------------------------
@@ -274,15 +280,16 @@ def main(argv=None):
               "| FMU settings | real-time factor of the eight wheels |", "|---|---|"]
     lines += [f"| {k} | {v:.1f}x |" for k, v in ch.items()]
     lines += ["", "Target: at least 40x real time with the defaults."]
-    mon = bench_monitor(reps)
-    bare = mon["bare step loop"]
-    lines += ["", "## 4. The monitor at 1 ms communication (one wheel, 0L2, 1 s, time per communication step)", "",
-              "| | time per 1 ms step [us] | over the bare step loop |", "|---|---|---|"]
-    lines += [f"| {k} | {1e6 * v:.1f} | {100 * (v / bare - 1):+.1f} % |" for k, v in mon.items()]
-    share = 1 - bare / mon["model, monitor every 10 ms (default)"]
-    lines += ["", f"Monitor share of a communication step (model with the default monitor against the bare loop, "
-              f"which also leaves out the Python-side output reads and input checks): **{100 * share:.1f} %** "
-              "(target <= 10 %)."]
+    mon = bench_monitor(fmu, reps)
+    refresh = 1 - mon["C host, refresh every 1 s"] / mon["C host, refresh every 10 ms (default)"]
+    ring = 1 - mon["step loop without the ring"] / mon["step loop with the ring"]
+    lines += ["", "## 4. The monitor at 1 ms communication (one wheel, 0L2, 2 s, best of the repeats)", "",
+              "| | time [s] |", "|---|---|"]
+    lines += [f"| {k} | {v:.4f} |" for k, v in mon.items()]
+    total = 1 - (1 - refresh) * (1 - ring)
+    lines += ["", f"Monitor share of a step's time: the refresh every 10 ms (FFT of the 1000-sample window, peak, "
+              f"sound power, residual) **{100 * refresh:.1f} %** of the C host's run, the ring of block means "
+              f"**{100 * ring:.1f} %** of the step loop; together about **{100 * total:.1f} %** (target <= 10 %)."]
     if not args.no_map:
         n_grid = 10 if args.quick else 50
         wall, m = bench_map(n_grid)

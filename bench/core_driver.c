@@ -1,6 +1,8 @@
 /* Bench driver of the core's step loop (bench/bench_speed.py): reads a state dump, runs
- * sq_advance over NSTEPS steps REPEAT times from the same start, recording (u, w, F) every step
- * as simulate() does at output_interval = dt, and prints the best wall time and the final w.
+ * sq_advance over NSTEPS steps REPEAT times from the same start and prints the best wall time,
+ * the final w and the Newton evaluations per step. MODE: "rec" (default) records (u, w, F) every
+ * step as simulate() does at output_interval = dt; "ring" records nothing and keeps the
+ * monitor's ring of 50 us block means over 0.05 s, as the FMU does; "none" neither.
  * Compiled against the sources of the core under test (today's, or an earlier revision's). */
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,7 +20,8 @@ static double now(void)
 
 int main(int argc, char **argv)
 {
-    if (argc < 5) { fprintf(stderr, "usage: %s DUMP SCHEME NSTEPS REPEAT\n", argv[0]); return 1; }
+    if (argc < 5) { fprintf(stderr, "usage: %s DUMP SCHEME NSTEPS REPEAT [rec|ring|none]\n", argv[0]); return 1; }
+    const char *mode = argc > 5 ? argv[5] : "rec";
     FILE *f = fopen(argv[1], "rb");
     if (!f) return 2;
     static double buf[1 << 16];
@@ -34,6 +37,7 @@ int main(int argc, char **argv)
     double *coef = calloc((size_t)SQ_COEF_ROWS * n, sizeof(double));
     double *Q = malloc(sizeof(double) * n), *V = malloc(sizeof(double) * n), sc[SC_LEN];
     double *rec = malloc(sizeof(double) * 3 * (size_t)nsteps);
+    double *ring = calloc(2 * 1000, sizeof(double));
     memcpy(coef, coef_in, sizeof(double) * (size_t)rows * n);
     double best = 1e300, w = 0.0, newton = 0.0;
     for (int r = 0; r < repeat; ++r) {
@@ -45,7 +49,13 @@ int main(int argc, char **argv)
         memset(&L, 0, sizeof L);
         L.n = n; L.coef = coef; L.Ga = hd[0]; L.Gb = hd[1]; L.h = hd[2]; L.scheme = scheme;
         L.mu0 = hd[3]; L.kappa = hd[4]; L.lam = hd[5]; L.Q = Q; L.V = V; L.sc = sc;
-        L.rec_every = 1; L.rec_cap = nsteps; L.rec = rec;
+        if (strcmp(mode, "rec") == 0) { L.rec_every = 1; L.rec_cap = nsteps; L.rec = rec; }
+        if (strcmp(mode, "ring") == 0) {
+            L.blk_len = (long long)(50e-6 / hd[2] + 0.5); if (L.blk_len < 1) L.blk_len = 1;
+            L.ring_len = (long long)(0.05 / (L.blk_len * hd[2]) + 0.5); if (L.ring_len > 1000) L.ring_len = 1000;
+            L.ring = ring;
+            memset(ring, 0, sizeof(double) * 2000);
+        }
 #ifdef SQ_HAS_SIMD_CHOICE
         L.simd = sq_simd_choice();
 #endif

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sl
 
-from squeal_model import IntegrationSettings, ModalBase, ModelParameters, Stepper, _kernel, simulate
+from squeal_model import IntegrationSettings, ModalBase, ModelParameters, Stepper, _kernel, default_base, simulate
 from squeal_model.cosim import CoSimModel
 
 P = ModelParameters()
@@ -109,7 +109,7 @@ def test_the_cosimulation_model_is_the_library_run_bit_for_bit(dt):
 
 def test_chunked_runs_equal_one_run_and_an_input_change_restarts_the_rate():
     def run(chunks, change_at=None):
-        st = Stepper(simulate.__globals__["default_base"](), P, 2.5e-5, scheme="hermite")
+        st = Stepper(default_base(), P, 2.5e-5, scheme="hermite")
         from squeal_model.initial_conditions import case, initial_state
         q0, v0 = initial_state(case("V_1.0"), st.base, P)
         st.reset(st.q_ref + q0, v0, *INP)
