@@ -41,8 +41,8 @@ CONFIGS = (("exponential", 1e-5), ("hermite", 1e-5), ("hermite", 2.5e-5), ("herm
 
 def run_one(case, scheme, dt, duration=2.0):
     from squeal_model import IntegrationSettings, ModelParameters, Stepper, default_base, simulate
-    from squeal_model.integrate import SC, SimulationError
-    from squeal_model.shooting import peak_to_peak
+    from squeal_model.physics.integrate import SC, SimulationError
+    from squeal_model.studies.shooting import peak_to_peak
     base, params = default_base(), ModelParameters()
     oi = 1e-5 if dt <= 1e-5 else dt
     out = {"case": case, "scheme": scheme, "dt": dt}
@@ -91,7 +91,7 @@ def main(argv=None):
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
     ap.add_argument("--out", default=os.path.join(HERE, "results_hermite.md"))
     args = ap.parse_args(argv)
-    from squeal_model.initial_conditions import case_names
+    from squeal_model.physics.initial_conditions import case_names
     cases = ["0L2", "0L8", "V_1.0", "U_0.5"] if args.quick else case_names()
     todo = [(c, *CONVERGED) for c in cases] + [(c, *cfg) for cfg in CONFIGS for c in cases]
     t0 = time.perf_counter()

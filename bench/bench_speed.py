@@ -46,9 +46,9 @@ SCHEME_ID = {"newmark": 0, "exponential": 1, "hermite": 2}
 # -- 1. the core -------------------------------------------------------------------------
 def _dump(path, scheme, dt, case="0L2"):
     from squeal_model import ModelParameters, default_base
-    from squeal_model.initial_conditions import case as get_case
-    from squeal_model.initial_conditions import initial_state
-    from squeal_model.integrate import Stepper
+    from squeal_model.physics.initial_conditions import case as get_case
+    from squeal_model.physics.initial_conditions import initial_state
+    from squeal_model.physics.integrate import Stepper
     base, p = default_base(), ModelParameters()
     op = p.operating
     st = Stepper(base, p, dt, scheme=scheme)
@@ -233,7 +233,7 @@ def bench_monitor(fmu, repeats, h=1e-3):
 
 # -- 5. the nonlinear map ---------------------------------------------------------------------
 def bench_map(n_grid):
-    from squeal_model.nonlinear_map import nonlinear_map
+    from squeal_model.studies.nonlinear_map import nonlinear_map
     t0 = time.perf_counter()
     m = nonlinear_map(np.linspace(0.0005, 0.03, n_grid), np.linspace(1.0, 30.0, n_grid))
     wall = time.perf_counter() - t0
@@ -250,7 +250,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     reps = 2 if args.quick else args.repeats
     from squeal_model import _kernel
-    from squeal_model.fmu_build import build_all
+    from squeal_model.fmu.build import build_all
     from squeal_model.variables import WHEEL
     scheme, dt = WHEEL.var("scheme").start, WHEEL.var("time_step").start
     lines = ["# Speed of the co-simulation defaults", "", f"Machine: {machine()}  ",

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 from fmpy import read_model_description
 
-from squeal_model.cosim import CoSimModel
+from squeal_model.fmu.cosim import CoSimModel
 from squeal_model.variables import WHEEL, table_json
 
 README = Path(__file__).resolve().parent.parent / "README.md"

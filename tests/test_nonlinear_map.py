@@ -10,7 +10,7 @@ import pytest
 
 from squeal_model import IntegrationSettings, ModelParameters, analyse, default_base, simulate, stability
 from squeal_model.cli import main
-from squeal_model.nonlinear_map import QUIET_PP, nonlinear_map
+from squeal_model.studies.nonlinear_map import QUIET_PP, nonlinear_map
 
 DURATION = 0.6
 ALPHA = (0.004, 0.012)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from squeal_model import IntegrationSettings, _kernel, simulate
-from squeal_model.cosim import CoSimModel
+from squeal_model.fmu.cosim import CoSimModel
 from test_native_host import native  # noqa: F401 - the fixture (the C host and the built FMU)
 from tools import require
 
@@ -23,7 +23,7 @@ def _needs_avx2():
 
 
 def test_portable_is_forced_by_the_environment_and_read_at_set_up(monkeypatch):
-    from squeal_model.integrate import Stepper
+    from squeal_model.physics.integrate import Stepper
     from squeal_model import ModelParameters, default_base
     monkeypatch.setenv("SQUEAL_SIMD", "portable")
     st = Stepper(default_base(), ModelParameters(), 1e-5, scheme="exponential")

@@ -159,7 +159,7 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
     const long long rec_every = L->rec_every, rec_cap = L->rec_cap;
     const double Ga = L->Ga, Gb = L->Gb, h = L->h, mu0 = L->mu0, kappa = L->kappa, lam = L->lam;
     /* the scalars of the step equation (module doc), from the coefficient rows */
-    const double S = sq_dot(n, pm, phi), Gda = sq_dot(n, d0v, phi), Gdb = sq_dot(n, d1v, phi);
+    const double S = sq_dot4(n, pm, phi), Gda = sq_dot4(n, d0v, phi), Gdb = sq_dot4(n, d1v, phi);
     const double La = dot2(n, lk, f0q, lc_, f0v), Lda = dot2(n, lk, d0q, lc_, d0v);
     const double Lb = dot2(n, lk, f1q, lc_, f1v), Ldb = dot2(n, lk, d1q, lc_, d1v);
     double w = sc[SC_W], F = sc[SC_F], cv2 = sc[SC_CV2], Fd = sc[SC_FD], Fdp = sc[SC_FPREV];
@@ -252,7 +252,7 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
             ++recidx;
         }
     }
-    sc[SC_U] = sq_dot(n, phi, Q);
+    sc[SC_U] = sq_dot4(n, phi, Q);
     sq_ring_store(&ra, sc);
     sc[SC_W] = w; sc[SC_F] = F; sc[SC_WPREV] = w; sc[SC_CV2] = cv2; sc[SC_FD] = Fd; sc[SC_FPREV] = Fdp; sc[SC_HIST] = (double)hist;
     sc[SC_WT] = Wt; sc[SC_DT] = Dt;

@@ -10,15 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-double sq_dot(int n, const double *a, const double *b)
-{
-    double l[4] = {0.0, 0.0, 0.0, 0.0};
-    int i = 0;
-    for (; i + 4 <= n; i += 4)
-        for (int j = 0; j < 4; ++j) l[j] += a[i + j] * b[i + j];
-    for (; i < n; ++i) l[i & 3] += a[i] * b[i];
-    return (l[0] + l[1]) + (l[2] + l[3]);
-}
+double sq_dot(int n, const double *a, const double *b) { return sq_dot4(n, a, b); }
 
 static int newmark_coefficients(int n, const double *m, const double *c, const double *k,
                                 const double *phi, double h, double *coef, double *Ga, double *Gb)

@@ -16,6 +16,17 @@ typedef double v4d __attribute__((vector_size(32)));
 static inline v4d load4(const double *p) { v4d v; memcpy(&v, p, sizeof v); return v; }
 static inline void store4(double *p, v4d v) { memcpy(p, &v, sizeof v); }
 
+/* Sum over the modes of a[i] * b[i] in the loops' four lanes, (l0 + l1) + (l2 + l3) (sq_dot). */
+static inline double sq_dot4(int n, const double *a, const double *b)
+{
+    double l[4] = {0.0, 0.0, 0.0, 0.0};
+    int i = 0;
+    for (; i + 4 <= n; i += 4)
+        for (int j = 0; j < 4; ++j) l[j] += a[i + j] * b[i + j];
+    for (; i < n; ++i) l[i & 3] += a[i] * b[i];
+    return (l[0] + l[1]) + (l[2] + l[3]);
+}
+
 /* The SIMD code paths (sq_step.c): an AVX2 clone on x86-64 with GCC, else the portable one only. */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define SQ_HAVE_AVX2_PATH 1

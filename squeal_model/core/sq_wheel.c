@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "sq_base.h"
+#include "sq_energy.h"
 #include "sq_fft.h"
 #include "sq_law.h"
 #include "sq_monitor.h"
@@ -219,18 +220,6 @@ static unsigned long long layout_hash(const sq_wheel *w)
     return h;
 }
 
-double sq_wheel_energy_(const sq_wheel *w)
-{
-    int n = w->base.n;
-    double lm[4] = {0, 0, 0, 0}, lk[4] = {0, 0, 0, 0};
-    for (int i = 0; i < n; ++i) {
-        double dq = w->Q[i] - w->q_ref[i];
-        lm[i & 3] += w->base.m[i] * (w->V[i] * w->V[i]);
-        lk[i & 3] += w->base.k[i] * (dq * dq);
-    }
-    return 0.5 * (((lm[0] + lm[1]) + (lm[2] + lm[3])) + ((lk[0] + lk[1]) + (lk[2] + lk[3])));
-}
-
 int sq_wheel_init(sq_wheel *w, double start_time)
 {
     problems_t P;
@@ -254,6 +243,9 @@ int sq_wheel_init(sq_wheel *w, double start_time)
             if (!sq_var_check_choice(vi, t, msg, sizeof msg)) problem(&P, "%s", msg);
         }
     }
+    if (isfinite(v->hub_radius) && isfinite(v->wheel_radius) && v->hub_radius >= v->wheel_radius)
+        problem(&P, "hub_radius = %g m is outside the allowed range [0, wheel_radius = %g m)", v->hub_radius,
+                v->wheel_radius);
     double alpha = v->angle_of_attack, speed = v->rolling_speed, load = v->normal_load;
     sq_wheel_check_inputs_(w, alpha, speed, load, &P, NULL, 0);
     if (!P.count) {   /* the base */
@@ -334,10 +326,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     for (int i = 0; i < n; ++i) w->q_ref[i] = w->base.phi[i] * f_st / w->base.k[i];
     w->f_ref = f_st;
     w->u_ref = sq_dot(n, w->base.phi, w->q_ref);
-    double lk[4] = {0, 0, 0, 0};
-    for (int i = 0; i < n; ++i) lk[i & 3] += w->base.k[i] * (w->q_ref[i] * w->q_ref[i]);
-    w->round_off = 1e-10 * 0.5 * ((lk[0] + lk[1]) + (lk[2] + lk[3]));
-    if (!(w->round_off > 1e-300)) w->round_off = 1e-300;
+    w->round_off = sq_energy_floor(n, w->base.k, w->q_ref);
     /* initial state */
     sq_contact_inputs(alpha, speed, load, w->v_min, w->f22_ref, w->n_ref, &w->s0, &w->inv_v, &w->n_eff, &w->f22);
     if (valid_op) {
@@ -373,7 +362,11 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     const char *names[SQ_MAX_MODES];
     for (int i = 0; i < n; ++i) names[i] = w->base.name[i];
     double fs = 1.0 / ((double)w->block_len * w->dt);
-    sq_radiation_weights(n, names, w->base.f, w->base.zeta, w->base.m, w->base.phi, (int)w->ring_len, fs, w->wz, w->wa);
+    sq_radiation_params rp = {v->air_density, v->sound_speed, v->wheel_mass, v->wheel_radius,
+                              2.0 * M_PI * (v->wheel_radius * v->wheel_radius - v->hub_radius * v->hub_radius),
+                              SQ_RADIATION_BAND_X_LO, SQ_RADIATION_BAND_X_HI};
+    sq_radiation_weights(n, names, w->base.f, w->base.zeta, w->base.m, w->base.phi, &rp, (int)w->ring_len, fs, w->wz,
+                         w->wa);
     sq_hann((int)w->ring_len, w->hann);
     w->last_in[0] = alpha; w->last_in[1] = speed; w->last_in[2] = load;
     w->checked_in[0] = w->checked_in[1] = w->checked_in[2] = NAN;

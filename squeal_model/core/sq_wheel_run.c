@@ -1,5 +1,6 @@
-/* CurveSquealWheel co-simulation model: the monitor outputs, the communication step and the
- * state block (equations and behaviour in sq_wheel.h; set-up in sq_wheel.c). */
+/* CurveSquealWheel co-simulation model: the communication step and the state block (equations
+ * and behaviour in sq_wheel.h; set-up in sq_wheel.c, the monitor outputs in sq_wheel_monitor.c).
+ * Calls: sq_wheel_run -> sq_wheel (messages, input checks) -> sq_wheel_monitor; no circle. */
 #include "sq_wheel_impl.h"
 
 #include <math.h>
@@ -7,93 +8,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "sq_energy.h"
 #include "sq_law.h"
 #include "sq_monitor.h"
 
-static const char *STATUS_TEXT[3] = {"", "the state became non-finite (NaN or infinity)",
-                                     "the per-step friction solve did not converge"};
-
-/* -- monitor ------------------------------------------------------------------------------- */
-
-int sq_wheel_window(const sq_wheel *w, double *out, int cap)
-{
-    if (!w->ready) return 0;
-    long long filled = (long long)w->sc[SC_RFILLED], pos = (long long)w->sc[SC_RPOS];
-    long long len = filled < w->ring_len ? filled : w->ring_len;
-    if (len > cap) len = cap;
-    if (filled >= w->ring_len) {   /* oldest first: the ring from pos to its end, then from 0 */
-        long long head = w->ring_len - pos < len ? w->ring_len - pos : len;
-        memcpy(out, w->ring + pos, sizeof(double) * (size_t)head);
-        memcpy(out + head, w->ring, sizeof(double) * (size_t)(len - head));
-    } else memcpy(out, w->ring, sizeof(double) * (size_t)len);
-    return (int)len;
-}
-
-static double energy_residual(const sq_wheel *w)
-{
-    double dE = sq_wheel_energy_(w) - w->energy0, W = w->sc[SC_WT], D = w->sc[SC_DT];
-    double scale = fabs(W);
-    if (fabs(D) > scale) scale = fabs(D);
-    if (fabs(dE) > scale) scale = fabs(dE);
-    if (w->round_off > scale) scale = w->round_off;
-    return fabs(dE - (W - D)) / scale;
-}
-
-static void update_monitor(sq_wheel *w)
-{
-    sq_wheel_vars *v = &w->v;
-    v->energy_balance_residual = energy_residual(w);
-    long long filled = (long long)w->sc[SC_RFILLED];
-    if (filled < 16) { v->squeal_frequency = 0.0; return; }
-    double *x = w->scratch, *win = w->scratch + w->ring_len;
-    int len = sq_wheel_window(w, x, (int)w->ring_len);
-    int full = len == w->ring_len;
-    double mean = 0.0;
-    for (int j = 0; j < len; ++j) mean += x[j];
-    mean /= len;
-    sq_fft small;
-    const sq_fft *plan = &w->fft;
-    const double *hann = w->hann;
-    if (!full) {
-        if (sq_fft_init(&small, len)) return;
-        sq_hann(len, win);
-        hann = win;
-        plan = &small;
-    }
-    double *xw = w->scratch + 2 * w->ring_len;
-    for (int j = 0; j < len; ++j) xw[j] = (x[j] - mean) * hann[j];
-    sq_fft_power(plan, xw, w->power);
-    int nl = len / 2 + 1;
-    double fs = 1.0 / ((double)w->block_len * w->dt);
-    v->squeal_frequency = v->squeal_active ? sq_peak_frequency(w->power, nl, fs / len, 50.0) : 0.0;
-    if (full) {
-        double sz = 0.0, sa = 0.0;
-        for (int k = 0; k < nl; ++k) { sz += w->wz[k] * w->power[k]; sa += w->wa[k] * w->power[k]; }
-        v->sound_power_level = sz > 0.0 ? fmax(10.0 * log10(sz), 0.0) : 0.0;
-        v->sound_power_level_a = sa > 0.0 ? fmax(10.0 * log10(sa), 0.0) : 0.0;
-    } else sq_fft_free(&small);
-}
-
-void sq_wheel_set_outputs_(sq_wheel *w)
-{
-    sq_wheel_vars *v = &w->v;
-    double wv = w->sc[SC_W], F = w->sc[SC_F];
-    v->contact_velocity = wv;
-    v->contact_force = F;
-    v->contact_displacement = w->sc[SC_STEP] != 0.0 ? w->sc[SC_U] : sq_dot(w->base.n, w->base.phi, w->Q);
-    v->creepage = w->s0 + wv * w->inv_v;
-    v->friction_coefficient = w->n_eff > 0.0 ? -F / w->n_eff : 0.0;
-    long long filled = (long long)w->sc[SC_RFILLED];
-    long long count = filled < w->ring_len ? filled : w->ring_len;
-    double rms = count ? sqrt(fmax(w->sc[SC_RSUM], 0.0) / (double)count) : fabs(wv);
-    v->contact_velocity_rms = rms;
-    v->squeal_active = count > 0 && rms >= w->threshold;
-    double t = w->start_time + w->sc[SC_STEP] * w->dt;
-    if (t >= w->next_update - 0.5 * w->dt) {
-        update_monitor(w);
-        w->next_update = t + w->update_interval;
-    }
-}
 
 /* -- stepping ------------------------------------------------------------------------------ */
 
@@ -153,7 +71,7 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
     if (done != w->n_comm || status != SQ_OK) {
         double t_fail = w->start_time + w->sc[SC_FAILSTEP] * w->dt;
         return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "run stopped at t = %.9g s: %s", t_fail,
-                    status > 0 && status < 3 ? STATUS_TEXT[status] : "step failed");
+                    sq_status_text(status));
     }
     sq_wheel_set_outputs_(w);
     return SQ_STATUS_OK;
