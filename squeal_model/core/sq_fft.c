@@ -10,6 +10,7 @@
 #endif
 
 static int plan(sq_fft *p, int n);
+static void build_perm(const sq_fft *p, int *perm, int *pos, int offset, int stride, int len, int fi);
 
 int sq_fft_init(sq_fft *p, int n)
 {
@@ -35,9 +36,10 @@ static int plan(sq_fft *p, int n)
     size_t nidx = 0;   /* the DFT index tables of the radices above 4, after the twiddles */
     for (int i = 0; i < p->nfactors; ++i)
         if (p->factors[i] != 2 && p->factors[i] != 4 && p->factors[i] != 5) nidx += (size_t)p->factors[i] * (size_t)p->factors[i];
-    p->tw_re = malloc(sizeof(double) * (size_t)n * 4 + sizeof(int) * nidx);
+    p->tw_re = malloc(sizeof(double) * (size_t)n * 4 + sizeof(int) * (nidx + (size_t)n));
     if (!p->tw_re) return -1;
     int *idx = (int *)(p->tw_re + (size_t)n * 4);
+    p->perm = idx + nidx;
     for (int i = 0; i < p->nfactors; ++i) {
         const int r = p->factors[i];
         if (r == 2 || r == 4 || r == 5) continue;
@@ -55,6 +57,8 @@ static int plan(sq_fft *p, int n)
         p->tw_re[k] = cos(a);
         p->tw_im[k] = sin(a);
     }
+    int pos = 0;
+    build_perm(p, p->perm, &pos, 0, 1, n, 0);
     return 0;
 }
 
@@ -65,17 +69,12 @@ void sq_fft_free(sq_fft *p)
     memset(p, 0, sizeof *p);
 }
 
-/* y[0..len) = DFT of x[0], x[stride], ... using factors[fi..]. */
-static void fft_rec(const sq_fft *p, const double *xr, const double *xi, int stride, double *yr, double *yi,
-                    int len, int fi)
+/* One combination step of the decimation in time: y[q m + k] (q < r = factors[fi], k < m) hold
+ * the r sub-transforms of length m = len / r; on return y[0..len) is their transform of length len,
+ *     X[k + s m] = sum_q W_len^(q k) Y_q[k] W_r^(q s). */
+static void combine(const sq_fft *p, double *yr, double *yi, int len, int fi)
 {
-    if (len == 1) { yr[0] = xr[0]; yi[0] = xi[0]; return; }
     const int r = p->factors[fi], m = len / r, N = p->n;
-    if (m == 1)   /* the last factor: the sub-transforms of length 1 are the inputs */
-        for (int q = 0; q < r; ++q) { yr[q] = xr[(long)q * stride]; yi[q] = xi[(long)q * stride]; }
-    else
-        for (int q = 0; q < r; ++q)
-            fft_rec(p, xr + (long)q * stride, xi + (long)q * stride, stride * r, yr + q * m, yi + q * m, m, fi + 1);
     const long tstep = N / len;     /* W_len^j = W_N^(j * tstep); q k < len: no reduction needed */
     double tr[64], ti[64];
     double *br = tr, *bi = ti;
@@ -135,9 +134,30 @@ static void fft_rec(const sq_fft *p, const double *xr, const double *xi, int str
     free(heap);
 }
 
+/* y = DFT of x: the inputs gathered in the order of the recursion's leaves (perm), then the
+ * combination steps from the innermost factor out (the arithmetic of the recursive form, without
+ * its calls). */
+static void fft_iter(const sq_fft *p, const double *xr, const double *xi, double *yr, double *yi)
+{
+    const int n = p->n;
+    for (int j = 0; j < n; ++j) { yr[j] = xr[p->perm[j]]; yi[j] = xi[p->perm[j]]; }
+    int len = 1;
+    for (int fi = p->nfactors - 1; fi >= 0; --fi) {
+        len *= p->factors[fi];
+        for (int b = 0; b < n; b += len) combine(p, yr + b, yi + b, len, fi);
+    }
+}
+
+static void build_perm(const sq_fft *p, int *perm, int *pos, int offset, int stride, int len, int fi)
+{
+    if (len == 1) { perm[(*pos)++] = offset; return; }
+    const int r = p->factors[fi];
+    for (int q = 0; q < r; ++q) build_perm(p, perm, pos, offset + q * stride, stride * r, len / r, fi + 1);
+}
+
 void sq_fft_complex(const sq_fft *p, const double *xr, const double *xi, double *yr, double *yi)
 {
-    fft_rec(p, xr, xi, 1, yr, yi, p->n, 0);
+    fft_iter(p, xr, xi, yr, yi);
 }
 
 void sq_fft_power(const sq_fft *p, const double *x, double *out)
@@ -148,12 +168,12 @@ void sq_fft_power(const sq_fft *p, const double *x, double *out)
         const int M = n / 2;
         double *zr = p->work_re, *zi = p->work_im, *Zr = p->work_re + M, *Zi = p->work_im + M;
         for (int j = 0; j < M; ++j) { zr[j] = x[2 * j]; zi[j] = x[2 * j + 1]; }
-        fft_rec(h, zr, zi, 1, Zr, Zi, M, 0);
+        fft_iter(h, zr, zi, Zr, Zi);
         for (int k = 0; k <= M; ++k) {
-            int a = k % M, b = (M - k) % M;
+            const int a = k == M ? 0 : k, b = k == 0 ? 0 : M - k;   /* k mod M, (M - k) mod M */
             double er = 0.5 * (Zr[a] + Zr[b]), ei = 0.5 * (Zi[a] - Zi[b]);
             double or_ = 0.5 * (Zi[a] + Zi[b]), oi = -0.5 * (Zr[a] - Zr[b]);
-            double c = p->tw_re[k % n], s = p->tw_im[k % n];
+            double c = p->tw_re[k], s = p->tw_im[k];   /* k <= M < n */
             double xr = er + c * or_ - s * oi, xi = ei + c * oi + s * or_;
             out[k] = xr * xr + xi * xi;
         }
@@ -164,7 +184,7 @@ void sq_fft_power(const sq_fft *p, const double *x, double *out)
     double *yr = malloc(sizeof(double) * 2 * (size_t)n);
     if (!yr) { for (int k = 0; k <= n / 2; ++k) out[k] = 0.0; return; }
     double *yi = yr + n;
-    fft_rec(p, x, zi, 1, yr, yi, n, 0);
+    fft_iter(p, x, zi, yr, yi);
     for (int k = 0; k <= n / 2; ++k) out[k] = yr[k] * yr[k] + yi[k] * yi[k];
     free(yr);
 }

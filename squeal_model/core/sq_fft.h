@@ -20,6 +20,7 @@ typedef struct sq_fft {
     int factors[64];
     double *tw_re, *tw_im;    /* exp(-2 pi i k / n), k < n */
     double *work_re, *work_im;   /* n each */
+    int *perm;                /* input index of each leaf of the decimation in time, in order (n) */
     int *widx[64];            /* per factor r other than 2 and 4: W_r^(q s) as indices into the table (r x r), set in the plan */
     struct sq_fft *half;      /* plan of n/2 for real input (n even), or NULL */
 } sq_fft;

@@ -128,19 +128,27 @@ static inline double sq_solve(double c0, double G, double guess, double s0, doub
  *     r(w) = w - c0 - Gb F(w) - Gdb g(w) = 0,   g(w) = D (P + SL F) / (1 + D Ldb),
  * F(w) = -N mu(s), D = dF/dw = -N mu'(s) inv_v, s = s0 + w inv_v; g is the force rate dF/dt at
  * the step's end (D times the contact acceleration, itself linear in F and dF/dt). Newton's
- * method with r' = 1 - Gb D - Gdb g' (g' from mu''), kept inside the bracket of the signs of r
- * met so far (bisection when a step leaves it); converged as sq_solve (the step below tol, or in the
+ * method with r' = 1 - Gb D - Gdb g' (g' from mu''), kept inside the bracket below (bisection
+ * when a step leaves it); converged as sq_solve (the step below tol, or in the
  * saturated zone the quadratic estimate of the error left after it, with r'' ~ -Gb dD/dw: the
- * Gdb term is O(h^2) smaller). Returns w, writes F and g; *iters = -1 when it does not converge
- * in 100 iterations. */
+ * Gdb term is O(h^2) smaller), or when the bracket has closed to tol (bisection; r need not be
+ * monotonic where dF/dw changes fast, at low speed). Returns w, writes F and g; *iters = -1 when
+ * it does not converge in 200 iterations. */
 static inline double sq_solve_hermite(double c0, double Gb, double Gdb, double P, double SL, double Ldb, double guess,
                                       double s0, double inv_v, double load, double kf, double mu0, double kappa,
                                       double lam, double *F_out, double *g_out, int *iters)
 {
-    double lo = -HUGE_VAL, hi = HUGE_VAL;
+    /* Bracket: |F| <= N mu0 and |D| <= N kf |inv_v| (the creep slope at s = 0 bounds |dmu/ds|),
+     * so |g| <= Dmax (|P| + |SL| N mu0) / (1 + D Ldb), and 1 + D Ldb >= 1/2 for the modal bases
+     * here (Ldb = O(h^3 omega^2 Phi^2 / m) < 0 where D < 0 is large; D > 0, the falling slope, is
+     * small): r(c0 - B) < 0 < r(c0 + B) for B = |Gb| N mu0 + 2 |Gdb| Dmax (|P| + |SL| N mu0). */
+    const double Dmax = load * kf * fabs(inv_v);
+    const double B = fabs(Gb * load) * mu0 + 2.0 * fabs(Gdb) * Dmax * (fabs(P) + fabs(SL) * load * mu0) + 1e-300;
+    double lo = c0 - B, hi = c0 + B;
     double w = guess;
+    if (!(w > lo && w < hi)) w = c0;
     double tol = 1e-15 * (fabs(c0) + fabs(Gb * load) * mu0) + 1e-300;
-    for (int it = 1; it <= 100; ++it) {
+    for (int it = 1; it <= 200; ++it) {
         double dmu, d2mu;
         int sat;
         double mu = sq_friction_d(s0 + w * inv_v, kf, mu0, kappa, lam, &dmu, &d2mu, &sat, 1);
@@ -161,9 +169,13 @@ static inline double sq_solve_hermite(double c0, double Gb, double Gdb, double P
             return w + step;
         }
         double wn = w + step;
-        if (!(dr > 0.0) || !(wn > lo && wn < hi)) {
-            if (isfinite(lo) && isfinite(hi)) wn = 0.5 * (lo + hi);
-            else wn = w + (r > 0.0 ? -1.0 : 1.0) * (fabs(r) + fabs(Gb * load) * mu0 + 1e-12);
+        if (!(dr > 0.0) || !(wn > lo && wn < hi) || it > 30) wn = 0.5 * (lo + hi);   /* bisection (after 30
+                                                         Newton steps: Newton may cycle where r is not monotonic) */
+        if (hi - lo <= tol) {   /* the bracket has closed on a root (where r may not be monotonic) */
+            *F_out = F + D * (wn - w);
+            *g_out = g + dg * (wn - w);
+            *iters = it;
+            return wn;
         }
         w = wn;
     }
