@@ -146,3 +146,16 @@ def test_power_balance_residual_is_small_and_shrinks_with_the_step():
          for dt in (5e-5, 2.5e-5)}
     # the trapezoidal quadrature of the power is O(h^2): halving the step divides it by about 4
     assert r[2.5e-5] < r[5e-5] / 2.5 and r[2.5e-5] < 1e-2
+
+
+def test_the_step_solve_converges_in_a_stiff_creep_zone():
+    """At 1 m/s and 25.8 mrad the creep slope dF/du_dot = f22 / V is 8e6 N s/m and changes fast at the end of the
+    creep zone: the Newton iteration of the Hermite step needs its bracket (this run stopped at
+    t = 0.044 s with an unbracketed Newton). The run is still the first-order hold's state."""
+    p = ModelParameters().replace(angle_of_attack=float(np.linspace(0.0005, 0.03, 8)[6]), speed=1.0)  # a map point
+    r = simulate("0L4", params=p, settings=IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=0.1,
+                                                                 output_interval=5e-5))
+    e = simulate("0L4", params=p, settings=IntegrationSettings(scheme="exponential", dt=1e-5, duration=0.1,
+                                                                 output_interval=5e-5))
+    assert np.all(np.isfinite(r.ud)) and r.newton_iterations_per_step < 20
+    assert np.ptp(r.ud[-200:]) == pytest.approx(np.ptp(e.ud[-200:]), rel=0.1)
