@@ -16,7 +16,7 @@ __all__ = ["main", "COMMAND_MODULES"]
 
 #: The modules that add commands beyond stability, cases and run (each has add_cli(sub)).
 COMMAND_MODULES = ("report.reproduce", "fmu.build", "studies.curve_cli", "studies.squeal_map", "studies.orbit_study",
-                   "studies.sweep")
+                   "hb.cli", "studies.sweep", "modal_import.cli", "wheel.cli")
 
 
 class CliError(Exception):
@@ -36,21 +36,23 @@ def _positive_float(name):
 
 
 def _load_base(path):
-    from .physics.modal import ModalBase, default_base
-    return default_base() if path is None else ModalBase.from_csv(path)
+    from .bases import load_base
+    return load_base(path)
 
 
 def _params(args):
     from .parameters import ModelParameters
     p = ModelParameters()
-    changes = {k: getattr(args, k) for k in ("speed", "angle_of_attack", "normal_load", "mu0", "kappa", "lam")
+    changes = {k: getattr(args, k) for k in ("speed", "angle_of_attack", "normal_load", "mu0", "kappa", "lam",
+                                             "contact_position")
                if getattr(args, k, None) is not None}
     p = p.replace(**changes) if changes else p
     return p.validate()
 
 
 def _add_model_options(sp):
-    sp.add_argument("--base", metavar="CSV", help="modal base CSV file (default: the shipped reconstruction)")
+    sp.add_argument("--base", metavar="CSV", help="modal base CSV file, or fe-generic (the generic wheel's FE base); "
+                    "default: the shipped reconstruction")
     sp.add_argument("--speed", type=float, help="rolling speed V_x [m/s] (default 8.3333)")
     sp.add_argument("--angle-of-attack", dest="angle_of_attack", type=float,
                     help="angle of attack alpha [rad] (default 0.011)")
@@ -58,6 +60,8 @@ def _add_model_options(sp):
     sp.add_argument("--mu0", type=float, help="static friction coefficient [-] (default 0.3)")
     sp.add_argument("--kappa", type=float, help="friction-law parameter kappa [-] (default 0.05)")
     sp.add_argument("--lam", type=float, help="falling ratio lambda [-] (default 0.2)")
+    sp.add_argument("--contact-position", dest="contact_position", type=float, metavar="M",
+                    help="lateral contact position [m] in the base's phi@Y table (default 0)")
 
 
 def cmd_stability(args):

@@ -116,11 +116,13 @@ int sq_hermite_coefficients(int n, const double *m, const double *c, const doubl
             cf1[q] = 3.0 * J2 - 2.0 * J3;
             cd1[q] = h * (J3 - J2);
         }
-        const double p = phi[i], g = p / m[i];
+        /* every row that depends on Phi is (its value at Phi = 1) * Phi: sq_coefficients_at_phi scales
+         * a unit block bit-identically */
+        const double p = phi[i], im = 1.0 / m[i];
         const double vals[SQ_COEF_ROWS] = {E[0], E[1], E[2], E[3], cf0[0] * p, cf1[0] * p, cf0[1] * p, cf1[1] * p,
-                                           p * E[2], p * E[3], c[i], p, cd0[0] * p, cd1[0] * p, cd0[1] * p,
-                                           cd1[1] * p, g * (k[i] * E[0] + c[i] * E[2]), g * (k[i] * E[1] + c[i] * E[3]),
-                                           g * k[i], g * c[i], g};
+                                           E[2] * p, E[3] * p, c[i], p, cd0[0] * p, cd1[0] * p, cd0[1] * p,
+                                           cd1[1] * p, (k[i] * E[0] + c[i] * E[2]) * im * p,
+                                           (k[i] * E[1] + c[i] * E[3]) * im * p, k[i] * im * p, c[i] * im * p, im * p};
         for (int r = 0; r < SQ_COEF_ROWS; ++r) {
             if (!isfinite(vals[r])) return -1;
             coef[r * n + i] = vals[r];

@@ -1,0 +1,150 @@
+"""Continuation of the 0L2 cycle in the angle of attack (squeal_model.hb.continuation)."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from squeal_model import ModelParameters, ValidationError, default_base
+from squeal_model.hb.continuation import continue_cycle, hopf_crossing
+from squeal_model.hb.study import hb_cycle
+from squeal_model.studies.shooting import orbit
+
+BASE = default_base()
+
+
+@pytest.fixture(scope="module")
+def branch():
+    start = hb_cycle("0L2", BASE, ModelParameters().replace(angle_of_attack=0.0095))
+    return continue_cycle(start, "angle_of_attack", 0.005, 0.0125, max_points=80)
+
+
+def test_branch_passes_through_the_0L2_cycle_at_11_mrad(branch):
+    v, a, f = branch.values, branch.peak_to_peak, branch.frequency_hz
+    up = np.flatnonzero(np.diff(v) > 0)
+    j = [i for i in up if v[i] <= 0.011 <= v[i + 1]]
+    assert j, "the branch does not cross alpha = 11 mrad"
+    i = j[0]
+    s = (0.011 - v[i]) / (v[i + 1] - v[i])
+    pp, fr = a[i] + s * (a[i + 1] - a[i]), f[i] + s * (f[i + 1] - f[i])
+    o = orbit("0L2", BASE, ModelParameters(), guess="mode")            # shooting, independent
+    assert abs(pp / o.peak_to_peak_velocity - 1) < 3e-3
+    assert abs(fr - o.frequency_hz) < 0.2
+    assert branch.stable.all()                                           # no bifurcation on this stretch
+    assert not [b for b in branch.bifurcations if b["kind"] in ("fold", "neimark_sacker", "period_doubling")]
+
+
+def test_hopf_point_equals_the_stability_crossing(branch):
+    hopf = [b for b in branch.bifurcations if b["kind"] == "hopf"]
+    assert len(hopf) == 1
+    xc = hopf_crossing(BASE, ModelParameters(), "angle_of_attack", BASE.index("0L2"), 0.0055, 0.0065)
+    assert abs(hopf[0]["value"] / xc - 1) < 1e-4
+    assert abs(hopf[0]["frequency_hz"] - 386.38) < 0.05
+
+
+def test_bad_ranges_are_validation_errors():
+    c = hb_cycle("0L2", BASE, ModelParameters(), stability=False)
+    with pytest.raises(ValidationError, match=r"speed.*\[0, 100\]"):
+        continue_cycle(c, "speed", 1.0, 500.0)
+    with pytest.raises(ValidationError, match="outside the range"):
+        continue_cycle(c, "angle_of_attack", 0.02, 0.03)
+    with pytest.raises(ValidationError, match="not one of"):
+        continue_cycle(c, "kappa_x", 0.0, 1.0)
+
+
+def test_cli_hb_json_and_errors():
+    out = subprocess.run([sys.executable, "-m", "squeal_model", "hb", "0L2", "--json"], capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    d = json.loads(out.stdout)
+    assert set(d) >= {"peak_to_peak_velocity", "frequency_hz", "harmonics", "residual", "stable", "floquet_max"}
+    assert d["stable"] is True and abs(d["frequency_hz"] - 386.3) < 0.1
+    bad = subprocess.run([sys.executable, "-m", "squeal_model", "bifurcation", "0L2", "--parameter", "speed",
+                          "--range", "0:200"], capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "Traceback" not in bad.stderr and "speed" in bad.stderr
+
+
+def _perturbation_growth(alpha, mode_name, T=0.5):
+    """Growth over T [s] of a 1e-4 perturbation of ``mode_name``'s velocity on the 0L3 HB
+    cycle at ``alpha``: two exponential-scheme runs (1e-5 s) side by side, the norm of their
+    modal-velocity difference over 0.004 s windows; and Hill's prediction mu^(f T)."""
+    from squeal_model import Stepper
+    p = ModelParameters().replace(angle_of_attack=alpha)
+    cy = hb_cycle("0L3", BASE, p)
+    mode = BASE.index(mode_name)
+    q, v = cy.modal_state(0.0)
+    op = p.operating
+    inp = (op.angle_of_attack, op.speed, op.normal_load)
+    runs = []
+    for eps in (0.0, 1e-4):
+        vv = v.copy()
+        vv[mode] += eps * abs(cy.W[0]) / abs(BASE.phi[mode])
+        st = Stepper(BASE, p, 1e-5, scheme="exponential")
+        st.reset(st.q_ref + q, vv, *inp)
+        runs.append(st)
+
+    def envelope(n=400):
+        a = 0.0
+        for _ in range(n):
+            for st in runs:
+                st.advance(1, *inp)
+            a = max(a, float(np.linalg.norm(runs[1].V - runs[0].V)))
+        return a
+
+    for st in runs:
+        st.advance(2000, *inp)
+    a1 = envelope()
+    for st in runs:
+        st.advance(int(round(T / 1e-5)), *inp)
+    a2 = envelope()
+    h = cy.hill
+    j = [i for i in range(len(h.multipliers)) if i != h.trivial and BASE.names[h.mode_of[i]] == mode_name][0]
+    return a2 / a1, abs(h.multipliers[j]) ** (cy.frequency_hz * T)
+
+
+def test_neimark_sacker_of_the_0L3_cycle_confirmed_by_time_integration():
+    start = hb_cycle("0L3", BASE, ModelParameters().replace(angle_of_attack=0.0095))
+    br = continue_cycle(start, "angle_of_attack", 0.007, 0.0095, direction=-1, max_points=40)
+    ns = [b["value"] for b in br.bifurcations if b["kind"] == "neimark_sacker"]
+    assert len(ns) == 1 and 0.008 < ns[0] < 0.0092
+    below, hill_below = _perturbation_growth(ns[0] - 0.0008, "0L7")
+    above, hill_above = _perturbation_growth(ns[0] + 0.0008, "0L7")
+    assert below < 0.5 and above > 2.0                       # 0L7 decays below the NS point, grows above
+    assert abs(np.log(below) / np.log(hill_below) - 1) < 0.3
+    assert abs(np.log(above) / np.log(hill_above) - 1) < 0.3
+
+
+def test_branch_from_the_hopf_point_reaches_the_11_mrad_cycle():
+    from squeal_model.hb.continuation import cycle_from_hopf
+    c = cycle_from_hopf(BASE, ModelParameters(), "0L2", "angle_of_attack", 0.0055, 0.02)
+    assert abs(c.params.operating.angle_of_attack / c.hopf_value - 1) < 1e-4      # 1e-4 m/s cycle next to p_H
+    br = continue_cycle(c, "angle_of_attack", 0.0055, 0.0115, direction=1, max_points=60)
+    v, a = br.values, br.peak_to_peak
+    i = np.flatnonzero((v[:-1] <= 0.011) & (v[1:] > 0.011))[0]
+    s = (0.011 - v[i]) / (v[i + 1] - v[i])
+    ref = hb_cycle("0L2", BASE, ModelParameters(), stability=False).peak_to_peak_velocity
+    assert abs((a[i] + s * (a[i + 1] - a[i])) / ref - 1) < 1e-4
+
+
+def test_cli_bifurcation_writes_the_diagram_and_json(tmp_path):
+    out = subprocess.run([sys.executable, "-m", "squeal_model", "bifurcation", "0L2", "--parameter", "angle_of_attack",
+                          "--range", "0.009:0.012", "--points", "12", "--no-runs", "--json", "--out", str(tmp_path)],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    d = json.loads(out.stdout)
+    assert d["points"] and {"value", "peak_to_peak_velocity", "frequency_hz", "stable"} <= set(d["points"][0])
+    assert all(0.009 - 1e-3 <= p["value"] <= 0.012 + 1e-3 for p in d["points"])
+    assert (tmp_path / "bifurcation_angle_of_attack.png").stat().st_size > 1000
+    assert json.loads((tmp_path / "bifurcation_angle_of_attack.json").read_text())["parameter"] == "angle_of_attack"
+
+
+def test_result_objects_plot():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    c = hb_cycle("0L2", BASE, ModelParameters())
+    assert len(c.plot()) == 2
+    br = continue_cycle(c, "angle_of_attack", 0.0105, 0.0115, max_points=6)
+    assert br.plot(runs=[(0.011, 0.1172)]) is not None
+    plt.close("all")
