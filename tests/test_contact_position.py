@@ -29,7 +29,12 @@ def ramp(k: int) -> float:
     return float(min(-0.025 + 0.055 * (k * H) / 0.03, 0.03))
 
 
-def library_ramp(scheme="newmark", dt=1e-6, case="V_0.1"):
+def library_ramp(scheme=None, dt=None, case="V_0.1"):
+    """The library's run of the ramp; default: the wheel FMU's scheme and step (what an FMU or the
+    core's model runs at its defaults, bit for bit)."""
+    from squeal_model.variables import WHEEL
+    scheme = WHEEL.var("scheme").start if scheme is None else scheme
+    dt = WHEEL.var("time_step").start if dt is None else dt
     times = np.arange(N_COMM) * H
     res = simulate(case, table_base(), settings=IntegrationSettings(duration=N_COMM * H, dt=dt, output_interval=H,
                                                                     scheme=scheme),
@@ -86,7 +91,7 @@ def test_a_run_whose_schedule_starts_away_from_the_parameters_can_be_analysed():
 
 
 def test_the_power_balance_holds_across_the_moves():
-    res = library_ramp()
+    res = library_ramp("newmark", 1e-6)   # the scheme-consistent balance is Newmark's
     assert res.energy["residual_consistent"] < 1e-8, res.energy
     assert res.energy["residual"] < 1e-4, res.energy
 

@@ -5,27 +5,12 @@
 
 #include "sq_expm.h"
 #include "sq_law.h"
+#include "sq_step_impl.h"
 
+#include <stdlib.h>
 #include <string.h>
 
-/* Four lanes of doubles (GCC/clang vector extension): on AVX2 one register, on SSE2 two; the
- * arithmetic per lane is the same, so are the results. */
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wpsabi"   /* static inline helpers only: no ABI crosses */
-#endif
-typedef double v4d __attribute__((vector_size(32)));
-static inline v4d load4(const double *p) { v4d v; memcpy(&v, p, sizeof v); return v; }
-static inline void store4(double *p, v4d v) { memcpy(p, &v, sizeof v); }
-
-double sq_dot(int n, const double *a, const double *b)
-{
-    double l[4] = {0.0, 0.0, 0.0, 0.0};
-    int i = 0;
-    for (; i + 4 <= n; i += 4)
-        for (int j = 0; j < 4; ++j) l[j] += a[i + j] * b[i + j];
-    for (; i < n; ++i) l[i & 3] += a[i] * b[i];
-    return (l[0] + l[1]) + (l[2] + l[3]);
-}
+double sq_dot(int n, const double *a, const double *b) { return sq_dot4(n, a, b); }
 
 static int newmark_coefficients(int n, const double *m, const double *c, const double *k,
                                 const double *phi, double h, double *coef, double *Ga, double *Gb)
@@ -63,6 +48,8 @@ int sq_coefficients(int scheme, int n, const double *m, const double *c, const d
                     const double *phi, double h, double *coef, double *Ga, double *Gb)
 {
     if (n < 1 || !(h > 0.0) || !isfinite(h)) return -1;
+    if (scheme == SQ_SCHEME_HERMITE) return sq_hermite_coefficients(n, m, c, k, phi, h, coef, Ga, Gb);
+    for (size_t j = 12 * (size_t)n; j < SQ_COEF_ROWS * (size_t)n; ++j) coef[j] = 0.0;   /* the Hermite rows */
     if (scheme == SQ_SCHEME_NEWMARK) return newmark_coefficients(n, m, c, k, phi, h, coef, Ga, Gb);
     if (scheme == SQ_SCHEME_EXPONENTIAL) return sq_exponential_coefficients(n, m, c, k, phi, h, coef, Ga, Gb);
     return -1;
@@ -76,6 +63,8 @@ void sq_coefficients_at_phi(int scheme, int n, const double *unit, const double 
         for (int i = 0; i < n; ++i) coef[r * n + i] = unit[r * n + i] * phi[i];
     memcpy(coef + 10 * n, unit + 10 * n, sizeof(double) * (size_t)n);
     memcpy(coef + 11 * n, phi, sizeof(double) * (size_t)n);
+    for (int r = 12; r < SQ_COEF_ROWS; ++r)   /* the Hermite rows (0 for the other schemes) */
+        for (int i = 0; i < n; ++i) coef[r * n + i] = unit[r * n + i] * phi[i];
     if (scheme == SQ_SCHEME_NEWMARK) {
         *Ga = sq_dot(n, coef + 6 * n, phi);
         *Gb = *Ga;
@@ -101,6 +90,7 @@ void sq_loop_move_contact(sq_loop *L, double *coef, const double *unit, const do
     L->sc[SC_WPREV] = w;
     L->sc[SC_U] = sq_dot(n, phi, L->Q);
     L->sc[SC_F] = sq_force(w, s0, inv_v, load, f22, L->mu0, L->kappa, L->lam, &mu);
+    L->sc[SC_HIST] = 0.0;   /* the force moved: the Hermite scheme recomputes its rate (sq_hermite.c) */
 }
 
 double sq_force(double w, double s0, double inv_v, double load, double f22, double mu0,
@@ -114,8 +104,10 @@ double sq_force(double w, double s0, double inv_v, double load, double f22, doub
 
 /* The loop body, specialized at compile time for the two schemes (same_b: g0 = g1, newmark).
  * Exponential only (!same_b): Newton starts from the force extrapolation of sq_step.h (the
- * force history in Fp, Fpp), and u = Phi Q is accumulated in the mode loop (lane order of
- * sq_dot) instead of a separate sq_dot per recorded step. */
+ * force history in Fp, Fpp), u = Phi Q is accumulated in the mode loop (lane order of sq_dot)
+ * instead of a separate sq_dot per recorded step, and only when steps are recorded; the
+ * scheme-consistent sums Wc, Dc (Newmark's exact balance, not the exponential map's) are not
+ * accumulated (they stay 0). */
 static inline __attribute__((always_inline)) long long
 advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double load, double f22,
              double fref, const int same_b)
@@ -125,21 +117,21 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
     const double *p11 = coef, *p12 = coef + n, *p21 = coef + 2 * n, *p22 = coef + 3 * n;
     const double *g0q = coef + 4 * n, *g1q = coef + 5 * n, *g0v = coef + 6 * n, *g1v = coef + 7 * n;
     const double *a21 = coef + 8 * n, *a22 = coef + 9 * n, *cc = coef + 10 * n, *phi = coef + 11 * n;
-    double *Q = L->Q, *V = L->V, *sc = L->sc, *ring = L->ring, *rec = L->rec, *recm = L->recm;
-    const long long blk_len = L->blk_len, ring_len = L->ring_len;
+    double *Q = L->Q, *V = L->V, *sc = L->sc, *rec = L->rec, *recm = L->recm;
+    const long long blk_len = L->blk_len;
     const long long rec_every = L->rec_every, rec_cap = L->rec_cap;
     const double Ga = L->Ga, Gb = L->Gb, h = L->h, mu0 = L->mu0, kappa = L->kappa, lam = L->lam;
     double w = sc[SC_W], F = sc[SC_F], wprev = sc[SC_WPREV], cv2 = sc[SC_CV2];
     double Wt = sc[SC_WT], Dt = sc[SC_DT], Wc = sc[SC_WC], Dc = sc[SC_DC];
     long long step = (long long)sc[SC_STEP], recidx = (long long)sc[SC_RECIDX];
-    long long bcount = (long long)sc[SC_BCOUNT], rpos = (long long)sc[SC_RPOS];
-    long long rfilled = (long long)sc[SC_RFILLED];
-    double bsum = sc[SC_BSUM], bsq = sc[SC_BSQ], rsum = sc[SC_RSUM];
+    sq_ring_acc ra;
+    sq_ring_load(&ra, L);
     double newton = sc[SC_NEWTON], maxit = sc[SC_MAXIT];
     double Fp = sc[SC_FPREV], Fpp = sc[SC_FPREV2];
     const int contact = load > 0.0;
     const double kf = contact ? f22 / load : 0.0;
     const double half_h = 0.5 * h;
+    const int rec_u = !same_b && rec_every > 0 && rec != NULL;   /* u = Phi Q only when recorded */
     int status = SQ_OK;
     long long k;
 
@@ -180,12 +172,14 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
                                   : load4(p21 + i) * q + load4(p22 + i) * v + load4(g0v + i) * Fv + load4(g1v + i) * Fnv;
             store4(Q + i, qn);
             store4(V + i, vn);
-            if (!same_b) lu += load4(phi + i) * qn;
+            if (rec_u) lu += load4(phi + i) * qn;
             lh += load4(a21 + i) * qn + load4(a22 + i) * vn;
             const v4d c4 = load4(cc + i);
             lc += c4 * vn * vn;
-            const v4d vs = v + vn;
-            ld += c4 * vs * vs;
+            if (same_b) {
+                const v4d vs = v + vn;
+                ld += c4 * vs * vs;
+            }
         }
         for (; i < n; ++i) {   /* the same arithmetic in lane i & 3 */
             const double q = Q[i], v = V[i];
@@ -195,11 +189,13 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
                                      : p21[i] * q + p22[i] * v + g0v[i] * F + g1v[i] * Fn;
             Q[i] = qn;
             V[i] = vn;
-            if (!same_b) lu[i & 3] += phi[i] * qn;
+            if (rec_u) lu[i & 3] += phi[i] * qn;
             lh[i & 3] += a21[i] * qn + a22[i] * vn;
             lc[i & 3] += cc[i] * vn * vn;
-            const double vs = v + vn;
-            ld[i & 3] += cc[i] * vs * vs;
+            if (same_b) {
+                const double vs = v + vn;
+                ld[i & 3] += cc[i] * vs * vs;
+            }
         }
         const double Hn = (lh[0] + lh[1]) + (lh[2] + lh[3]);
         const double cv2n = (lc[0] + lc[1]) + (lc[2] + lc[3]);
@@ -213,27 +209,14 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
         }
         Wt += half_h * ((F - fref) * w + (Fn - fref) * wn);
         Dt += half_h * (cv2 + cv2n);
-        Wc += h * 0.25 * (F + Fn - 2.0 * fref) * (w + wn);
-        Dc += h * 0.25 * dsum;
+        if (same_b) {   /* newmark's consistent sums (not a balance of the exponential map) */
+            Wc += h * 0.25 * (F + Fn - 2.0 * fref) * (w + wn);
+            Dc += h * 0.25 * dsum;
+        }
         if (!same_b) { Fpp = Fp; Fp = F; }
         wprev = w; w = wn; F = Fn; cv2 = cv2n; H = Hn;
         ++step;
-        if (blk_len > 0) {
-            bsum += w; bsq += w * w;
-            if (++bcount == blk_len) {
-                double ms = bsq / (double)blk_len;
-                rsum += ms - (rfilled >= ring_len ? ring[ring_len + rpos] : 0.0);
-                ring[rpos] = bsum / (double)blk_len;
-                ring[ring_len + rpos] = ms;
-                rpos = (rpos + 1) % ring_len;
-                ++rfilled;
-                if (rpos == 0) {   /* re-sum exactly once per wrap: no drift of the running sum */
-                    rsum = 0.0;
-                    for (long long j = 0; j < ring_len; ++j) rsum += ring[ring_len + j];
-                }
-                bcount = 0; bsum = 0.0; bsq = 0.0;
-            }
-        }
+        if (blk_len > 0) sq_ring_push(&ra, w);
         if (rec_every > 0 && step % rec_every == 0 && recidx < rec_cap) {
             rec[recidx] = same_b ? sq_dot(n, phi, Q) : (lu[0] + lu[1]) + (lu[2] + lu[3]);
             rec[rec_cap + recidx] = w;
@@ -243,41 +226,75 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
         }
     }
     sc[SC_U] = sq_dot(n, phi, Q);
-    sc[SC_RSUM] = rsum;
     sc[SC_W] = w; sc[SC_F] = F; sc[SC_WPREV] = wprev; sc[SC_CV2] = cv2;
     sc[SC_WT] = Wt; sc[SC_DT] = Dt; sc[SC_WC] = Wc; sc[SC_DC] = Dc;
     sc[SC_STEP] = (double)step; sc[SC_RECIDX] = (double)recidx;
-    sc[SC_BCOUNT] = (double)bcount; sc[SC_BSUM] = bsum; sc[SC_BSQ] = bsq;
-    sc[SC_RPOS] = (double)rpos; sc[SC_RFILLED] = (double)rfilled;
+    sq_ring_store(&ra, sc);
     if (!same_b) { sc[SC_FPREV] = Fp; sc[SC_FPREV2] = Fpp; }
     sc[SC_STATUS] = (double)status; sc[SC_NEWTON] = newton; sc[SC_MAXIT] = maxit;
     if (status != SQ_OK) sc[SC_FAILSTEP] = (double)step;
     return k;
 }
 
-/* x86-64 ELF with gcc: an AVX2 clone of each loop is picked at load time where the CPU has
- * it. The fixed-lane sums keep the results bit-identical to the baseline clone. */
-#if defined(__GNUC__) && defined(__x86_64__) && defined(__ELF__) && !defined(__clang__)
-#define SQ_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define SQ_CLONES
-#endif
+/* The SIMD code paths. The loop body is compiled twice: a portable clone (the vector extension
+ * lowered to the target's baseline: SSE2 on x86-64, NEON on aarch64, scalar elsewhere) and, on
+ * x86-64 with GCC (Linux and mingw-w64), an AVX2 clone (target("avx2") only: no FMA
+ * instructions, and -ffp-contract=off keeps the compiler from contracting a*b+c). Each lane does
+ * the same operations in the same order in both clones and the sums are reduced in the fixed
+ * order (l0 + l1) + (l2 + l3), so the two paths give bit-identical results. The path is chosen
+ * at set-up (sq_simd_choice): the AVX2 clone where the CPU has AVX2 (__builtin_cpu_supports),
+ * unless the environment variable SQUEAL_SIMD=portable forces the portable one. */
 
-SQ_CLONES static long long advance_newmark(const sq_loop *L, long long nsteps, double s0, double inv_v,
-                                           double load, double f22, double fref)
+int sq_simd_choice(void)
+{
+    const char *env = getenv("SQUEAL_SIMD");
+    if (env && strcmp(env, "portable") == 0) return SQ_SIMD_PORTABLE;
+#if SQ_HAVE_AVX2_PATH
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("avx2")) return SQ_SIMD_AVX2;
+#endif
+    return SQ_SIMD_PORTABLE;
+}
+
+const char *sq_simd_name(int simd) { return simd == SQ_SIMD_AVX2 ? "avx2" : "portable"; }
+
+static long long advance_newmark(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
+                                 double f22, double fref)
 {
     return advance_body(L, nsteps, s0, inv_v, load, f22, fref, 1);
 }
 
-SQ_CLONES static long long advance_exponential(const sq_loop *L, long long nsteps, double s0, double inv_v,
-                                               double load, double f22, double fref)
+static long long advance_exponential(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
+                                     double f22, double fref)
 {
     return advance_body(L, nsteps, s0, inv_v, load, f22, fref, 0);
 }
 
+#if SQ_HAVE_AVX2_PATH
+SQ_AVX2 static long long advance_newmark_avx2(const sq_loop *L, long long nsteps, double s0, double inv_v,
+                                              double load, double f22, double fref)
+{
+    return advance_body(L, nsteps, s0, inv_v, load, f22, fref, 1);
+}
+
+SQ_AVX2 static long long advance_exponential_avx2(const sq_loop *L, long long nsteps, double s0, double inv_v,
+                                                  double load, double f22, double fref)
+{
+    return advance_body(L, nsteps, s0, inv_v, load, f22, fref, 0);
+}
+#endif
+
 long long sq_advance(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
                      double f22, double fref)
 {
+#if SQ_HAVE_AVX2_PATH
+    if (L->simd == SQ_SIMD_AVX2) {
+        if (L->scheme == SQ_SCHEME_NEWMARK) return advance_newmark_avx2(L, nsteps, s0, inv_v, load, f22, fref);
+        if (L->scheme == SQ_SCHEME_HERMITE) return sq_advance_hermite_avx2(L, nsteps, s0, inv_v, load, f22, fref);
+        return advance_exponential_avx2(L, nsteps, s0, inv_v, load, f22, fref);
+    }
+#endif
     if (L->scheme == SQ_SCHEME_NEWMARK) return advance_newmark(L, nsteps, s0, inv_v, load, f22, fref);
+    if (L->scheme == SQ_SCHEME_HERMITE) return sq_advance_hermite(L, nsteps, s0, inv_v, load, f22, fref);
     return advance_exponential(L, nsteps, s0, inv_v, load, f22, fref);
 }

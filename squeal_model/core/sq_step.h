@@ -19,8 +19,17 @@
  * force extrapolation needs ~1.4. The guess only changes where Newton starts (the root is
  * the same to the solve's tolerance); the newmark branch is untouched (bit-identical).
  *
- * coef is a (12, n) row-major block: P11, P12, P21, P22, g0_q Phi, g1_q Phi, g0_v Phi,
- * g1_v Phi, Phi P21, Phi P22, c, Phi.
+ * coef is a (SQ_COEF_ROWS = 21, n) row-major block: P11, P12, P21, P22, g0_q Phi, g1_q Phi,
+ * g0_v Phi, g1_v Phi, Phi P21, Phi P22, c, Phi; rows 12-20 are the Hermite-hold scheme's
+ * (sq_hermite.c; zero for the other two).
+ *
+ * hermite (cubic Hermite hold of F over the step, sq_hermite.c): P = exp(A h) and four force
+ * weights, on F_n, F_{n+1} (rows 4-7) and on the force rates dF/dt at both ends (rows 12-15);
+ * the rate at the end is dF/dw times the contact acceleration, so the step is still one scalar
+ * equation in the new contact velocity (sq_law.h, sq_solve_hermite). sc[SC_FD] holds dF/dt at
+ * the current step, valid when sc[SC_HIST] != 0 (else recomputed from the state: after a reset,
+ * and after the contact inputs changed, where the force jumps); sc[SC_FPREV] the previous step's
+ * rate (valid when sc[SC_HIST] = 2), for Newton's starting guess only.
  *
  * Power balance, relative to the reference state (Q_ref, F_ref):
  *     E = 1/2 v'Mv + 1/2 (Q-Q_ref)'K(Q-Q_ref),  dE/dt = (F - F_ref) w - v'Cv,
@@ -30,19 +39,21 @@
  *
  * Sums over the modes run in four fixed lanes, (l0 + l1) + (l2 + l3), whatever the vector
  * width the compiler picks: the results are bit-identical on every x86-64 CPU and compiler
- * that does not contract a*b+c into an FMA (-ffp-contract=off).
+ * that does not contract a*b+c into an FMA (-ffp-contract=off), and between the portable and
+ * the AVX2 code path of the loop (sq_simd_choice; SQUEAL_SIMD=portable forces the portable one).
  */
 #ifndef SQ_STEP_H
 #define SQ_STEP_H
 
-#define SQ_COEF_ROWS 12
+#define SQ_COEF_ROWS 21
 
 enum { SC_W, SC_F, SC_WPREV, SC_CV2, SC_WT, SC_DT, SC_WC, SC_DC, SC_STEP, SC_RECIDX,
        SC_BCOUNT, SC_BSUM, SC_BSQ, SC_RPOS, SC_RFILLED, SC_STATUS, SC_NEWTON, SC_MAXIT,
-       SC_FAILSTEP, SC_U, SC_RSUM, SC_FPREV, SC_FPREV2, SC_LEN };
+       SC_FAILSTEP, SC_U, SC_RSUM, SC_FPREV, SC_FPREV2, SC_FD, SC_HIST, SC_LEN };
 
 enum { SQ_OK = 0, SQ_NONFINITE = 1, SQ_NOCONVERGE = 2 };
-enum { SQ_SCHEME_NEWMARK = 0, SQ_SCHEME_EXPONENTIAL = 1 };
+enum { SQ_SCHEME_NEWMARK = 0, SQ_SCHEME_EXPONENTIAL = 1, SQ_SCHEME_HERMITE = 2 };
+enum { SQ_SIMD_PORTABLE = 0, SQ_SIMD_AVX2 = 1 };
 
 /* sc[SC_FPREV], sc[SC_FPREV2] (the two previous contact forces) are kept by the exponential
  * branch only (0 for newmark). With the exponential scheme the recorded u = Phi Q is summed
@@ -62,23 +73,35 @@ typedef struct {
     double *rec, *recm;
     long long blk_len, ring_len;
     double *ring;
+    int simd;   /* SQ_SIMD_*: the code path of the mode loop (sq_simd_choice() at set-up; 0 portable) */
 } sq_loop;
 
 /* Coefficients of either scheme into coef (12 x n); Ga, Gb. Returns 0, or -1 for bad input. */
 int sq_coefficients(int scheme, int n, const double *m, const double *c, const double *k,
                     const double *phi, double h, double *coef, double *Ga, double *Gb);
 
+/* Coefficients of the Hermite-hold scheme (sq_hermite.c; called by sq_coefficients). */
+int sq_hermite_coefficients(int n, const double *m, const double *c, const double *k, const double *phi, double h,
+                            double *coef, double *Ga, double *Gb);
+
+/* h phi_j(A h) b, j = 1..4 (out[j-1][0..1]: q and v components) and E = exp(A h) (row-major) of one
+ * mode (m, c, k) at step h, by Taylor series of the balanced, scaled matrix and doubling
+ * (sq_hermite.c). Returns 0, or -1 for bad input. */
+int sq_phi_functions(double m, double c, double k, double h, double E[4], double out[4][2]);
+
 /* The same block at another phi, from unit = sq_coefficients(scheme, ..., phi = 1, ...): rows
- * 0-3 and 10 copied, rows 4-9 the unit rows times phi_i, row 11 phi, and the scheme's Ga, Gb
- * (newmark: four-lane sq_dot; exponential: the sequential sums of sq_expm.c), so the result is
- * bit-identical to sq_coefficients at phi (tested) without a matrix exponential per mode. */
+ * 0-3 and 10 copied, rows 4-9 (and the Hermite rows 12-20) the unit rows times phi_i, row 11 phi,
+ * and the scheme's Ga, Gb (newmark: four-lane sq_dot; exponential and hermite: the sequential
+ * sums of their coefficient functions), so the result is bit-identical to sq_coefficients at phi
+ * (tested) without a matrix exponential per mode. */
 void sq_coefficients_at_phi(int scheme, int n, const double *unit, const double *phi, double *coef, double *Ga,
                             double *Gb);
 
 /* The contact point moved to where the mode shapes are phi: L's coefficients (coef, the
  * mutable block L->coef points to) at phi from unit, Ga and Gb, and the scalars that depend
  * on phi: w = Phi V (w_prev = w: Newton's first guess after the move is the new w), u = Phi Q
- * and the force at w under the held contact inputs. The modal state Q, V is unchanged. */
+ * and the force at w under the held contact inputs; the Hermite scheme's force rate is
+ * recomputed (sc[SC_HIST] = 0). The modal state Q, V is unchanged. */
 void sq_loop_move_contact(sq_loop *L, double *coef, const double *unit, const double *phi, double s0, double inv_v,
                           double load, double f22);
 
@@ -90,6 +113,12 @@ long long sq_advance(const sq_loop *L, long long nsteps, double s0, double inv_v
 /* Friction force F [N] at contact velocity w and the contact inputs; writes mu. */
 double sq_force(double w, double s0, double inv_v, double load, double f22, double mu0,
                 double kappa, double lam, double *mu);
+
+/* The SIMD path for this process: SQ_SIMD_AVX2 where the CPU has AVX2 and the core was built for
+ * x86-64 by GCC, SQ_SIMD_PORTABLE otherwise or when the environment variable SQUEAL_SIMD is
+ * "portable". Both paths give bit-identical results (sq_step.c). */
+int sq_simd_choice(void);
+const char *sq_simd_name(int simd);
 
 /* Sum over the modes of a[i] * b[i] in the loop's four lanes. */
 double sq_dot(int n, const double *a, const double *b);

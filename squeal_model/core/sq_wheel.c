@@ -331,7 +331,8 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->power = w->wz + 2 * (w->ring_len / 2 + 1);
     w->wa = w->wz + (w->ring_len / 2 + 1);
     memset(w->ring, 0, sizeof(double) * 2 * (size_t)w->ring_len);
-    int scheme = strcmp(v->scheme, "exponential") == 0 ? SQ_SCHEME_EXPONENTIAL : SQ_SCHEME_NEWMARK;
+    int scheme = strcmp(v->scheme, "exponential") == 0 ? SQ_SCHEME_EXPONENTIAL
+               : strcmp(v->scheme, "hermite") == 0 ? SQ_SCHEME_HERMITE : SQ_SCHEME_NEWMARK;
     if (sq_coefficients(scheme, n, w->base.m, w->base.c, w->base.k, w->base.phi, w->dt, w->coef, &w->L.Ga, &w->L.Gb)) {
         free(sel);
         drop_run(w);
@@ -384,6 +385,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->L.Q = w->Q; w->L.V = w->V; w->L.sc = w->sc;
     w->L.rec_every = 0; w->L.rec_cap = 0; w->L.rec = NULL; w->L.recm = NULL;
     w->L.blk_len = w->block_len; w->L.ring_len = w->ring_len; w->L.ring = w->ring;
+    w->L.simd = sq_simd_choice();   /* SIMD path, read at set-up (SQUEAL_SIMD=portable: portable) */
     sq_wheel_radiation_weights_(w);
     sq_hann((int)w->ring_len, w->hann);
     w->last_in[0] = alpha; w->last_in[1] = speed; w->last_in[2] = load;
