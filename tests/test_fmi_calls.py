@@ -274,6 +274,7 @@ def test_fmi3_a_step_past_the_stop_time_is_refused(fmus):
 def test_a_step_of_more_than_1e9_internal_steps_is_refused_instead_of_running_for_ever(fmus, capsys, h):
     from fmpy.fmi1 import FMICallException
     s, vr = _fmi2(fmus)
+    s.setReal([vr["time_step"]], [1e-6])   # set, not the default (another branch may change it)
     s.setupExperiment(startTime=0.0)   # no stop time: only the internal-step limit stands in the way
     s.enterInitializationMode()
     s.exitInitializationMode()

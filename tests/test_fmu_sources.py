@@ -129,7 +129,7 @@ def _host3(cc, tmp_path, name):
     return exe
 
 
-SCHEMES = [("newmark", "1e-06"), ("exponential", "1e-05")]
+SCHEMES = [("newmark", "1e-06"), ("exponential", "1e-05"), ("hermite", "2.5e-05")]
 
 
 def test_the_aarch64_binary_under_qemu_gives_the_x86_64_numbers_bit_for_bit(fmus, tmp_path):
