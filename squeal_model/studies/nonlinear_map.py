@@ -36,6 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..parameters import IntegrationSettings, ModelParameters, ValidationError, check_range
+from .output import emit
 from ..physics.initial_conditions import case
 
 __all__ = ["NonlinearMap", "nonlinear_map", "DEFAULT_INITIAL_CONDITIONS", "REGIMES", "add_options", "cmd_nonlinear_map"]
@@ -261,7 +262,6 @@ def _number(problems, option, text, lo, hi, integer=False, lo_open=False, unit="
 
 def cmd_nonlinear_map(args, parse_axis) -> None:
     """``map --nonlinear``: ``parse_axis(option, text)`` is the map command's MIN:MAX:N parser."""
-    import json
     from .sweep import DEFAULT_DT
     p = []
     for nm in ("mu0", "lam", "kappa", "normal_load"):
@@ -290,19 +290,4 @@ def cmd_nonlinear_map(args, parse_axis) -> None:
         base_csv = ModalBase.from_csv(args.base).to_csv_text()
     res = nonlinear_map(alpha, speed, args.initial_conditions or DEFAULT_INITIAL_CONDITIONS, params, settings,
                         base_csv, workers=jobs, scheduler=args.scheduler)
-    if args.out:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        res.plot()
-        plt.tight_layout()
-        plt.savefig(args.out, dpi=110)
-        plt.close("all")
-    if args.json:
-        d = res.to_dict()
-        d["out"] = args.out
-        print(json.dumps(d))
-    else:
-        print(res.summary())
-        if args.out:
-            print(f"wrote {args.out}")
+    emit(res, args.out, args.json, dpi=110, tight=True)

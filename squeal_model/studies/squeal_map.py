@@ -38,6 +38,7 @@ from ..physics.linearization import coupling as _coupling
 from ..physics.linearization import energy_rank_one, pair_modes, state_matrix
 from ..physics.modal import ModalBase
 from ..parameters import ModelParameters, ValidationError
+from .output import emit
 
 __all__ = ["SquealMap", "squeal_map", "coupling", "AXES", "add_cli"]
 
@@ -268,7 +269,6 @@ def _range_or_value(name: str, text: str):
 
 
 def cmd_map(args):
-    import json
     if getattr(args, "nonlinear", False):
         from .nonlinear_map import cmd_nonlinear_map
         return cmd_nonlinear_map(args, _range_or_value)
@@ -292,21 +292,7 @@ def cmd_map(args):
     params = ModelParameters().replace(**fixed) if fixed else ModelParameters()
     (xn, xv), (yn, yv) = ranges.items()
     res = squeal_map(base, params, xv, yv, xn, yn)
-    if args.out:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        res.plot()
-        plt.savefig(args.out, dpi=120)
-        plt.close("all")
-    if args.json:
-        d = res.to_dict()
-        d["out"] = args.out
-        print(json.dumps(d))
-    else:
-        print(res.summary())
-        if args.out:
-            print(f"wrote {args.out}")
+    emit(res, args.out, args.json, dpi=120)
 
 
 def add_cli(sub) -> None:

@@ -12,22 +12,16 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
-from ..parameters import ValidationError, check_range
+from ..parameters import _Validated, check_range
 
 __all__ = ["WheelMaterial", "FESettings", "DampingModel", "BORE_CONDITIONS", "STEEL"]
 
 BORE_CONDITIONS = ("clamped", "free")
 
 
-class _Frozen:
+class _Frozen(_Validated):
     def replace(self, **changes):
         return dataclasses.replace(self, **changes)
-
-    def validate(self):
-        p = self.problems()
-        if p:
-            raise ValidationError(p, type(self).__name__)
-        return self
 
 
 @dataclass(frozen=True)
