@@ -49,9 +49,9 @@ extensions = [
     Extension(
         "squeal_model._kernel",
         sources,
-        include_dirs=[str(CORE), str(GEN)],
+        include_dirs=[str(d) for d in c_sources.include_dirs(CORE)] + [str(GEN)],
         extra_compile_args=CFLAGS,
-        depends=[os.path.relpath(p, HERE) for p in CORE.glob("*.h")] + [os.path.relpath(CORE / c_sources.MANIFEST, HERE)],
+        depends=[os.path.relpath(p, HERE) for p in CORE.rglob("*.h")] + [os.path.relpath(CORE / c_sources.MANIFEST, HERE)],
     )
 ]
 

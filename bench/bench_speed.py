@@ -86,7 +86,7 @@ def bench_core(repeats, baseline):
     from squeal_model.variables import WHEEL
     scheme, dt = WHEEL.var("scheme").start, WHEEL.var("time_step").start
     tmp = tempfile.mkdtemp(prefix="bench_speed_")
-    core = os.path.join(ROOT, "squeal_model", "core")
+    core = os.path.join(ROOT, "squeal_model", "core", "common")
     new = os.path.join(tmp, "driver_new")
     _build_driver(core, new, True)
     old = None
@@ -218,7 +218,7 @@ def bench_monitor(fmu, repeats, h=1e-3):
                 host[label].append(float(o.split("best run")[1].split()[0]))
         out.update({f"C host, {k}": min(v) for k, v in host.items()})
         drv = os.path.join(d, "driver")
-        _build_driver(os.path.join(ROOT, "squeal_model", "core"), drv, True)
+        _build_driver(os.path.join(ROOT, "squeal_model", "core", "common"), drv, True)
         dump = os.path.join(d, "dump.bin")
         _dump(dump, scheme, dt)
         loop = {"step loop with the ring": [], "step loop without the ring": []}

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-__all__ = ["MANIFEST", "read_manifest", "model_sources", "unlisted"]
+__all__ = ["MANIFEST", "read_manifest", "model_sources", "unlisted", "include_dirs"]
 
 MANIFEST = "sources.txt"
 
@@ -36,19 +36,26 @@ def read_manifest(core_dir) -> dict:
         for item in items.split():
             if item in lists:
                 files += [f for f in lists[item] if f not in files]
-            elif item.endswith(".c") and (core_dir / item).is_file():
+            elif item.endswith(".c") and (core_dir / item).is_file() and ".." not in Path(item).parts:
                 if item not in files:
                     files.append(item)
             else:
-                raise ValueError(f"{path}:{k}: {item!r} is neither a .c file of {core_dir} nor an earlier list")
+                raise ValueError(f"{path}:{k}: {item!r} is neither a .c file under {core_dir} nor an earlier list")
         lists[name] = files
     return lists
 
 
 def unlisted(core_dir) -> list:
-    """The ``.c`` files of ``core_dir`` that are in no list."""
+    """The ``.c`` files under ``core_dir`` (paths from it) that are in no list."""
     listed = {f for files in read_manifest(core_dir).values() for f in files}
-    return sorted(p.name for p in Path(core_dir).glob("*.c") if p.name not in listed)
+    core_dir = Path(core_dir)
+    return sorted(r for r in (p.relative_to(core_dir).as_posix() for p in core_dir.rglob("*.c")) if r not in listed)
+
+
+def include_dirs(core_dir) -> list:
+    """The folders under ``core_dir`` that hold headers (every build passes each with -I)."""
+    core_dir = Path(core_dir)
+    return sorted({p.parent for p in core_dir.rglob("*.h")})
 
 
 def model_sources(core_dir, name: str) -> list:

@@ -211,7 +211,8 @@ def libbogie(tmp_path_factory):
     (tmp / "sq_curving_vars.h").write_text(c_header(CURVING))   # the defaults come from the table
     out = tmp / "libsq_bogie.so"
     cmd = [gcc, "-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-Werror", "-shared", "-fPIC", f"-I{tmp}",
-           f"-I{CORE}", os.path.join(CORE, "sq_bogie.c"), "-o", str(out), "-lm"]
+           f"-I{os.path.join(CORE, 'bogie')}", f"-I{os.path.join(CORE, 'common')}", os.path.join(CORE, "bogie", "sq_bogie.c"),
+           "-o", str(out), "-lm"]
     subprocess.run(cmd, check=True, capture_output=True, text=True)
     lib = ctypes.CDLL(str(out))
     lib.sq_bogie_eval.argtypes = [ctypes.POINTER(CParams), ctypes.c_double, ctypes.c_double,

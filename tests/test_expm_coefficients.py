@@ -41,8 +41,8 @@ import scipy.linalg
 from naive_expm import augmented_matrix, exponential_coefficients_reference, newmark_step_matrices
 
 CORE = Path(__file__).resolve().parents[1] / "squeal_model" / "core"
-SOURCES = [CORE / "sq_expm.c"]
-HEADER = CORE / "sq_expm.h"
+SOURCES = [CORE / "common" / "sq_expm.c"]
+HEADER = CORE / "common" / "sq_expm.h"
 WARN = ["-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic"]
 _P = ctypes.POINTER(ctypes.c_double)
 

@@ -121,3 +121,18 @@ def test_every_subpackage_is_installed():
     listed = set(tomllib.loads((root / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
     found = {_module_name(p) for p in PKG.rglob("__init__.py") if "__pycache__" not in p.parts}
     assert found <= listed, sorted(found - listed)
+
+
+def test_the_core_folders_include_only_downwards():
+    """common/ includes nothing of wheel/ or bogie/; wheel/ and bogie/ nothing of each other."""
+    import re
+    core = PKG / "core"
+    where = {p.name: p.parent.name for p in core.rglob("*.h")}
+    allowed = {"common": {"common"}, "wheel": {"common", "wheel"}, "bogie": {"common", "bogie"}}
+    seen = 0
+    for src in core.rglob("*.[ch]"):
+        for inc in re.findall(r'#include "([^"]+)"', src.read_text()):
+            if inc in where:
+                seen += 1
+                assert where[inc] in allowed[src.parent.name], (src.name, inc)
+    assert seen > 20

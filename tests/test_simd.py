@@ -144,9 +144,9 @@ def _driver(tmp_path, cc, name):
     src = tmp_path / "drv.c"
     src.write_text(DRIVER)
     exe = tmp_path / name
-    srcs = [str(CORE / f) for f in ("sq_step.c", "sq_expm.c", "sq_hermite.c")]
+    srcs = [str(CORE / "common" / f) for f in ("sq_step.c", "sq_expm.c", "sq_hermite.c")]
     subprocess.run([cc, "-std=gnu11", "-O3", "-fno-math-errno", "-ffp-contract=off", "-Wall", "-Wno-psabi",
-                    f"-I{CORE}", "-o", str(exe), str(src), *srcs, "-lm", *(["-static"] if "aarch64" in cc else [])],
+                    f"-I{CORE / 'common'}", "-o", str(exe), str(src), *srcs, "-lm", *(["-static"] if "aarch64" in cc else [])],
                    check=True, capture_output=True, text=True)
     return exe
 

@@ -118,8 +118,8 @@ def sources(model: Model, base=None) -> dict:
     except ValueError as exc:
         raise ValidationError([str(exc)], "FMU build") from None
     core = core_dir()
-    files = {p.name: p.read_text() for p in sorted(core.glob("*.h"))}
-    files.update({name: (core / name).read_text() for name in listed})
+    files = {p.name: p.read_text() for p in sorted(core.rglob("*.h"))}   # flat: the file names are unique
+    files.update({Path(name).name: (core / name).read_text() for name in listed})
     native = native_dir()
     keep = {f for files in WRAPPERS.values() for f in files} | {GLUE[model.identifier]}
     files.update({p.name: p.read_text() for p in sorted(native.iterdir())
@@ -144,7 +144,7 @@ def token(files: dict) -> str:
 def compile_units(model: Model, wrapper: str) -> list:
     """The .c files of one binary of ``model``: its core list, its glue, its data (wheel), and
     the wrapper (fmi2, fmi3 or capi)."""
-    units = model_sources(core_dir(), LISTS[model.identifier]) + [GLUE[model.identifier]]
+    units = [Path(n).name for n in model_sources(core_dir(), LISTS[model.identifier])] + [GLUE[model.identifier]]
     if model is WHEEL:
         units.append(DATA_C)
     return units + WRAPPERS[wrapper]
