@@ -159,7 +159,10 @@ def test_every_parameter_of_the_archive_is_applied_in_each_master(r150, curve_fm
     # step may change: the archive states them, and the masters' read-back below shows them applied)
     assert values["inner_wheel"]["initial_condition"] == "quasi_static" != defaults["initial_condition"]
     assert float(values["inner_wheel"]["angle_of_attack"]) == 0.0 != defaults["angle_of_attack"]
-    assert values["inner_wheel"]["scheme"] == "exponential" and float(values["inner_wheel"]["time_step"]) == 1e-5
+    from squeal_model.studies.curve import CURVE_SCHEME
+    from squeal_model.studies.sweep import DEFAULT_DT
+    assert values["inner_wheel"]["scheme"] == CURVE_SCHEME and float(values["inner_wheel"]["time_step"]) == \
+        DEFAULT_DT[CURVE_SCHEME]
     bogie_defaults = {v.name: v.start for v in CURVING.variables}
     assert float(values["bogie"]["tangent_length"]) == 20.0 != bogie_defaults["tangent_length"]
     # the trajectories: the bogie's outputs are the curving model of the archive's route (its own
@@ -262,14 +265,17 @@ def _cli(*args, cwd):
                           cwd=cwd, timeout=600)
 
 
-@pytest.mark.parametrize("scheme, dt", [(None, 1e-5), ("exponential", 1e-5), ("newmark", 1e-6)])
+@pytest.mark.parametrize("scheme, dt", [(None, None), ("exponential", 1e-5), ("newmark", 1e-6), ("hermite", 2.5e-5)])
 def test_curve_defaults_to_the_schemes_own_step(scheme, dt, tmp_path):
     out = tmp_path / "out"
     args = ["--tangent", "1", "--transition", "1", "--length", "3", "--out", str(out), "--json"]
     proc = _cli(*args, *(["--scheme", scheme] if scheme else []), cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-2000:]
     s = json.loads(proc.stdout)
-    assert s["scheme"] == (scheme or "exponential") and s["time_step_s"] == dt and s["communication_step_s"] == 1e-3
+    if scheme is None:  # the curve's default is the wheel FMUs' own (the variable table's start values)
+        from squeal_model.variables import WHEEL
+        scheme, dt = WHEEL.var("scheme").start, WHEEL.var("time_step").start
+    assert s["scheme"] == scheme and s["time_step_s"] == dt and s["communication_step_s"] == 1e-3
     archive = out / "curve_R150.ssp"
     assert s["ssp"] == str(archive) and sorted(os.listdir(out)) == ["curve_R150.png", "curve_R150.ssp", "summary.json"]
     values = _wheel_values(_ssd(archive))

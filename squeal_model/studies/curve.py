@@ -11,8 +11,8 @@ The system is written as one ``.ssp`` archive (ssp.py: SystemStructure.ssd with 
 ``resources/``, the stop time in the DefaultExperiment, the communication step in the OSP
 annotation, every component's values in a parameter set named ``initialValues``). The wheels'
 parameter set names the scheme and the internal step explicitly (``scheme``, ``time_step``: by
-default the exponential scheme at its default step, ``DEFAULT_DT``), so the curve does not depend
-on the FMU's own defaults. The archive runs in libcosim, ecos or fmpy, each reading it itself
+default the FMUs' co-simulation scheme of the variable table at its step, ``DEFAULT_DT``), so an
+archive does not depend on the defaults of the FMU that runs it. The archive runs in libcosim, ecos or fmpy, each reading it itself
 (ssp_run.py), with equal results. ``python -m squeal_model curve`` runs it for one or several radii
 and writes the archive, a plot over track position and a summary.
 """
@@ -26,6 +26,7 @@ import numpy as np
 
 from ..physics.curving import BogieParameters, Route, bogie_route_parameters
 from ..parameters import ValidationError, check_range
+from ..variables import WHEEL
 from .ssp import PARAMETER_SET, Component, Connector, Experiment, SystemStructure, write_ssp
 
 __all__ = ["CurveRun", "curve_system", "write_curve_ssp", "run_curve", "WHEELS", "FLATNESS_MRAD", "CURVE_SCHEME",
@@ -37,7 +38,9 @@ RECORD_BOGIE = ("position", "angle_of_attack", "rolling_speed", "normal_load_inn
 RECORD_WHEEL = ("contact_velocity_rms", "squeal_frequency", "sound_power_level_a", "contact_velocity")
 RECORD_BOOL = ("squeal_active",)
 FLATNESS_MRAD = 5.70  # friction peak of the default law: no mode is unstable below it
-CURVE_SCHEME = "exponential"  # the curve's default: docs/exponential.md, exponential at 1e-5 s beats Newmark at 1e-6 s
+# the curve's default: the wheel FMUs' co-simulation default (the variable table's scheme, at its
+# own default step, DEFAULT_DT): docs/exponential.md, more accurate than Newmark at 1e-6 s
+CURVE_SCHEME = WHEEL.var("scheme").start
 BOGIE_OUTPUTS = ("angle_of_attack", "rolling_speed", "normal_load_inner", "normal_load_outer")
 WHEEL_INPUTS = ("angle_of_attack", "rolling_speed", "normal_load")
 

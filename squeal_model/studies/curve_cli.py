@@ -18,7 +18,7 @@ from pathlib import Path
 from .curve import CURVE_SCHEME, _fmus, default_time_step, run_curve, step_problems
 from ..physics.curving import Route
 from .ssp_run import require_master
-from ..parameters import ValidationError, check_range
+from ..parameters import SCHEMES, ValidationError, check_range
 
 __all__ = ["add_cli"]
 
@@ -36,7 +36,7 @@ def add_cli(sub):
     sp.add_argument("--master", choices=("libcosim", "ecos", "fmpy"), default="libcosim",
                     help="co-simulation master that runs the .ssp archive (libcosim)")
     sp.add_argument("--step", type=float, default=1e-3, metavar="S", help="communication step [s] (1e-3)")
-    sp.add_argument("--scheme", choices=("newmark", "exponential"), default=CURVE_SCHEME,
+    sp.add_argument("--scheme", choices=SCHEMES, default=CURVE_SCHEME,
                     help=f"the wheels' integration scheme ({CURVE_SCHEME})")
     sp.add_argument("--time-step", dest="time_step", type=float, default=None, metavar="S",
                     help="the wheels' internal time step [s] (default the scheme's: "
