@@ -108,6 +108,7 @@ cdef extern from "sq_base.h":
     int sq_base_from_arrays(sq_base *b, int n, const int *number, const char *const *names, const double *f,
                             const double *zeta, const double *m, const double *phi, char *err, size_t errlen)
     void sq_base_free(sq_base *b)
+    double sq_static_point(int n, const double *phi, const double *k, double f_st, double *q_st)
     int sq_initial_state(const sq_base *b, int kind, double epsilon, double ud0, const double *q_st,
                          const int *sel, int nsel, double *q0, double *v0, char *err, size_t errlen)
 
@@ -221,6 +222,15 @@ def friction_many(const double[::1] s, double kf, double mu0, double kappa, doub
     with nogil:
         for i in range(n):
             mu[i] = sq_friction(s[i], kf, mu0, kappa, lam, &dmu[i])
+
+
+def static_point(const double[::1] phi, const double[::1] k, double f_st):
+    """(Q_st, U_st) of the friction force f_st [N] (sq_static_point, the wheel model's)."""
+    import numpy as np
+    q = np.empty(phi.shape[0])
+    cdef double[::1] qv = q
+    cdef double u = sq_static_point(phi.shape[0], &phi[0], &k[0], f_st, &qv[0])
+    return q, u
 
 
 def energy(const double[::1] m, const double[::1] k, const double[::1] Q, const double[::1] V,

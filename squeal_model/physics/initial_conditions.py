@@ -101,8 +101,9 @@ def static_equilibrium(base: ModalBase, params: ModelParameters):
     fr = params.friction
     mu_st, _ = _kernel.friction(op.angle_of_attack, f22 / op.normal_load, fr.mu0, fr.kappa, fr.lam)
     f_st = -op.normal_load * mu_st
-    q_st = base.phi * f_st / base.stiffness
-    return q_st, float(_kernel.dot(np.ascontiguousarray(base.phi), q_st)), float(f_st), float(mu_st)
+    q_st, u_st = _kernel.static_point(np.ascontiguousarray(base.phi, dtype=float),
+                                      np.ascontiguousarray(base.stiffness, dtype=float), f_st)
+    return q_st, float(u_st), float(f_st), float(mu_st)
 
 
 def initial_state(ic: InitialCondition | str, base: ModalBase, params: ModelParameters = ModelParameters()):

@@ -246,6 +246,12 @@ int sq_base_index(const sq_base *b, const char *token)
     return -1;
 }
 
+double sq_static_point(int n, const double *phi, const double *k, double f_st, double *q_st)
+{
+    for (int i = 0; i < n; ++i) q_st[i] = phi[i] * f_st / k[i];
+    return sq_dot(n, phi, q_st);
+}
+
 int sq_initial_state(const sq_base *b, int kind, double epsilon, double ud0, const double *q_st,
                      const int *sel, int nsel, double *q0, double *v0, char *err, size_t errlen)
 {

@@ -66,6 +66,10 @@ int sq_base_finish_(sq_base *b, char *err, size_t errlen);
 /* Position of a mode given by name or number (text); -1 if absent. */
 int sq_base_index(const sq_base *b, const char *token);
 
+/* The quasi-static point of a friction force F_st [N] (docs/model.md §4): Q_st,i = Phi_i F_st / k_i,
+ * written into q_st (n); returns U_st = Phi Q_st [m]. */
+double sq_static_point(int n, const double *phi, const double *k, double f_st, double *q_st);
+
 enum { SQ_IC_QUASI_STATIC = 0, SQ_IC_VELOCITY = 1, SQ_IC_DISPLACEMENT = 2, SQ_IC_MODAL = 3 };
 
 /* Relative initial state (q0, v0) of a disturbance; sel: indices of the modal kind's modes.

@@ -350,9 +350,8 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->n_ref = op_load;
     double dmu, mu_st = sq_friction(op_alpha, w->f22_ref / op_load, w->mu0, w->kappa, w->lam, &dmu);
     double f_st = -op_load * mu_st;
-    for (int i = 0; i < n; ++i) w->q_ref[i] = w->base.phi[i] * f_st / w->base.k[i];
+    w->u_ref = sq_static_point(n, w->base.phi, w->base.k, f_st, w->q_ref);
     w->f_ref = f_st;
-    w->u_ref = sq_dot(n, w->base.phi, w->q_ref);
     w->round_off = sq_energy_floor(n, w->base.k, w->q_ref);
     /* initial state */
     sq_contact_inputs(alpha, speed, load, w->v_min, w->f22_ref, w->n_ref, &w->s0, &w->inv_v, &w->n_eff, &w->f22);
