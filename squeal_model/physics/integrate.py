@@ -128,9 +128,10 @@ class Stepper:
         self.base = ModalBase(numbers=self.base.numbers, names=self.base.names, frequency_hz=self.base.frequency_hz,
                               damping_ratio=self.base.damping_ratio, modal_mass=self.base.modal_mass, phi=phi,
                               description=self.base.description, contact_position=float(y))
-        self.q_ref = self.base.phi * self.f_ref / self.base.stiffness
+        self.q_ref, u_ref = _kernel.static_point(np.ascontiguousarray(self.base.phi, dtype=float),
+                                                 self._k_arr, float(self.f_ref))
         self._q_ref_arr = np.ascontiguousarray(self.q_ref, dtype=float)
-        self.u_ref = float(_kernel.dot(np.ascontiguousarray(self.base.phi), self.q_ref))
+        self.u_ref = float(u_ref)
         self.energy_shift += self.energy() - e_old
         if self._held is None:
             raise ValidationError(["move_contact needs a state: call reset() first"], "stepper")
