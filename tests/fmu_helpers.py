@@ -107,3 +107,19 @@ def fmpy_messages(captured: str) -> list:
             if out:  # a message of several lines
                 out[-1] = (out[-1][0], out[-1][1] + "\n" + line)
     return out
+
+
+def initialized_slave(unpacked, md, start: dict, name: str = "s"):
+    """(FMU2Slave, {name: value reference}) of an unpacked FMI 2.0 FMU, its start values set
+    (Strings and Reals) and initialization done, as a minimal fmpy master does."""
+    from fmpy.fmi2 import FMU2Slave
+    s = FMU2Slave(guid=md.guid, unzipDirectory=str(unpacked), modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName=name)
+    s.instantiate(loggingOn=True)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    for k, v in start.items():
+        (s.setString if isinstance(v, str) else s.setReal)([vr[k]], [v])
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    return s, vr

@@ -9,9 +9,8 @@ import numpy as np
 import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
 
-from fmu_helpers import make_slave, unpack
+from fmu_helpers import initialized_slave, make_slave, unpack
 from test_phi_table import POSITIONS, table_base
 from squeal_model import (IntegrationSettings, ModalBase, ModelParameters, ValidationError, default_base, simulate,
                           stability)
@@ -135,18 +134,7 @@ def test_the_exponential_scheme_ramp_equals_the_library_bit_for_bit(table_csv):
 
 
 def _fmu2(fmu, start):
-    d = unpack(fmu)
-    md = read_model_description(str(fmu))
-    s = FMU2Slave(guid=md.guid, unzipDirectory=str(d), modelIdentifier=md.coSimulation.modelIdentifier,
-                  instanceName="s")
-    s.instantiate(loggingOn=True)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    for k, v in start.items():
-        (s.setString if isinstance(v, str) else s.setReal)([vr[k]], [v])
-    s.setupExperiment(startTime=0.0)
-    s.enterInitializationMode()
-    s.exitInitializationMode()
-    return s, vr
+    return initialized_slave(unpack(fmu), read_model_description(str(fmu)), start)
 
 
 def test_native_fmi2_ramp_equals_the_library_bit_for_bit(fmus, table_csv):

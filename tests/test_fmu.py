@@ -4,12 +4,11 @@ fmpy and libcosimpy, against the library."""
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
-from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from squeal_model import simulate, stability
 from squeal_model.fmu.cosim import dominant_frequency
-from fmu_helpers import fmu_settings
+from fmu_helpers import fmu_settings, initialized_slave
 
 
 @pytest.fixture(scope="module", params=["fmi2", "python"])
@@ -47,16 +46,7 @@ def test_fmpy_run_of_0L2_matches_the_library(fmu):
 
 
 def _slave(unpacked, md, **start):
-    s = FMU2Slave(guid=md.guid, unzipDirectory=unpacked, modelIdentifier=md.coSimulation.modelIdentifier,
-                  instanceName="s")
-    s.instantiate(loggingOn=True)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    for k, v in start.items():
-        (s.setString if isinstance(v, str) else s.setReal)([vr[k]], [v])
-    s.setupExperiment(startTime=0.0)
-    s.enterInitializationMode()
-    s.exitInitializationMode()
-    return s, vr
+    return initialized_slave(unpacked, md, start)
 
 
 def _run(s, vr, t0, n, h=1e-4):

@@ -3,7 +3,6 @@ pythonfmu FMU: the same C core, so the same numbers; bad input, bad states and b
 an error status and a message, never a crash."""
 import math
 import re
-import shutil
 import subprocess
 import zipfile
 
@@ -15,7 +14,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
 from tools import require
-from fmu_helpers import unpack, fmu_settings
+from fmu_helpers import fmu_settings, initialized_slave, unpack
 from squeal_model import simulate
 from squeal_model.physics.initial_conditions import case_names
 from squeal_model.variables import WHEEL
@@ -143,17 +142,7 @@ def test_four_native_instances_in_one_libcosimpy_execution_each_equal_their_own_
 
 
 def _slave(fmu, unpacked, log, **start):
-    md = read_model_description(str(fmu))
-    s = FMU2Slave(guid=md.guid, unzipDirectory=str(unpacked), modelIdentifier=md.coSimulation.modelIdentifier,
-                  instanceName="s")
-    s.instantiate(loggingOn=True, callbacks=None)
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    for k, v in start.items():
-        (s.setString if isinstance(v, str) else s.setReal)([vr[k]], [v])
-    s.setupExperiment(startTime=0.0)
-    s.enterInitializationMode()
-    s.exitInitializationMode()
-    return s, vr
+    return initialized_slave(unpacked, read_model_description(str(fmu)), start)
 
 
 def test_truncated_or_garbage_states_are_an_error_never_a_crash(fmus):
