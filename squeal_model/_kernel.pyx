@@ -118,6 +118,7 @@ cdef extern from "sq_fft.h":
     int sq_fft_init(sq_fft *p, int n)
     void sq_fft_free(sq_fft *p)
     void sq_fft_power(const sq_fft *p, const double *x, double *out)
+    void sq_fft_power_windowed(const sq_fft *p, const double *x, double mean, const double *w, double *out)
 
 cdef extern from "sq_monitor.h":
     ctypedef struct sq_radiation_params:
@@ -162,6 +163,7 @@ cdef extern from "sq_wheel.h":
     sq_wheel *sq_wheel_new(const sq_wheel_data *data, sq_log_fn log, void *env)
     void sq_wheel_free(sq_wheel *w)
     void *sq_wheel_vars_of(sq_wheel *w)
+    void sq_wheel_prepare_get(sq_wheel *w, int vr)
     void sq_wheel_reset(sq_wheel *w)
     int sq_wheel_init(sq_wheel *w, double start_time)
     int sq_wheel_step(sq_wheel *w, double t, double h)
@@ -516,16 +518,22 @@ def initial_state(str kind, double epsilon, double ud0, const double[::1] phi, c
     return q0, v0
 
 
-def power_spectrum(const double[::1] x):
-    """|X_k|^2, k = 0..n/2, of the core's FFT (sq_fft.h)."""
+def power_spectrum(const double[::1] x, mean=None, const double[::1] window=None):
+    """|X_k|^2, k = 0..n/2, of the core's FFT (sq_fft.h) of x, or with ``mean`` and ``window`` of
+    (x - mean) * window formed inside the transform (sq_fft_power_windowed)."""
     import numpy as np
     cdef int n = x.shape[0]
+    if window is not None and window.shape[0] != n:
+        raise ValueError(f"window has {window.shape[0]} samples, x {n}")
     out = np.zeros(n // 2 + 1)
     cdef double[::1] o = out
     cdef sq_fft p
     if sq_fft_init(&p, n) != 0:
         raise MemoryError
-    sq_fft_power(&p, &x[0], &o[0])
+    if window is None:
+        sq_fft_power(&p, &x[0], &o[0])
+    else:
+        sq_fft_power_windowed(&p, &x[0], float(mean or 0.0), &window[0], &o[0])
     sq_fft_free(&p)
     return out
 
@@ -800,6 +808,7 @@ cdef class Wheel:
 
     def get(self, str name):
         i = self._vr[name]
+        sq_wheel_prepare_get(self.w, i)   # an output the core evaluates on demand (the monitor's spectrum)
         cdef char *p = self._addr(name)
         t = SQ_WHEEL_VARS[i].type
         if t == 0:

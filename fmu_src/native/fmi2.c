@@ -156,7 +156,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     for (size_t i = 0; i < nvr; ++i) {
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_REAL, "fmi2GetReal");
         if (!v) return fmi2Error;
-        value[i] = *(double *)sq_addr(C, v);
+        value[i] = *(double *)sq_read_addr(C, v);
     }
     return fmi2OK;
 }
@@ -175,7 +175,7 @@ fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t
     for (size_t i = 0; i < nvr; ++i) {
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_BOOLEAN, "fmi2GetBoolean");
         if (!v) return fmi2Error;
-        value[i] = *(int *)sq_addr(C, v) ? fmi2True : fmi2False;
+        value[i] = *(int *)sq_read_addr(C, v) ? fmi2True : fmi2False;
     }
     return fmi2OK;
 }
@@ -186,7 +186,7 @@ fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     for (size_t i = 0; i < nvr; ++i) {
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_STRING, "fmi2GetString");
         if (!v) return fmi2Error;
-        value[i] = (const char *)sq_addr(C, v);
+        value[i] = (const char *)sq_read_addr(C, v);
     }
     return fmi2OK;
 }

@@ -147,7 +147,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], 
         }
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_REAL, "fmi3GetFloat64");
         if (!v) return fmi3Error;
-        values[i] = *(double *)sq_addr(C, v);
+        values[i] = *(double *)sq_read_addr(C, v);
     }
     return fmi3OK;
 }
@@ -176,7 +176,7 @@ fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], 
     for (size_t i = 0; i < nvr; ++i) {
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_BOOLEAN, "fmi3GetBoolean");
         if (!v) return fmi3Error;
-        values[i] = *(int *)sq_addr(C, v) != 0;
+        values[i] = *(int *)sq_read_addr(C, v) != 0;
     }
     return fmi3OK;
 }
@@ -200,7 +200,7 @@ fmi3Status fmi3GetString(fmi3Instance instance, const fmi3ValueReference vr[], s
     for (size_t i = 0; i < nvr; ++i) {
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_STRING, "fmi3GetString");
         if (!v) return fmi3Error;
-        values[i] = (const char *)sq_addr(C, v);
+        values[i] = (const char *)sq_read_addr(C, v);
     }
     return fmi3OK;
 }

@@ -48,7 +48,7 @@ static void *checked(sq_instance *c, int vr, int type, int set, const char *fn)
     if (!c) return NULL;
     const sq_var_info *v = sq_lookup(c, vr < 0 ? (unsigned)c->ops->n_vars : (unsigned)vr, type, fn);
     if (!v || (set && sq_settable(c, v, fn))) return NULL;
-    return sq_addr(c, v);
+    return set ? sq_addr(c, v) : sq_read_addr(c, v);
 }
 
 SQ_API int sq_capi_set_real(void *p, int vr, double x)

@@ -286,6 +286,14 @@ static inline void *sq_addr(sq_instance *c, const sq_var_info *v)
     return (char *)c->ops->vars_ptr(c->model) + v->offset;
 }
 
+/* The address of a variable about to be read: the model brings an output it evaluates on demand
+ * up to date first (the wheel's spectrum of the monitor window). */
+static inline void *sq_read_addr(sq_instance *c, const sq_var_info *v)
+{
+    if (c->ops->prepare_get) c->ops->prepare_get(c->model, (int)(v - c->ops->vars));
+    return sq_addr(c, v);
+}
+
 /* 0 when the variable may be set now, else -1 (and a message). */
 static inline int sq_settable(sq_instance *c, const sq_var_info *v, const char *fn)
 {

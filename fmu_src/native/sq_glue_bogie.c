@@ -18,6 +18,6 @@ static double op_time(void *m) { return sq_curving_time(m); }
 static void op_init_outputs(void *m) { sq_curving_init_outputs(m); }
 
 static const sq_model_ops OPS = {SQ_FMU_IDENTIFIER, SQ_CURVING_VARS, SQ_CURVING_N_VARS, op_create, op_destroy,
-    op_vars, op_reset, op_init, op_step, op_size, op_ser, op_deser, op_time, op_init_outputs};
+    op_vars, op_reset, op_init, op_step, op_size, op_ser, op_deser, op_time, op_init_outputs, NULL};
 
 const sq_model_ops *sq_fmu_ops(void) { return &OPS; }

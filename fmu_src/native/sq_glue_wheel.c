@@ -16,8 +16,9 @@ static size_t op_size(void *m) { return sq_wheel_state_size(m); }
 static int op_ser(void *m, unsigned char *b, size_t n) { return sq_wheel_serialize(m, b, n); }
 static int op_deser(void *m, const unsigned char *b, size_t n) { return sq_wheel_deserialize(m, b, n); }
 static double op_time(void *m) { return sq_wheel_time(m); }
+static void op_prepare_get(void *m, int vr) { sq_wheel_prepare_get(m, vr); }
 
 static const sq_model_ops OPS = {SQ_FMU_IDENTIFIER, SQ_WHEEL_VARS, SQ_WHEEL_N_VARS, op_create, op_destroy,
-    op_vars, op_reset, op_init, op_step, op_size, op_ser, op_deser, op_time, NULL};
+    op_vars, op_reset, op_init, op_step, op_size, op_ser, op_deser, op_time, NULL, op_prepare_get};
 
 const sq_model_ops *sq_fmu_ops(void) { return &OPS; }

@@ -1,7 +1,7 @@
 /* What an FMI wrapper (fmu_src/native/fmi2.c, fmi3.c) or a Python holder needs from a model of
  * the C core: create/destroy, its variable struct and table, reset to the start values, set-up
- * (after the master has set parameters and start inputs), one communication step, and the state
- * as a byte block. No FMI types, no Python: the wrappers map onto these and hold no physics.
+ * (after the master has set parameters and start inputs), one communication step, the state
+ * as a byte block, and a hook before a variable is read (outputs a model computes on demand). No FMI types, no Python: the wrappers map onto these and hold no physics.
  * Every function reports problems through the model's log callback (variable, value, range)
  * and a return code, never by crashing.
  */
@@ -32,6 +32,8 @@ typedef struct {
     int (*deserialize)(void *model, const unsigned char *buf, size_t size);  /* SQ_STATUS_* */
     double (*time)(void *model);                          /* model time [s] */
     void (*init_outputs)(void *model);   /* outputs in initialization mode (NULL: after set-up only) */
+    void (*prepare_get)(void *model, int vr);   /* before variable vr is read: outputs evaluated on
+                                                   demand brought up to date (NULL: none) */
 } sq_model_ops;
 
 /* Byte-block header of every serialized state: checked field by field before any use. */

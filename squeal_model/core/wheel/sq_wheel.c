@@ -80,6 +80,7 @@ static void drop_run(sq_wheel *w)
     sq_fft_free(&w->fft);
     w->coef = w->Q = w->V = w->q_ref = w->unit = w->ring = w->wz = w->wa = w->hann = w->scratch = w->power = NULL;
     w->ready = 0;
+    w->mon_pending = 0;
 }
 
 sq_wheel *sq_wheel_new(const sq_wheel_data *data, sq_log_fn log, void *env)
@@ -400,6 +401,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->energy0 = sq_wheel_energy_(w);
     w->layout = layout_hash(w);
     v->squeal_frequency = v->sound_power_level = v->sound_power_level_a = v->energy_balance_residual = 0.0;
+    w->mon_pending = 0;
     sq_wheel_set_outputs_(w);
     return SQ_STATUS_OK;
 }

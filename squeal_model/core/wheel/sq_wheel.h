@@ -18,7 +18,10 @@
  * contact_velocity_rms = sqrt(mean of the block mean squares over W) at every communication
  * point; squeal_frequency (0 when quiet), sound power L_W and L_WA (0 until the window is
  * full) and the energy-balance residual |dE - (W - D)| / max(|W|, |D|, |dE|, 1e-10 E_st)
- * refreshed at the first communication point at or after each monitor_update_interval.
+ * refreshed at the first communication point at or after each monitor_update_interval (the
+ * window's spectrum, hence squeal_frequency and the sound power, is taken the first time one of
+ * those is read after the refresh: sq_wheel_prepare_get before every read of a variable; the same
+ * numbers at every communication point whenever and in whichever order they are read).
  *
  * Contact position (sq_base.h): Phi = Phi(y) of the base's phi@Y table (a base without one:
  * y = 0 only). At set-up the base is taken at the start y; when y changes at a communication
@@ -68,6 +71,8 @@ sq_wheel_vars *sq_wheel_vars_of(sq_wheel *w);
 void sq_wheel_reset(sq_wheel *w);
 int sq_wheel_init(sq_wheel *w, double start_time);
 int sq_wheel_step(sq_wheel *w, double t, double h);
+/* Before reading variable vr from sq_wheel_vars_of: brings a lazily computed output up to date. */
+void sq_wheel_prepare_get(sq_wheel *w, int vr);
 size_t sq_wheel_state_size(sq_wheel *w);
 int sq_wheel_serialize(sq_wheel *w, unsigned char *buf, size_t size);
 int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size);

@@ -25,6 +25,8 @@ struct sq_wheel {
     double *coef, *Q, *V, *q_ref, *unit, *ring, *wz, *wa, *hann, *scratch, *power;
     double position;        /* contact position phi is at [m] */
     int weights_dirty;      /* phi moved since the sound-power weights were computed */
+    int mon_pending;        /* a refresh whose spectrum is not taken yet: its window in scratch[0, mon_len) */
+    int mon_len, mon_active;   /* that window's length, squeal_active at that refresh */
     double sc[SC_LEN];
     sq_loop L;
     sq_fft fft;
@@ -50,5 +52,6 @@ double sq_wheel_energy_(const sq_wheel *w);
 int sq_wheel_move_contact_(sq_wheel *w, double y);
 void sq_wheel_radiation_weights_(sq_wheel *w);
 void sq_wheel_set_outputs_(sq_wheel *w);
+void sq_wheel_monitor_resolve_(sq_wheel *w);
 
 #endif

@@ -1,7 +1,9 @@
 /* CurveSquealWheel co-simulation model: the outputs after each step and the monitor (RMS
  * window, squeal frequency, sound power, power-balance residual; equations in sq_wheel.h and
- * sq_monitor.h). Called by the set-up (sq_wheel.c) and the step (sq_wheel_run.c); calls
- * neither. */
+ * sq_monitor.h). A refresh takes the residual and the window; the window's spectrum is taken when
+ * squeal_frequency or a sound power level is first read after it (sq_wheel_prepare_get), with the
+ * same numbers as at the refresh. Called by the set-up (sq_wheel.c) and the step (sq_wheel_run.c);
+ * calls neither. */
 #include "sq_wheel_impl.h"
 
 #include <string.h>
@@ -58,33 +60,48 @@ static double energy_residual(const sq_wheel *w)
     return sq_energy_residual(sq_wheel_energy_(w) - w->energy0, w->sc[SC_WT], w->sc[SC_DT], w->round_off);
 }
 
+/* A refresh at a communication point: the residual from the state now, and the window of block
+ * means copied (its spectrum, peak and sound power follow in sq_wheel_monitor_resolve_, the first
+ * time one of those outputs is read: a master that does not read them does not pay for the FFT). */
 static void update_monitor(sq_wheel *w)
 {
     sq_wheel_vars *v = &w->v;
     v->energy_balance_residual = energy_residual(w);
+    w->mon_pending = 0;   /* a newer refresh supersedes one never read (it sets every output the older one would) */
     long long filled = (long long)w->sc[SC_RFILLED];
     if (filled < 16) { v->squeal_frequency = 0.0; return; }
-    double *x = w->scratch, *win = w->scratch + w->ring_len;
-    int len = sq_wheel_window(w, x, (int)w->ring_len);
-    int full = len == w->ring_len;
+    w->mon_len = sq_wheel_window(w, w->scratch, (int)w->ring_len);
+    w->mon_active = v->squeal_active;
+    w->mon_pending = 1;
+}
+
+/* The spectrum of the window taken at the last refresh: squeal_frequency, and with a full window
+ * the sound power levels (the line weights at the contact point of that refresh: a move of the
+ * contact point resolves first). */
+void sq_wheel_monitor_resolve_(sq_wheel *w)
+{
+    if (!w->mon_pending) return;
+    w->mon_pending = 0;
+    sq_wheel_vars *v = &w->v;
+    const double *x = w->scratch;
+    double *win = w->scratch + w->ring_len;
+    const int len = w->mon_len, full = len == w->ring_len;
     double mean = 0.0;
     for (int j = 0; j < len; ++j) mean += x[j];
     mean /= len;
     sq_fft small;
     const sq_fft *plan = &w->fft;
     const double *hann = w->hann;
-    if (!full) {
+    if (!full) {   /* the ring still filling: a plan and a Hann window of its length */
         if (sq_fft_init(&small, len)) return;
         sq_hann(len, win);
         hann = win;
         plan = &small;
     }
-    double *xw = w->scratch + 2 * w->ring_len;
-    for (int j = 0; j < len; ++j) xw[j] = (x[j] - mean) * hann[j];
-    sq_fft_power(plan, xw, w->power);
+    sq_fft_power_windowed(plan, x, mean, hann, w->power);
     int nl = len / 2 + 1;
     double fs = 1.0 / ((double)w->block_len * w->dt);
-    v->squeal_frequency = v->squeal_active ? sq_peak_frequency(w->power, nl, fs / len, 50.0) : 0.0;
+    v->squeal_frequency = w->mon_active ? sq_peak_frequency(w->power, nl, fs / len, 50.0) : 0.0;
     if (full) {
         if (w->weights_dirty) sq_wheel_radiation_weights_(w);
         double sz = 0.0, sa = 0.0;
@@ -92,6 +109,13 @@ static void update_monitor(sq_wheel *w)
         v->sound_power_level = sz > 0.0 ? fmax(10.0 * log10(sz), 0.0) : 0.0;
         v->sound_power_level_a = sa > 0.0 ? fmax(10.0 * log10(sa), 0.0) : 0.0;
     } else sq_fft_free(&small);
+}
+
+void sq_wheel_prepare_get(sq_wheel *w, int vr)
+{
+    if (w->mon_pending && (vr == SQ_WHEEL_VR_SQUEAL_FREQUENCY || vr == SQ_WHEEL_VR_SOUND_POWER_LEVEL
+                           || vr == SQ_WHEEL_VR_SOUND_POWER_LEVEL_A))
+        sq_wheel_monitor_resolve_(w);
 }
 
 void sq_wheel_set_outputs_(sq_wheel *w)

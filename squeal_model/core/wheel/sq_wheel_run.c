@@ -17,6 +17,7 @@
 int sq_wheel_move_contact_(sq_wheel *w, double y)
 {
     int n = w->base.n;
+    sq_wheel_monitor_resolve_(w);   /* a pending spectrum takes the sound-power weights of the old point */
     if (sq_base_phi_at(&w->base, y, w->base.phi)) return -1;
     double e_old = sq_wheel_energy_(w);
     for (int i = 0; i < n; ++i) w->q_ref[i] = w->base.phi[i] * w->f_ref / w->base.k[i];
@@ -141,6 +142,7 @@ int sq_wheel_serialize(sq_wheel *w, unsigned char *buf, size_t size)
             (unsigned long)need);
         return SQ_STATUS_ERROR;
     }
+    sq_wheel_monitor_resolve_(w);   /* the state holds the outputs' values, not a pending refresh */
     unsigned char *p = buf + sizeof(sq_state_header);
     scalars_t s;
     memset(&s, 0, sizeof s);
@@ -183,8 +185,10 @@ int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size)
             sq_wheel_say_(w, SQ_LOG_ERROR, "%s", msg);
             return SQ_STATUS_ERROR;
         }
+        w->mon_pending = 0;   /* the saved outputs replace a pending refresh: not taken for nothing by the move */
         sq_wheel_move_contact_(w, s.position);
     }
+    w->mon_pending = 0;
     w->v.contact_position = s.position;
     memcpy(w->sc, s.sc, sizeof s.sc);
     for (int k = 0; k < 10; ++k) *outputs_of(&w->v, k) = s.outputs[k];
