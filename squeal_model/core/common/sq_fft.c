@@ -277,19 +277,32 @@ void sq_fft_complex(const sq_fft *p, const double *xr, const double *xi, double 
     transform(p, &s, yr, yi);
 }
 
-/* |X_k|^2 = |E_k + W_n^k O_k|^2 for k = 0..cnt-1 from Z_k = (ar, ai)[k] and Z_(M-k) = (br, bi)[bstep k]
- * (the twiddles c + i s = W_n^k). */
-static void split(const double *restrict ar, const double *restrict ai, const double *restrict br,
-                  const double *restrict bi, const double *restrict c, const double *restrict sn, int bstep, int cnt,
-                  double *restrict out)
+/* |X_k|^2 = |E_k + W_n^k O_k|^2 from Z_k = (zar, zai), Z_(M-k) = (zbr, zbi), W_n^k = c + i s. */
+#define SPLIT(T, zar, zai, zbr, zbi, c, sn, out)                                                   \
+    do {                                                                                           \
+        T er = 0.5 * (zar + zbr), ei = 0.5 * (zai - zbi);                                          \
+        T or_ = 0.5 * (zai + zbi), oi = -0.5 * (zar - zbr);                                        \
+        T xr = er + c * or_ - sn * oi, xi = ei + c * oi + sn * or_;                                \
+        out = xr * xr + xi * xi;                                                                   \
+    } while (0)
+
+SQ_INLINE v2d swap2(v2d v) { return (v2d){v[1], v[0]}; }
+
+/* The real signal's |X_k|^2, k = 0..M, from the half-length transform Z (Z_M = Z_0), two lanes of k
+ * at a time (Z_(M-k) read backwards). */
+static void split(const double *restrict Zr, const double *restrict Zi, const double *restrict c,
+                  const double *restrict sn, int M, double *restrict out)
 {
-    for (int k = 0; k < cnt; ++k) {
-        const double zar = ar[k], zai = ai[k], zbr = br[bstep * k], zbi = bi[bstep * k];
-        double er = 0.5 * (zar + zbr), ei = 0.5 * (zai - zbi);
-        double or_ = 0.5 * (zai + zbi), oi = -0.5 * (zar - zbr);
-        double xr = er + c[k] * or_ - sn[k] * oi, xi = ei + c[k] * oi + sn[k] * or_;
-        out[k] = xr * xr + xi * xi;
+    SPLIT(double, Zr[0], Zi[0], Zr[0], Zi[0], c[0], sn[0], out[0]);   /* k = 0 */
+    int k = 1;
+    for (; k + 2 <= M; k += 2) {
+        v2d ar = ld2(Zr + k), ai = ld2(Zi + k), br = swap2(ld2(Zr + M - k - 1)), bi = swap2(ld2(Zi + M - k - 1));
+        v2d cc = ld2(c + k), ss = ld2(sn + k), o;
+        SPLIT(v2d, ar, ai, br, bi, cc, ss, o);
+        st2(out + k, o);
     }
+    for (; k < M; ++k) SPLIT(double, Zr[k], Zi[k], Zr[M - k], Zi[M - k], c[k], sn[k], out[k]);
+    SPLIT(double, Zr[0], Zi[0], Zr[0], Zi[0], c[M], sn[M], out[M]);   /* k = M */
 }
 
 /* |X_k|^2 of the real signal of the source (n even: through the half-length transform). */
@@ -301,9 +314,7 @@ static void power(const sq_fft *p, const double *x, double mean, const double *w
         double *Zr = p->work_re + M, *Zi = p->work_im + M;
         source s = {x, x + 1, w, 2, mean};
         transform(p->half, &s, Zr, Zi);
-        split(Zr, Zi, Zr, Zi, p->tw_re, p->tw_im, 0, 1, out);            /* k = 0: Z_M = Z_0 */
-        split(Zr + 1, Zi + 1, Zr + M - 1, Zi + M - 1, p->tw_re + 1, p->tw_im + 1, -1, M - 1, out + 1);
-        split(Zr, Zi, Zr, Zi, p->tw_re + M, p->tw_im + M, 0, 1, out + M);   /* k = M */
+        split(Zr, Zi, p->tw_re, p->tw_im, M, out);   /* k <= M < n */
         return;
     }
     double *xw = p->work_re, *zi = p->work_im;   /* the windowed signal, zero imaginary part */

@@ -51,9 +51,9 @@ static inline __attribute__((always_inline)) void sq_ring_push(sq_ring_acc *a, d
         a->rsum += ms - (a->rfilled >= a->ring_len ? a->ring[a->ring_len + a->rpos] : 0.0);
         a->ring[a->rpos] = a->bsum / (double)a->blk_len;
         a->ring[a->ring_len + a->rpos] = ms;
-        a->rpos = (a->rpos + 1) % a->ring_len;
         ++a->rfilled;
-        if (a->rpos == 0) {   /* re-sum exactly once per wrap: no drift of the running sum */
+        if (++a->rpos >= a->ring_len) {   /* wrapped: re-sum exactly once per wrap, no drift of the running sum */
+            a->rpos = 0;
             a->rsum = 0.0;
             for (long long j = 0; j < a->ring_len; ++j) a->rsum += a->ring[a->ring_len + j];
         }
