@@ -129,10 +129,10 @@ static inline double sq_solve(double c0, double G, double guess, double s0, doub
  * F(w) = -N mu(s), D = dF/dw = -N mu'(s) inv_v, s = s0 + w inv_v; g is the force rate dF/dt at
  * the step's end (D times the contact acceleration, itself linear in F and dF/dt). Newton's
  * method with r' = 1 - Gb D - Gdb g' (g' from mu''), kept inside the bracket below (bisection
- * when a step leaves it); converged as sq_solve (the step below tol, or in the
- * saturated zone the quadratic estimate of the error left after it, with r'' ~ -Gb dD/dw: the
- * Gdb term is O(h^2) smaller), or when the bracket has closed to tol (bisection; r need not be
- * monotonic where dF/dw changes fast, at low speed). Returns w, writes F and g; *iters = -1 when
+ * when a step leaves it); converged as sq_solve (the step below tol, or the quadratic estimate
+ * of the error left after it, with r'' ~ -Gb dD/dw: the Gdb term is O(h^2) smaller; here in
+ * the creep zone too, with a margin of 4 and where s keeps its sign), or when the bracket has
+ * closed to tol (bisection; r need not be monotonic where dF/dw changes fast, at low speed). Returns w, writes F and g; *iters = -1 when
  * it does not converge in 200 iterations. */
 static inline double sq_solve_hermite(double c0, double Gb, double Gdb, double P, double SL, double Ldb, double guess,
                                       double s0, double inv_v, double load, double kf, double mu0, double kappa,
@@ -153,16 +153,20 @@ static inline double sq_solve_hermite(double c0, double Gb, double Gdb, double P
         int sat;
         double mu = sq_friction_d(s0 + w * inv_v, kf, mu0, kappa, lam, &dmu, &d2mu, &sat, 1);
         double F = -load * mu, D = -load * dmu * inv_v, dD = -load * d2mu * inv_v * inv_v;
-        double num = D * (P + SL * F), den = 1.0 + D * Ldb;
-        double g = num / den;
-        double dg = ((dD * (P + SL * F) + D * SL * D) * den - num * dD * Ldb) / (den * den);
+        double pf = P + SL * F, iden = 1.0 / (1.0 + D * Ldb);   /* one division for g and g' */
+        double g = D * pf * iden;
+        double dg = (dD * pf + D * SL * D - g * dD * Ldb) * iden;
         double r = w - c0 - Gb * F - Gdb * g;
         if (r > 0.0) hi = w; else if (r < 0.0) lo = w; else { *F_out = F; *g_out = g; *iters = it; return w; }
         double dr = 1.0 - Gb * D - Gdb * dg;
         double step = dr > 0.0 ? -r / dr : 0.0;
-        /* converged: the step is below tol, or (saturated zone, as in sq_solve) the quadratic
-         * estimate of the error left after it, |Gb dD/dw| step^2 / (2 r'), is */
-        if (dr > 0.0 && (fabs(step) <= tol || (sat && fabs(Gb * dD) * step * step <= 2.0 * dr * tol))) {
+        /* converged: the step is below tol, or the quadratic estimate of the error left after
+         * it, |Gb dD/dw| step^2 / (2 r'), is: in the saturated zone as in sq_solve; in the creep
+         * zone (mu'' known there too) with a margin of 4, and only if s keeps its sign over the
+         * step (mu is C1, not C2, at s = 0) */
+        const double sw = s0 + w * inv_v, sn = sw + step * inv_v;
+        if (dr > 0.0 && (fabs(step) <= tol || ((sat || sw * sn > 0.0)
+                                               && fabs(Gb * dD) * step * step <= (sat ? 2.0 : 0.5) * dr * tol))) {
             *F_out = F + D * step;
             *g_out = g + dg * step;
             *iters = it;
