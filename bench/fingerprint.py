@@ -4,9 +4,10 @@
     python bench/fingerprint.py --check bench/fingerprint.json    # compare: exit 1 on a difference
 
 Each entry is the SHA-256 of the float64 bytes of a result's arrays: the 22 Table 3 cases
-through the library (Newmark at 1e-6 s, 2 s: contact velocity and force), case 0L2 through
-the native FMI 2.0 and 3.0 FMUs (both schemes set explicitly, so a change of the FMUs'
-defaults does not count as a change of numbers), and the R = 150 m curve negotiation on a
+through the library (Newmark at 1e-6 s, 2 s: contact velocity and force) and 0L2 with the
+Hermite hold at 2.5e-5 s, case 0L2 through the native FMI 2.0 and 3.0 FMUs (the three schemes
+set explicitly, so a change of the FMUs' defaults does not count as a change of numbers; the
+Hermite run with the monitor's outputs), and the R = 150 m curve negotiation on a
 short route (the wheels' scheme and step set explicitly). Bit-identical before and after,
 or the check names what differs.
 """
@@ -31,12 +32,14 @@ def _h(*arrays) -> str:
 def fingerprints() -> dict:
     from fmpy import simulate_fmu
 
-    from squeal_model import case_names, simulate
+    from squeal_model import IntegrationSettings, case_names, simulate
     from squeal_model.fmu.build import build_all
     out = {}
     for name in case_names():
         r = simulate(name)
         out[f"library/{name}"] = _h(r.ud, r.F)
+    r = simulate("0L2", settings=IntegrationSettings(scheme="hermite", dt=2.5e-5, output_interval=5e-5))
+    out["library/0L2/hermite"] = _h(r.ud, r.F, r.final_state)
     with tempfile.TemporaryDirectory() as d:
         fmus = build_all(d, quiet=True, kinds=("fmi2", "fmi3", "bogie"))
         for kind in ("fmi2", "fmi3"):
@@ -45,6 +48,13 @@ def fingerprints() -> dict:
                                  start_values={"initial_condition": "0L2", "scheme": scheme, "time_step": dt},
                                  output=["contact_velocity", "contact_force", "contact_velocity_rms"])
                 out[f"fmu/{kind}/{scheme}"] = _h(r["contact_velocity"], r["contact_force"], r["contact_velocity_rms"])
+            # the co-simulation default, with the monitor's outputs
+            mon = ["contact_velocity", "contact_force", "contact_velocity_rms", "squeal_frequency",
+                   "sound_power_level", "sound_power_level_a", "energy_balance_residual"]
+            r = simulate_fmu(str(fmus[kind]), stop_time=0.2, output_interval=1e-3,
+                             start_values={"initial_condition": "0L2", "scheme": "hermite", "time_step": 2.5e-5},
+                             output=mon)
+            out[f"fmu/{kind}/hermite"] = _h(*[r[k] for k in mon])
         from squeal_model.studies.curve import run_curve
         from squeal_model.physics.curving import Route
         route = Route(tangent_length=5.0, transition_length=5.0, curve_length=10.0, radius=150.0)
