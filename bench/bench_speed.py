@@ -14,8 +14,9 @@ alongside it (interleaved repeats, best of the repeats):
    (FMU2Slave: per step and wheel one doStep and one getReal of four outputs) at 1 ms
    communication steps over 2 s, and the same with the old defaults (Newmark, 1e-6 s): the
    real-time factor (simulated time / wall time) of the vehicle;
-3. the same eight wheels in the C host (tests/c_host/native_host.c) at 1 ms: eight runs of one
-   wheel in one process (the host's processor time per run), real-time factor of the eight;
+3. the same eight wheels in a C host (tests/c_host/vehicle_host.c) at 1 ms: eight instances of
+   one library stepped in lock step, on one thread and on two, real-time factor of the vehicle
+   from the wall time of the stepping;
 4. the monitor (RMS window, FFT, sound power) at 1 ms communication: the co-simulation model's
    time per communication step with the monitor refreshed every 10 ms (default) against the
    bare step loop on the same internal steps (Stepper, no monitor), and against a refresh
@@ -161,6 +162,9 @@ def bench_fmpy(fmu, repeats):
 
 # -- 3. the C host --------------------------------------------------------------------------
 def bench_c_host(fmu, repeats, h=1e-3):
+    """Eight wheels in tests/c_host/vehicle_host.c: one library, eight instances stepped in lock
+    step at h, on one thread and on two (a spinning barrier per communication step); the
+    real-time factor of the vehicle from the wall time of the stepping, best of the repeats."""
     import zipfile
 
     import fmpy
@@ -171,20 +175,21 @@ def bench_c_host(fmu, repeats, h=1e-3):
     with tempfile.TemporaryDirectory() as d:
         with zipfile.ZipFile(fmu) as z:
             z.extractall(d)
-        exe = os.path.join(d, "native_host")
-        subprocess.run(["gcc", "-O2", "-o", exe, os.path.join(ROOT, "tests", "c_host", "native_host.c"),
+        exe = os.path.join(d, "vehicle_host")
+        subprocess.run(["gcc", "-O2", "-pthread", "-o", exe, os.path.join(ROOT, "tests", "c_host", "vehicle_host.c"),
                         "-I" + os.path.join(os.path.dirname(fmpy.__file__), "c-code"), "-ldl", "-lm"], check=True)
-        for label, extra in (("defaults", []), ("old defaults (newmark, 1e-6 s)",
-                                                [f"s{vr['scheme']}=newmark", f"r{vr['time_step']}=1e-6"])):
-            best = []
-            for _ in range(repeats):
+        outs = f"{vr['contact_velocity']},{vr['contact_force']}"
+        configs = {"defaults, one thread": ([], 1), "defaults, two threads": ([], 2),
+                   "old defaults (newmark, 1e-6 s), one thread": ([f"s{vr['scheme']}=newmark",
+                                                                    f"r{vr['time_step']}=1e-6"], 1)}
+        best = {k: 0.0 for k in configs}
+        for _ in range(repeats):
+            for label, (extra, threads) in configs.items():
                 out = subprocess.run([exe, os.path.join(d, "binaries/linux64/CurveSquealWheel.so"), md.guid, repr(h),
-                                      "2.0", os.devnull, "8", str(vr["contact_velocity"]),
-                                      f"s{vr['initial_condition']}=0L2", *extra],
-                                     capture_output=True, text=True, check=True).stdout
-                best.append(float(out.split("best run")[1].split()[0]))
-            res[label] = 2.0 / (8 * min(best))   # eight wheels, one after the other in one process
-    return res
+                                      "2.0", "8", str(threads), "none", outs, f"s{vr['initial_condition']}=0L2",
+                                      *extra], capture_output=True, text=True, check=True).stdout
+                best[label] = max(best[label], float(out.split("real-time factor")[1].split()[0]))
+    return best
 
 
 # -- 4. the monitor ------------------------------------------------------------------------
@@ -276,10 +281,11 @@ def main(argv=None):
     lines += [f"| {k} | {v:.1f}x |" for k, v in fm.items()]
     lines += ["", "Target: at least 8x real time with the defaults."]
     ch = bench_c_host(fmu, 2 if args.quick else 3)
-    lines += ["", "## 3. The same eight wheels in the C host (tests/c_host/native_host.c), 1 ms", "",
-              "| FMU settings | real-time factor of the eight wheels |", "|---|---|"]
+    lines += ["", "## 3. The same eight wheels in a C host (tests/c_host/vehicle_host.c), 1 ms, wall time of the "
+              "stepping", "", "| FMU settings, host threads | real-time factor of the eight wheels |", "|---|---|"]
     lines += [f"| {k} | {v:.1f}x |" for k, v in ch.items()]
-    lines += ["", "Target: at least 40x real time with the defaults."]
+    lines += ["", "Target: at least 40x real time with the defaults. The two-thread figure needs both cores free "
+              "(the barrier spins)."]
     mon = bench_monitor(fmu, reps)
     refresh = 1 - mon["C host, refresh every 1 s"] / mon["C host, refresh every 10 ms (default)"]
     ring = 1 - mon["step loop without the ring"] / mon["step loop with the ring"]
