@@ -166,3 +166,21 @@ def test_the_core_builds_for_aarch64_with_the_portable_path_and_runs_under_qemu(
     hw, hF, hq = (float.fromhex(x) for x in host[1:])
     assert abs(w - hw) <= 1e-9 * max(abs(hw), 1e-3) and abs(F - hF) <= 1e-9 * abs(hF)
     print(f"\naarch64 vs x86-64 portable: bit-identical = {arm[1:] == host[1:]}")
+
+
+def test_the_win64_avx2_clones_make_no_aligned_vector_move(native):
+    """GCC cannot realign the stack for 32-byte spills on Win64 (GCC bug 54412): an aligned
+    vmovapd/vmovaps/vmovdqa of a ymm register to a stack slot would fault on Windows whenever
+    the stack is only 16-byte aligned. The AVX2 clones of the win64 DLL must make none (GCC
+    aligns its vector area by hand there; wine may hide the fault, so the code is read)."""
+    import re
+    objdump = require("x86_64-w64-mingw32-objdump")
+    _, d, _, _ = native
+    asm = subprocess.run([objdump, "-d", "--no-show-raw-insn", str(d / "binaries/win64/CurveSquealWheel.dll")],
+                         capture_output=True, text=True, check=True).stdout
+    clones = re.findall(r"<(\w*avx2\w*)>:\n(.*?)(?:\n\n|\Z)", asm, flags=re.S)
+    assert {"sq_advance_hermite_avx2"} <= {name for name, _ in clones}
+    for name, body in clones:
+        bad = [ln for ln in body.splitlines() if re.search(r"vmov(apd|aps|dqa)\s+%ymm\d+,\s*-?(0x)?\w*\(%r[sb]p\)", ln)
+               or re.search(r"vmov(apd|aps|dqa)\s+-?(0x)?\w*\(%r[sb]p\),\s*%ymm", ln)]
+        assert not bad, f"{name}: {bad[:3]}"
