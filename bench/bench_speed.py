@@ -17,10 +17,10 @@ alongside it (interleaved repeats, best of the repeats):
 3. the same eight wheels in a C host (tests/c_host/vehicle_host.c) at 1 ms: eight instances of
    one library stepped in lock step, on one thread and on two, real-time factor of the vehicle
    from the wall time of the stepping;
-4. the monitor (RMS window, FFT, sound power) at 1 ms communication: the co-simulation model's
-   time per communication step with the monitor refreshed every 10 ms (default) against the
-   bare step loop on the same internal steps (Stepper, no monitor), and against a refresh
-   every 1 s (RMS ring only);
+4. the monitor (RMS window, FFT, sound power) at 1 ms communication: the C host's run with the
+   monitor refreshed every 10 ms (default) against a refresh every 1 s, for a master that reads
+   the monitor outputs after every step and for one that reads the contact outputs only (the
+   spectrum is taken on demand), and the step loop with the ring of block means against none;
 5. the nonlinear squeal map, 50 x 50 operating points x 3 initial conditions, 1 s each, on all
    cores (``--no-map`` skips it; ``--quick``: 10 x 10).
 """
@@ -193,10 +193,21 @@ def bench_c_host(fmu, repeats, h=1e-3):
 
 
 # -- 4. the monitor ------------------------------------------------------------------------
+MASTERS = {   # what a master reads after every step: (label, outputs)
+    "contact": ("reads the contact outputs only", ("contact_velocity", "contact_force")),
+    "monitor": ("reads the contact and monitor outputs", ("contact_velocity", "contact_force", "contact_velocity_rms",
+                                                          "squeal_frequency", "sound_power_level", "sound_power_level_a",
+                                                          "energy_balance_residual")),
+}
+
+
 def bench_monitor(fmu, repeats, h=1e-3):
-    """Monitor share of a step at 1 ms, in C: (a) the refresh every 10 ms (FFT, peak, sound
-    power, residual): the C host with monitor_update_interval 0.01 s (default) against 1 s;
-    (b) the ring of block means inside the step loop: core_driver with the ring against none."""
+    """Monitor share of a step at 1 ms, in C: (a) the refresh every 10 ms (residual, window; the
+    FFT, peak and sound power when a master reads them): the C host with monitor_update_interval
+    0.01 s (default) against 1 s, for a master that reads the monitor outputs after every step and
+    one that reads the contact outputs only (the same outputs read in both runs of a pair);
+    (b) the ring of block means inside the step loop: core_driver with the ring against none.
+    Returns {label: best time [s]} and {master: refresh share}."""
     import zipfile
 
     import fmpy
@@ -206,22 +217,29 @@ def bench_monitor(fmu, repeats, h=1e-3):
     scheme, dt = WHEEL.var("scheme").start, WHEEL.var("time_step").start
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    out = {}
+    out, share = {}, {}
     with tempfile.TemporaryDirectory() as d:
         with zipfile.ZipFile(fmu) as z:
             z.extractall(d)
         exe = os.path.join(d, "native_host")
         subprocess.run(["gcc", "-O2", "-o", exe, os.path.join(ROOT, "tests", "c_host", "native_host.c"),
                         "-I" + os.path.join(os.path.dirname(fmpy.__file__), "c-code"), "-ldl", "-lm"], check=True)
-        host = {"refresh every 10 ms (default)": [], "refresh every 1 s": []}
+        runs = [(m, label, interval) for m in MASTERS
+                for label, interval in (("refresh every 10 ms (default)", 0.01), ("refresh every 1 s", 1.0))]
+        host = {r: [] for r in runs}
         for _ in range(repeats):
-            for label, interval in (("refresh every 10 ms (default)", 0.01), ("refresh every 1 s", 1.0)):
+            for m, label, interval in runs:   # interleaved: the machine's load falls on all alike
+                outs = ",".join(str(vr[n]) for n in MASTERS[m][1])
                 o = subprocess.run([exe, os.path.join(d, "binaries/linux64/CurveSquealWheel.so"), md.guid, repr(h),
-                                    "2.0", os.devnull, "3", str(vr["contact_velocity"]),
+                                    "2.0", os.devnull, "3", outs,
                                     f"s{vr['initial_condition']}=0L2", f"r{vr['monitor_update_interval']}={interval}"],
                                    capture_output=True, text=True, check=True).stdout
-                host[label].append(float(o.split("best run")[1].split()[0]))
-        out.update({f"C host, {k}": min(v) for k, v in host.items()})
+                host[(m, label, interval)].append(float(o.split("best run")[1].split()[0]))
+        for m in MASTERS:
+            t10, t1 = min(host[(m, runs[0][1], 0.01)]), min(host[(m, runs[1][1], 1.0)])
+            out[f"C host, master {MASTERS[m][0]}, refresh every 10 ms (default)"] = t10
+            out[f"C host, master {MASTERS[m][0]}, refresh every 1 s"] = t1
+            share[m] = 1 - t1 / t10
         drv = os.path.join(d, "driver")
         _build_driver(os.path.join(ROOT, "squeal_model", "core", "common"), drv, True)
         dump = os.path.join(d, "dump.bin")
@@ -233,7 +251,26 @@ def bench_monitor(fmu, repeats, h=1e-3):
                                    capture_output=True, text=True, check=True).stdout.split()
                 loop[label].append(float(o[0]))
         out.update({k: min(v) for k, v in loop.items()})
-    return out
+        share["ring"] = 1 - out["step loop without the ring"] / out["step loop with the ring"]
+    return out, share
+
+
+def monitor_lines(mon, share):
+    """The markdown of section 4."""
+    lines = ["| | time [s] |", "|---|---|"]
+    lines += [f"| {k} | {v:.4f} |" for k, v in mon.items()]
+    ring = share["ring"]
+    lines += ["", f"Monitor share of a step's time (target <= 10 %), the refresh every 10 ms as a share of the C "
+              f"host's run, the ring of block means ({100 * ring:.1f} % of the step loop) on top:", ""]
+    for m, (label, _) in MASTERS.items():
+        total = 1 - (1 - share[m]) * (1 - ring)
+        lines.append(f"- a master that {label} after every step: refresh **{100 * share[m]:.1f} %**, with the ring "
+                     f"**{100 * total:.1f} %**")
+    lines += ["", "The refresh takes the energy-balance residual and the window of block means; the window's FFT, "
+              "peak and sound power are taken when squeal_frequency or a sound power level is first read after it "
+              "(the values are those of the eager monitor, bit for bit: tests/test_monitor_lazy.py). "
+              "`python bench/bench_monitor.py` times the FFT and the refresh against the baseline revision's."]
+    return lines
 
 
 # -- 5. the nonlinear map ---------------------------------------------------------------------
@@ -286,16 +323,9 @@ def main(argv=None):
     lines += [f"| {k} | {v:.1f}x |" for k, v in ch.items()]
     lines += ["", "Target: at least 40x real time with the defaults. The two-thread figure needs both cores free "
               "(the barrier spins)."]
-    mon = bench_monitor(fmu, reps)
-    refresh = 1 - mon["C host, refresh every 1 s"] / mon["C host, refresh every 10 ms (default)"]
-    ring = 1 - mon["step loop without the ring"] / mon["step loop with the ring"]
-    lines += ["", "## 4. The monitor at 1 ms communication (one wheel, 0L2, 2 s, best of the repeats)", "",
-              "| | time [s] |", "|---|---|"]
-    lines += [f"| {k} | {v:.4f} |" for k, v in mon.items()]
-    total = 1 - (1 - refresh) * (1 - ring)
-    lines += ["", f"Monitor share of a step's time: the refresh every 10 ms (FFT of the 1000-sample window, peak, "
-              f"sound power, residual) **{100 * refresh:.1f} %** of the C host's run, the ring of block means "
-              f"**{100 * ring:.1f} %** of the step loop; together about **{100 * total:.1f} %** (target <= 10 %)."]
+    mon, share = bench_monitor(fmu, reps)
+    lines += ["", "## 4. The monitor at 1 ms communication (one wheel, 0L2, 2 s, best of the repeats)", ""]
+    lines += monitor_lines(mon, share)
     if not args.no_map:
         n_grid = 10 if args.quick else 50
         wall, m = bench_map(n_grid)
