@@ -78,7 +78,7 @@ static void drop_run(sq_wheel *w)
     free(w->coef);
     free(w->ring);
     sq_fft_free(&w->fft);
-    w->coef = w->Q = w->V = w->q_ref = w->unit = w->ring = w->wz = w->wa = w->hann = w->scratch = w->power = NULL;
+    w->coef = w->Q = w->V = w->q_ref = w->unit = w->mon_phi = w->ring = w->wz = w->wa = w->hann = w->scratch = w->power = NULL;
     w->ready = 0;
     w->mon_pending = 0;
 }
@@ -313,7 +313,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
         w->ring_len = (long long)nearbyint(v->monitor_window / ((double)w->block_len * w->dt));
         if (w->ring_len < 8) w->ring_len = 8;
         size_t nl = (size_t)(w->ring_len / 2 + 1);
-        w->coef = malloc(sizeof(double) * ((size_t)n * (2 * SQ_COEF_ROWS + 3)));
+        w->coef = malloc(sizeof(double) * ((size_t)n * (2 * SQ_COEF_ROWS + 4)));
         w->ring = malloc(sizeof(double) * (2 * (size_t)w->ring_len * 3 + 3 * nl));
         if (!w->coef || !w->ring || sq_fft_init(&w->fft, (int)w->ring_len)) problem(&P, "out of memory");
     }
@@ -326,6 +326,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->V = w->Q + n;
     w->q_ref = w->V + n;
     w->unit = w->q_ref + n;
+    w->mon_phi = w->unit + (size_t)n * SQ_COEF_ROWS;
     w->hann = w->ring + 2 * w->ring_len;
     w->scratch = w->hann + w->ring_len;
     w->wz = w->scratch + 3 * w->ring_len;
@@ -346,7 +347,8 @@ int sq_wheel_init(sq_wheel *w, double start_time)
         sq_coefficients(scheme, n, w->base.m, w->base.c, w->base.k, w->q_ref, w->dt, w->unit, &ga, &gb);
     }
     w->position = v->contact_position;
-    w->weights_dirty = 0;
+    w->phi_moves = 0;
+    w->weights_at = -1;   /* the sound power's line weights: at the first full window's spectrum */
     /* quasi-static point and reference of the energy balance */
     w->n_ref = op_load;
     double dmu, mu_st = sq_friction(op_alpha, w->f22_ref / op_load, w->mu0, w->kappa, w->lam, &dmu);
@@ -386,7 +388,6 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->L.rec_every = 0; w->L.rec_cap = 0; w->L.rec = NULL; w->L.recm = NULL;
     w->L.blk_len = w->block_len; w->L.ring_len = w->ring_len; w->L.ring = w->ring;
     w->L.simd = sq_simd_choice();   /* SIMD path, read at set-up (SQUEAL_SIMD=portable: portable) */
-    sq_wheel_radiation_weights_(w);
     sq_hann((int)w->ring_len, w->hann);
     w->last_in[0] = alpha; w->last_in[1] = speed; w->last_in[2] = load;
     w->checked_in[0] = w->checked_in[1] = w->checked_in[2] = NAN;

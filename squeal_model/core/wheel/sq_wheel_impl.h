@@ -22,11 +22,14 @@ struct sq_wheel {
     /* run */
     sq_base base;
     int own_base;
-    double *coef, *Q, *V, *q_ref, *unit, *ring, *wz, *wa, *hann, *scratch, *power;
+    double *coef, *Q, *V, *q_ref, *unit, *mon_phi, *ring, *wz, *wa, *hann, *scratch, *power;
     double position;        /* contact position phi is at [m] */
-    int weights_dirty;      /* phi moved since the sound-power weights were computed */
+    long long phi_moves;    /* moves of the contact point since set-up: phi's version */
+    long long weights_at;   /* the version of phi the sound-power line weights wz, wa are of (-1: none yet) */
     int mon_pending;        /* a refresh whose spectrum is not taken yet: its window in scratch[0, mon_len) */
     int mon_len, mon_active;   /* that window's length, squeal_active at that refresh */
+    long long mon_phi_at;   /* phi's version at that refresh; mon_phi_saved: phi moved since, mon_phi holds it */
+    int mon_phi_saved;
     double sc[SC_LEN];
     sq_loop L;
     sq_fft fft;
@@ -50,7 +53,6 @@ void sq_wheel_check_inputs_(const sq_wheel *w, double alpha, double speed, doubl
                   size_t jlen);
 double sq_wheel_energy_(const sq_wheel *w);
 int sq_wheel_move_contact_(sq_wheel *w, double y);
-void sq_wheel_radiation_weights_(sq_wheel *w);
 void sq_wheel_set_outputs_(sq_wheel *w);
 void sq_wheel_monitor_resolve_(sq_wheel *w);
 

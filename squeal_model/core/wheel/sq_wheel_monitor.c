@@ -22,9 +22,9 @@ double sq_wheel_energy_(const sq_wheel *w)
     return sq_energy(w->base.n, w->base.m, w->base.k, w->Q, w->V, w->q_ref);
 }
 
-/* The sound power's line weights of the base at the current phi (set-up, and the first monitor
- * update after the contact point moved). */
-void sq_wheel_radiation_weights_(sq_wheel *w)
+/* The sound power's line weights of the base at phi (the first spectrum of a full window taken at
+ * another phi than the last weights'). */
+static void radiation_weights(sq_wheel *w, const double *phi)
 {
     const char *names[SQ_MAX_MODES];
     int n = w->base.n;
@@ -34,9 +34,7 @@ void sq_wheel_radiation_weights_(sq_wheel *w)
     sq_radiation_params rp = {v->air_density, v->sound_speed, v->wheel_mass, v->wheel_radius,
                               2.0 * M_PI * (v->wheel_radius * v->wheel_radius - v->hub_radius * v->hub_radius),
                               SQ_RADIATION_BAND_X_LO, SQ_RADIATION_BAND_X_HI};
-    sq_radiation_weights(n, names, w->base.f, w->base.zeta, w->base.m, w->base.phi, &rp, (int)w->ring_len, fs, w->wz,
-                         w->wa);
-    w->weights_dirty = 0;
+    sq_radiation_weights(n, names, w->base.f, w->base.zeta, w->base.m, phi, &rp, (int)w->ring_len, fs, w->wz, w->wa);
 }
 
 /* -- monitor ------------------------------------------------------------------------------- */
@@ -72,12 +70,14 @@ static void update_monitor(sq_wheel *w)
     if (filled < 16) { v->squeal_frequency = 0.0; return; }
     w->mon_len = sq_wheel_window(w, w->scratch, (int)w->ring_len);
     w->mon_active = v->squeal_active;
+    w->mon_phi_at = w->phi_moves;
+    w->mon_phi_saved = 0;
     w->mon_pending = 1;
 }
 
 /* The spectrum of the window taken at the last refresh: squeal_frequency, and with a full window
- * the sound power levels (the line weights at the contact point of that refresh: a move of the
- * contact point resolves first). */
+ * the sound power levels, with the line weights at the contact point of that refresh (computed
+ * when the last ones are of another point; a move after the refresh kept that refresh's phi). */
 void sq_wheel_monitor_resolve_(sq_wheel *w)
 {
     if (!w->mon_pending) return;
@@ -103,7 +103,10 @@ void sq_wheel_monitor_resolve_(sq_wheel *w)
     double fs = 1.0 / ((double)w->block_len * w->dt);
     v->squeal_frequency = w->mon_active ? sq_peak_frequency(w->power, nl, fs / len, 50.0) : 0.0;
     if (full) {
-        if (w->weights_dirty) sq_wheel_radiation_weights_(w);
+        if (w->weights_at != w->mon_phi_at) {
+            radiation_weights(w, w->mon_phi_saved ? w->mon_phi : w->base.phi);
+            w->weights_at = w->mon_phi_at;
+        }
         double sz = 0.0, sa = 0.0;
         for (int k = 0; k < nl; ++k) { sz += w->wz[k] * w->power[k]; sa += w->wa[k] * w->power[k]; }
         v->sound_power_level = sz > 0.0 ? fmax(10.0 * log10(sz), 0.0) : 0.0;

@@ -13,11 +13,15 @@
 #include "sq_monitor.h"
 
 /* Move the contact point to y (checked by the caller): phi, the step (sq_loop_move_contact), the
- * energy reference with E0 shifted by the jump of E; the sound-power weights at the next update. */
+ * energy reference with E0 shifted by the jump of E; phi's version moves on (the sound-power
+ * weights follow at the next spectrum of a full window; a refresh pending keeps its phi). */
 int sq_wheel_move_contact_(sq_wheel *w, double y)
 {
     int n = w->base.n;
-    sq_wheel_monitor_resolve_(w);   /* a pending spectrum takes the sound-power weights of the old point */
+    if (w->mon_pending && !w->mon_phi_saved) {   /* the phi of the refresh pending, for its sound power */
+        memcpy(w->mon_phi, w->base.phi, sizeof(double) * (size_t)n);
+        w->mon_phi_saved = 1;
+    }
     if (sq_base_phi_at(&w->base, y, w->base.phi)) return -1;
     double e_old = sq_wheel_energy_(w);
     for (int i = 0; i < n; ++i) w->q_ref[i] = w->base.phi[i] * w->f_ref / w->base.k[i];
@@ -25,7 +29,7 @@ int sq_wheel_move_contact_(sq_wheel *w, double y)
     w->energy0 += sq_wheel_energy_(w) - e_old;
     sq_loop_move_contact(&w->L, w->coef, w->unit, w->base.phi, w->s0, w->inv_v, w->n_eff, w->f22);
     w->position = y;
-    w->weights_dirty = 1;
+    ++w->phi_moves;
     return 0;
 }
 
