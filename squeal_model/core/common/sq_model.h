@@ -1,7 +1,8 @@
 /* What an FMI wrapper (fmu_src/native/fmi2.c, fmi3.c) or a Python holder needs from a model of
  * the C core: create/destroy, its variable struct and table, reset to the start values, set-up
  * (after the master has set parameters and start inputs), one communication step, the state
- * as a byte block, and a hook before a variable is read (outputs a model computes on demand). No FMI types, no Python: the wrappers map onto these and hold no physics.
+ * as a byte block, and a hook before a variable is read (outputs a model computes on demand).
+ * No FMI types, no Python: the wrappers map onto these and hold no physics.
  * Every function reports problems through the model's log callback (variable, value, range)
  * and a return code, never by crashing.
  */
