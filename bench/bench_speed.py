@@ -207,7 +207,10 @@ def bench_monitor(fmu, repeats, h=1e-3):
     0.01 s (default) against 1 s, for a master that reads the monitor outputs after every step and
     one that reads the contact outputs only (the same outputs read in both runs of a pair);
     (b) the ring of block means inside the step loop: core_driver with the ring against none.
+    Each figure best of at least 7 interleaved repeats (a run takes ~10 ms: a few repeats more cost
+    nothing and keep one slow run on the shared machine out of the figure).
     Returns {label: best time [s]} and {master: refresh share}."""
+    repeats = max(repeats, 7)
     import zipfile
 
     import fmpy
