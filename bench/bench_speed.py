@@ -239,10 +239,12 @@ def bench_monitor(fmu, repeats, h=1e-3):
                                    capture_output=True, text=True, check=True).stdout
                 host[(m, label, interval)].append(float(o.split("best run")[1].split()[0]))
         for m in MASTERS:
-            t10, t1 = min(host[(m, runs[0][1], 0.01)]), min(host[(m, runs[1][1], 1.0)])
-            out[f"C host, master {MASTERS[m][0]}, refresh every 10 ms (default)"] = t10
-            out[f"C host, master {MASTERS[m][0]}, refresh every 1 s"] = t1
-            share[m] = 1 - t1 / t10
+            a, b = host[(m, runs[0][1], 0.01)], host[(m, runs[1][1], 1.0)]
+            out[f"C host, master {MASTERS[m][0]}, refresh every 10 ms (default)"] = min(a)
+            out[f"C host, master {MASTERS[m][0]}, refresh every 1 s"] = min(b)
+            # the median of the shares of the pairs run one after the other: a slow (or fast) run
+            # of one pair does not move it, as it moves a difference of two minima
+            share[m] = float(np.median([1 - y / x for x, y in zip(a, b)]))
         drv = os.path.join(d, "driver")
         _build_driver(os.path.join(ROOT, "squeal_model", "core", "common"), drv, True)
         dump = os.path.join(d, "dump.bin")
@@ -254,7 +256,8 @@ def bench_monitor(fmu, repeats, h=1e-3):
                                    capture_output=True, text=True, check=True).stdout.split()
                 loop[label].append(float(o[0]))
         out.update({k: min(v) for k, v in loop.items()})
-        share["ring"] = 1 - out["step loop without the ring"] / out["step loop with the ring"]
+        share["ring"] = float(np.median([1 - y / x for x, y in zip(loop["step loop with the ring"],
+                                                                     loop["step loop without the ring"])]))
     return out, share
 
 
@@ -264,7 +267,8 @@ def monitor_lines(mon, share):
     lines += [f"| {k} | {v:.4f} |" for k, v in mon.items()]
     ring = share["ring"]
     lines += ["", f"Monitor share of a step's time (target <= 10 %), the refresh every 10 ms as a share of the C "
-              f"host's run, the ring of block means ({100 * ring:.1f} % of the step loop) on top:", ""]
+              f"host's run, the ring of block means ({100 * ring:.1f} % of the step loop) on top (medians of "
+              f"the shares of the interleaved pairs; the table gives the best times):", ""]
     for m, (label, _) in MASTERS.items():
         total = 1 - (1 - share[m]) * (1 - ring)
         lines.append(f"- a master that {label} after every step: refresh **{100 * share[m]:.1f} %**, with the ring "
