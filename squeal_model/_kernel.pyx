@@ -23,6 +23,7 @@ cdef extern from "sq_var.h":
 
 cdef extern from "sq_law.h":
     double sq_friction(double s, double kf, double mu0, double kappa, double lam, double *dmu) nogil
+    double sq_friction3(double s, double kf, double mu0, double kappa, double lam, double *dmu, double *d2mu) nogil
 
 cdef extern from "sq_energy.h":
     double sq_energy(int n, const double *m, const double *k, const double *Q, const double *V, const double *q_ref)
@@ -222,6 +223,18 @@ def friction_many(const double[::1] s, double kf, double mu0, double kappa, doub
     with nogil:
         for i in range(n):
             mu[i] = sq_friction(s[i], kf, mu0, kappa, lam, &dmu[i])
+
+
+def friction_many2(const double[::1] s, double kf, double mu0, double kappa, double lam, double[::1] mu,
+                   double[::1] dmu, double[::1] d2mu):
+    """mu[i], dmu[i], d2mu[i] = the law and its first two derivatives in s at s[i] (sq_friction3,
+    what the Hermite step's Newton solve evaluates); kf = f22 / N [-]."""
+    cdef Py_ssize_t i, n = s.shape[0]
+    if mu.shape[0] != n or dmu.shape[0] != n or d2mu.shape[0] != n:
+        raise ValueError("friction_many2: arrays of different lengths")
+    with nogil:
+        for i in range(n):
+            mu[i] = sq_friction3(s[i], kf, mu0, kappa, lam, &dmu[i], &d2mu[i])
 
 
 def static_point(const double[::1] phi, const double[::1] k, double f_st):

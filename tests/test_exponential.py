@@ -11,7 +11,8 @@ import pytest
 
 from squeal_model import InitialCondition, IntegrationSettings, ModalBase, ModelParameters, Stepper, simulate
 from squeal_model.fmu.cosim import CoSimModel
-from squeal_model.studies.shooting import _discrete_liouville, map_determinant_terms, orbit
+from squeal_model.studies.map_determinant import discrete_liouville as _discrete_liouville
+from squeal_model.studies.shooting import map_determinant_terms, orbit
 
 P = ModelParameters()
 OP = P.operating

@@ -26,21 +26,23 @@ from ..parameters import FrictionParameters
 __all__ = ["friction_law", "saturation_creepage"]
 
 
-def friction_law(s, f22: float, normal_load: float, friction: FrictionParameters = FrictionParameters()):
+def friction_law(s, f22: float, normal_load: float, friction: FrictionParameters = FrictionParameters(),
+                 second: bool = False):
     """Friction coefficient mu [-] and its slope dmu/ds [-] at creepage s [-].
 
     ``f22`` is the lateral creep stiffness [N] and ``normal_load`` N [N] (> 0).
-    Accepts scalars or arrays; returns ``(mu, dmu_ds)`` of the same shape (floats for a scalar).
+    Accepts scalars or arrays; returns ``(mu, dmu_ds)`` of the same shape (floats for a scalar),
+    or with ``second`` ``(mu, dmu_ds, d2mu_ds2)`` (the curvature the Hermite step's Newton solve
+    uses; mu is C2 but at s = 0, where d2mu/ds2 changes sign).
     """
     arr = np.asarray(s, dtype=float)
     flat = np.ascontiguousarray(arr.reshape(-1))
-    mu = np.empty_like(flat)
-    dmu = np.empty_like(flat)
-    _kernel.friction_many(flat, float(f22) / float(normal_load), float(friction.mu0), float(friction.kappa),
-                          float(friction.lam), mu, dmu)
+    out = [np.empty_like(flat) for _ in range(3 if second else 2)]
+    args = (flat, float(f22) / float(normal_load), float(friction.mu0), float(friction.kappa), float(friction.lam))
+    (_kernel.friction_many2 if second else _kernel.friction_many)(*args, *out)
     if arr.ndim == 0:
-        return float(mu[0]), float(dmu[0])
-    return mu.reshape(arr.shape), dmu.reshape(arr.shape)
+        return tuple(float(o[0]) for o in out)
+    return tuple(o.reshape(arr.shape) for o in out)
 
 
 def saturation_creepage(f22: float, normal_load: float, friction: FrictionParameters = FrictionParameters()) -> float:

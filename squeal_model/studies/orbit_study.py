@@ -3,8 +3,8 @@
 
 For each mode i of ``modes`` (default :data:`STUDY_MODES`) the orbit is shot from the
 linear-mode guess (:func:`squeal_model.studies.shooting.orbit`, guess="mode"), then checked two ways,
-all with one ``scheme`` ("newmark", default, or "exponential") and step ``dt`` (default
-1e-6 s):
+all with one ``scheme`` ("newmark", default, "exponential" or "hermite") and step ``dt``
+(default 1e-6 s; ``ORBIT_DT`` for the command):
 
     on-orbit run:  q0 = q0_orbit (1 + 1e-4 r_q), q_dot0 = v0_orbit (1 + 1e-4 r_v), r ~ N(0, 1)
                    (numpy default_rng(seed = position of the mode)), steps h = dt
@@ -40,7 +40,11 @@ STUDY_MODES = ("0L2", "0L4", "0L5", "0L6", "0L3", "0L7", "0L8", "0L0", "mode16",
 # both. With the exponential scheme 1e-5 s keeps the orbits near 0L2 .. 0L8 (f within 0.01 Hz
 # and p-p within 0.1 % of 1e-6 s, the same Floquet verdicts), but the weak mode26 orbit of the
 # study no longer converges; the shooting's cost is small anyway (~2 s for the 10 orbits).
-ORBIT_DT = {"newmark": 1e-6, "exponential": 1e-6}
+# The Hermite hold (the FMUs' scheme) at 1e-5 s gives the study's orbits of 1e-6 s (f within
+# 0.01 Hz, p-p within 3e-4, the same Floquet verdicts) in a third of the time; its default
+# co-simulation step 2.5e-5 s is too coarse for the shooting of the 0L8 one-mode orbit
+# (period < 8 steps).
+ORBIT_DT = {"newmark": 1e-6, "exponential": 1e-6, "hermite": 1e-5}
 
 
 @dataclass(eq=False)
@@ -202,7 +206,7 @@ def add_cli(sub) -> None:
     sp.add_argument("--guess", choices=("auto", "mode", "time"), default="auto",
                     help="starting point: auto (mode if the name is a self-exciting mode), mode, time")
     sp.add_argument("--duration", type=float, default=2.0, help="time integration for the guess / study [s]")
-    sp.add_argument("--scheme", choices=("newmark", "exponential"), default="newmark",
+    sp.add_argument("--scheme", choices=tuple(ORBIT_DT), default="newmark",
                     help="time integration scheme whose discrete map is shot (default newmark)")
     sp.add_argument("--dt", type=float, default=None,
                     help="target step of the period map [s] (default: "

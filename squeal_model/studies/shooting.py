@@ -3,8 +3,8 @@
 Relative state x = (q, q_dot) = (Q - Q_st, Q_dot) and, for the numerics, the energy-scaled
 state z = (omega_i sqrt(m_i) q_i, sqrt(m_i) q_dot_i) [sqrt(kg) m/s]. With Psi_h one step
 of the time integration's kernel (docs/model.md §8, ``core/sq_step.h``; ``scheme`` "newmark",
-the default, or "exponential": the orbit is a fixed point of the same discrete map the time
-integration runs), the period map is n steps of h = T / n (n fixed from the first guess, h
+the default, "exponential" or "hermite": the orbit is a fixed point of the same discrete map
+the time integration runs), the period map is n steps of h = T / n (n fixed from the first guess, h
 close to ``dt``):
 
     P(z, T) = Psi_(T/n)^n (z).
@@ -20,24 +20,13 @@ with the monodromy M = dP/dz0 and dP/dT by central differences (step 1e-6 |z0| a
 Floquet stability: the multipliers are the eigenvalues of M at the converged orbit. The
 trivial one belongs to the flow direction f(z0) and equals 1; the orbit is stable when
 every other |mu| < 1. The central differences need nothing of the scheme but that the
-period map be a function of z0 alone: a run restarted at z0 recomputes F_0 = F(u_dot(z0)),
+period map be a function of z0 alone: a run restarted at z0 recomputes F_0 = F(u_dot(z0)) (and the
+Hermite hold's rate Fd_0 = D (S F_0 - L(z0)), which is what its implicit step leaves anyway),
 and the exponential branch's Newton guess, which uses the forces of the previous steps,
 restarts from the step count (core/sq_step.h); the guess only moves Newton's start, not the
-root. Check (discrete Liouville): both schemes step each mode as x' = P_i x + g0_i Phi_i F_k +
-g1_i Phi_i F_(k+1) with F_k = F(u_dot_k), u_dot = sum Phi_i v_i, so one step has the Jacobian
-determinant
-
-    prod_i det P_i (1 + G_- F'_k) / (1 - G_+ F'_(k+1)),   F' = dF/du_dot = -(N/V_x) dmu/ds,
-    G_+ = sum_i Phi_i^2 g1_i,v = Gb,   G_- = sum_i Phi_i^2 (P_i^-1 g0_i)_v,
-
-and over the orbit's n steps
-
-    sum log|mu| = n sum_i log|det P_i| + sum_k [log|1 + G_- F'_k| - log|1 - G_+ F'_k|],
-
-the discrete form of prod mu = exp(int tr A dt), tr A = -sum c_i/m_i + F' sum Phi_i^2/m_i.
-Newmark: det P_i = (1 - a_i + b_i) / (1 + a_i + b_i), a_i = h c_i / (2 m_i), b_i = h^2 k_i / (4 m_i),
-G_(+-) = sum_i h Phi_i^2 / (2 m_i (1 +- a_i + b_i)). Exponential: det P_i = exp(-c_i h / m_i)
-exactly (det e^(A h) = e^(tr A h)); G_- from the step coefficients.
+root. Check (discrete Liouville, ``map_determinant.py``): sum log|mu| equals the log of the
+discrete map's Jacobian determinant along the orbit, which each scheme gives in closed form
+from its step coefficients and the friction law's slopes.
 
 Guesses. From a linear mode i: the describing function of the one-mode system fixes the
 contact-velocity amplitude W [m/s], u_dot = W sin(theta), by the energy balance
@@ -58,8 +47,9 @@ import numpy as np
 from ..physics.analysis import analyse
 from ..physics.contact import creep_stiffness
 from ..physics.friction import friction_law
+from .map_determinant import discrete_liouville, map_determinant_terms
 from ..physics.initial_conditions import CASES, static_equilibrium
-from ..physics.integrate import SimulationError, Stepper, simulate, step_coefficients
+from ..physics.integrate import SimulationError, Stepper, simulate
 from ..physics.modal import ModalBase, default_base
 from ..parameters import SCHEMES, IntegrationSettings, ModelParameters, ValidationError, check_range
 
@@ -240,6 +230,16 @@ class _PeriodMap:
         F = st.force(float(b.phi @ v), *self.inputs)[0]
         return np.concatenate([v, (-b.damping * v - b.stiffness * q + b.phi * (F - st.f_ref)) / b.modal_mass]) * self.sz
 
+    def states(self, z: np.ndarray, T: float):
+        """(Q, V) [modal, absolute] at the first n instants of one period, step by step."""
+        st = Stepper(self.base, self.params, T / self.n, scheme=self.scheme)
+        self.start(st, z)
+        Q, V = np.empty((self.n, self.base.n_modes)), np.empty((self.n, self.base.n_modes))
+        for j in range(self.n):
+            Q[j], V[j] = st.Q, st.V
+            st.advance(1, *self.inputs)
+        return Q, V
+
     def record(self, z: np.ndarray, T: float):
         """(u [m] absolute, u_dot [m/s], F [N]) at the n + 1 instants of one period."""
         st = Stepper(self.base, self.params, T / self.n, scheme=self.scheme)
@@ -298,7 +298,8 @@ def periodic_orbit(base: ModalBase, params: ModelParameters, guess: OrbitGuess, 
     top = 1 if trivial == 0 and len(mult) > 1 else 0
     mode_of = np.argmax(np.abs(vec[:nm]) ** 2 + np.abs(vec[nm:]) ** 2, axis=0)
     u, ud, F = pm.record(z, T)
-    liou = _discrete_liouville(base, params, ud[:-1], T / pm.n, scheme)
+    QV = pm.states(z, T) if scheme == "hermite" else (None, None)
+    liou = discrete_liouville(base, params, ud[:-1], T / pm.n, scheme, F[:-1], *QV)
     x = z / pm.sz
     return PeriodicOrbit(name=name, period=T, q0=x[:nm], v0=x[nm:], u=u - pm.stepper(T).u_ref, ud=ud, F=F,
                          peak_to_peak_velocity=peak_to_peak(ud[:-1], periodic=True), multipliers=mult,
@@ -306,34 +307,6 @@ def periodic_orbit(base: ModalBase, params: ModelParameters, guess: OrbitGuess, 
                          liouville_error=float(abs(np.sum(np.log(np.abs(mult))) - liou)), converged=converged,
                          iterations=it, residual=res, n_steps=pm.n, seconds=time.perf_counter() - t0,
                          source=guess.source, mode_names=base.names, vectors=vec, scheme=scheme)
-
-
-def map_determinant_terms(base: ModalBase, h: float, scheme: str = "newmark"):
-    """(sum_i log|det P_i|, G_+, G_-) of one step of ``scheme`` (module doc), from the step
-    coefficients of the kernel (core/sq_step.h), for either scheme."""
-    coef, _, gb = step_coefficients(base, h, scheme)
-    p11, p12, p21, p22, g0q_phi, _, g0v_phi = coef[:7]
-    det = p11 * p22 - p12 * p21
-    g_minus = float(np.sum(base.phi * (p11 * g0v_phi - p21 * g0q_phi) / det))  # Phi_i (P_i^-1 g0_i Phi_i)_v
-    return float(np.sum(np.log(np.abs(det)))), float(gb), g_minus
-
-
-def _discrete_liouville(base: ModalBase, params: ModelParameters, ud: np.ndarray, h: float,
-                        scheme: str = "newmark") -> float:
-    """log |det| of the period map along the contact velocities ``ud`` (module doc)."""
-    op = params.operating
-    m, c, k, phi = base.modal_mass, base.damping, base.stiffness, base.phi
-    f22 = creep_stiffness(params.contact, op.normal_load)
-    _, dmu = friction_law(op.angle_of_attack + ud / op.speed, f22, op.normal_load, params.friction)
-    dF = -op.normal_load / op.speed * dmu
-    if scheme == "newmark":  # closed form
-        a, b = h * c / (2 * m), h * h * k / (4 * m)
-        g_plus = np.sum(h * phi ** 2 / (2 * m * (1 + a + b)))
-        g_minus = np.sum(h * phi ** 2 / (2 * m * (1 - a + b)))
-        return float(len(ud) * np.sum(np.log(np.abs((1 - a + b) / (1 + a + b))))
-                     + np.sum(np.log(1 + g_minus * dF) - np.log(1 - g_plus * dF)))
-    log_det, g_plus, g_minus = map_determinant_terms(base, h, scheme)
-    return float(len(ud) * log_det + np.sum(np.log(np.abs(1 + g_minus * dF)) - np.log(np.abs(1 - g_plus * dF))))
 
 
 def _describing_amplitude(base: ModalBase, params: ModelParameters, i: int):
@@ -413,7 +386,8 @@ def orbit(what, base: ModalBase | None = None, params: ModelParameters = ModelPa
     """Periodic orbit from a mode (name or number: linear-mode guess) or a Table 3 case
     (time-integration guess). ``guess``: "auto" (mode if ``what`` names a self-exciting mode,
     else the case), "mode", "time"; ``duration`` [s] of the guess run, ``dt`` target step [s],
-    ``scheme`` of the time integration whose discrete map is shot ("newmark", "exponential")."""
+    ``scheme`` of the time integration whose discrete map is shot ("newmark", "exponential",
+    "hermite")."""
     base = default_base() if base is None else base
     if guess not in ("auto", "mode", "time"):
         raise ValidationError([f"guess = {guess!r} is not one of auto, mode, time"], "shooting")
