@@ -14,14 +14,17 @@ What lives here, one module per concern:
   * ``frd.py``: CalculiX ``.frd`` eigenmode results (``*FREQUENCY`` steps, ``DISP`` blocks)
     and the ``.dat`` eigenvalue table with participation factors and effective modal masses
     (the mass-normalization check);
+  * ``nastran.py``: Nastran punch files of SOL 103 eigenvectors, with the GRID cards of the
+    bulk data and the .f06's generalized masses (written here: pyNastran pins numpy < 2);
   * ``cli.py``: the ``import-modes`` command.
 
 May import: numpy, pyuff (``uff.py`` only), and from the package ``physics.modal`` and ``parameters``
 only (nothing imports this package but ``cli.py``'s registry), so no circle.
-Nastran (.op2/.f06 through pyNastran) is not implemented.
+Nastran's binary .op2 is not read (the punch file is the text form of the same eigenvectors).
 """
 from .frd import read_frd
 from .modeset import DampingModel, ImportResult, ModeSet, to_modal_base
+from .nastran import read_nastran
 from .uff import read_uff
 
-__all__ = ["ModeSet", "DampingModel", "ImportResult", "to_modal_base", "read_uff", "read_frd"]
+__all__ = ["ModeSet", "DampingModel", "ImportResult", "to_modal_base", "read_uff", "read_frd", "read_nastran"]

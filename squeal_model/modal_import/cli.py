@@ -1,9 +1,10 @@
 """The ``import-modes`` command: an FE or test file's eigenmodes to a modal-base CSV.
 
-    python -m squeal_model import-modes FILE (--uff | --frd) (--contact-node N | --contact-point R,Z | X,Y,Z)
+    python -m squeal_model import-modes FILE (--uff | --frd | --nastran) (--contact-node N | --contact-point R,Z | X,Y,Z)
         [--lateral X,Y,Z] [--direction X,Y,Z | --contact-angle RAD] [--contact-positions Y1,Y2,...]
         [--damping RATIO | L=..,R=..,C=..[,default=..]] [--damping-override] [--keep-modal-mass]
-        [--fmin HZ] [--fmax HZ] [--dat FILE.dat] --out base.csv [--json]
+        [--fmin HZ] [--fmax HZ] [--dat FILE.dat] [--bdf FILE.bdf] [--f06 FILE.f06] [--units SI|mm-t-s]
+        --out base.csv [--json]
 
 ``--contact-point R,Z`` is the point (x, y, z) = (R, 0, Z) of a model whose wheel axis is its
 z axis (the contact at angle 0, on the +x side); three numbers are (x, y, z) [m]. The nearest
@@ -33,8 +34,12 @@ def _floats(name, text, counts):
 def _cmd(args):
     from .frd import read_frd
     from .modeset import DampingModel, to_modal_base
+    from .nastran import read_nastran
     from .uff import read_uff
-    ms = read_frd(args.file, dat=args.dat) if args.frd else read_uff(args.file)
+    if args.nastran:
+        ms = read_nastran(args.file, bdf=args.bdf, f06=args.f06, units=args.units)
+    else:
+        ms = read_frd(args.file, dat=args.dat) if args.frd else read_uff(args.file)
     point = None
     if args.contact_point is not None:
         v = _floats("--contact-point", args.contact_point, (2, 3))
@@ -71,11 +76,14 @@ def _cmd(args):
 
 
 def add_cli(sub):
-    sp = sub.add_parser("import-modes", help="eigenmodes of a UFF 55 or CalculiX .frd file to a modal-base CSV")
+    sp = sub.add_parser("import-modes",
+                        help="eigenmodes of a UFF 55, CalculiX .frd or Nastran punch file to a modal-base CSV")
     sp.add_argument("file", help="the result file")
     fmt = sp.add_mutually_exclusive_group(required=True)
     fmt.add_argument("--uff", action="store_true", help="Universal File Format, datasets 55 (+ 2411/15 nodes)")
     fmt.add_argument("--frd", action="store_true", help="CalculiX .frd (with the .dat beside it when present)")
+    fmt.add_argument("--nastran", action="store_true",
+                     help="Nastran punch file of a SOL 103 run (DISPLACEMENT(PUNCH)), with the GRID cards of --bdf")
     where = sp.add_mutually_exclusive_group(required=True)
     where.add_argument("--contact-node", dest="contact_node", type=int, metavar="N", help="contact node number")
     where.add_argument("--contact-point", dest="contact_point", metavar="R,Z|X,Y,Z",
@@ -97,6 +105,11 @@ def add_cli(sub):
     sp.add_argument("--fmin", type=float, help="drop modes below this frequency [Hz] (e.g. rigid-body modes)")
     sp.add_argument("--fmax", type=float, help="drop modes above this frequency [Hz]")
     sp.add_argument("--dat", metavar="FILE.dat", help="CalculiX .dat (default: beside the .frd)")
+    sp.add_argument("--bdf", metavar="FILE.bdf", help="Nastran bulk data with the GRID cards (default: a .bdf, .nas "
+                                                       "or .blk beside the punch file)")
+    sp.add_argument("--f06", metavar="FILE.f06", help="Nastran .f06 with the REAL EIGENVALUES table (generalized "
+                                                       "masses; default: the modes are mass-normalized)")
+    sp.add_argument("--units", choices=("SI", "mm-t-s"), default="SI", help="the Nastran model's units (default SI)")
     sp.add_argument("--out", required=True, metavar="base.csv", help="modal-base CSV to write")
     sp.add_argument("--json", action="store_true", help="print a JSON summary")
     sp.set_defaults(func=_cmd)
