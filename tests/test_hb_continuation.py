@@ -148,3 +148,50 @@ def test_result_objects_plot():
     br = continue_cycle(c, "angle_of_attack", 0.0105, 0.0115, max_points=6)
     assert br.plot(runs=[(0.011, 0.1172)]) is not None
     plt.close("all")
+
+
+def test_a_fold_is_located_on_the_arc_and_confirmed_by_hill_and_by_fixed_parameter_solves():
+    """The 0L4 cycle's branch in alpha turns at a fold near its small-amplitude end (a subcritical
+    Hopf point). Located by Brent on the tangent's alpha component along the arc: t_p ~ 0 there,
+    alpha there is below both neighbouring points (linear interpolation of t_p could only give a
+    value between them); independently, a real Floquet multiplier crosses +1 between the two
+    points (Hill), and the HB equations at fixed alpha have a solution just above the fold and
+    none just below it."""
+    from squeal_model.hb.bifurcations import params_at
+    from squeal_model.hb.newton import HBError
+    from squeal_model.hb.periodic import solve_cycle
+    P = ModelParameters()
+    br = continue_cycle(hb_cycle("0L4", BASE, P), "angle_of_attack", 0.003, 0.0125, max_points=80, direction=-1)
+    folds = [b for b in br.bifurcations if b["kind"] == "fold"]
+    assert len(folds) == 1
+    f = folds[0]
+    j = f["between"][0]
+    assert abs(f["tangent_p"]) < 1e-9 and f["located"].startswith("Brent")
+    af = f["value"]
+    assert af < min(br.values[j], br.values[j + 1])        # the arc's minimum in alpha
+    assert 0.0063 < af < 0.0066
+
+    def real_above_one(c):
+        m = np.delete(c.floquet, c.hill.trivial)
+        real = np.abs(m.imag) <= 1e-9 * np.abs(m)
+        return int(np.sum(real & (m.real > 1.0)))
+    assert real_above_one(br.cycles[j]) != real_above_one(br.cycles[j + 1])
+    c = br.cycles[j]
+    above = solve_cycle(BASE, params_at(P, "angle_of_attack", af * (1 + 1e-4)), c.W, c.omega, harmonics=c.harmonics,
+                        samples=c.samples)
+    assert above.residual < 1e-10
+    with pytest.raises(HBError):
+        solve_cycle(BASE, params_at(P, "angle_of_attack", af * (1 - 1e-4)), c.W, c.omega, harmonics=c.harmonics,
+                    samples=c.samples)
+
+
+def test_a_branch_past_its_hopf_point_ends_with_a_reason_not_a_traceback():
+    """0L2 in mu0 up to 0.65, past the Hopf point at 0.610023: the corrector meets the trivial
+    branch (W = 0) there; the branch ends, keeps no zero-amplitude point and gives no Hopf value
+    it cannot trust."""
+    br = continue_cycle(hb_cycle("0L2", BASE, ModelParameters()), "mu0", 0.1, 0.65, max_points=150)
+    assert "zero amplitude" in br.end
+    assert np.min(br.peak_to_peak) > 1e-6
+    for b in br.bifurcations:
+        if b["kind"] == "hopf":
+            assert abs(b["value"] - 0.610023) < 1e-3

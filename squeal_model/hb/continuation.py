@@ -19,7 +19,10 @@ Bifurcations between consecutive points j, j+1 (test functions and their locatio
 :mod:`.bifurcations`; first by linear interpolation of the test function in the parameter, then, for period doublings and Neimark-Sacker points, by regula
 falsi on log|mu| of the crossing multiplier with HB solves at fixed p: ``located`` says which):
 
-    fold:             dp/ds (the tangent's p component) changes sign;
+    fold:             dp/ds (the tangent's p component t_p) changes sign; located by Brent's
+                      method on t_p along the arc between the two points (each trial point
+                      a corrector solve at its pseudo-arclength from the first), so that
+                      |t_p| < 1e-9 at the reported fold;
     period doubling:  a real multiplier crosses -1 (count of real mu < -1 changes);
     Neimark-Sacker:   a complex pair crosses |mu| = 1 (count of such pairs changes);
     hopf:             the branch's end at zero amplitude (|W| below ``min_amplitude`` or Im W_1
@@ -163,7 +166,11 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
 
     def tangent(yt, prev):
         _, Jf = full(yt)
-        t = np.linalg.solve(np.vstack([Jf, prev[None, :]]), np.concatenate([np.zeros(len(Jf)), [1.0]]))
+        try:
+            t = np.linalg.solve(np.vstack([Jf, prev[None, :]]), np.concatenate([np.zeros(len(Jf)), [1.0]]))
+        except np.linalg.LinAlgError:   # the bordered system is singular (t_prev orthogonal to the null
+            t = np.linalg.svd(Jf)[2][-1]   # space): the null vector of J itself, oriented along t_prev
+            t = t if t @ prev >= 0 else -t
         return t / np.linalg.norm(t)
 
     yt = np.concatenate([cycle.x, [cycle.omega], [v0]]) / ys
@@ -171,7 +178,7 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
     e[-1] = float(direction)
     t = tangent(yt, e)
     cycles = [cycle if cycle.floquet is not None or not stability else safe_stability(cycle)]
-    tangents = [t]
+    tangents, points = [t], [yt]
     end = "max_points"
     hopf = None
     while len(cycles) < max_points:
@@ -206,6 +213,7 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
             safe_stability(c)
         t_new = tangent(y_new, t)
         yt, t = y_new, t_new
+        points.append(yt)
         cycles.append(c)
         tangents.append(t)
         ds = float(np.clip(ds * np.clip(4.0 / max(it, 1), 0.5, 1.5), ds_min, ds_max))
@@ -214,14 +222,67 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
             break
         if np.linalg.norm(W) < floor or np.sign(W[0].imag) != np.sign(cycles[0].W[0].imag):
             end = "zero amplitude (Hopf point)"
-            if np.sign(W[0].imag) != np.sign(cycles[0].W[0].imag):
+            # a point past the Hopf end (W_1 turned over) or on the trivial branch W = 0 (the
+            # corrector's jump there from near the branch point) is not a cycle of this branch
+            if np.sign(W[0].imag) != np.sign(cycles[0].W[0].imag) or np.linalg.norm(W) < 1e-9 * amp0:
                 cycles.pop()
                 tangents.pop()
-            hopf = locate_hopf(cycles[-1], parameter, lo, hi)
-            hopf.pop("y")
+                points.pop()
+            try:
+                hopf = locate_hopf(cycles[-1], parameter, lo, hi)
+                hopf.pop("y")
+                vals = [value_of(c.params, parameter) for c in cycles[-3:]]
+                reach = max(5 * abs(vals[-1] - vals[0]), 0.02 * (hi - lo))   # near the end, not elsewhere
+                if not abs(hopf["value"] - vals[-1]) <= reach:
+                    raise HBError(f"Newton went to {parameter} = {hopf['value']:.6g}, away from the branch's end "
+                                  f"at {vals[-1]:.6g}")
+            except HBError as exc:   # the branch is kept; the end says why no Hopf value is given
+                hopf = None
+                end += f"; the Hopf point was not located ({exc})"
             break
     br = _assemble(parameter, cycles, None, None, time.perf_counter() - t0, tangents=tangents, ys=ys,
                    refine=_refine_points)
+
+    def corrected(j, sigma):
+        """The branch point at pseudo-arclength sigma from point j along its tangent."""
+        tj = tangents[j]
+        yp = points[j] + sigma * tj
+
+        def fun(y):
+            r, Jf = full(y)
+            return np.concatenate([r, [tj @ (y - yp)]]), np.vstack([Jf, tj[None, :]])
+        return newton(fun, yp, rscale=np.concatenate([np.full(2 * H + 1, amp0), [1.0]]) / amp0,
+                      yscale=np.ones_like(yp), rtol=1e-12, xtol=1e-12, max_iter=12, what="fold")[0]
+
+    for b in br.bifurcations:   # folds: Brent on the tangent's p component along the arc
+        if b["kind"] != "fold":
+            continue
+        j = b["between"][0]
+        s1 = float(tangents[j] @ (points[j + 1] - points[j]))
+        try:
+            from scipy.optimize import brentq
+            cache = {}
+
+            def tp(sigma):
+                y = corrected(j, sigma)
+                cache[sigma] = y
+                return float(tangent(y, tangents[j])[-1])
+            sig = brentq(tp, 0.0, s1, xtol=1e-13 * max(abs(s1), 1e-300), rtol=1e-12, maxiter=60)
+            yf = cache.get(sig)
+            yf = corrected(j, sig) if yf is None else yf
+            tf = tangent(yf, tangents[j])
+            y = yf * ys
+            sysm = sys_at(y[-1])
+            x, om = y[:-2], y[-2]
+            _, _, _, F0, Fk = sysm.balance(x, om)
+            c = HBCycle(omega=float(om), W=x[0::2] + 1j * x[1::2], F0=F0, F=Fk, U0=sysm.rec.static * F0, harmonics=H,
+                        samples=cycle.samples, residual=0.0, iterations=0, seconds=0.0, base=base, params=sysm.params,
+                        name=cycle.name)
+            b.update({"value": float(y[-1]), "peak_to_peak_velocity": c.peak_to_peak_velocity,
+                      "frequency_hz": c.frequency_hz, "tangent_p": float(tf[-1]),
+                      "located": f"Brent on the tangent's p component along the arc (|t_p| = {abs(tf[-1]):.1e})"})
+        except (HBError, ValueError, np.linalg.LinAlgError):
+            b["located"] = "interpolated (the arc's corrector failed)"
     br.end = end
     if hopf is not None:
         br.bifurcations.append(hopf)
@@ -300,7 +361,8 @@ def _assemble(parameter, cycles, down, up, seconds, tangents=None, ys=None, refi
             if np.sign(tp[j]) != np.sign(tp[j + 1]) and tp[j] != 0:
                 s = tp[j] / (tp[j] - tp[j + 1])
                 bif.append({"kind": "fold", "value": float(vals[j] + s * (vals[j + 1] - vals[j])),
-                            "peak_to_peak_velocity": float(pp[j] + s * (pp[j + 1] - pp[j])), "between": [j, j + 1]})
+                            "peak_to_peak_velocity": float(pp[j] + s * (pp[j + 1] - pp[j])), "between": [j, j + 1],
+                            "located": "interpolated"})
     ends = [x for x in (down, up) if x is not None]
     end = "; ".join(x.end for x in ends) if ends else ""
     for x in ends:   # folds found on each half (indices shifted onto the joined branch)
