@@ -83,6 +83,23 @@ def _baseline_core(rev, dest):
     return dest
 
 
+def _without_contact_solve(core, dest):
+    """A copy of the core whose Hermite loop holds the contact force instead of solving for it:
+    the cost of the mode loop and the per-step scalars alone (a bench measurement, not a model)."""
+    import shutil
+    shutil.copytree(core, dest)
+    path = os.path.join(dest, "sq_hermite.c")
+    with open(path) as fh:
+        text = fh.read()
+    call = "wn = sq_solve_hermite("
+    a = text.index(call)
+    b = text.index(";", a) + 1
+    text = text[:a] + "Fn = F; Fdn = 0.0; it = 1; wn = c0 + Gb * Fn + 0.0 * (P + Fg + Fdg);" + text[b:]
+    with open(path, "w") as fh:
+        fh.write(text)
+    return dest
+
+
 def bench_core(repeats, baseline):
     from squeal_model.variables import WHEEL
     scheme, dt = WHEEL.var("scheme").start, WHEEL.var("time_step").start
@@ -97,9 +114,18 @@ def bench_core(repeats, baseline):
         _build_driver(_baseline_core(baseline, os.path.join(tmp, "old_core")), old, False)
     except (subprocess.CalledProcessError, OSError) as exc:
         old, note = None, f"baseline {baseline} not built: {exc}"
+    floor = None
+    if scheme == "hermite":   # the floor: the same loop with the contact force held (no Newton solve)
+        try:
+            floor = os.path.join(tmp, "driver_floor")
+            _build_driver(_without_contact_solve(core, os.path.join(tmp, "floor_core")), floor, True)
+        except (subprocess.CalledProcessError, OSError, ValueError) as exc:
+            floor, note = None, f"floor not built: {exc}"
     configs = {"today (baseline core), exponential 1e-05 s": (old, "exponential", 1e-5, {}),
                f"this core, defaults ({scheme} {dt:g} s), AVX2 path": (new, scheme, dt, {}),
-               f"this core, defaults ({scheme} {dt:g} s), portable path": (new, scheme, dt, {"SQUEAL_SIMD": "portable"})}
+               f"this core, defaults ({scheme} {dt:g} s), portable path": (new, scheme, dt, {"SQUEAL_SIMD": "portable"}),
+               f"floor: this loop ({scheme} {dt:g} s, AVX2) with the force held, no contact solve (not a run)":
+                   (floor, scheme, dt, {})}
     dumps = {}
     times = {k: [] for k in configs}
     info = {}
@@ -272,7 +298,9 @@ def main(argv=None):
         lines.append(f"| {k} | {t:.4f} | {w:.9f} | {it:.2f} | {'-' if ref is None else f'{t / ref:.2f}'} |")
     if note:
         lines += ["", note]
-    lines += ["", "Target: at most a quarter of today's exponential time at 1e-5 s (ratio <= 0.25)."]
+    lines += ["", "Target: at most a quarter of today's exponential time at 1e-5 s (ratio <= 0.25). The floor row is "
+              "the same loop with the contact force held instead of solved (Newton's cost removed, not a valid "
+              "run): what the mode loop and the per-step scalars cost alone at this step."]
     fmu = str(build_all(tempfile.mkdtemp(prefix="bench_speed_build_"), quiet=True, kinds=("fmi2",),
                         platforms=["linux64"])["fmi2"])
     fm = bench_fmpy(fmu, 2 if args.quick else 3)
