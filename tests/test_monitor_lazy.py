@@ -255,3 +255,27 @@ def test_native_fmu_reads_on_demand_equal_reading_every_output(fmus, kind):
 def test_the_pythonfmu_slave_reads_on_demand_equal_reading_every_output():
     ref = reference(Slave())
     assert check_lazy_reads(Slave(), ref) > 20
+
+
+def test_after_a_discarded_step_and_terminate_the_pending_spectrum_gives_the_last_values(fmus):
+    """A step refused mid-run (a NaN load: fmi2Discard) leaves the outputs of the last good step; a
+    spectrum pending from that step's refresh, read after the refusal and after fmi2Terminate, is
+    the one a master reading at every step saw."""
+    from fmpy.fmi1 import FMICallException
+    ref = reference(Core())
+    k_fail = 80                       # the last good step (79) refreshed the monitor
+    m = Fmi2(fmus["fmi2"])
+    for k in range(k_fail):
+        m.step(k)                     # nothing of the monitor read
+    m.s.setReal([m.vr["normal_load"]], [float("nan")])
+    with pytest.raises(FMICallException) as exc:
+        m.step(k_fail)
+    assert exc.value.status == 2
+    assert m.read(MON[::-1]) == list(ref[k_fail - 1, 3:6][::-1])
+    m2 = Fmi2(fmus["fmi2"])
+    for k in range(k_fail):
+        m2.step(k)
+    m2.s.terminate()
+    assert m2.read(ALL) == list(ref[k_fail - 1])
+    m2.s.freeInstance()
+    m.close()
