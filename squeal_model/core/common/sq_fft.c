@@ -231,11 +231,27 @@ SQ_INLINE void load(const source *s, int j, double *a, double *b)
     else { *a = s->re[i]; *b = s->im[i]; }
 }
 
-/* The innermost pass (length r, twiddles 1) straight from the source in leaf order. */
+/* The innermost pass (length r, twiddles 1) straight from the source in leaf order, two blocks in
+ * the two lanes at a time. */
 #define LEAF_PASS(R)                                                                              \
     static void leaf##R(const int *perm, const source *s, double *yr, double *yi, int n)         \
     {                                                                                              \
-        for (int b = 0; b < n; b += R) {                                                           \
+        int b = 0;                                                                                 \
+        for (; b + 2 * R <= n; b += 2 * R) {                                                       \
+            v2d tr[R], ti[R], orr[R], oi[R];                                                       \
+            for (int q = 0; q < R; ++q) {                                                          \
+                double a0, b0, a1, b1;                                                             \
+                load(s, perm[b + q], &a0, &b0);                                                    \
+                load(s, perm[b + R + q], &a1, &b1);                                                \
+                tr[q] = (v2d){a0, a1}; ti[q] = (v2d){b0, b1};                                      \
+            }                                                                                      \
+            bf##R##2(tr, ti, orr, oi);                                                             \
+            for (int q = 0; q < R; ++q) {                                                          \
+                yr[b + q] = orr[q][0]; yr[b + R + q] = orr[q][1];                                  \
+                yi[b + q] = oi[q][0]; yi[b + R + q] = oi[q][1];                                    \
+            }                                                                                      \
+        }                                                                                          \
+        for (; b < n; b += R) {                                                                    \
             double tr[R], ti[R];                                                                   \
             for (int q = 0; q < R; ++q) load(s, perm[b + q], &tr[q], &ti[q]);                      \
             bf##R##1(tr, ti, yr + b, yi + b);                                                      \
