@@ -279,3 +279,22 @@ def test_after_a_discarded_step_and_terminate_the_pending_spectrum_gives_the_las
     assert m2.read(ALL) == list(ref[k_fail - 1])
     m2.s.freeInstance()
     m.close()
+
+
+def test_the_line_table_of_a_moving_contact_gives_the_direct_weights():
+    """A base with a phi table keeps the weights' phi-independent line table (radiation efficiencies,
+    A-weighting, block response); at a fixed point its sound power equals, bit for bit, that of the
+    base taken at that point (no table: the weights computed directly)."""
+    from test_phi_table import table_base
+    y = 0.012
+    out = []
+    for base, start in ((table_base(), {"initial_condition": "V_0.1", "contact_position": y}),
+                        (table_base().at_contact_position(y), {"initial_condition": "V_0.1"})):   # one phi, no table
+        m = Core(base, start)
+        rows = []
+        for k in range(90):
+            m.step(k)
+            rows.append(m.read(MON))
+        out.append(np.array(rows))
+    assert np.array_equal(out[0], out[1])
+    assert out[0][-1, 2] > 60.0 and len(set(out[0][50:, 1])) >= 3

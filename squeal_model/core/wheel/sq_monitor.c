@@ -80,9 +80,10 @@ double sq_radiation_surface_share(int kind, double mass, double phi, double whee
     return kind == 3 ? phi * phi : mass / wheel_mass;
 }
 
-double sq_radiation_share(int nm, const int *kind, const int *nd, const double *g, const double *freq_hz,
-                          const double *zeta, const double *mass, const double *phi, const sq_radiation_params *rp,
-                          double f, double *num)
+/* sq_radiation_share with the sigma_i(f) of a line table (NULL: computed here). */
+static double share(int nm, const int *kind, const int *nd, const double *g, const double *freq_hz, const double *zeta,
+                    const double *mass, const double *phi, const sq_radiation_params *rp, double f,
+                    const double *sigma_f, double *num)
 {
     double w = 2.0 * M_PI * f, yr = 0.0, yi = 0.0;
     for (int i = 0; i < nm; ++i) {          /* Y = sum Phi_i H_i */
@@ -92,15 +93,78 @@ double sq_radiation_share(int nm, const int *kind, const int *nd, const double *
         double hr = w * phi[i] * di / den, hi = w * phi[i] * dr / den;
         yr += phi[i] * hr;
         yi += phi[i] * hi;
-        double sigma = sq_radiation_efficiency(kind[i], nd[i], f, rp->c0, rp->radius);
+        double sigma = sigma_f ? sigma_f[i] : sq_radiation_efficiency(kind[i], nd[i], f, rp->c0, rp->radius);
         num[i] = sigma * g[i] * (hr * hr + hi * hi);
     }
     return yr * yr + yi * yi;
 }
 
+double sq_radiation_share(int nm, const int *kind, const int *nd, const double *g, const double *freq_hz,
+                          const double *zeta, const double *mass, const double *phi, const sq_radiation_params *rp,
+                          double f, double *num)
+{
+    return share(nm, kind, nd, g, freq_hz, zeta, mass, phi, rp, f, NULL, num);
+}
+
+/* The lines' frequencies f_k = k fs / n, k < n/2 + 1, and whether the sound power counts them. */
+static double line_frequency(int k, int n, double fs) { return k * fs / n; }
+
+/* sum_j w_j^2 of the Hann window of n samples. */
+static double hann_sum_squares(int n)
+{
+    double sum_w2 = 0.0;
+    for (int j = 0; j < n; ++j) {
+        double w = 0.5 - 0.5 * cos(2.0 * M_PI * j / (n - 1));
+        sum_w2 += w * w;
+    }
+    return sum_w2;
+}
+
+/* sin(pi x) / (pi x) of the 50 us block mean's response at x = f / fs. */
+static double block_response(double f, double fs)
+{
+    double x = f / fs;
+    return x == 0.0 ? 1.0 : sin(M_PI * x) / (M_PI * x);
+}
+
+static void bands(const sq_radiation_params *rp, double *lo, double *hi)
+{   /* third-octave bands x = band_x_lo .. band_x_hi (nominal 1000 * 10^(x/10) Hz) */
+    *lo = 1000.0 * pow(10.0, rp->band_x_lo / 10.0) * pow(10.0, -1.0 / 20.0);
+    *hi = 1000.0 * pow(10.0, rp->band_x_hi / 10.0) * pow(10.0, 1.0 / 20.0);
+}
+
+int sq_radiation_line_table(int nm, const char *const *names, const sq_radiation_params *rp, int n, double fs,
+                            double *table)
+{
+    if (nm < 1 || nm > SQ_RADIATION_MAX_MODES || n < 2 || !(fs > 0.0)) return -1;
+    double band_lo, band_hi;
+    bands(rp, &band_lo, &band_hi);
+    int nl = n / 2 + 1;
+    table[0] = hann_sum_squares(n);
+    for (int k = 0; k < nl; ++k) {
+        double f = line_frequency(k, n, fs), *row = table + 1 + (size_t)k * (size_t)(nm + 2);
+        row[0] = f > 0.0 ? a_weight_power(f) : 0.0;
+        row[1] = block_response(f, fs);
+        for (int i = 0; i < nm; ++i) {
+            int kind, nd;
+            sq_mode_family(names ? names[i] : NULL, &kind, &nd);
+            row[2 + i] = f >= band_lo && f < band_hi && f > 0.0 ? sq_radiation_efficiency(kind, nd, f, rp->c0, rp->radius)
+                                                              : 0.0;
+        }
+    }
+    return 0;
+}
+
 int sq_radiation_weights(int nm, const char *const *names, const double *freq_hz, const double *zeta,
                          const double *mass, const double *phi, const sq_radiation_params *rp, int n, double fs,
                          double *wz, double *wa)
+{
+    return sq_radiation_weights_table(nm, names, freq_hz, zeta, mass, phi, rp, n, fs, NULL, wz, wa);
+}
+
+int sq_radiation_weights_table(int nm, const char *const *names, const double *freq_hz, const double *zeta,
+                               const double *mass, const double *phi, const sq_radiation_params *rp, int n, double fs,
+                               const double *table, double *wz, double *wa)
 {
     if (nm < 1 || nm > SQ_RADIATION_MAX_MODES || n < 2 || !(fs > 0.0)) return -1;
     int kind[SQ_RADIATION_MAX_MODES], nd[SQ_RADIATION_MAX_MODES];
@@ -109,33 +173,29 @@ int sq_radiation_weights(int nm, const char *const *names, const double *freq_hz
         sq_mode_family(names ? names[i] : NULL, &kind[i], &nd[i]);
         g[i] = sq_radiation_surface_share(kind[i], mass[i], phi[i], rp->wheel_mass);
     }
-    /* third-octave bands x = band_x_lo .. band_x_hi (nominal 1000 * 10^(x/10) Hz) */
-    double band_lo = 1000.0 * pow(10.0, rp->band_x_lo / 10.0) * pow(10.0, -1.0 / 20.0);
-    double band_hi = 1000.0 * pow(10.0, rp->band_x_hi / 10.0) * pow(10.0, 1.0 / 20.0);
+    double band_lo, band_hi;
+    bands(rp, &band_lo, &band_hi);
     double rho_c_s = rp->rho0 * rp->c0 * rp->area;
-    double sum_w2 = 0.0;
-    for (int j = 0; j < n; ++j) {
-        double w = 0.5 - 0.5 * cos(2.0 * M_PI * j / (n - 1));
-        sum_w2 += w * w;
-    }
+    double sum_w2 = table ? table[0] : hann_sum_squares(n);
     int nl = n / 2 + 1;
     for (int k = 0; k < nl; ++k) {
-        double f = k * fs / n;
+        double f = line_frequency(k, n, fs);
+        const double *row = table ? table + 1 + (size_t)k * (size_t)(nm + 2) : NULL;
         double scale = 2.0 / (n * sum_w2);
         if (k == 0) scale /= 2.0;
         if (n % 2 == 0 && k == n / 2) scale /= 2.0;
         double total = 0.0;
         if (f >= band_lo && f < band_hi && f > 0.0) {
-            double y2 = sq_radiation_share(nm, kind, nd, g, freq_hz, zeta, mass, phi, rp, f, num);
+            double y2 = share(nm, kind, nd, g, freq_hz, zeta, mass, phi, rp, f, row ? row + 2 : NULL, num);
             double share_num = 0.0;
             for (int i = 0; i < nm; ++i) share_num += num[i];
             total = y2 > 0.0 ? rho_c_s * share_num / y2 : 0.0;
             if (!isfinite(total)) total = 0.0;
         }
-        double x = f / fs, box = x == 0.0 ? 1.0 : sin(M_PI * x) / (M_PI * x);
+        double box = row ? row[1] : block_response(f, fs);
         double base = total * scale / P_REF / (box * box);
         wz[k] = base;
-        wa[k] = f > 0.0 ? base * a_weight_power(f) : 0.0;
+        wa[k] = f > 0.0 ? base * (row ? row[0] : a_weight_power(f)) : 0.0;
     }
     return 0;
 }

@@ -50,6 +50,17 @@ int sq_radiation_weights(int nm, const char *const *names, const double *freq_hz
                          const double *mass, const double *phi, const sq_radiation_params *rp, int n, double fs,
                          double *wz, double *wa);
 
+/* The part of those weights that does not depend on phi, for a base whose contact point moves
+ * (1 + (n/2 + 1)(nm + 2) doubles): sum_j w_j^2, then per line k 10^(A(f_k)/10), the block mean's
+ * sinc(f_k / fs) and the nm sigma_i(f_k) (0 outside the bands). Returns 0, or -1 for bad input. */
+int sq_radiation_line_table(int nm, const char *const *names, const sq_radiation_params *rp, int n, double fs,
+                            double *table);
+
+/* sq_radiation_weights with such a table (NULL: computed on the way), the same numbers. */
+int sq_radiation_weights_table(int nm, const char *const *names, const double *freq_hz, const double *zeta,
+                               const double *mass, const double *phi, const sq_radiation_params *rp, int n, double fs,
+                               const double *table, double *wz, double *wa);
+
 /* A-weighting A(f) of IEC 61672-1 [dB] (-inf at 0 Hz). */
 double sq_a_weighting_db(double f);
 

@@ -77,6 +77,8 @@ static void drop_run(sq_wheel *w)
     w->own_base = 0;
     free(w->coef);
     free(w->ring);
+    free(w->rad_table);
+    w->rad_table = NULL;
     sq_fft_free(&w->fft);
     w->coef = w->Q = w->V = w->q_ref = w->unit = w->mon_phi = w->ring = w->wz = w->wa = w->hann = w->scratch = w->power = NULL;
     w->ready = 0;

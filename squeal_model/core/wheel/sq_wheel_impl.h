@@ -26,6 +26,7 @@ struct sq_wheel {
     double position;        /* contact position phi is at [m] */
     long long phi_moves;    /* moves of the contact point since set-up: phi's version */
     long long weights_at;   /* the version of phi the sound-power line weights wz, wa are of (-1: none yet) */
+    double *rad_table;      /* their phi-independent part (sq_radiation_line_table), a base with a phi table */
     int mon_pending;        /* a refresh whose spectrum is not taken yet: its window in scratch[0, mon_len) */
     int mon_len, mon_active;   /* that window's length, squeal_active at that refresh */
     long long mon_phi_at;   /* phi's version at that refresh; mon_phi_saved: phi moved since, mon_phi holds it */

@@ -6,6 +6,7 @@
  * calls neither. */
 #include "sq_wheel_impl.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 #include <math.h>
@@ -23,7 +24,9 @@ double sq_wheel_energy_(const sq_wheel *w)
 }
 
 /* The sound power's line weights of the base at phi (the first spectrum of a full window taken at
- * another phi than the last weights'). */
+ * another phi than the last weights'). A base whose contact point can move (a phi table) keeps the
+ * weights' phi-independent line table (the radiation efficiencies: most of their cost) from the
+ * first computation on; it is made then, or never when the memory is not there. */
 static void radiation_weights(sq_wheel *w, const double *phi)
 {
     const char *names[SQ_MAX_MODES];
@@ -34,7 +37,15 @@ static void radiation_weights(sq_wheel *w, const double *phi)
     sq_radiation_params rp = {v->air_density, v->sound_speed, v->wheel_mass, v->wheel_radius,
                               2.0 * M_PI * (v->wheel_radius * v->wheel_radius - v->hub_radius * v->hub_radius),
                               SQ_RADIATION_BAND_X_LO, SQ_RADIATION_BAND_X_HI};
-    sq_radiation_weights(n, names, w->base.f, w->base.zeta, w->base.m, phi, &rp, (int)w->ring_len, fs, w->wz, w->wa);
+    if (w->base.n_pos >= 2 && !w->rad_table) {
+        w->rad_table = malloc(sizeof(double) * (1 + (size_t)(w->ring_len / 2 + 1) * (size_t)(n + 2)));
+        if (w->rad_table && sq_radiation_line_table(n, names, &rp, (int)w->ring_len, fs, w->rad_table)) {
+            free(w->rad_table);
+            w->rad_table = NULL;
+        }
+    }
+    sq_radiation_weights_table(n, names, w->base.f, w->base.zeta, w->base.m, phi, &rp, (int)w->ring_len, fs,
+                               w->rad_table, w->wz, w->wa);
 }
 
 /* -- monitor ------------------------------------------------------------------------------- */
