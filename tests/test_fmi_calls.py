@@ -214,6 +214,31 @@ def test_the_call_sequence_under_valgrind(hosts, fmus, kind, states):
     assert len(proc.stdout.splitlines()) > 50   # it did call
 
 
+@pytest.mark.parametrize("kind", ["fmi2", "fmi3"])
+def test_the_call_sequence_in_every_state_under_address_and_ub_sanitizers(hosts, tmp_path, kind):
+    """What valgrind covers only in part for the wheel (its set-up is slow under memcheck): the
+    wheel's FMI 2.0 and 3.0 wrappers built with AddressSanitizer and UndefinedBehaviorSanitizer,
+    every function in every state with valid and null arguments, and the statuses of the table."""
+    import os
+    from squeal_model.fmu.build import build_all
+    flags = ["-fsanitize=address,undefined", "-fno-omit-frame-pointer", "-fno-sanitize-recover=all", "-O1", "-g"]
+    san = build_all(tmp_path / "san", quiet=True, kinds=(kind,), platforms=["linux64"], cflags=flags)
+    binary, token, args = _case(kind, san)
+    env = dict(os.environ, ASAN_OPTIONS="detect_leaks=1:abort_on_error=0:exitcode=98",
+               UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=97")
+    lib = subprocess.run(["gcc", "-print-file-name=libasan.so"], capture_output=True, text=True).stdout.strip()
+    env["LD_PRELOAD"] = lib   # the host is not instrumented; the FMU's runtime must come first
+    proc = subprocess.run([str(hosts[kind]), str(binary), token, *args], capture_output=True, text=True, env=env,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "AddressSanitizer" not in proc.stderr and "runtime error" not in proc.stderr
+    rows = _lines(proc.stdout)
+    if kind == "fmi2":
+        _check(rows, ALLOWED2, VALID2, S2, NOT_PROVIDED2)
+    else:
+        _check(rows, ALLOWED3, VALID3, S3, NOT_PROVIDED3)
+
+
 # -- what the wrappers do beyond the table ---------------------------------------------------
 
 def _fmi2(fmus, kind="fmi2"):
