@@ -175,6 +175,12 @@ cdef extern from "sq_wheel.h":
     const double *sq_wheel_scalars(const sq_wheel *w)
     const double *sq_wheel_modal_state(const sq_wheel *w, int which)
     double sq_wheel_static_displacement(const sq_wheel *w)
+    int sq_wheel_set_recording(sq_wheel *w, long long every, long long cap, double *rec, double *recm)
+    void sq_wheel_balance(const sq_wheel *w, double *energy, double *energy0, double *round_off, double *f_ref)
+    int sq_wheel_set_modal_state(sq_wheel *w, const double *Q, const double *V)
+
+cdef extern from "sq_model.h":
+    long long SQ_MAX_INTERNAL_STEPS
 
 cdef extern from "sq_wheel_vars.h":
     int SQ_WHEEL_N_VARS
@@ -189,6 +195,7 @@ assert len(SCALARS) == SC_LEN, "SCALARS must name every slot of sq_step.h"
 COEF_ROWS = SQ_COEF_ROWS
 SCHEMES = {"newmark": 0, "exponential": 1, "hermite": 2}
 IC_KINDS = {"quasi_static": 0, "velocity": 1, "displacement": 2, "modal": 3}
+MAX_INTERNAL_STEPS = SQ_MAX_INTERNAL_STEPS   # internal steps one sq_wheel_step may take (sq_model.h)
 
 
 def simd_path():
@@ -729,6 +736,7 @@ cdef class Wheel:
     cdef sq_wheel *w
     cdef wheel_owned *own
     cdef object _keep
+    cdef object _rec
     cdef public list messages
     cdef dict _vr
 
@@ -867,6 +875,37 @@ cdef class Wheel:
     @property
     def static_displacement(self):
         return sq_wheel_static_displacement(self.w)
+
+    def set_recording(self, long long every, double[:, ::1] rec, double[:, ::1] recm=None):
+        """Record (u, w, F) every ``every`` internal steps into rec (3, cap) and the modal velocities
+        into recm (cap, n) from now on (sq_wheel_set_recording; after init). The arrays are kept
+        referenced here while the model records."""
+        if rec.shape[0] != 3:
+            raise ValueError("rec must be (3, cap)")
+        cdef long long cap = rec.shape[1]
+        cdef double *pm = NULL
+        if recm is not None:
+            if recm.shape[0] != cap or recm.shape[1] != sq_wheel_n_modes(self.w):
+                raise ValueError("recm must be (cap, n_modes)")
+            pm = &recm[0, 0] if cap else NULL
+        if sq_wheel_set_recording(self.w, every, cap, &rec[0, 0] if cap else NULL, pm) != 0:
+            raise ValueError(self.last_error)
+        self._rec = (rec, recm)
+
+    def set_modal_state(self, const double[::1] Q, const double[::1] V):
+        """Replace the modal state by Q, V (absolute) between steps (sq_wheel_set_modal_state: the
+        loop scalars follow, the power balance restarts)."""
+        cdef int n = sq_wheel_n_modes(self.w)
+        if Q.shape[0] != n or V.shape[0] != n or n == 0:
+            raise ValueError(f"Q and V must have n_modes = {n} entries (after init)")
+        if sq_wheel_set_modal_state(self.w, &Q[0], &V[0]) != 0:
+            raise ValueError(self.last_error)
+
+    def balance(self):
+        """(E [J], E0 [J], round-off floor [J], F_ref [N]) of the power balance now (sq_wheel_balance)."""
+        cdef double e = 0.0, e0 = 0.0, floor = 0.0, f_ref = 0.0
+        sq_wheel_balance(self.w, &e, &e0, &floor, &f_ref)
+        return e, e0, floor, f_ref
 
     def scalars(self):
         import numpy as np

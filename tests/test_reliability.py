@@ -7,25 +7,30 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from fmu_helpers import fmpy_messages, make_slave, set_value, value
-from squeal_model import (IntegrationSettings, ModalBase, ModelParameters, SimulationError, Stepper,
+from squeal_model import (IntegrationSettings, ModalBase, ModelParameters, SimulationError,
                           initial_state, simulate)
 from squeal_model.fmu.cosim import OUTPUTS
 from squeal_model.physics.initial_conditions import InitialCondition
 
 
 def test_a_failing_run_says_when_and_why_and_keeps_its_results(monkeypatch):
-    orig = Stepper.advance
+    from squeal_model.physics import integrate
+    orig = integrate._advance
 
-    def advance(self, n, alpha, speed, load):  # NaN angle of attack half way through
-        done = orig(self, n // 2, alpha, speed, load)
-        return done + orig(self, n - n // 2, float("nan"), speed, load)
+    def advance(wheel, start, n, dt):  # half way through, a velocity whose damping power overflows
+        rc = orig(wheel, start, n // 2, dt)
+        Q, V = wheel.modal_state()
+        V[0] = 1e300
+        wheel.set_modal_state(Q, V)
+        return rc or orig(wheel, start + n // 2, n - n // 2, dt)
 
-    monkeypatch.setattr(Stepper, "advance", advance)
+    monkeypatch.setattr(integrate, "_advance", advance)
     with pytest.raises(SimulationError, match=r"t = 0\.010001 s: the state became non-finite") as exc:
         simulate("0L2", settings=IntegrationSettings(duration=0.02, output_interval=1e-5))
     res = exc.value.result
     assert len(res.t) == 1001 and res.t[-1] == pytest.approx(0.01)
     assert np.all(np.isfinite(res.ud))
+    assert res.message == str(exc.value) and res.newton_iterations_per_step > 0
 
 
 def test_the_step_solve_is_bracketed_even_for_a_huge_time_step(base):

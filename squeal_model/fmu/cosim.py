@@ -10,16 +10,16 @@ motion advanced by the chosen scheme,
 and the monitor outputs (RMS over the window, squeal frequency, sound power, energy-balance
 residual) computed inside from every internal step. This module only holds one instance of
 it (as ``_kernel.pyx`` holds the step loop), with the built-in base, Kalker's table and the
-Table 3 cases passed from the library; the variable table is ``variables.py``.
+Table 3 cases passed from the library (``physics/wheel_model.py``, which the library's
+``simulate`` runs on too); the variable table is ``variables.py``.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from .. import _kernel
-from ..physics.contact import kalker_table
-from ..physics.initial_conditions import case_table
-from ..physics.modal import ModalBase, default_base
+from ..physics.modal import ModalBase
+from ..physics.wheel_model import new_wheel, wheel_data
 from ..variables import WHEEL
 
 __all__ = ["CoSimModel", "CoSimError", "INPUTS", "OUTPUTS", "PARAMETERS", "dominant_frequency", "wheel_data"]
@@ -32,23 +32,12 @@ class CoSimError(RuntimeError):
     """A co-simulation step or set-up cannot proceed; the message names variable and value."""
 
 
-def wheel_data(base: ModalBase | None = None) -> dict:
-    """The data a core instance (and an FMU build) carries: built-in base, Kalker's table, cases."""
-    b = default_base() if base is None else base
-    return {"numbers": np.asarray(b.numbers, dtype=np.intc), "names": list(b.names),
-            "f": b.frequency_hz, "zeta": b.damping_ratio, "m": b.modal_mass, "phi": b.phi,
-            "pos": b.phi_table_positions, "table": b.phi_table,
-            "kalker": kalker_table(), "cases": case_table()}
-
-
 class CoSimModel:
     """One instance of the core's wheel model. ``initialize(params, inputs, start_time)``, then
     ``do_step``; outputs as attributes (``model.contact_velocity``)."""
 
     def __init__(self, base: ModalBase | None = None):
-        d = wheel_data(base)
-        self._w = _kernel.Wheel(d["numbers"], d["names"], d["f"], d["zeta"], d["m"], d["phi"], d["kalker"],
-                                d["cases"], pos=d["pos"], table=d["table"])
+        self._w = new_wheel(base)
         self._seen = 0
 
     # -- variables ------------------------------------------------------------------------

@@ -21,8 +21,8 @@ from .. import _kernel
 from .modal import ModalBase
 from ..parameters import ModelParameters, ValidationError
 
-__all__ = ["InitialCondition", "CASES", "case", "case_names", "case_table", "initial_state", "static_equilibrium",
-           "UNSTABLE_MODES"]
+__all__ = ["InitialCondition", "CASES", "case", "case_names", "case_table", "initial_state", "modal_selection",
+           "static_equilibrium", "UNSTABLE_MODES"]
 
 UNSTABLE_MODES = ("0L0", "0L2", "0L3", "0L4", "mode16", "0L5", "0L6", "mode26", "0L7", "0L8")
 KINDS = ("velocity", "displacement", "modal", "quasi_static")
@@ -106,6 +106,21 @@ def static_equilibrium(base: ModalBase, params: ModelParameters):
     return q_st, float(u_st), float(f_st), float(mu_st)
 
 
+def modal_selection(ic: InitialCondition, base: ModalBase) -> list[int]:
+    """Indices in ``base`` of the modes of a modal disturbance ([] for the other kinds);
+    ValidationError naming a mode that is not in the base, named twice, or has phi = 0."""
+    if ic.kind != "modal":
+        return []
+    sel = [base.index(m) for m in ic.modes]
+    if len(set(sel)) != len(sel):
+        raise ValidationError([f"modes = {ic.modes!r} names a mode twice"], "initial condition")
+    bad = [base.names[i] for i in sel if base.phi[i] == 0.0]
+    if bad:
+        raise ValidationError([f"mode {b} has phi = 0: it cannot carry a contact velocity"
+                               for b in bad], "initial condition")
+    return sel
+
+
 def initial_state(ic: InitialCondition | str, base: ModalBase, params: ModelParameters = ModelParameters()):
     """Relative initial state (q0, q_dot0) of ``ic`` (a case name or an InitialCondition)."""
     if isinstance(ic, str):
@@ -114,15 +129,7 @@ def initial_state(ic: InitialCondition | str, base: ModalBase, params: ModelPara
     params.validate()
     op = params.operating
     ud0 = ic.epsilon * op.angle_of_attack * op.speed
-    sel = []
-    if ic.kind == "modal":
-        sel = [base.index(m) for m in ic.modes]
-        if len(set(sel)) != len(sel):
-            raise ValidationError([f"modes = {ic.modes!r} names a mode twice"], "initial condition")
-        bad = [base.names[i] for i in sel if base.phi[i] == 0.0]
-        if bad:
-            raise ValidationError([f"mode {b} has phi = 0: it cannot carry a contact velocity"
-                                   for b in bad], "initial condition")
+    sel = modal_selection(ic, base)
     q_st = static_equilibrium(base, params)[0] if ic.kind == "displacement" else np.zeros(base.n_modes)
     try:  # the core's formulas, which the FMUs use
         return _kernel.initial_state(ic.kind, float(ic.epsilon), float(ud0), np.ascontiguousarray(base.phi),

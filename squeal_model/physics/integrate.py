@@ -1,17 +1,28 @@
-"""Nonlinear time integration: Newmark average acceleration (gamma = 1/2, beta = 1/4, the
-paper's scheme) or the exponential scheme (each mode advanced exactly, the contact force
-held first-order over the step; ``IntegrationSettings(scheme=...)``, see core/sq_step.h).
+"""A run of the model: :func:`simulate` on the core's wheel model (core/wheel/sq_wheel.h, the
+model every FMU runs) with a recording hook, and its :class:`SimulationResult`.
 
 Absolute equations of motion (docs/model.md §4), integrated for every run:
 
-    M Q_dd + C Q_d + K Q = Phi^T F(s, N),   F = -N mu(s),   s = (alpha V_x + u_dot) / V_x.
+    M Q_dd + C Q_d + K Q = Phi^T F(s, N),   F = -N mu(s),   s = (alpha V_x + u_dot) / V_x,
 
-A library run starts at Q = Q_st + q0, Q_d = q_dot0 and reports u, u_dot relative to the
-quasi-static point, which gives the same motion as the paper's relative form. Each step's
-implicit friction force is one scalar Newton solve (see ``core/sq_step.h`` and ``core/sq_law.h``,
-which derive the step; the loop is the C core's, the one every FMU runs). Power balance of every run (relative to the quasi-static state):
+by Newmark average acceleration (gamma = 1/2, beta = 1/4, the paper's scheme), the
+exponential scheme (each mode exact, the contact force held first-order over the step) or the
+Hermite hold (``IntegrationSettings(scheme=...)``; core/common/sq_step.h, sq_hermite.c derive the
+steps; each step's implicit friction force is one scalar Newton solve, core/common/sq_law.h).
 
-    E(T) - E(0) = int (F - F_st) u_dot dt - int Q_d^T C Q_d dt,
+Who does what: the wheel model's set-up (core/wheel/sq_wheel.c) does all of a run's
+preparation, the same for the library and every FMU: the base at the start contact position,
+the creep stiffness, the quasi-static point Q_st = Phi F_st / K (the run starts at
+Q = Q_st + q0, Q_d = q_dot0 and reports u relative to U_st = Phi Q_st, the same motion as the
+paper's relative form), the step coefficients and the energy reference; a move of the contact
+point between steps (sq_loop_move_contact) shifts the reference and E0 by the jump of E.
+Python here only validates (the library's messages), sets the variables by their
+variable-table names (``wheel_model.set_up``), sets the recording buffers
+(``sq_wheel_set_recording``), steps in chunks of at most ``_kernel.MAX_INTERNAL_STEPS`` internal
+steps, setting the ``contact_position`` input at the schedule's times between them, and packs
+the result. Power balance of every run (relative to the quasi-static state, sq_energy.h):
+
+    E(T) - E0 = int (F - F_st) u_dot dt - int Q_d^T C Q_d dt,
     residual = |dE - (W - D)| / max(|W|, |D|, |dE|, 1e-10 E_st)   (trapezoidal quadrature,
     E_st = 1/2 Q_st' K Q_st: flows below 1e-10 E_st are round-off of the absolute form)
 
@@ -20,6 +31,8 @@ Operating-point edge cases, used by the FMU (inputs that vary in time):
     friction becomes a stiff creep spring on the lateral slip velocity (no division by 0);
     a negative V_x (rolling backwards) reverses the slip alpha V_x.
   * N <= 0 (wheel lift): no contact, F = 0; the wheel vibrates freely.
+The bare step loop without the wheel model (states set and read between steps) is
+:class:`~squeal_model.physics.stepper.Stepper`.
 """
 from __future__ import annotations
 
@@ -30,15 +43,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _kernel
-from .contact import creep_stiffness
-from .initial_conditions import InitialCondition, case, initial_state, static_equilibrium
+from .initial_conditions import InitialCondition, case, modal_selection
 from .modal import ModalBase, default_base
-from ..parameters import IntegrationSettings, ModelParameters, ValidationError, check_range
-from ..variables import WHEEL
+from .stepper import SC, Stepper, step_coefficients
+from .wheel_model import set_up
+from ..parameters import IntegrationSettings, ModelParameters, ValidationError
 
 __all__ = ["Stepper", "simulate", "SimulationResult", "SimulationError", "step_coefficients"]
-
-SC = {name: i for i, name in enumerate(_kernel.SCALARS)}
 
 
 class SimulationError(RuntimeError):
@@ -49,190 +60,21 @@ class SimulationError(RuntimeError):
         self.result = result
 
 
-def step_coefficients(base: ModalBase, dt: float, scheme: str = "newmark"):
-    """(coef (12, n), Ga, Gb) of the step map of ``scheme`` (core/sq_step.h)."""
-    out = _kernel.coefficients(scheme, np.ascontiguousarray(base.modal_mass), np.ascontiguousarray(base.damping),
-                               np.ascontiguousarray(base.stiffness), np.ascontiguousarray(base.phi), float(dt))
-    if out is None:
-        raise ValidationError([f"the {scheme} coefficients of the modal base at dt = {dt!r} s are not finite"],
-                              "integration settings")
-    return out
-
-
-class Stepper:
-    """Time stepper around the compiled kernel: the core's step loop (core/sq_step.h, the loop
-    every FMU runs inside its wheel model) on the library's arrays, for :func:`simulate`, the
-    shooting method and the orbit study.
-
-    ``base``: modal base; ``params``: model parameters (the operating point there is the
-    reference for f22 and the energy diagnostic; ``params.contact.contact_position`` [m] the
-    start contact position unless ``contact_position`` is given); ``dt``: internal step [s];
-    ``v_min``: speed below which the creepage is regularized [m/s]; ``scheme``: "newmark" or
-    "exponential". ``self.base`` is the base at the contact position; with a phi table,
-    :meth:`move_contact` moves the contact point between steps.
-    """
-
-    def __init__(self, base: ModalBase, params: ModelParameters, dt: float, v_min: float = 0.1,
-                 scheme: str = "newmark", contact_position: float | None = None):
-        params.validate()
-        y0 = params.contact.contact_position if contact_position is None else contact_position
-        self.table_base = base if base.has_phi_table else None
-        self.contact_position = float(y0)
-        base = base.at_contact_position(y0)
-        p = []
-        for name, value, var in (("dt", dt, "time_step"), ("v_min", v_min, "min_speed")):
-            v = WHEEL.var(var)  # the ranges of the FMU's parameters, from the one variable table
-            check_range(p, name, value, v.min, v.max, lo_open=v.lo_open, hi_open=v.hi_open, unit=v.unit)
-        if scheme not in _kernel.SCHEMES:
-            p.append(f"scheme = {scheme!r} is not one of {', '.join(_kernel.SCHEMES)}")
-        if p:
-            raise ValidationError(p, "integration settings")
-        self.base, self.params, self.dt, self.v_min = base, params, float(dt), float(v_min)
-        self.scheme = scheme
-        self.coef, self.Ga, self.Gb = step_coefficients(base, self.dt, scheme)
-        self.n = base.n_modes
-        self.Q = np.zeros(self.n)
-        self.V = np.zeros(self.n)
-        self.sc = np.zeros(_kernel.N_SCALARS)
-        fr = params.friction
-        self._k = _kernel.Kernel(self.coef, self.Q, self.V, self.sc, self.Ga, self.Gb, self.dt, scheme,
-                                 fr.mu0, fr.kappa, fr.lam)
-        self.n_ref = params.operating.normal_load
-        self.f22_ref = creep_stiffness(params.contact, self.n_ref)
-        self.q_ref, self.u_ref, self.f_ref, _ = static_equilibrium(base, params)
-        self._m_arr = np.ascontiguousarray(base.modal_mass, dtype=float)
-        self._k_arr = np.ascontiguousarray(base.stiffness, dtype=float)
-        self._q_ref_arr = np.ascontiguousarray(self.q_ref, dtype=float)
-        self._q_ref0 = self._q_ref_arr      # the floor's reference stays the start's (as the core's)
-        self._last_inputs = None
-        self._scal = None
-        self._unit = None
-        self._held = None         # the inputs (alpha, speed, load) last stepped with
-        self.energy_shift = 0.0   # sum of the jumps of energy() at contact moves [J]
-
-    # -- the contact position ----------------------------------------------------------
-    def move_contact(self, y: float) -> None:
-        """Move the contact point to lateral position y [m] (the base's phi@Y table): the step's
-        coefficients, the contact velocity and force follow (``sq_loop_move_contact``, the FMU's
-        code), Q and V stay; the energy reference Q_ref = Phi F_ref / K follows and its jump is
-        kept in ``energy_shift``. ValidationError naming the table's range when y is outside."""
-        if float(y) == self.contact_position:
-            return
-        src = self.table_base if self.table_base is not None else self.base
-        phi = src.phi_at(y)
-        if self._unit is None:
-            self._unit = _kernel.coefficients(self.scheme, np.ascontiguousarray(self.base.modal_mass),
-                                              np.ascontiguousarray(self.base.damping),
-                                              np.ascontiguousarray(self.base.stiffness), np.ones(self.n), self.dt)[0]
-        e_old = self.energy()
-        self.base = ModalBase(numbers=self.base.numbers, names=self.base.names, frequency_hz=self.base.frequency_hz,
-                              damping_ratio=self.base.damping_ratio, modal_mass=self.base.modal_mass, phi=phi,
-                              description=self.base.description, contact_position=float(y))
-        self.q_ref, u_ref = _kernel.static_point(np.ascontiguousarray(self.base.phi, dtype=float),
-                                                 self._k_arr, float(self.f_ref))
-        self._q_ref_arr = np.ascontiguousarray(self.q_ref, dtype=float)
-        self.u_ref = float(u_ref)
-        self.energy_shift += self.energy() - e_old
-        if self._held is None:
-            raise ValidationError(["move_contact needs a state: call reset() first"], "stepper")
-        self._k.move_contact(self._unit, np.ascontiguousarray(phi), *self.contact_inputs(*self._held))
-        self.Ga, self.Gb = self._k.gains
-        self.contact_position = float(y)
-
-    # -- inputs --------------------------------------------------------------------------
-    def contact_inputs(self, alpha: float, speed: float, load: float):
-        """(s0, inv_v, N, f22) of the creepage s = s0 + u_dot inv_v and the force law (C core)."""
-        if self._last_inputs == (alpha, speed, load):
-            return self._scal
-        self._scal = _kernel.contact_inputs(alpha, speed, load, self.v_min, self.f22_ref, self.n_ref)
-        self._last_inputs = (alpha, speed, load)
-        return self._scal
-
-    def force(self, w: float, alpha: float, speed: float, load: float):
-        """(F [N], mu [-], s [-]) at contact velocity w [m/s] and the given inputs."""
-        s0, inv_v, n_eff, f22 = self.contact_inputs(alpha, speed, load)
-        F, mu = _kernel.force(w, s0, inv_v, n_eff, f22, *self._fr())
-        return F, mu, s0 + w * inv_v
-
-    def _fr(self):
-        fr = self.params.friction
-        return fr.mu0, fr.kappa, fr.lam
-
-    # -- state ---------------------------------------------------------------------------
-    def reset(self, Q0, V0, alpha: float, speed: float, load: float):
-        """Start from absolute modal displacement Q0 and velocity V0 at the given inputs."""
-        self.Q[:] = Q0
-        self.V[:] = V0
-        self.sc[:] = 0.0
-        self._last_inputs = None
-        self._held = (alpha, speed, load)
-        self._k.reset(*self.contact_inputs(alpha, speed, load), np.ascontiguousarray(self.base.damping))
-
-    def get_state(self) -> np.ndarray:
-        """Copy of the full state (Q, V and kernel scalars), for save/restore."""
-        return np.concatenate([self.Q, self.V, self.sc])
-
-    def set_state(self, state) -> None:
-        state = np.asarray(state, dtype=float)
-        if state.shape != (2 * self.n + len(self.sc),):
-            raise ValidationError([f"state has shape {state.shape}; expected ({2 * self.n + len(self.sc)},)"],
-                                  "stepper state")
-        self.Q[:] = state[:self.n]
-        self.V[:] = state[self.n:2 * self.n]
-        self.sc[:] = state[2 * self.n:]
-        self._last_inputs = None
-
-    # -- stepping ------------------------------------------------------------------------
-    def advance(self, nsteps: int, alpha: float, speed: float, load: float) -> int:
-        """Advance ``nsteps`` internal steps at constant inputs; returns the steps done."""
-        changed = self._last_inputs != (alpha, speed, load)
-        self._held = (alpha, speed, load)
-        s0, inv_v, n_eff, f22 = self.contact_inputs(alpha, speed, load)
-        if changed:  # the force at t_n follows the new inputs (sample and hold)
-            self._k.resample_force(s0, inv_v, n_eff, f22)
-        return self._k.advance(nsteps, s0, inv_v, n_eff, f22, self.f_ref)
-
-    @property
-    def status(self) -> int:
-        return int(self.sc[SC["status"]])
-
-    @property
-    def steps(self) -> int:
-        return int(self.sc[SC["step"]])
-
-    @property
-    def contact_velocity(self) -> float:
-        return float(self.sc[SC["w"]])
-
-    @property
-    def contact_force(self) -> float:
-        return float(self.sc[SC["F"]])
-
-    @property
-    def contact_displacement(self) -> float:
-        return float(self.base.phi @ self.Q)
-
-    def round_off_energy(self) -> float:
-        """1e-10 of the static strain energy 1/2 Q_st' K Q_st [J]: the energy flows below it are
-        round-off of the absolute-form integration (the floor of the residual's scale; core/sq_energy.h)."""
-        return _kernel.energy_floor(self._k_arr, self._q_ref0)
-
-    def energy(self) -> float:
-        """Mechanical energy relative to the quasi-static state [J] (the core's, core/sq_energy.h)."""
-        return _kernel.energy(self._m_arr, self._k_arr, self.Q, self.V, self._q_ref_arr)
-
-
 @dataclass(eq=False)
 class SimulationResult:
     """A run: arrays sampled every ``output_interval``.
 
     t [s]; u: contact displacement relative to U_st [m]; ud: contact velocity [m/s];
     F: lateral contact force on the wheel [N]; modal_velocity: q_dot_i (None unless
-    recorded) [per unit modal coordinate / s]; u_static [m], F_static [N];
+    recorded) [per unit modal coordinate / s]; base: the base at the start contact position;
+    u_static [m] (at the final contact position), F_static [N]: the quasi-static point;
     energy: power-balance terms [J] and residuals [-] ("residual": trapezoidal quadrature,
     O(dt^2), either scheme; "residual_consistent" and the "..._consistent" terms: the
     scheme-consistent endpoint means, round-off for Newmark, NaN for the exponential and Hermite schemes,
-    whose map those sums do not follow); integration_seconds: wall time of the kernel alone [s]; name: case name.
+    whose map those sums do not follow); integration_seconds: wall time of the steps alone [s];
+    newton_iterations_per_step [-]; final_state: (Q, V, the loop scalars of core/common/sq_step.h)
+    at the end, for :meth:`Stepper.set_state` (its monitor-ring slots are the wheel model's);
+    message: "ok" or why the run stopped; name: case name.
     """
     t: np.ndarray
     u: np.ndarray
@@ -318,6 +160,20 @@ def _schedule(contact_position, params: ModelParameters, settings: IntegrationSe
     return [(int(k), float(y)) for k, y in zip(steps, ys)]
 
 
+def _advance(wheel, start: int, nsteps: int, dt: float) -> int:
+    """Advance the wheel ``nsteps`` internal steps from step ``start`` at its held inputs, in
+    communication steps of at most ``_kernel.MAX_INTERNAL_STEPS`` (the most one may take), each a
+    whole multiple of dt; returns 0, or the core's status of the step that failed."""
+    done = 0
+    while done < nsteps:
+        n = min(nsteps - done, _kernel.MAX_INTERNAL_STEPS)
+        rc = wheel.step((start + done) * dt, n * dt)
+        if rc != 0:
+            return rc
+        done += n
+    return 0
+
+
 def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
              params: ModelParameters = ModelParameters(),
              settings: IntegrationSettings = IntegrationSettings(), contact_position=None) -> SimulationResult:
@@ -339,57 +195,64 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
     sched = _schedule(contact_position, params, settings)
     for _, y in sched:
         base.phi_at(y)   # every position in range, before the run
-    op = params.operating
-    st = Stepper(base, params, settings.dt, scheme=settings.scheme, contact_position=sched[0][1])
-    base = st.base
-    q0, v0 = initial_state(ic, base, params)
-    st.reset(st.q_ref + q0, v0, op.angle_of_attack, op.speed, op.normal_load)
-    n_steps, every = settings.n_steps, settings.record_every
+    base0 = base.at_contact_position(sched[0][1])
+    modes = modal_selection(ic, base0)
+    wheel = set_up(base, params, settings, ic, modes, sched[0][1])
+    n_steps, every, dt = settings.n_steps, settings.record_every, settings.dt
     cap = n_steps // every
     rec = np.zeros((3, cap))
-    recm = np.zeros((cap, base.n_modes)) if settings.record_modes else None
-    st._k.set_recording(every, rec, recm)
-    e0 = st.energy()
-    u0, f0, w0 = st.contact_displacement, st.contact_force, st.contact_velocity
-    u_ref0 = st.u_ref
-    u_refs = np.full(cap, st.u_ref)
+    recm = np.zeros((cap, base0.n_modes)) if settings.record_modes else None
+    if cap:
+        wheel.set_recording(every, rec, recm)
+    Q0, V0 = wheel.modal_state()
+    sc = wheel.scalars()
+    u_ref0 = wheel.static_displacement
+    u0, w0, f0 = float(base0.phi @ Q0), sc[SC["w"]], sc[SC["F"]]
+    u_refs = np.full(cap, u_ref0)
     t0 = time.perf_counter()
     bounds = [k for k, _ in sched[1:] if k < n_steps] + [n_steps]
-    done = 0
+    done, rc = 0, 0
     for j, end in enumerate(bounds):
+        if j and base.has_phi_table:   # the wheel moves the contact point at its next step
+            wheel.set("contact_position", sched[j][1])
+        rc = _advance(wheel, done, end - done, dt)
         if j:
-            st.move_contact(sched[j][1])
-            u_refs[done // every:] = st.u_ref
-        seg = st.advance(end - done, op.angle_of_attack, op.speed, op.normal_load)
-        done += seg
-        if done < end:
+            u_refs[done // every:] = wheel.static_displacement
+        if rc != 0:
             break
+        done = end
     seconds = time.perf_counter() - t0
-    nrec = int(st.sc[SC["rec_idx"]])
-    t = np.arange(nrec + 1) * (every * settings.dt)
+    sc = wheel.scalars()
+    done = int(sc[SC["step"]])
+    nrec = int(sc[SC["rec_idx"]])
+    t = np.arange(nrec + 1) * (every * dt)
     u = np.concatenate([[u0 - u_ref0], rec[0, :nrec] - u_refs[:nrec]])
     ud = np.concatenate([[w0], rec[1, :nrec]])
     F = np.concatenate([[f0], rec[2, :nrec]])
-    mv = None if recm is None else np.vstack([v0, recm[:nrec]])
-    dE = st.energy() - e0 - st.energy_shift
-    W, D = st.sc[SC["work_trap"]], st.sc[SC["diss_trap"]]
-    # newmark's scheme-consistent sums; the exponential loop does not accumulate them (sq_step.c)
-    Wc, Dc = ((st.sc[SC["work_cons"]], st.sc[SC["diss_cons"]]) if settings.scheme == "newmark"
-              else (math.nan, math.nan))
-    floor = st.round_off_energy()
+    mv = None if recm is None else np.vstack([V0, recm[:nrec]])
+    e_now, e_start, floor, f_ref = wheel.balance()
+    dE = e_now - e_start
+    W, D = sc[SC["work_trap"]], sc[SC["diss_trap"]]
+    # newmark's scheme-consistent sums; the other loops do not accumulate them (sq_step.c)
+    newmark = settings.scheme == "newmark"
+    Wc, Dc = (sc[SC["work_cons"]], sc[SC["diss_cons"]]) if newmark else (math.nan, math.nan)
     energy = {"delta_energy": dE, "friction_work": W, "damping_dissipation": D,
               "friction_work_consistent": Wc, "damping_dissipation_consistent": Dc,
               "static_energy": floor * 1e10,
               "residual": _kernel.energy_residual(dE, W, D, floor),
-              "residual_consistent": (_kernel.energy_residual(dE, Wc, Dc, floor)
-                                      if settings.scheme == "newmark" else math.nan)}
-    res = SimulationResult(t=t, u=u, ud=ud, F=F, modal_velocity=mv, base=base, params=params, settings=settings,
-                           initial_condition=ic, u_static=st.u_ref, F_static=st.f_ref, energy=energy,
+              "residual_consistent": _kernel.energy_residual(dE, Wc, Dc, floor) if newmark else math.nan}
+    Q, V = wheel.modal_state()
+    res = SimulationResult(t=t, u=u, ud=ud, F=F, modal_velocity=mv, base=base0, params=params, settings=settings,
+                           initial_condition=ic, u_static=wheel.static_displacement, F_static=f_ref, energy=energy,
                            integration_seconds=seconds,
-                           newton_iterations_per_step=st.sc[SC["newton_iterations"]] / max(done, 1),
-                           final_state=st.get_state())
-    if st.status != 0:
-        t_fail = st.sc[SC["fail_step"]] * settings.dt
-        res.message = f"run stopped at t = {t_fail:.6g} s: {_kernel.status_text(st.status)}"
+                           newton_iterations_per_step=sc[SC["newton_iterations"]] / max(done, 1),
+                           final_state=np.concatenate([Q, V, sc]))
+    status = int(sc[SC["status"]])
+    if status != 0:
+        t_fail = sc[SC["fail_step"]] * dt
+        res.message = f"run stopped at t = {t_fail:.6g} s: {_kernel.status_text(status)}"
+        raise SimulationError(res.message, res)
+    if rc != 0:   # refused by the wheel model (not expected after the checks above)
+        res.message = f"run stopped at t = {done * dt:.6g} s: {wheel.last_error}"
         raise SimulationError(res.message, res)
     return res

@@ -82,4 +82,27 @@ const double *sq_wheel_scalars(const sq_wheel *w);
 const double *sq_wheel_modal_state(const sq_wheel *w, int which);   /* 0: Q, 1: V */
 double sq_wheel_static_displacement(const sq_wheel *w);
 
+/* The library's runs on this model (squeal_model/physics/integrate.py's simulate): after
+ * sq_wheel_init, the step loop records (u = Phi Q absolute [m], w [m/s], F [N]) every `every`
+ * internal steps into rec (3 x cap, row-major) and the modal velocities into recm (cap x n, or
+ * NULL), sc[SC_RECIDX] counting the samples across steps, until cap are recorded; every = 0
+ * stops. The buffers stay the caller's and must outlive the steps. Returns 0, or -1 (message in
+ * sq_wheel_last_error) when the model is not initialized or the arguments are bad. */
+int sq_wheel_set_recording(sq_wheel *w, long long every, long long cap, double *rec, double *recm);
+
+/* The power balance and the reference now (sq_energy.h): E, the mechanical energy [J] relative to
+ * the quasi-static state at the current contact position; E0, the start's E shifted by the jump of
+ * E at every contact move, so that E - E0 = W - D up to the quadrature (W, D: sc[SC_WT], sc[SC_DT];
+ * newmark's consistent sums sc[SC_WC], sc[SC_DC]); the round-off floor 1e-10 E_st of the residual
+ * (of the start's Q_st); F_ref = F_st [N], the quasi-static friction force (U_st at the current
+ * position: sq_wheel_static_displacement). Zeros when the model is not initialized. */
+void sq_wheel_balance(const sq_wheel *w, double *energy, double *energy0, double *round_off, double *f_ref);
+
+/* Replace the modal state by Q, V (n each, absolute; a Stepper's reset, or a disturbance injected
+ * between steps): w = Phi V (and w_prev), u = Phi Q, F at w under the held inputs and sum c V^2
+ * follow as at set-up, the Hermite force rate is recomputed at the next step, time and the
+ * recording go on; the power balance restarts here (E0 = E, W = D = 0). Returns 0, or -1 when
+ * the model is not initialized. */
+int sq_wheel_set_modal_state(sq_wheel *w, const double *Q, const double *V);
+
 #endif

@@ -19,8 +19,7 @@ int sq_wheel_move_contact_(sq_wheel *w, double y)
     int n = w->base.n;
     if (sq_base_phi_at(&w->base, y, w->base.phi)) return -1;
     double e_old = sq_wheel_energy_(w);
-    for (int i = 0; i < n; ++i) w->q_ref[i] = w->base.phi[i] * w->f_ref / w->base.k[i];
-    w->u_ref = sq_dot(n, w->base.phi, w->q_ref);
+    w->u_ref = sq_static_point(n, w->base.phi, w->base.k, w->f_ref, w->q_ref);
     w->energy0 += sq_wheel_energy_(w) - e_old;
     sq_loop_move_contact(&w->L, w->coef, w->unit, w->base.phi, w->s0, w->inv_v, w->n_eff, w->f22);
     w->position = y;

@@ -1,0 +1,96 @@
+"""The core's wheel model (core/wheel/sq_wheel.h) as the library holds it: what an instance carries
+and one instance set up from the library's parameter objects.
+
+The model is the C core's CurveSquealWheel, the one every FMU runs: its set-up checks every
+variable against the variable table, takes the base at the start contact position, computes the
+creep stiffness f22(N) (Hertz + Kalker), the quasi-static point
+
+    Q_st = Phi F_st / K,   F_st = -N mu(alpha),   U_st = Phi Q_st,
+
+the initial state Q = Q_st + q0, Q_d = q_dot0 of the initial condition (docs/model.md §7), the
+step coefficients of the scheme and the energy reference E0 (sq_wheel.c). This module only
+names the variables: :func:`set_up` sets ``ModelParameters``, ``IntegrationSettings`` and an
+``InitialCondition`` by their variable-table names and initializes; nothing is computed here.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from .. import _kernel
+from ..parameters import IntegrationSettings, ModelParameters, ValidationError
+from ..variables import WHEEL
+from .contact import kalker_table
+from .initial_conditions import InitialCondition, case_table
+from .modal import ModalBase, default_base
+
+__all__ = ["wheel_data", "new_wheel", "set_up", "mode_token"]
+
+_NAME_BYTES = 63   # the core keeps a mode name in SQ_NAME_LEN = 64 bytes, terminator included (sq_base.h)
+
+
+def wheel_data(base: ModalBase | None = None) -> dict:
+    """The data a core instance (and an FMU build) carries: built-in base, Kalker's table, cases."""
+    b = default_base() if base is None else base
+    return {"numbers": np.asarray(b.numbers, dtype=np.intc), "names": list(b.names),
+            "f": b.frequency_hz, "zeta": b.damping_ratio, "m": b.modal_mass, "phi": b.phi,
+            "pos": b.phi_table_positions, "table": b.phi_table,
+            "kalker": kalker_table(), "cases": case_table()}
+
+
+def new_wheel(base: ModalBase | None = None) -> _kernel.Wheel:
+    """An instance of the core's wheel model carrying ``base`` (default: the shipped one) as its
+    built-in base; every variable at its start value."""
+    d = wheel_data(base)
+    return _kernel.Wheel(d["numbers"], d["names"], d["f"], d["zeta"], d["m"], d["phi"], d["kalker"], d["cases"],
+                         pos=d["pos"], table=d["table"])
+
+
+def mode_token(base: ModalBase, i: int) -> str:
+    """How the wheel's ``initial_modes`` names mode i of ``base``: its name, or its number where
+    the name would not survive the comma-separated list (a comma, outer blanks, over 63 bytes)."""
+    name = base.names[i]
+    if name and "," not in name and name.strip() == name and len(name.encode("utf-8")) <= _NAME_BYTES:
+        return name
+    return str(int(base.numbers[i]))
+
+
+def _params(params: ModelParameters, settings: IntegrationSettings) -> dict:
+    """{variable name: value} of every parameter object field declared from the variable table."""
+    out = {}
+    for group in (params.friction, params.contact, params.operating, settings):
+        for f in dataclasses.fields(group):
+            if "variable" in f.metadata:
+                out[f.metadata["variable"]] = getattr(group, f.name)
+    out["scheme"] = settings.scheme
+    # the sound power is not part of a library run: a wheel smaller than the default hub radius
+    # (the radiating web's inner edge) gets none, not a set-up error
+    hub = WHEEL.var("hub_radius").start
+    if params.contact.wheel_radius <= hub:
+        out["hub_radius"] = 0.0
+    return out
+
+
+def set_up(base: ModalBase, params: ModelParameters, settings: IntegrationSettings, ic: InitialCondition,
+           modes=(), contact_position: float = 0.0) -> _kernel.Wheel:
+    """A wheel model carrying ``base`` initialized with ``params``, ``settings`` and the initial
+    condition ``ic`` (``modes``: the indices of a modal disturbance's modes in ``base``) at
+    ``contact_position`` [m] (a base without a phi table: its one position). Everything validated
+    before (the library's messages); a set-up the core still refuses is a ValidationError with
+    the core's problems."""
+    w = new_wheel(base)
+    values = _params(params, settings)
+    values["contact_position"] = float(contact_position) if base.has_phi_table else 0.0
+    if ic.kind == "quasi_static":
+        values["initial_condition"] = "quasi_static"
+    else:
+        values.update(initial_condition="custom", initial_kind=ic.kind, initial_epsilon=float(ic.epsilon),
+                      initial_modes=",".join(mode_token(base, i) for i in modes))
+    for name, value in values.items():
+        w.set(name, value)
+    if w.init(0.0) != 0:
+        text = w.last_error
+        lines = [ln[4:] if ln.startswith("  - ") else ln for ln in text.split("\n")[1:]] or [text]
+        raise ValidationError(lines, "wheel model set-up")
+    return w
