@@ -118,7 +118,7 @@ def run_one(case, scheme: str, dt: float, duration: float) -> dict:
     n = int(round(PP_WINDOW / dt))
     rec = np.zeros((3, n))
     st.sc[SC["rec_idx"]] = 0.0  # record from the start of rec
-    st._k.set_recording(1, rec)
+    st.set_recording(1, rec)
     st.advance(n, *inp)
     out.update(grids=grids, pp_step=peak_to_peak(rec[1]), seconds=res.integration_seconds,
                residual=res.energy_balance_residual, newton=res.newton_iterations_per_step)

@@ -59,7 +59,7 @@ def run_one(case, scheme, dt, duration=2.0):
     n = int(round(PP_WINDOW / dt))
     rec = np.zeros((3, n))
     st.sc[SC["rec_idx"]] = 0.0
-    st._k.set_recording(1, rec)
+    st.set_recording(1, rec)
     st.advance(n, op.angle_of_attack, op.speed, op.normal_load)
     out.update(grid=g, pp_step=peak_to_peak(rec[1]), seconds=res.integration_seconds,
                residual=res.energy_balance_residual, newton=res.newton_iterations_per_step)

@@ -16,10 +16,9 @@ alongside it (interleaved repeats, best of the repeats):
    real-time factor (simulated time / wall time) of the vehicle;
 3. the same eight wheels in the C host (tests/c_host/native_host.c) at 1 ms: eight runs of one
    wheel in one process (the host's processor time per run), real-time factor of the eight;
-4. the monitor (RMS window, FFT, sound power) at 1 ms communication: the co-simulation model's
-   time per communication step with the monitor refreshed every 10 ms (default) against the
-   bare step loop on the same internal steps (Stepper, no monitor), and against a refresh
-   every 1 s (RMS ring only);
+4. the monitor (RMS window, FFT, sound power) at 1 ms communication, in C: the C host with
+   the monitor refreshed every 10 ms (default) against every 1 s, and the step loop of
+   core_driver with the ring of block means against none;
 5. the nonlinear squeal map, 50 x 50 operating points x 3 initial conditions, 1 s each, on all
    cores (``--no-map`` skips it; ``--quick``: 10 x 10).
 """

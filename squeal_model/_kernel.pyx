@@ -2,9 +2,11 @@
 """Private compiled kernel: the thin Cython holder of the C co-simulation core (``core/``).
 
 It passes arrays and floats to the core and keeps references to the caller's float64
-buffers; all validation and preparation happen in ``integrate.py`` and ``cosim.py``.
-``Kernel`` drives the step loop (``sq_step.h``) on the library's arrays; ``Wheel`` holds one
-instance of the co-simulation model (``sq_wheel.h``), the same code every FMU runs.
+buffers; the validation happens in the library (``physics/``, ``fmu/cosim.py``), a run's set-up
+in the core's wheel model. ``Wheel`` holds one instance of the co-simulation model
+(``sq_wheel.h``), the same code every FMU runs, which ``simulate``, ``Stepper`` and ``cosim.py``
+run on (with its library hooks: recording, balance, state setters, the loop as arrays);
+``Kernel`` is the bare step loop (``sq_step.h``) on the caller's arrays, for the tests' reference.
 """
 from libc.stdlib cimport malloc, free, calloc
 from libc.string cimport memcpy, strncpy, strlen
@@ -178,6 +180,18 @@ cdef extern from "sq_wheel.h":
     int sq_wheel_set_recording(sq_wheel *w, long long every, long long cap, double *rec, double *recm)
     void sq_wheel_balance(const sq_wheel *w, double *energy, double *energy0, double *round_off, double *f_ref)
     int sq_wheel_set_modal_state(sq_wheel *w, const double *Q, const double *V)
+    int sq_wheel_set_loop_state(sq_wheel *w, const double *Q, const double *V, const double *sc)
+    int sq_wheel_move_contact(sq_wheel *w, double y)
+    ctypedef struct sq_wheel_loop_view:
+        int n
+        double *Q
+        double *V
+        double *q_ref
+        double *sc
+        double *coef
+        double Ga, Gb, f22_ref, n_ref, v_min
+        int simd
+    int sq_wheel_loop(sq_wheel *w, sq_wheel_loop_view *out)
 
 cdef extern from "sq_model.h":
     long long SQ_MAX_INTERNAL_STEPS
@@ -612,7 +626,9 @@ def radiation_share(const int[::1] kind, const int[::1] nd, const double[::1] g,
 
 
 cdef class Kernel:
-    """The step loop on the caller's arrays: coef (12, n), Q, V (n), sc (SC_LEN)."""
+    """The bare step loop on the caller's arrays: coef (SQ_COEF_ROWS, n), Q, V (n), sc (SC_LEN);
+    the caller sets the loop scalars of its start state (tests/reference_simulate.py, the slow
+    reference of a run's set-up; the library runs on ``Wheel``)."""
     cdef sq_loop L
     cdef object _keep
 
@@ -654,34 +670,6 @@ cdef class Kernel:
         else:
             self.L.recm = NULL
 
-    def set_ring(self, long long blk_len, double[:, ::1] ring):
-        """Block means of w and w^2 over ``blk_len`` steps into the ring buffer (2, len)."""
-        if ring.shape[0] != 2:
-            raise ValueError("ring must be (2, len)")
-        self.L.blk_len = blk_len
-        self.L.ring_len = ring.shape[1]
-        self.L.ring = &ring[0, 0]
-        self._keep[6] = ring
-
-    def reset(self, double s0, double inv_v, double load, double f22, const double[::1] c):
-        """w, w_prev, F and sum c v^2 of the state now in Q, V (sq_wheel_init's formulas)."""
-        cdef int n = self.L.n, i
-        cdef double mu = 0.0
-        cdef double w = sq_dot(n, self.L.coef + 11 * n, self.L.V)
-        cdef double l[4]
-        l[0] = l[1] = l[2] = l[3] = 0.0
-        for i in range(n):
-            l[i & 3] += c[i] * (self.L.V[i] * self.L.V[i])
-        self.L.sc[SC_W] = w
-        self.L.sc[SC_WPREV] = w
-        self.L.sc[SC_F] = sq_force(w, s0, inv_v, load, f22, self.L.mu0, self.L.kappa, self.L.lam, &mu)
-        self.L.sc[SC_CV2] = (l[0] + l[1]) + (l[2] + l[3])
-
-    def resample_force(self, double s0, double inv_v, double load, double f22):
-        cdef double mu = 0.0
-        self.L.sc[SC_F] = sq_force(self.L.sc[SC_W], s0, inv_v, load, f22, self.L.mu0, self.L.kappa, self.L.lam, &mu)
-        self.L.sc[SC_HIST] = 0.0   # the force jumped: the Hermite scheme recomputes its rate
-
     @property
     def simd(self):
         """The code path of this kernel's mode loop: "avx2" or "portable"."""
@@ -716,6 +704,44 @@ cdef void _log_cb(void *env, int level, const char *message) noexcept with gil:
         (<object>env).append((level, message.decode("utf-8", "replace")))
     except BaseException:
         pass
+
+
+cdef class _View:
+    """A float64 buffer over memory of a Wheel (its loop's arrays), keeping the Wheel alive while
+    any array made from it lives (numpy.asarray(view) is writable and shares the memory)."""
+    cdef object owner
+    cdef double *ptr
+    cdef Py_ssize_t shape[2]
+    cdef Py_ssize_t strides[2]
+    cdef int ndim
+
+    def __getbuffer__(self, Py_buffer *buf, int flags):
+        buf.buf = <void *>self.ptr
+        buf.obj = self
+        buf.len = self.shape[0] * (self.shape[1] if self.ndim == 2 else 1) * sizeof(double)
+        buf.readonly = 0
+        buf.itemsize = sizeof(double)
+        buf.format = "d"
+        buf.ndim = self.ndim
+        buf.shape = self.shape
+        buf.strides = self.strides
+        buf.suboffsets = NULL
+        buf.internal = NULL
+
+    def __releasebuffer__(self, Py_buffer *buf):
+        pass
+
+
+cdef object _view(object owner, double *ptr, Py_ssize_t rows, Py_ssize_t cols=-1):
+    import numpy as np
+    cdef _View v = _View.__new__(_View)
+    v.owner, v.ptr = owner, ptr
+    if cols < 0:
+        v.ndim, v.shape[0], v.strides[0] = 1, rows, sizeof(double)
+    else:
+        v.ndim, v.shape[0], v.shape[1] = 2, rows, cols
+        v.strides[0], v.strides[1] = cols * sizeof(double), sizeof(double)
+    return np.asarray(v)
 
 
 cdef struct wheel_owned:
@@ -900,6 +926,32 @@ cdef class Wheel:
             raise ValueError(f"Q and V must have n_modes = {n} entries (after init)")
         if sq_wheel_set_modal_state(self.w, &Q[0], &V[0]) != 0:
             raise ValueError(self.last_error)
+
+    def set_loop_state(self, const double[::1] Q, const double[::1] V, const double[::1] sc):
+        """Restore a loop state (Q, V, the SC_LEN loop scalars) between steps
+        (sq_wheel_set_loop_state: the force is re-evaluated at the next step's inputs)."""
+        cdef int n = sq_wheel_n_modes(self.w)
+        if Q.shape[0] != n or V.shape[0] != n or sc.shape[0] != SC_LEN or n == 0:
+            raise ValueError(f"Q and V must have n_modes = {n} entries and sc {SC_LEN} (after init)")
+        if sq_wheel_set_loop_state(self.w, &Q[0], &V[0], &sc[0]) != 0:
+            raise ValueError(self.last_error)
+
+    def move_contact(self, double y):
+        """Move the contact point to y [m] now (sq_wheel_move_contact); ValueError naming the range."""
+        if sq_wheel_move_contact(self.w, y) != 0:
+            raise ValueError(self.last_error)
+
+    def loop(self):
+        """The loop as a dict: writable views Q, V, q_ref (n), sc (SC_LEN), coef (SQ_COEF_ROWS, n) of
+        the model's memory (valid until the next init or reset), and Ga, Gb, f22_ref [N], n_ref [N],
+        v_min [m/s], simd ("avx2" or "portable") now (sq_wheel_loop)."""
+        cdef sq_wheel_loop_view lv
+        if sq_wheel_loop(self.w, &lv) != 0:
+            raise ValueError(self.last_error)
+        return {"Q": _view(self, lv.Q, lv.n), "V": _view(self, lv.V, lv.n), "q_ref": _view(self, lv.q_ref, lv.n),
+                "sc": _view(self, lv.sc, SC_LEN), "coef": _view(self, lv.coef, SQ_COEF_ROWS, lv.n),
+                "Ga": lv.Ga, "Gb": lv.Gb, "f22_ref": lv.f22_ref, "n_ref": lv.n_ref, "v_min": lv.v_min,
+                "simd": sq_simd_name(lv.simd).decode()}
 
     def balance(self):
         """(E [J], E0 [J], round-off floor [J], F_ref [N]) of the power balance now (sq_wheel_balance)."""

@@ -43,7 +43,13 @@ def reference_simulate(ic, base, params, settings, schedule=((0, None),)):
     q0, v0 = initial_state(ic, b, params)
     Q[:] = q_ref + q0
     V[:] = v0
-    kern.reset(*inputs, c)
+    w0 = _kernel.dot(np.ascontiguousarray(b.phi), V)   # the loop scalars of the start state
+    lanes = [0.0] * 4
+    for i in range(n):
+        lanes[i & 3] += c[i] * (V[i] * V[i])
+    sc[SC["w"]] = sc[SC["w_prev"]] = w0
+    sc[SC["F"]] = _kernel.force(w0, *inputs, fr.mu0, fr.kappa, fr.lam)[0]
+    sc[SC["cv2"]] = (lanes[0] + lanes[1]) + (lanes[2] + lanes[3])
     n_steps, every = settings.n_steps, settings.record_every
     cap = n_steps // every
     rec = np.zeros((3, cap))

@@ -27,7 +27,7 @@ def run(base, q0, v0, seconds, window, dt=1e-6):
     n = int(round(window / dt))
     rec = np.zeros((3, n))
     st.sc[SC["rec_idx"]] = 0.0
-    st._k.set_recording(1, rec)
+    st.set_recording(1, rec)
     st.advance(n, *INP)
     return rec[1]
 
@@ -83,7 +83,7 @@ def test_one_mode_multiplier_is_the_decay_seen_by_time_integration(one_mode):
     for _ in range(18):
         rec = np.zeros((3, o.n_steps))
         st.sc[SC["rec_idx"]] = 0.0
-        st._k.set_recording(1, rec)
+        st.set_recording(1, rec)
         st.advance(o.n_steps, *INP)
         extremes.append(peak_to_peak(rec[1]))
     dev = np.abs(np.array(extremes) - o.peak_to_peak_velocity)

@@ -27,10 +27,10 @@ def test_portable_is_forced_by_the_environment_and_read_at_set_up(monkeypatch):
     from squeal_model import ModelParameters, default_base
     monkeypatch.setenv("SQUEAL_SIMD", "portable")
     st = Stepper(default_base(), ModelParameters(), 1e-5, scheme="exponential")
-    assert _kernel.simd_path() == "portable" and st._k.simd == "portable"
+    assert _kernel.simd_path() == "portable" and st.simd == "portable"
     monkeypatch.delenv("SQUEAL_SIMD")
-    assert st._k.simd == "portable"  # chosen at set-up: a later change of the environment does not move it
-    assert Stepper(default_base(), ModelParameters(), 1e-5)._k.simd == _kernel.simd_path()
+    assert st.simd == "portable"  # chosen at set-up: a later change of the environment does not move it
+    assert Stepper(default_base(), ModelParameters(), 1e-5).simd == _kernel.simd_path()
 
 
 @pytest.mark.parametrize("scheme, dt, case", [("exponential", 1e-5, "V_1.0"), ("newmark", 1e-6, "0L8")])

@@ -107,7 +107,7 @@ def torus_from_case(case: str = "All_unstable_V2.0", base: ModalBase | None = No
     st.sc[SC["rec_idx"]] = 0.0
     n = 20000
     rec = np.zeros((3, n))
-    st._k.set_recording(1, rec)
+    st.set_recording(1, rec)
     st.advance(n, *inp)
     f2, f1 = sorted(lc.fundamentals_hz[:2], reverse=True)
     # every 4th step (a 125 kHz Nyquist frequency, above K f2 for K <= 20) keeps the fit cheap

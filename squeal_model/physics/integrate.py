@@ -197,7 +197,7 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
         base.phi_at(y)   # every position in range, before the run
     base0 = base.at_contact_position(sched[0][1])
     modes = modal_selection(ic, base0)
-    wheel = set_up(base, params, settings, ic, modes, sched[0][1])
+    wheel = set_up(base, params, ic, modes, sched[0][1], time_step=settings.dt, scheme=settings.scheme)
     n_steps, every, dt = settings.n_steps, settings.record_every, settings.dt
     cap = n_steps // every
     rec = np.zeros((3, cap))

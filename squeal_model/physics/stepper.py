@@ -18,9 +18,9 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _kernel
-from .contact import creep_stiffness
-from .initial_conditions import static_equilibrium
+from .initial_conditions import InitialCondition
 from .modal import ModalBase
+from .wheel_model import set_up
 from ..parameters import ModelParameters, ValidationError, check_range
 from ..variables import WHEEL
 
@@ -40,16 +40,23 @@ def step_coefficients(base: ModalBase, dt: float, scheme: str = "newmark"):
 
 
 class Stepper:
-    """Time stepper around the compiled kernel: the core's step loop (core/common/sq_step.h, the
-    loop every FMU runs inside its wheel model) on the library's arrays, for the shooting method,
-    the orbit study and the harmonic-balance checks (states set and read between steps).
+    """Time stepper on the core's wheel model (core/wheel/sq_wheel.h, the model every FMU runs),
+    driven state by state for the shooting method, the orbit study and the harmonic-balance checks
+    (states set and read between steps).
 
     ``base``: modal base; ``params``: model parameters (the operating point there is the
     reference for f22 and the energy diagnostic; ``params.contact.contact_position`` [m] the
     start contact position unless ``contact_position`` is given); ``dt``: internal step [s];
-    ``v_min``: speed below which the creepage is regularized [m/s]; ``scheme``: "newmark" or
-    "exponential". ``self.base`` is the base at the contact position; with a phi table,
-    :meth:`move_contact` moves the contact point between steps.
+    ``v_min``: speed below which the creepage is regularized [m/s]; ``scheme``: "newmark",
+    "exponential" or "hermite". ``self.base`` is the base at the contact position; with a phi
+    table, :meth:`move_contact` moves the contact point between steps.
+
+    The set-up (coefficients, creep stiffness, quasi-static point ``q_ref``/``u_ref``/``f_ref``,
+    energy reference) is the wheel model's (sq_wheel.c); ``Q``, ``V`` [modal], ``sc`` (the loop
+    scalars, ``SC``) and ``coef`` are views of its memory: write them between steps only through
+    :meth:`reset` and :meth:`set_state` (``sc[SC["rec_idx"]]``, the recording counter, may be
+    written directly). Inputs are held over each :meth:`advance` (sample and hold) and checked
+    against the variable table's ranges, as an FMU's.
     """
 
     def __init__(self, base: ModalBase, params: ModelParameters, dt: float, v_min: float = 0.1,
@@ -58,7 +65,7 @@ class Stepper:
         y0 = params.contact.contact_position if contact_position is None else contact_position
         self.table_base = base if base.has_phi_table else None
         self.contact_position = float(y0)
-        base = base.at_contact_position(y0)
+        at = base.at_contact_position(y0)
         p = []
         for name, value, var in (("dt", dt, "time_step"), ("v_min", v_min, "min_speed")):
             v = WHEEL.var(var)  # the ranges of the FMU's parameters, from the one variable table
@@ -67,56 +74,61 @@ class Stepper:
             p.append(f"scheme = {scheme!r} is not one of {', '.join(_kernel.SCHEMES)}")
         if p:
             raise ValidationError(p, "integration settings")
-        self.base, self.params, self.dt, self.v_min = base, params, float(dt), float(v_min)
-        self.scheme = scheme
-        self.coef, self.Ga, self.Gb = step_coefficients(base, self.dt, scheme)
-        self.n = base.n_modes
-        self.Q = np.zeros(self.n)
-        self.V = np.zeros(self.n)
-        self.sc = np.zeros(_kernel.N_SCALARS)
-        fr = params.friction
-        self._k = _kernel.Kernel(self.coef, self.Q, self.V, self.sc, self.Ga, self.Gb, self.dt, scheme,
-                                 fr.mu0, fr.kappa, fr.lam)
-        self.n_ref = params.operating.normal_load
-        self.f22_ref = creep_stiffness(params.contact, self.n_ref)
-        self.q_ref, self.u_ref, self.f_ref, _ = static_equilibrium(base, params)
-        self._m_arr = np.ascontiguousarray(base.modal_mass, dtype=float)
-        self._k_arr = np.ascontiguousarray(base.stiffness, dtype=float)
-        self._q_ref_arr = np.ascontiguousarray(self.q_ref, dtype=float)
-        self._q_ref0 = self._q_ref_arr      # the floor's reference stays the start's (as the core's)
+        self.base, self.params, self.dt, self.v_min, self.scheme = at, params, float(dt), float(v_min), scheme
+        self._k = set_up(base, params, InitialCondition("quasi_static", 0.0), (), y0, time_step=self.dt,
+                         scheme=scheme, min_speed=self.v_min)
+        loop = self._k.loop()
+        self.n = at.n_modes
+        self.Q, self.V, self.sc, self.coef, self.q_ref = loop["Q"], loop["V"], loop["sc"], loop["coef"], loop["q_ref"]
+        self.f22_ref, self.n_ref = loop["f22_ref"], loop["n_ref"]
+        self.f_ref = self._k.balance()[3]
         self._last_inputs = None
         self._scal = None
-        self._unit = None
-        self._held = None         # the inputs (alpha, speed, load) last stepped with
-        self.energy_shift = 0.0   # sum of the jumps of energy() at contact moves [J]
+        self._held = None         # the inputs (alpha, speed, load) of the last reset or advance
+
+    # -- the step and the references -----------------------------------------------------
+    @property
+    def Ga(self) -> float:
+        """Gain of the step's contact velocity on the force at its start [m/(N s)] (sq_step.h)."""
+        return self._k.loop()["Ga"]
+
+    @property
+    def Gb(self) -> float:
+        """Gain of the step's contact velocity on the force at its end [m/(N s)] (sq_step.h)."""
+        return self._k.loop()["Gb"]
+
+    @property
+    def u_ref(self) -> float:
+        """Quasi-static contact displacement U_st [m] at the current contact position."""
+        return self._k.static_displacement
+
+    @property
+    def simd(self) -> str:
+        """The code path of the mode loop: "avx2" or "portable" (chosen at set-up)."""
+        return self._k.loop()["simd"]
+
+    def set_recording(self, every: int, rec, recm=None) -> None:
+        """Record (u [m] absolute, u_dot [m/s], F [N]) every ``every`` steps into rec (3, cap) and the
+        modal velocities into recm (cap, n), from ``sc[SC["rec_idx"]]`` on (sq_wheel_set_recording)."""
+        self._k.set_recording(int(every), rec, recm)
 
     # -- the contact position ----------------------------------------------------------
     def move_contact(self, y: float) -> None:
         """Move the contact point to lateral position y [m] (the base's phi@Y table): the step's
-        coefficients, the contact velocity and force follow (``sq_loop_move_contact``, the FMU's
-        code), Q and V stay; the energy reference Q_ref = Phi F_ref / K follows and its jump is
-        kept in ``energy_shift``. ValidationError naming the table's range when y is outside."""
+        coefficients, the contact velocity and force follow (the wheel model's move, the FMU's
+        code), Q and V stay; the energy reference Q_ref = Phi F_ref / K follows (the power
+        balance's E0 by the jump of E). ValidationError naming the table's range when y is outside."""
         if float(y) == self.contact_position:
             return
         src = self.table_base if self.table_base is not None else self.base
         phi = src.phi_at(y)
-        if self._unit is None:
-            self._unit = _kernel.coefficients(self.scheme, np.ascontiguousarray(self.base.modal_mass),
-                                              np.ascontiguousarray(self.base.damping),
-                                              np.ascontiguousarray(self.base.stiffness), np.ones(self.n), self.dt)[0]
-        e_old = self.energy()
+        if self._held is None:
+            raise ValidationError(["move_contact needs a state: call reset() first"], "stepper")
         self.base = ModalBase(numbers=self.base.numbers, names=self.base.names, frequency_hz=self.base.frequency_hz,
                               damping_ratio=self.base.damping_ratio, modal_mass=self.base.modal_mass, phi=phi,
                               description=self.base.description, contact_position=float(y))
-        self.q_ref, u_ref = _kernel.static_point(np.ascontiguousarray(self.base.phi, dtype=float),
-                                                 self._k_arr, float(self.f_ref))
-        self._q_ref_arr = np.ascontiguousarray(self.q_ref, dtype=float)
-        self.u_ref = float(u_ref)
-        self.energy_shift += self.energy() - e_old
-        if self._held is None:
-            raise ValidationError(["move_contact needs a state: call reset() first"], "stepper")
-        self._k.move_contact(self._unit, np.ascontiguousarray(phi), *self.contact_inputs(*self._held))
-        self.Ga, self.Gb = self._k.gains
+        self._k.set_inputs(*self._held)
+        self._k.move_contact(float(y))
         self.contact_position = float(y)
 
     # -- inputs --------------------------------------------------------------------------
@@ -131,46 +143,50 @@ class Stepper:
     def force(self, w: float, alpha: float, speed: float, load: float):
         """(F [N], mu [-], s [-]) at contact velocity w [m/s] and the given inputs."""
         s0, inv_v, n_eff, f22 = self.contact_inputs(alpha, speed, load)
-        F, mu = _kernel.force(w, s0, inv_v, n_eff, f22, *self._fr())
-        return F, mu, s0 + w * inv_v
-
-    def _fr(self):
         fr = self.params.friction
-        return fr.mu0, fr.kappa, fr.lam
+        F, mu = _kernel.force(w, s0, inv_v, n_eff, f22, fr.mu0, fr.kappa, fr.lam)
+        return F, mu, s0 + w * inv_v
 
     # -- state ---------------------------------------------------------------------------
     def reset(self, Q0, V0, alpha: float, speed: float, load: float):
-        """Start from absolute modal displacement Q0 and velocity V0 at the given inputs."""
-        self.Q[:] = Q0
-        self.V[:] = V0
+        """Start from absolute modal displacement Q0 and velocity V0 at the given inputs (step 0)."""
+        Q0, V0 = (np.ascontiguousarray(a, dtype=float).reshape(self.n) for a in (Q0, V0))
         self.sc[:] = 0.0
-        self._last_inputs = None
         self._held = (alpha, speed, load)
-        self._k.reset(*self.contact_inputs(alpha, speed, load), np.ascontiguousarray(self.base.damping))
+        self._k.set_inputs(alpha, speed, load)
+        self._k.set_modal_state(Q0, V0)
 
     def get_state(self) -> np.ndarray:
-        """Copy of the full state (Q, V and kernel scalars), for save/restore."""
+        """Copy of the full state (Q, V and the loop scalars), for save/restore."""
         return np.concatenate([self.Q, self.V, self.sc])
 
     def set_state(self, state) -> None:
+        """Restore a state of :meth:`get_state` (or a ``SimulationResult.final_state``); the force
+        is re-evaluated at the next advance's inputs."""
         state = np.asarray(state, dtype=float)
         if state.shape != (2 * self.n + len(self.sc),):
             raise ValidationError([f"state has shape {state.shape}; expected ({2 * self.n + len(self.sc)},)"],
                                   "stepper state")
-        self.Q[:] = state[:self.n]
-        self.V[:] = state[self.n:2 * self.n]
-        self.sc[:] = state[2 * self.n:]
-        self._last_inputs = None
+        state = np.ascontiguousarray(state)
+        self._k.set_loop_state(state[:self.n].copy(), state[self.n:2 * self.n].copy(), state[2 * self.n:].copy())
+        if self._held is None:
+            op = self.params.operating
+            self._held = (op.angle_of_attack, op.speed, op.normal_load)
 
     # -- stepping ------------------------------------------------------------------------
     def advance(self, nsteps: int, alpha: float, speed: float, load: float) -> int:
-        """Advance ``nsteps`` internal steps at constant inputs; returns the steps done."""
-        changed = self._last_inputs != (alpha, speed, load)
+        """Advance ``nsteps`` internal steps at constant inputs (held: the force at the start
+        follows new inputs); returns the steps done (fewer when a step fails: ``status``)."""
         self._held = (alpha, speed, load)
-        s0, inv_v, n_eff, f22 = self.contact_inputs(alpha, speed, load)
-        if changed:  # the force at t_n follows the new inputs (sample and hold)
-            self._k.resample_force(s0, inv_v, n_eff, f22)
-        return self._k.advance(nsteps, s0, inv_v, n_eff, f22, self.f_ref)
+        self._k.set_inputs(alpha, speed, load)
+        before = self.steps
+        done = 0
+        while done < nsteps:
+            n = min(int(nsteps) - done, _kernel.MAX_INTERNAL_STEPS)
+            if self._k.step(self._k.time, n * self.dt) != 0:
+                break
+            done += n
+        return self.steps - before
 
     @property
     def status(self) -> int:
@@ -193,10 +209,10 @@ class Stepper:
         return float(self.base.phi @ self.Q)
 
     def round_off_energy(self) -> float:
-        """1e-10 of the static strain energy 1/2 Q_st' K Q_st [J]: the energy flows below it are
-        round-off of the absolute-form integration (the floor of the residual's scale; core/sq_energy.h)."""
-        return _kernel.energy_floor(self._k_arr, self._q_ref0)
+        """1e-10 of the static strain energy 1/2 Q_st' K Q_st [J] of the start's Q_st: the energy
+        flows below it are round-off of the absolute-form integration (core/sq_energy.h)."""
+        return self._k.balance()[2]
 
     def energy(self) -> float:
         """Mechanical energy relative to the quasi-static state [J] (the core's, core/sq_energy.h)."""
-        return _kernel.energy(self._m_arr, self._k_arr, self.Q, self.V, self._q_ref_arr)
+        return self._k.balance()[0]

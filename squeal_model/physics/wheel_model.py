@@ -9,8 +9,9 @@ creep stiffness f22(N) (Hertz + Kalker), the quasi-static point
 
 the initial state Q = Q_st + q0, Q_d = q_dot0 of the initial condition (docs/model.md §7), the
 step coefficients of the scheme and the energy reference E0 (sq_wheel.c). This module only
-names the variables: :func:`set_up` sets ``ModelParameters``, ``IntegrationSettings`` and an
+names the variables: :func:`set_up` sets ``ModelParameters``, the step, the scheme and an
 ``InitialCondition`` by their variable-table names and initializes; nothing is computed here.
+Used by ``integrate.simulate``, ``stepper.Stepper`` and ``fmu/cosim.py``.
 """
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ import dataclasses
 import numpy as np
 
 from .. import _kernel
-from ..parameters import IntegrationSettings, ModelParameters, ValidationError
+from ..parameters import ModelParameters, ValidationError
 from ..variables import WHEEL
 from .contact import kalker_table
 from .initial_conditions import InitialCondition, case_table
@@ -56,31 +57,33 @@ def mode_token(base: ModalBase, i: int) -> str:
     return str(int(base.numbers[i]))
 
 
-def _params(params: ModelParameters, settings: IntegrationSettings) -> dict:
+def _params(params: ModelParameters) -> dict:
     """{variable name: value} of every parameter object field declared from the variable table."""
     out = {}
-    for group in (params.friction, params.contact, params.operating, settings):
+    for group in (params.friction, params.contact, params.operating):
         for f in dataclasses.fields(group):
             if "variable" in f.metadata:
                 out[f.metadata["variable"]] = getattr(group, f.name)
-    out["scheme"] = settings.scheme
     # the sound power is not part of a library run: a wheel smaller than the default hub radius
     # (the radiating web's inner edge) gets none, not a set-up error
-    hub = WHEEL.var("hub_radius").start
-    if params.contact.wheel_radius <= hub:
+    if params.contact.wheel_radius <= WHEEL.var("hub_radius").start:
         out["hub_radius"] = 0.0
     return out
 
 
-def set_up(base: ModalBase, params: ModelParameters, settings: IntegrationSettings, ic: InitialCondition,
-           modes=(), contact_position: float = 0.0) -> _kernel.Wheel:
-    """A wheel model carrying ``base`` initialized with ``params``, ``settings`` and the initial
-    condition ``ic`` (``modes``: the indices of a modal disturbance's modes in ``base``) at
-    ``contact_position`` [m] (a base without a phi table: its one position). Everything validated
-    before (the library's messages); a set-up the core still refuses is a ValidationError with
-    the core's problems."""
+def set_up(base: ModalBase, params: ModelParameters, ic: InitialCondition, modes=(), contact_position: float = 0.0,
+           *, time_step: float, scheme: str, min_speed: float | None = None) -> _kernel.Wheel:
+    """A wheel model carrying ``base`` initialized with ``params`` and the initial condition ``ic``
+    (``modes``: the indices of a modal disturbance's modes in ``base``) at ``contact_position`` [m]
+    (a base without a phi table: its one position), with internal step ``time_step`` [s], the
+    ``scheme`` and ``min_speed`` [m/s] (None: the table's). Everything validated before (the
+    library's messages); a set-up the core still refuses is a ValidationError with the core's
+    problems."""
     w = new_wheel(base)
-    values = _params(params, settings)
+    values = _params(params)
+    values.update(time_step=float(time_step), scheme=scheme)
+    if min_speed is not None:
+        values["min_speed"] = float(min_speed)
     values["contact_position"] = float(contact_position) if base.has_phi_table else 0.0
     if ic.kind == "quasi_static":
         values["initial_condition"] = "quasi_static"

@@ -111,7 +111,7 @@ def _ptp_after(st: Stepper, inp, n: int) -> float:
     """Peak-to-peak u_dot over the next n steps of ``st`` (every step, refined) [m/s]."""
     st.sc[SC["rec_idx"]] = 0.0
     rec = np.zeros((3, n))
-    st._k.set_recording(1, rec)
+    st.set_recording(1, rec)
     st.advance(n, *inp)
     return peak_to_peak(rec[1])
 

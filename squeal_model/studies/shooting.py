@@ -245,7 +245,7 @@ class _PeriodMap:
         st = Stepper(self.base, self.params, T / self.n, scheme=self.scheme)
         self.start(st, z)
         rec = np.zeros((3, self.n))
-        st._k.set_recording(1, rec)
+        st.set_recording(1, rec)
         first = np.array([[st.contact_displacement], [st.contact_velocity], [st.contact_force]])
         st.advance(self.n, *self.inputs)
         return np.hstack([first, rec])

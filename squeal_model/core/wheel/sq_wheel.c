@@ -117,29 +117,6 @@ const double *sq_wheel_scalars(const sq_wheel *w) { return w->sc; }
 const double *sq_wheel_modal_state(const sq_wheel *w, int which) { return which ? w->V : w->Q; }
 double sq_wheel_static_displacement(const sq_wheel *w) { return w->u_ref; }
 
-int sq_wheel_set_recording(sq_wheel *w, long long every, long long cap, double *rec, double *recm)
-{
-    if (!w->ready) { sq_wheel_say_(w, SQ_LOG_ERROR, "recording: the model is not initialized"); return -1; }
-    if (every < 0 || cap < 0 || (every > 0 && (cap < 1 || !rec))) {
-        sq_wheel_say_(w, SQ_LOG_ERROR, "recording: every = %lld and cap = %lld must be >= 0, with a buffer of cap >= 1 "
-                      "samples when every > 0", every, cap);
-        return -1;
-    }
-    w->L.rec_every = every;
-    w->L.rec_cap = every > 0 ? cap : 0;
-    w->L.rec = every > 0 ? rec : NULL;
-    w->L.recm = every > 0 ? recm : NULL;
-    return SQ_STATUS_OK;
-}
-
-void sq_wheel_balance(const sq_wheel *w, double *energy, double *energy0, double *round_off, double *f_ref)
-{
-    *energy = w->ready ? sq_wheel_energy_(w) : 0.0;
-    *energy0 = w->ready ? w->energy0 : 0.0;
-    *round_off = w->ready ? w->round_off : 0.0;
-    *f_ref = w->ready ? w->f_ref : 0.0;
-}
-
 /* -- set-up -------------------------------------------------------------------------------- */
 
 static const sq_var_info *info(int vr) { return &SQ_WHEEL_VARS[vr]; }
@@ -244,8 +221,8 @@ static unsigned long long layout_hash(const sq_wheel *w)
 }
 
 /* The loop scalars of the modal state now in Q, V: w = Phi V (= w_prev), F(w) at the held
- * contact inputs, sum c V^2 in the loop's four lanes. */
-static void state_scalars(sq_wheel *w)
+ * contact inputs, sum c V^2 in the loop's four lanes (set-up, and sq_wheel_lib.c's setters). */
+void sq_wheel_state_scalars_(sq_wheel *w)
 {
     int n = w->base.n;
     double wv = sq_dot(n, w->base.phi, w->V), mu;
@@ -255,20 +232,6 @@ static void state_scalars(sq_wheel *w)
     double lc[4] = {0, 0, 0, 0};
     for (int i = 0; i < n; ++i) lc[i & 3] += w->base.c[i] * (w->V[i] * w->V[i]);
     w->sc[SC_CV2] = (lc[0] + lc[1]) + (lc[2] + lc[3]);
-}
-
-int sq_wheel_set_modal_state(sq_wheel *w, const double *Q, const double *V)
-{
-    if (!w->ready) { sq_wheel_say_(w, SQ_LOG_ERROR, "modal state: the model is not initialized"); return -1; }
-    int n = w->base.n;
-    memcpy(w->Q, Q, sizeof(double) * (size_t)n);
-    memcpy(w->V, V, sizeof(double) * (size_t)n);
-    state_scalars(w);
-    w->sc[SC_U] = sq_dot(n, w->base.phi, w->Q);
-    w->sc[SC_HIST] = 0.0;   /* the force jumped: the Hermite scheme recomputes its rate (sq_hermite.c) */
-    w->sc[SC_WT] = w->sc[SC_DT] = w->sc[SC_WC] = w->sc[SC_DC] = 0.0;
-    w->energy0 = sq_wheel_energy_(w);
-    return SQ_STATUS_OK;
 }
 
 int sq_wheel_init(sq_wheel *w, double start_time)
@@ -421,7 +384,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     }
     free(sel);
     memset(w->sc, 0, sizeof w->sc);
-    state_scalars(w);
+    sq_wheel_state_scalars_(w);
     w->L.n = n; w->L.coef = w->coef; w->L.h = w->dt; w->L.scheme = scheme;
     w->L.mu0 = w->mu0; w->L.kappa = w->kappa; w->L.lam = w->lam;
     w->L.Q = w->Q; w->L.V = w->V; w->L.sc = w->sc;

@@ -82,27 +82,55 @@ const double *sq_wheel_scalars(const sq_wheel *w);
 const double *sq_wheel_modal_state(const sq_wheel *w, int which);   /* 0: Q, 1: V */
 double sq_wheel_static_displacement(const sq_wheel *w);
 
-/* The library's runs on this model (squeal_model/physics/integrate.py's simulate): after
- * sq_wheel_init, the step loop records (u = Phi Q absolute [m], w [m/s], F [N]) every `every`
+/* -- the library's hooks (sq_wheel_lib.c): what squeal_model's simulate and Stepper use to run on
+ * this model; no FMU calls them. --------------------------------------------------------------- */
+
+/* After sq_wheel_init, the step loop records (u = Phi Q absolute [m], w [m/s], F [N]) every `every`
  * internal steps into rec (3 x cap, row-major) and the modal velocities into recm (cap x n, or
  * NULL), sc[SC_RECIDX] counting the samples across steps, until cap are recorded; every = 0
  * stops. The buffers stay the caller's and must outlive the steps. Returns 0, or -1 (message in
  * sq_wheel_last_error) when the model is not initialized or the arguments are bad. */
 int sq_wheel_set_recording(sq_wheel *w, long long every, long long cap, double *rec, double *recm);
 
-/* The power balance and the reference now (sq_energy.h): E, the mechanical energy [J] relative to
- * the quasi-static state at the current contact position; E0, the start's E shifted by the jump of
- * E at every contact move, so that E - E0 = W - D up to the quadrature (W, D: sc[SC_WT], sc[SC_DT];
- * newmark's consistent sums sc[SC_WC], sc[SC_DC]); the round-off floor 1e-10 E_st of the residual
- * (of the start's Q_st); F_ref = F_st [N], the quasi-static friction force (U_st at the current
- * position: sq_wheel_static_displacement). Zeros when the model is not initialized. */
+/* The power balance now (sq_energy.h): E, the mechanical energy [J] relative to the quasi-static
+ * state at the current contact position; E0, the start's E shifted by the jump of E at every
+ * contact move, so that E - E0 = W - D up to the quadrature (W, D: sc[SC_WT], sc[SC_DT];
+ * newmark's consistent sums sc[SC_WC], sc[SC_DC]); the round-off floor 1e-10 E_st of the
+ * residual (of the start's Q_st); F_ref = F_st [N], the quasi-static friction force (U_st at the
+ * current position: sq_wheel_static_displacement). Zeros when the model is not initialized. */
 void sq_wheel_balance(const sq_wheel *w, double *energy, double *energy0, double *round_off, double *f_ref);
 
-/* Replace the modal state by Q, V (n each, absolute; a Stepper's reset, or a disturbance injected
- * between steps): w = Phi V (and w_prev), u = Phi Q, F at w under the held inputs and sum c V^2
- * follow as at set-up, the Hermite force rate is recomputed at the next step, time and the
- * recording go on; the power balance restarts here (E0 = E, W = D = 0). Returns 0, or -1 when
- * the model is not initialized. */
+/* Replace the modal state by Q, V (n each, absolute; a disturbance between steps, a Stepper's
+ * reset) at the input variables now, which become the held inputs: w = Phi V (and w_prev),
+ * u = Phi Q, F at w and sum c V^2 follow as at set-up, the Hermite force rate is recomputed at the
+ * next step; time, the counters and the recording go on; the power balance restarts here
+ * (E0 = E, W = D = 0); an earlier failed step is cleared. Returns 0, or -1 when the model is not
+ * initialized. */
 int sq_wheel_set_modal_state(sq_wheel *w, const double *Q, const double *V);
+
+/* Restore a loop state (Q, V and the SC_LEN loop scalars of sq_step.h, e.g. saved from the arrays
+ * of sq_wheel_loop_view): copied as given; the force is re-evaluated at the next step's inputs,
+ * as after an input change (sample and hold); E0 = E - (W - D), so the balance goes on from the
+ * saved sums; an earlier failed step is cleared. Returns 0, or -1 when not initialized. */
+int sq_wheel_set_loop_state(sq_wheel *w, const double *Q, const double *V, const double *sc);
+
+/* Move the contact point to y [m] now (the move of a step whose contact_position input changed:
+ * phi, the step coefficients, w, u, F, Q_st and E0 follow; Q, V stay), and set the input to y.
+ * Returns 0, or -1 naming y and the allowed range (sq_wheel_last_error). */
+int sq_wheel_move_contact(sq_wheel *w, double y);
+
+/* The loop of an initialized model as arrays (views, not copies: they live until the next
+ * sq_wheel_init, sq_wheel_reset or sq_wheel_free): Q, V, Q_st (n), the loop scalars (SC_LEN), the
+ * coefficient block (SQ_COEF_ROWS x n); the gains Ga, Gb now; the references f22(N_ref) [N],
+ * N_ref [N] of the contact inputs (sq_contact.h) and min_speed [m/s]; the SIMD path (sq_step.h).
+ * Writes to Q, V and the scalars between steps are the caller's: follow them with
+ * sq_wheel_set_loop_state or sq_wheel_set_modal_state. Returns 0, or -1 when not initialized. */
+typedef struct {
+    int n;
+    double *Q, *V, *q_ref, *sc, *coef;
+    double Ga, Gb, f22_ref, n_ref, v_min;
+    int simd;
+} sq_wheel_loop_view;
+int sq_wheel_loop(sq_wheel *w, sq_wheel_loop_view *out);
 
 #endif

@@ -1,6 +1,7 @@
 /* Private to the wheel model's sources (sq_wheel.c: messages and set-up; sq_wheel_monitor.c: the
- * outputs and the monitor; sq_wheel_run.c: steps and state; calls run -> set-up -> monitor, no
- * circle): the instance record and the helpers they share. Not part of the core's interface. */
+ * outputs and the monitor; sq_wheel_run.c: steps and state; sq_wheel_lib.c: the library's hooks;
+ * calls lib -> run -> set-up -> monitor, no circle): the instance record and the helpers they
+ * share. Not part of the core's interface. */
 #ifndef SQ_WHEEL_IMPL_H
 #define SQ_WHEEL_IMPL_H
 #include "sq_base.h"
@@ -50,5 +51,6 @@ double sq_wheel_energy_(const sq_wheel *w);
 int sq_wheel_move_contact_(sq_wheel *w, double y);
 void sq_wheel_radiation_weights_(sq_wheel *w);
 void sq_wheel_set_outputs_(sq_wheel *w);
+void sq_wheel_state_scalars_(sq_wheel *w);
 
 #endif
