@@ -8,8 +8,9 @@ is checked out into a temporary git worktree and installed (pip, no dependencies
 temporary folder of its own; then one
 child process per revision runs simulate("0L2") alternately, round after round (A B A B ...), so
 both see the same machine load. Reported: the medians of integration_seconds (the steps alone)
-and of the whole call (set-up, steps and packing), and their ratios after / before; the
-results are compared bit for bit (contact velocity and force).
+and of the whole call (set-up, steps and packing), and their ratios after / before; a Stepper's
+set-up and its advance(1) per call; the results are compared bit for bit (contact velocity and
+force; the Stepper's contact velocity after 20 000 single steps).
 """
 from __future__ import annotations
 
@@ -38,7 +39,23 @@ for line in sys.stdin:
     r = simulate("0L2")
     wall = time.perf_counter() - t0
     h = hashlib.sha256(np.ascontiguousarray(r.ud).tobytes() + np.ascontiguousarray(r.F).tobytes()).hexdigest()
-    print(json.dumps({"integration": r.integration_seconds, "wall": wall, "hash": h}), flush=True)
+    # Stepper: per-call cost of advance(1) (the shooting's zero-crossing search) and of a set-up
+    from squeal_model import Stepper, default_base, ModelParameters, initial_state
+    b, p = default_base(), ModelParameters()
+    op = p.operating
+    inp = (op.angle_of_attack, op.speed, op.normal_load)
+    t0 = time.perf_counter()
+    for _ in range(20):
+        st = Stepper(b, p, 1e-6)
+    setup = (time.perf_counter() - t0) / 20
+    q0, v0 = initial_state("0L2", b, p)
+    st.reset(st.q_ref + q0, v0, *inp)
+    t0 = time.perf_counter()
+    for _ in range(20000):
+        st.advance(1, *inp)
+    call = (time.perf_counter() - t0) / 20000
+    print(json.dumps({"integration": r.integration_seconds, "wall": wall, "hash": h, "stepper_setup": setup,
+                      "stepper_call": call, "stepper_w": st.contact_velocity}), flush=True)
 """
 
 
@@ -94,8 +111,9 @@ def main(argv=None) -> int:
                 p.wait()
         finally:
             _git("worktree", "remove", "--force", src)
-    med = {k: {m: statistics.median(r[m] for r in v) for m in ("integration", "wall")} for k, v in out.items()}
-    same = {r["hash"] for v in out.values() for r in v}
+    med = {k: {m: statistics.median(r[m] for r in v) for m in ("integration", "wall", "stepper_setup", "stepper_call")}
+           for k, v in out.items()}
+    same = {(r["hash"], r["stepper_w"]) for v in out.values() for r in v}
     lines = [
         "# simulate on the wheel model: speed before and after (issue 19)", "",
         f"Machine: {_cpu()}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, "
@@ -110,11 +128,16 @@ def main(argv=None) -> int:
         f"| after | {med['after']['integration']:.4f} | {med['after']['wall']:.4f} |",
         f"| ratio after / before | {med['after']['integration'] / med['before']['integration']:.3f} | "
         f"{med['after']['wall'] / med['before']['wall']:.3f} |", "",
+        "Stepper (the shooting's and the orbit study's stepper; after: on the wheel model), medians:", "",
+        "| | set-up [ms] | advance(1) [us per call] |", "|---|---|---|",
+        f"| before | {med['before']['stepper_setup'] * 1e3:.3f} | {med['before']['stepper_call'] * 1e6:.2f} |",
+        f"| after | {med['after']['stepper_setup'] * 1e3:.3f} | {med['after']['stepper_call'] * 1e6:.2f} |", "",
         "Every round, per revision (integration_seconds, whole call) [s]:", "",
         "| round | before | after |", "|---|---|---|"]
     for i, (a, b) in enumerate(zip(out["before"], out["after"])):
         lines.append(f"| {i + 1} | {a['integration']:.4f}, {a['wall']:.4f} | {b['integration']:.4f}, {b['wall']:.4f} |")
-    lines += ["", "Results bit-identical before and after (SHA-256 of the contact velocity and force): "
+    lines += ["", "Results bit-identical before and after (SHA-256 of the contact velocity and force of simulate, the "
+              "contact velocity after the Stepper's 20 000 steps): "
               + ("yes" if len(same) == 1 else f"NO ({len(same)} different hashes)"), ""]
     with open(args.out, "w") as f:
         f.write("\n".join(lines))

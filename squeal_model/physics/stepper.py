@@ -1,17 +1,19 @@
-"""The bare step loop on the library's arrays: :class:`Stepper`, the core's loop (core/common/sq_step.h,
-the loop every FMU runs inside its wheel model) without the wheel model's monitor, input checks
-and outputs, for the studies that set and read the state between steps (shooting and the orbit
-study, the harmonic-balance checks, benchmarks of the bare loop).
+"""The wheel model driven state by state: :class:`Stepper`, for the studies that set and read the
+state between steps (shooting and the orbit study, the harmonic-balance checks, benchmark dumps).
 
-One step of the chosen scheme maps the modal state and the two end forces (sq_step.h),
+It runs on the core's wheel model (core/wheel/sq_wheel.h, the model every FMU runs) through
+``_kernel.Wheel``: the set-up (the base at the contact position, f22(N), the quasi-static point
+Q_st = Phi F_st / K, the step coefficients, the energy reference) is the model's, set up by
+variable name (``wheel_model.set_up``, a quasi-static start); :meth:`Stepper.reset` and
+:meth:`Stepper.set_state` replace its state (``sq_wheel_set_modal_state``,
+``sq_wheel_set_loop_state``), :meth:`Stepper.advance` is one communication step of n internal
+steps of the scheme (core/common/sq_step.h),
 
     x_{n+1} = P x_n + g0 Phi F_n + g1 Phi F_{n+1},   w_{n+1} = Phi v_{n+1} = H + Ga F_n + Gb F(w_{n+1}),
 
-one scalar Newton solve per step for the new contact velocity (core/common/sq_law.h). Every
-number comes from the core: the coefficients (``sq_coefficients``), the quasi-static point
-(``sq_static_point``, through ``static_equilibrium``), the energy (``sq_energy``), the move of
-the contact point (``sq_loop_move_contact``). :func:`~squeal_model.physics.integrate.simulate`
-does not use it: a run goes through the wheel model itself (``wheel_model.py``).
+one scalar Newton solve per step for the new contact velocity (core/common/sq_law.h), with the
+inputs held over it; :meth:`Stepper.move_contact` is the model's move of the contact point
+(``sq_wheel_move_contact``). ``step_coefficients`` is the core's ``sq_coefficients`` for a base.
 """
 from __future__ import annotations
 

@@ -5,8 +5,8 @@
  * positive integer multiple n of the internal step dt: a step runs n steps of the chosen scheme
  * (sq_step.h) on the absolute equations
  *     M Q_dd + C Q_d + K Q = Phi F(s, N),  F = -N mu(s),  s = s0 + u_dot inv_v  (sq_contact.h)
- * and time is t = t_start + (steps done) dt, so it never drifts. With constant inputs the
- * trajectory is the library's simulate() of the same case, bit for bit.
+ * and time is t = t_start + (steps done) dt, so it never drifts. The library's simulate() and
+ * Stepper run on this model too (the hooks at the end, sq_wheel_lib.c): one set-up for all.
  *
  * Set-up: every parameter and start input is checked against the variable table, then the
  * base (built in, or modal_base_file read by sq_base.h's CSV reader), the creep stiffness
