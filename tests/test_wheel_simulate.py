@@ -20,7 +20,6 @@ from squeal_model.physics.wheel_model import new_wheel
 S = IntegrationSettings
 P = ModelParameters()
 SC = {name: i for i, name in enumerate(_kernel.SCALARS)}
-MONITOR = {"blk_count", "blk_sum", "blk_sumsq", "ring_pos", "ring_filled", "ring_ms_sum"}   # the wheel's ring
 
 CASES = {
     "0L2 newmark, modes": ("0L2", None, P, S(duration=0.02, record_modes=True), None),
@@ -65,14 +64,7 @@ def test_simulate_equals_the_python_set_up_it_replaced_bit_for_bit(name):
         assert np.array_equal(res.modal_velocity, ref["mv"])
     assert res.u_static == ref["u_static"] and res.F_static == ref["F_static"]
     assert res.newton_iterations_per_step == ref["newton"] / (s.n_steps if ref["status"] == 0 else 1)
-    n = res.base.n_modes
-    fs, rs = res.final_state, ref["final_state"]
-    assert np.array_equal(fs[:2 * n], rs[:2 * n])
-    for key, i in SC.items():
-        if key not in MONITOR:
-            assert fs[2 * n + i] == rs[2 * n + i], key
-    # the wheel's monitor ran alongside: one 50 us block mean per round(50 us / dt) steps
-    assert fs[2 * n + SC["ring_filled"]] == s.n_steps // max(1, round(50e-6 / s.dt))
+    assert np.array_equal(res.final_state, ref["final_state"])   # the monitor's ring slots 0, as the bare loop's
     for key, want in ref["energy"].items():
         got = res.energy[key]
         if stride is None:   # no move: the same sums

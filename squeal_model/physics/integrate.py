@@ -45,7 +45,7 @@ import numpy as np
 from .. import _kernel
 from .initial_conditions import InitialCondition, case, modal_selection
 from .modal import ModalBase, default_base
-from .stepper import SC, Stepper, step_coefficients
+from .stepper import SC, Stepper, loop_state, step_coefficients
 from .wheel_model import set_up
 from ..parameters import IntegrationSettings, ModelParameters, ValidationError
 
@@ -73,7 +73,7 @@ class SimulationResult:
     scheme-consistent endpoint means, round-off for Newmark, NaN for the exponential and Hermite schemes,
     whose map those sums do not follow); integration_seconds: wall time of the steps alone [s];
     newton_iterations_per_step [-]; final_state: (Q, V, the loop scalars of core/common/sq_step.h)
-    at the end, for :meth:`Stepper.set_state` (its monitor-ring slots are the wheel model's);
+    at the end (``stepper.loop_state``: the monitor's ring slots 0), for :meth:`Stepper.set_state`;
     message: "ok" or why the run stopped; name: case name.
     """
     t: np.ndarray
@@ -246,7 +246,7 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
                            initial_condition=ic, u_static=wheel.static_displacement, F_static=f_ref, energy=energy,
                            integration_seconds=seconds,
                            newton_iterations_per_step=sc[SC["newton_iterations"]] / max(done, 1),
-                           final_state=np.concatenate([Q, V, sc]))
+                           final_state=loop_state(Q, V, sc))
     status = int(sc[SC["status"]])
     if status != 0:
         t_fail = sc[SC["fail_step"]] * dt

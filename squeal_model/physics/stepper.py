@@ -26,9 +26,20 @@ from .wheel_model import set_up
 from ..parameters import ModelParameters, ValidationError, check_range
 from ..variables import WHEEL
 
-__all__ = ["Stepper", "step_coefficients", "SC"]
+__all__ = ["Stepper", "step_coefficients", "SC", "loop_state"]
 
 SC = {name: i for i, name in enumerate(_kernel.SCALARS)}
+# the wheel model's monitor ring of block means (sq_step_impl.h): bookkeeping of the outputs, not of the motion
+MONITOR_SLOTS = tuple(SC[k] for k in ("blk_count", "blk_sum", "blk_sumsq", "ring_pos", "ring_filled", "ring_ms_sum"))
+
+
+def loop_state(Q, V, sc) -> np.ndarray:
+    """The state of the motion as one array: (Q, V, the loop scalars of core/common/sq_step.h with
+    the monitor's ring slots 0), what :meth:`Stepper.get_state` and ``SimulationResult.final_state``
+    hold and :meth:`Stepper.set_state` restores."""
+    sc = np.array(sc, dtype=float)
+    sc[list(MONITOR_SLOTS)] = 0.0
+    return np.concatenate([Q, V, sc])
 
 
 def step_coefficients(base: ModalBase, dt: float, scheme: str = "newmark"):
@@ -159,8 +170,8 @@ class Stepper:
         self._k.set_modal_state(Q0, V0)
 
     def get_state(self) -> np.ndarray:
-        """Copy of the full state (Q, V and the loop scalars), for save/restore."""
-        return np.concatenate([self.Q, self.V, self.sc])
+        """Copy of the full state (Q, V and the loop scalars, :func:`loop_state`), for save/restore."""
+        return loop_state(self.Q, self.V, self.sc)
 
     def set_state(self, state) -> None:
         """Restore a state of :meth:`get_state` (or a ``SimulationResult.final_state``); the force
