@@ -65,8 +65,8 @@ def _git(*args, cwd=ROOT) -> str:
 
 def _child(tree: str):
     env = dict(os.environ, PYTHONPATH=tree)
-    return subprocess.Popen([sys.executable, "-c", CHILD, os.path.join(tree, "squeal_model")], cwd=tempfile.gettempdir(),
-                            env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    return subprocess.Popen([sys.executable, "-c", CHILD, os.path.join(tree, "squeal_model")],
+                            cwd=tempfile.gettempdir(), env=env, stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
 
 
 def _run(p) -> dict:
