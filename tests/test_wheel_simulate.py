@@ -149,3 +149,48 @@ def test_the_wheel_set_up_takes_every_library_parameter():
     # a disturbance needs V_x >= min_speed at the start (the core's set-up; the FMU's message)
     with pytest.raises(ValidationError, match=r"min_speed <= rolling_speed"):
         simulate("V_0.1", params=ModelParameters().replace(speed=0.05), settings=S(duration=1e-3))
+
+
+def test_a_stepper_on_the_wheel_runs_what_simulate_runs_moves_included():
+    from squeal_model import Stepper, initial_state
+    s = S(duration=3e-3, dt=1e-5, output_interval=1e-5, scheme="exponential", record_modes=True)
+    p = P.replace(contact_position=-0.01)
+    sched = ([0.0, 1e-3, 2e-3], [-0.01, 0.02, 0.005])
+    res = simulate("V_0.1", table_base(), p, s, contact_position=sched)
+    st = Stepper(table_base(), p, s.dt, scheme=s.scheme)
+    q0, v0 = initial_state("V_0.1", st.base, p)
+    op = p.operating
+    inp = (op.angle_of_attack, op.speed, op.normal_load)
+    st.reset(st.q_ref + q0, v0, *inp)
+    rec, recm = np.zeros((3, 300)), np.zeros((300, st.n))
+    st.set_recording(1, rec, recm)
+    u_refs = []
+    for y in sched[1]:
+        st.move_contact(y)
+        u_refs.append(st.u_ref)
+        assert st.advance(100, *inp) == 100
+    assert np.array_equal(rec[1], res.ud[1:]) and np.array_equal(rec[2], res.F[1:])
+    assert np.array_equal(recm, res.modal_velocity[1:])
+    assert np.array_equal(rec[0] - np.repeat(u_refs, 100), res.u[1:])
+    assert np.array_equal(st.get_state(), res.final_state) and st.u_ref == res.u_static
+    assert st.energy() - st._k.balance()[1] == res.energy["delta_energy"]   # E - E0, E0 shifted at the moves
+
+
+def test_a_failed_step_stops_the_stepper_until_a_new_state_and_its_arrays_outlive_it():
+    from squeal_model import Stepper
+    op = P.operating
+    inp = (op.angle_of_attack, op.speed, op.normal_load)
+    st = Stepper(default_base(), P, 1e-5, scheme="exponential")
+    V = np.zeros(st.n)
+    V[0] = 1e300   # its damping power overflows at the first step
+    st.reset(st.q_ref, V, *inp)
+    assert st.advance(10, *inp) == 1 and st.status == 1   # "the state became non-finite"
+    assert st.advance(10, *inp) == 0 and "stopped after an earlier error" in st._k.last_error
+    st.reset(st.q_ref, np.zeros(st.n), *inp)   # the quasi-static point: stays there
+    assert st.advance(10, *inp) == 10 and st.status == 0
+    assert abs(st.contact_displacement - st.u_ref) < 1e-12 * abs(st.u_ref)
+    q, q_ref = st.Q, st.q_ref.copy()
+    del st
+    import gc
+    gc.collect()
+    assert np.allclose(q, q_ref, rtol=1e-12, atol=0.0)   # the view keeps the wheel model's memory alive
