@@ -49,6 +49,7 @@ void sq_wheel_check_inputs_(const sq_wheel *w, double alpha, double speed, doubl
                   size_t jlen);
 double sq_wheel_energy_(const sq_wheel *w);
 int sq_wheel_move_contact_(sq_wheel *w, double y);
+int sq_wheel_check_position_(const sq_wheel *w, double y, char *msg, size_t len);
 void sq_wheel_radiation_weights_(sq_wheel *w);
 void sq_wheel_set_outputs_(sq_wheel *w);
 void sq_wheel_state_scalars_(sq_wheel *w);

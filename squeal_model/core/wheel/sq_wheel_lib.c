@@ -84,8 +84,7 @@ int sq_wheel_move_contact(sq_wheel *w, double y)
 {
     if (!w->ready) return not_ready(w, "move_contact");
     char msg[1024];
-    if (!sq_var_check(&SQ_WHEEL_VARS[SQ_WHEEL_VR_CONTACT_POSITION], y, "input ", msg, sizeof msg)
-        || !sq_base_check_position(&w->base, y, "input contact_position", msg, sizeof msg)) {
+    if (!sq_wheel_check_position_(w, y, msg, sizeof msg)) {
         sq_wheel_say_(w, SQ_LOG_ERROR, "%s", msg);
         return -1;
     }

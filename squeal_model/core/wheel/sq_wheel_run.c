@@ -27,6 +27,14 @@ int sq_wheel_move_contact_(sq_wheel *w, double y)
     return 0;
 }
 
+/* 1 when y is an allowed contact position (the variable's range and the base's table), else 0
+ * with the message naming y and the range in msg. */
+int sq_wheel_check_position_(const sq_wheel *w, double y, char *msg, size_t len)
+{
+    return sq_var_check(&SQ_WHEEL_VARS[SQ_WHEEL_VR_CONTACT_POSITION], y, "input ", msg, len)
+        && sq_base_check_position(&w->base, y, "input contact_position", msg, len);
+}
+
 /* -- stepping ------------------------------------------------------------------------------ */
 
 int sq_wheel_step(sq_wheel *w, double t, double h)
@@ -79,8 +87,7 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
     double y = v->contact_position;
     if (!(y == w->position)) {   /* the contact point moved (held over the step like the other inputs) */
         char msg[1024];
-        if (!sq_var_check(&SQ_WHEEL_VARS[SQ_WHEEL_VR_CONTACT_POSITION], y, "input ", msg, sizeof msg)
-            || !sq_base_check_position(&w->base, y, "input contact_position", msg, sizeof msg))
+        if (!sq_wheel_check_position_(w, y, msg, sizeof msg))
             return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "at t = %.9g s: %s", t, msg);
         sq_wheel_move_contact_(w, y);
     }
