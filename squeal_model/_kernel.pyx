@@ -167,7 +167,7 @@ cdef extern from "sq_wheel.h":
     void *sq_wheel_vars_of(sq_wheel *w)
     void sq_wheel_reset(sq_wheel *w)
     int sq_wheel_init(sq_wheel *w, double start_time)
-    int sq_wheel_step(sq_wheel *w, double t, double h)
+    int sq_wheel_step(sq_wheel *w, double t, double h) nogil
     size_t sq_wheel_state_size(sq_wheel *w)
     int sq_wheel_serialize(sq_wheel *w, unsigned char *buf, size_t size)
     int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size)
@@ -883,7 +883,12 @@ cdef class Wheel:
         return sq_wheel_init(self.w, start_time)
 
     def step(self, double t, double h):
-        return sq_wheel_step(self.w, t, h)
+        """One communication step [t, t + h] (sq_wheel_step), without the GIL (messages take it);
+        returns the core's status (0 ok)."""
+        cdef int rc
+        with nogil:
+            rc = sq_wheel_step(self.w, t, h)
+        return rc
 
     def state(self):
         cdef size_t n = sq_wheel_state_size(self.w)
