@@ -31,8 +31,9 @@ Operating-point edge cases, used by the FMU (inputs that vary in time):
     friction becomes a stiff creep spring on the lateral slip velocity (no division by 0);
     a negative V_x (rolling backwards) reverses the slip alpha V_x.
   * N <= 0 (wheel lift): no contact, F = 0; the wheel vibrates freely.
-The bare step loop without the wheel model (states set and read between steps) is
-:class:`~squeal_model.physics.stepper.Stepper`.
+The same wheel model driven state by state (states set and read between steps, for shooting
+and the orbit study) is :class:`~squeal_model.physics.stepper.Stepper`; docs/runs.md says who
+does what.
 """
 from __future__ import annotations
 
