@@ -92,7 +92,7 @@ class Stepper:
                          scheme=scheme, min_speed=self.v_min)
         loop = self._k.loop()
         self.n = at.n_modes
-        self.Q, self.V, self.sc, self.coef, self.q_ref = loop["Q"], loop["V"], loop["sc"], loop["coef"], loop["q_ref"]
+        self.Q, self.V, self.sc, self.coef, self._q_ref = loop["Q"], loop["V"], loop["sc"], loop["coef"], loop["q_ref"]
         self.f22_ref, self.n_ref = loop["f22_ref"], loop["n_ref"]
         self.f_ref = self._k.balance()[3]
         self._last_inputs = None
@@ -109,6 +109,11 @@ class Stepper:
     def Gb(self) -> float:
         """Gain of the step's contact velocity on the force at its end [m/(N s)] (sq_step.h)."""
         return self._k.loop()["Gb"]
+
+    @property
+    def q_ref(self) -> np.ndarray:
+        """Quasi-static modal displacement Q_st = Phi F_st / K at the current contact position (a copy)."""
+        return self._q_ref.copy()
 
     @property
     def u_ref(self) -> float:
