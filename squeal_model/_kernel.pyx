@@ -776,6 +776,7 @@ cdef class Wheel:
     cdef wheel_owned *own
     cdef object _keep
     cdef object _rec
+    cdef bint _pinned
     cdef public list messages
     cdef dict _vr
 
@@ -876,10 +877,16 @@ cdef class Wheel:
         p[1] = speed
         p[2] = load
 
+    def _unpinned(self):
+        if self._pinned:   # loop() handed out views of the run's memory, which a new set-up frees
+            raise RuntimeError("this model's loop arrays are in use (loop()); set up a new Wheel instead")
+
     def reset(self):
+        self._unpinned()
         sq_wheel_reset(self.w)
 
     def init(self, double start_time=0.0):
+        self._unpinned()
         return sq_wheel_init(self.w, start_time)
 
     def step(self, double t, double h):
@@ -961,11 +968,12 @@ cdef class Wheel:
 
     def loop(self):
         """The loop as a dict: writable views Q, V, q_ref (n), sc (SC_LEN), coef (SQ_COEF_ROWS, n) of
-        the model's memory (valid until the next init or reset), and Ga, Gb, f22_ref [N], n_ref [N],
-        v_min [m/s], simd ("avx2" or "portable") now (sq_wheel_loop)."""
+        the model's memory (they keep it alive; init and reset are refused from now on), and Ga, Gb,
+        f22_ref [N], n_ref [N], v_min [m/s], simd ("avx2" or "portable") now (sq_wheel_loop)."""
         cdef sq_wheel_loop_view lv
         if sq_wheel_loop(self.w, &lv) != 0:
             raise ValueError(self.last_error)
+        self._pinned = True
         return {"Q": _view(self, lv.Q, lv.n), "V": _view(self, lv.V, lv.n), "q_ref": _view(self, lv.q_ref, lv.n),
                 "sc": _view(self, lv.sc, SC_LEN), "coef": _view(self, lv.coef, SQ_COEF_ROWS, lv.n),
                 "Ga": lv.Ga, "Gb": lv.Gb, "f22_ref": lv.f22_ref, "n_ref": lv.n_ref, "v_min": lv.v_min,

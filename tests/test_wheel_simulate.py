@@ -189,6 +189,8 @@ def test_a_failed_step_stops_the_stepper_until_a_new_state_and_its_arrays_outliv
     st.reset(st.q_ref, np.zeros(st.n), *inp)   # the quasi-static point: stays there
     assert st.advance(10, *inp) == 10 and st.status == 0
     assert abs(st.contact_displacement - st.u_ref) < 1e-12 * abs(st.u_ref)
+    with pytest.raises(RuntimeError, match="loop arrays are in use"):
+        st._k.init()   # a new set-up would free the memory the views show
     q, q_ref = st.Q, st.q_ref.copy()
     del st
     import gc
