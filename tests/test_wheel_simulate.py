@@ -196,3 +196,16 @@ def test_a_failed_step_stops_the_stepper_until_a_new_state_and_its_arrays_outliv
     import gc
     gc.collect()
     assert np.allclose(q, q_ref, rtol=1e-12, atol=0.0)   # the view keeps the wheel model's memory alive
+
+
+def test_a_modal_disturbance_reaches_the_wheel_whatever_the_mode_names():
+    from squeal_model import ModalBase
+    b = default_base().select(["0L2", "0L3", "0L5"])
+    odd = ModalBase(numbers=b.numbers, names=["left, right", " padded ", "x" * 70], frequency_hz=b.frequency_hz,
+                    damping_ratio=b.damping_ratio, modal_mass=b.modal_mass, phi=b.phi)
+    s = S(duration=0.01, dt=1e-5)
+    for modes in (("left, right",), (" padded ", "x" * 70), (int(b.numbers[1]),)):
+        ic = InitialCondition("modal", 0.5, modes)
+        res = simulate(ic, odd, P, s)
+        ref = reference_simulate(ic, odd, P, s)
+        assert np.array_equal(res.ud, ref["ud"]) and np.array_equal(res.final_state, ref["final_state"]), modes
