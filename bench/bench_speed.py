@@ -17,10 +17,9 @@ alongside it (interleaved repeats, best of the repeats):
 3. the same eight wheels in a C host (tests/c_host/vehicle_host.c) at 1 ms: eight instances of
    one library stepped in lock step, on one thread and on two, real-time factor of the vehicle
    from the wall time of the stepping;
-4. the monitor (RMS window, FFT, sound power) at 1 ms communication: the co-simulation model's
-   time per communication step with the monitor refreshed every 10 ms (default) against the
-   bare step loop on the same internal steps (Stepper, no monitor), and against a refresh
-   every 1 s (RMS ring only);
+4. the monitor (RMS window, FFT, sound power) at 1 ms communication, in C: the C host with
+   the monitor refreshed every 10 ms (default) against every 1 s, and the step loop of
+   core_driver with the ring of block means against none;
 5. the nonlinear squeal map, 50 x 50 operating points x 3 initial conditions, 1 s each, on all
    cores (``--no-map`` skips it; ``--quick``: 10 x 10).
 """

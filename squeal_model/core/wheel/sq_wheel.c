@@ -220,6 +220,20 @@ static unsigned long long layout_hash(const sq_wheel *w)
     return h;
 }
 
+/* The loop scalars of the modal state now in Q, V: w = Phi V (= w_prev), F(w) at the held
+ * contact inputs, sum c V^2 in the loop's four lanes (set-up, and sq_wheel_lib.c's setters). */
+void sq_wheel_state_scalars_(sq_wheel *w)
+{
+    int n = w->base.n;
+    double wv = sq_dot(n, w->base.phi, w->V), mu;
+    w->sc[SC_W] = wv;
+    w->sc[SC_WPREV] = wv;
+    w->sc[SC_F] = sq_force(wv, w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &mu);
+    double lc[4] = {0, 0, 0, 0};
+    for (int i = 0; i < n; ++i) lc[i & 3] += w->base.c[i] * (w->V[i] * w->V[i]);
+    w->sc[SC_CV2] = (lc[0] + lc[1]) + (lc[2] + lc[3]);
+}
+
 int sq_wheel_init(sq_wheel *w, double start_time)
 {
     problems_t P;
@@ -370,15 +384,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     }
     free(sel);
     memset(w->sc, 0, sizeof w->sc);
-    double wv = sq_dot(n, w->base.phi, w->V), mu;
-    w->sc[SC_W] = wv;
-    w->sc[SC_WPREV] = wv;
-    w->sc[SC_F] = sq_force(wv, w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &mu);
-    {
-        double lc[4] = {0, 0, 0, 0};
-        for (int i = 0; i < n; ++i) lc[i & 3] += w->base.c[i] * (w->V[i] * w->V[i]);
-        w->sc[SC_CV2] = (lc[0] + lc[1]) + (lc[2] + lc[3]);
-    }
+    sq_wheel_state_scalars_(w);
     w->L.n = n; w->L.coef = w->coef; w->L.h = w->dt; w->L.scheme = scheme;
     w->L.mu0 = w->mu0; w->L.kappa = w->kappa; w->L.lam = w->lam;
     w->L.Q = w->Q; w->L.V = w->V; w->L.sc = w->sc;
