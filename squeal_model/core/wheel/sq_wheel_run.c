@@ -24,13 +24,20 @@ int sq_wheel_move_contact_(sq_wheel *w, double y)
     }
     if (sq_base_phi_at(&w->base, y, w->base.phi)) return -1;
     double e_old = sq_wheel_energy_(w);
-    for (int i = 0; i < n; ++i) w->q_ref[i] = w->base.phi[i] * w->f_ref / w->base.k[i];
-    w->u_ref = sq_dot(n, w->base.phi, w->q_ref);
+    w->u_ref = sq_static_point(n, w->base.phi, w->base.k, w->f_ref, w->q_ref);
     w->energy0 += sq_wheel_energy_(w) - e_old;
     sq_loop_move_contact(&w->L, w->coef, w->unit, w->base.phi, w->s0, w->inv_v, w->n_eff, w->f22);
     w->position = y;
     ++w->phi_moves;
     return 0;
+}
+
+/* 1 when y is an allowed contact position (the variable's range and the base's table), else 0
+ * with the message naming y and the range in msg. */
+int sq_wheel_check_position_(const sq_wheel *w, double y, char *msg, size_t len)
+{
+    return sq_var_check(&SQ_WHEEL_VARS[SQ_WHEEL_VR_CONTACT_POSITION], y, "input ", msg, len)
+        && sq_base_check_position(&w->base, y, "input contact_position", msg, len);
 }
 
 /* -- stepping ------------------------------------------------------------------------------ */
@@ -85,8 +92,7 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
     double y = v->contact_position;
     if (!(y == w->position)) {   /* the contact point moved (held over the step like the other inputs) */
         char msg[1024];
-        if (!sq_var_check(&SQ_WHEEL_VARS[SQ_WHEEL_VR_CONTACT_POSITION], y, "input ", msg, sizeof msg)
-            || !sq_base_check_position(&w->base, y, "input contact_position", msg, sizeof msg))
+        if (!sq_wheel_check_position_(w, y, msg, sizeof msg))
             return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "at t = %.9g s: %s", t, msg);
         sq_wheel_move_contact_(w, y);
     }
