@@ -90,11 +90,12 @@ def main(argv=None):
     refreshes = 2.0 / 0.01
     lines += ["", "## 2. The monitor at 1 ms communication (one wheel, 0L2, 2 s, C host, best of the repeats)", ""]
     lines += bench_speed.monitor_lines(mon, share)
-    per = {m: share[m] * mon[f"C host, master {bench_speed.MASTERS[m][0]}, refresh every 10 ms (default)"]
+    per = {m: share[m] * (mon[f"C host, master {bench_speed.MASTERS[m][0]}, refresh every 10 ms (default)"]
+                          - mon[f"C host, master {bench_speed.MASTERS[m][0]}, load, set-up and one step"])
            / (refreshes - 2) for m in bench_speed.MASTERS}
     lines += ["", f"Per refresh: {1e6 * per['monitor']:.2f} us when the monitor outputs are read, "
               f"{1e6 * per['contact']:.2f} us when they are not (a communication step of 1 ms takes "
-              f"{1e6 * mon['C host, master ' + bench_speed.MASTERS['contact'][0] + ', refresh every 1 s'] / 2000:.2f} us "
+              f"{1e6 * (mon['C host, master ' + bench_speed.MASTERS['contact'][0] + ', refresh every 1 s'] - mon['C host, master ' + bench_speed.MASTERS['contact'][0] + ', load, set-up and one step']) / 1999:.2f} us "
               f"without refreshes)."]
     text = "\n".join(lines) + "\n"
     with open(args.out, "w") as fh:

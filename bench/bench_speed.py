@@ -254,24 +254,30 @@ def bench_monitor(fmu, repeats, h=1e-3):
         exe = os.path.join(d, "native_host")
         subprocess.run(["gcc", "-O2", "-o", exe, os.path.join(ROOT, "tests", "c_host", "native_host.c"),
                         "-I" + os.path.join(os.path.dirname(fmpy.__file__), "c-code"), "-ldl", "-lm"], check=True)
-        runs = [(m, label, interval) for m in MASTERS
-                for label, interval in (("refresh every 10 ms (default)", 0.01), ("refresh every 1 s", 1.0))]
+        # (master, label, refresh interval, stop time): the host's processor time of a run includes
+        # loading the library and the set-up, so a run of one step is taken off both of a pair
+        runs = [(m, label, interval, stop) for m in MASTERS
+                for label, interval, stop in (("refresh every 10 ms (default)", 0.01, 2.0),
+                                              ("refresh every 1 s", 1.0, 2.0), ("load, set-up and one step", 0.01, h))]
         host = {r: [] for r in runs}
         for _ in range(repeats):
-            for m, label, interval in runs:   # interleaved: the machine's load falls on all alike
+            for r in runs:   # interleaved: the machine's load falls on all alike
+                m, _label, interval, stop = r
                 outs = ",".join(str(vr[n]) for n in MASTERS[m][1])
                 o = subprocess.run([exe, os.path.join(d, "binaries/linux64/CurveSquealWheel.so"), md.guid, repr(h),
-                                    "2.0", os.devnull, "3", outs,
+                                    repr(stop), os.devnull, "3", outs,
                                     f"s{vr['initial_condition']}=0L2", f"r{vr['monitor_update_interval']}={interval}"],
                                    capture_output=True, text=True, check=True).stdout
-                host[(m, label, interval)].append(float(o.split("best run")[1].split()[0]))
+                host[r].append(float(o.split("best run")[1].split()[0]))
         for m in MASTERS:
-            a, b = host[(m, runs[0][1], 0.01)], host[(m, runs[1][1], 1.0)]
-            out[f"C host, master {MASTERS[m][0]}, refresh every 10 ms (default)"] = min(a)
-            out[f"C host, master {MASTERS[m][0]}, refresh every 1 s"] = min(b)
-            # the median of the shares of the pairs run one after the other: a slow (or fast) run
-            # of one pair does not move it, as it moves a difference of two minima
-            share[m] = float(np.median([1 - y / x for x, y in zip(a, b)]))
+            a, b, c = (host[r] for r in runs if r[0] == m)
+            for r in runs:
+                if r[0] == m:
+                    out[f"C host, master {MASTERS[m][0]}, {r[1]}"] = min(host[r])
+            # the share of the stepping time: the median of the shares of the triples run one after
+            # the other (a slow or fast run of one triple does not move it, as it moves a difference of
+            # two minima)
+            share[m] = float(np.median([1 - (y - z) / (x - z) for x, y, z in zip(a, b, c)]))
         drv = os.path.join(d, "driver")
         _build_driver(os.path.join(ROOT, "squeal_model", "core", "common"), drv, True)
         dump = os.path.join(d, "dump.bin")
@@ -291,11 +297,12 @@ def bench_monitor(fmu, repeats, h=1e-3):
 def monitor_lines(mon, share):
     """The markdown of section 4."""
     lines = ["| | time [s] |", "|---|---|"]
-    lines += [f"| {k} | {v:.4f} |" for k, v in mon.items()]
+    lines += [f"| {k} | {v:.5f} |" for k, v in mon.items()]
     ring = share["ring"]
-    lines += ["", f"Monitor share of a step's time (target <= 10 %), the refresh every 10 ms as a share of the C "
-              f"host's run, the ring of block means ({100 * ring:.1f} % of the step loop) on top (medians of "
-              f"the shares of the interleaved pairs; the table gives the best times):", ""]
+    lines += ["", f"Monitor share of a step's time (target <= 10 %): the refresh every 10 ms as a share of the C "
+              f"host's stepping time (its run less the run of one step: loading and set-up), the ring of block "
+              f"means ({100 * ring:.1f} % of the step loop) on top (medians of the shares of the interleaved "
+              f"repeats; the table gives the best times):", ""]
     for m, (label, _) in MASTERS.items():
         total = 1 - (1 - share[m]) * (1 - ring)
         lines.append(f"- a master that {label} after every step: refresh **{100 * share[m]:.1f} %**, with the ring "
