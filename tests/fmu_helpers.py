@@ -22,11 +22,14 @@ def fmu_settings(**kw):
 
 
 def built_fmus() -> dict:
-    """{kind: path} of the three FMUs (fmi2, fmi3, python), built once per process."""
+    """{kind: path} of the three FMUs (fmi2, fmi3, python), built once per process.
+    SQUEAL_TEST_FMU_CFLAGS (e.g. "-fsanitize=address -g") adds compiler flags to their linux64
+    binaries, to run the in-process FMU tests under a sanitizer (with its runtime preloaded)."""
     if not _BUILT:
+        import os
         from squeal_model.fmu.build import build_all
         d = tempfile.mkdtemp(prefix="squeal_test_fmus_")
-        _BUILT.update(build_all(d, quiet=True))
+        _BUILT.update(build_all(d, quiet=True, cflags=os.environ.get("SQUEAL_TEST_FMU_CFLAGS", "").split()))
     return dict(_BUILT)
 
 
