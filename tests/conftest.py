@@ -24,6 +24,13 @@ def pytest_configure(config):
         os.environ["SQUEAL_FULL_SUITE"] = "1"
 
 
+def pytest_unconfigure(config):
+    """After the last test: the recipe of docs/c_hosts.md for the pythonfmu FMUs the tests
+    loaded in this process (pythonfmu's exit-time use-after-free; fmu_helpers)."""
+    from fmu_helpers import finalize_loaded_pythonfmu
+    finalize_loaded_pythonfmu()
+
+
 @pytest.fixture(scope="session")
 def base():
     from squeal_model import default_base

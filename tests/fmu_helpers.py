@@ -126,3 +126,28 @@ def initialized_slave(unpacked, md, start: dict, name: str = "s"):
     s.enterInitializationMode()
     s.exitInitializationMode()
     return s, vr
+
+
+def finalize_loaded_pythonfmu() -> list:
+    """Call pythonfmu's exported finalizePythonInterpreter() once for every pythonfmu FMU
+    binary this process has loaded (found in /proc/self/maps, Linux), as docs/c_hosts.md tells
+    a master to: without it, pythonfmu 0.7's library destructor writes into memory its own
+    static destructor freed at exit (valgrind: an invalid access in finalizePythonInterpreter
+    from _dl_fini), which now and then corrupts the heap and aborts the process after its work
+    ("corrupted double-linked list", rc 134). Returns the binaries finalized."""
+    import ctypes
+    done = []
+    try:
+        with open("/proc/self/maps") as fh:
+            paths = {ln.split()[-1] for ln in fh if ln.rstrip().endswith(".so") and "/binaries/" in ln}
+    except OSError:
+        return done
+    for path in sorted(paths):
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        if hasattr(lib, "finalizePythonInterpreter"):
+            lib.finalizePythonInterpreter()
+            done.append(path)
+    return done
