@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from tools import skip_or_fail
 
 HOST_C = Path(__file__).parent / "c_host" / "python_host.c"
 MODEL = "CurveSquealWheel"
@@ -23,7 +24,8 @@ CASE, STEP, STOP = "0L2", 1e-4, 0.5
 def libpython() -> str:
     path = Path(sysconfig.get_config_var("LIBDIR") or "") / (sysconfig.get_config_var("LDLIBRARY") or "")
     if not path.is_file() or path.suffix == ".a":
-        pytest.skip(f"no shared libpython ({path}); a C host needs Python built with --enable-shared")
+        skip_or_fail(f"no shared libpython ({path}); a C host needs Python built with --enable-shared "
+                     "(Debian's python3: package libpython3-dev)")
     return str(path)
 
 

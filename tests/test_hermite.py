@@ -11,6 +11,7 @@ import scipy.linalg as sl
 
 from squeal_model import IntegrationSettings, ModalBase, ModelParameters, Stepper, _kernel, default_base, simulate
 from squeal_model.fmu.cosim import CoSimModel
+from tools import skip_or_fail
 
 P = ModelParameters()
 OP = P.operating
@@ -132,7 +133,7 @@ def test_chunked_runs_equal_one_run_and_an_input_change_restarts_the_rate():
 @pytest.mark.parametrize("case", ["V_1.0", "0L2"])
 def test_both_simd_paths_are_bit_identical(monkeypatch, case):
     if _kernel.simd_path() != "avx2":
-        pytest.skip("one code path on this CPU")
+        skip_or_fail("this CPU has no AVX2 (or the core was not built by GCC for x86-64): one code path only")
     s = IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=0.3, output_interval=2.5e-5)
     a = simulate(case, settings=s)
     monkeypatch.setenv("SQUEAL_SIMD", "portable")

@@ -12,14 +12,14 @@ import pytest
 from squeal_model import IntegrationSettings, _kernel, simulate
 from squeal_model.fmu.cosim import CoSimModel
 from test_native_host import native  # noqa: F401 - the fixture (the C host and the built FMU)
-from tools import require
+from tools import require, skip_or_fail
 
 CORE = Path(__file__).resolve().parent.parent / "squeal_model" / "core"
 
 
 def _needs_avx2():
     if _kernel.simd_path() != "avx2":
-        pytest.skip("this CPU has no AVX2 (or the core was not built by GCC for x86-64): one code path only")
+        skip_or_fail("this CPU has no AVX2 (or the core was not built by GCC for x86-64): one code path only")
 
 
 def test_portable_is_forced_by_the_environment_and_read_at_set_up(monkeypatch):

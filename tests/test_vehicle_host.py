@@ -11,6 +11,7 @@ import pytest
 from fmpy import read_model_description
 
 from fmu_helpers import unpack
+from tools import skip_or_fail
 
 HOSTS = Path(__file__).parent / "c_host"
 STEP, STOP = 1e-3, 0.05
@@ -81,7 +82,8 @@ def test_thread_sanitizer_finds_no_race_between_wheels(vehicle, tmp_path):
         subprocess.run(["gcc", *flags, "-pthread", "-o", str(exe), str(HOSTS / "vehicle_host.c"), f"-I{_include()}",
                         "-ldl", "-lm"], check=True, capture_output=True, text=True)
     except subprocess.CalledProcessError as exc:   # gcc without libtsan: a gap of the toolchain, not of the FMU
-        pytest.skip(f"gcc cannot build with -fsanitize=thread here: {exc.stderr[-300:]}")
+        skip_or_fail("gcc cannot build with -fsanitize=thread here (its runtime: Debian package libtsan2, "
+                     f"with gcc): {exc.stderr[-300:]}")
     md = read_model_description(str(tsan))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     d = unpack(tsan, tmp_path / "u")

@@ -14,7 +14,7 @@ import shutil
 
 import pytest
 
-__all__ = ["full_suite", "require", "require_library", "DEBIAN_PACKAGES"]
+__all__ = ["full_suite", "require", "require_library", "skip_or_fail", "DEBIAN_PACKAGES"]
 
 # tool -> Debian package
 DEBIAN_PACKAGES = {
@@ -56,9 +56,14 @@ def require_library(soname: str) -> str:
     return soname
 
 
-def _missing(tool: str):
-    package = DEBIAN_PACKAGES.get(tool, tool)
-    msg = f"{tool} is not installed (Debian package {package}: sudo apt-get install {package})"
+def skip_or_fail(msg: str):
+    """What this machine lacks for a test (a tool, a library, a CPU feature): skip saying so, or,
+    in the full suite (CI=true), fail: CI's machine must run every test."""
     if full_suite():
         pytest.fail(msg + "; the full suite (CI=true) needs it", pytrace=False)
     pytest.skip(msg)
+
+
+def _missing(tool: str):
+    package = DEBIAN_PACKAGES.get(tool, tool)
+    skip_or_fail(f"{tool} is not installed (Debian package {package}: sudo apt-get install {package})")
