@@ -223,6 +223,15 @@ static unsigned long long layout_hash(const sq_wheel *w)
     return h;
 }
 
+/* Hold alpha [rad], V_x [m/s], N [N] over the steps to come: last_in and their contact inputs
+ * s0, inv_v, N_eff, f22 (sq_contact.h); set-up, the step on new inputs, restore, the library's
+ * modal-state setter. */
+void sq_wheel_hold_inputs_(sq_wheel *w, double alpha, double speed, double load)
+{
+    w->last_in[0] = alpha; w->last_in[1] = speed; w->last_in[2] = load;
+    sq_contact_inputs(alpha, speed, load, w->v_min, w->f22_ref, w->n_ref, &w->s0, &w->inv_v, &w->n_eff, &w->f22);
+}
+
 /* The loop scalars of the modal state now in Q, V: w = Phi V (= w_prev), F(w) at the held
  * contact inputs, sum c V^2 in the loop's four lanes (set-up, and sq_wheel_lib.c's setters). */
 void sq_wheel_state_scalars_(sq_wheel *w)
@@ -373,7 +382,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->f_ref = f_st;
     w->round_off = sq_energy_floor(n, w->base.k, w->q_ref);
     /* initial state */
-    sq_contact_inputs(alpha, speed, load, w->v_min, w->f22_ref, w->n_ref, &w->s0, &w->inv_v, &w->n_eff, &w->f22);
+    sq_wheel_hold_inputs_(w, alpha, speed, load);
     if (valid_op) {
         char e2[1024] = "";
         double ud0 = eps * op_alpha * op_speed;
@@ -397,7 +406,6 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->L.blk_len = w->block_len; w->L.ring_len = w->ring_len; w->L.ring = w->ring;
     w->L.simd = sq_simd_choice();   /* SIMD path, read at set-up (SQUEAL_SIMD=portable: portable) */
     sq_hann((int)w->ring_len, w->hann);
-    w->last_in[0] = alpha; w->last_in[1] = speed; w->last_in[2] = load;
     w->checked_in[0] = w->checked_in[1] = w->checked_in[2] = NAN;
     w->have_last = 1;
     w->start_time = start_time;

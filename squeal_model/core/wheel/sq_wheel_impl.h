@@ -58,6 +58,7 @@ int sq_wheel_move_contact_(sq_wheel *w, double y);
 int sq_wheel_check_position_(const sq_wheel *w, double y, char *msg, size_t len);
 void sq_wheel_set_outputs_(sq_wheel *w);
 void sq_wheel_state_scalars_(sq_wheel *w);
+void sq_wheel_hold_inputs_(sq_wheel *w, double alpha, double speed, double load);
 void sq_wheel_monitor_resolve_(sq_wheel *w);
 
 #endif

@@ -40,22 +40,13 @@ void sq_wheel_balance(const sq_wheel *w, double *energy, double *energy0, double
     *f_ref = w->ready ? w->f_ref : 0.0;
 }
 
-/* The input variables now become the held inputs (their contact inputs, sq_contact.h). */
-static void hold_inputs(sq_wheel *w)
-{
-    const sq_wheel_vars *v = &w->v;
-    w->last_in[0] = v->angle_of_attack; w->last_in[1] = v->rolling_speed; w->last_in[2] = v->normal_load;
-    sq_contact_inputs(w->last_in[0], w->last_in[1], w->last_in[2], w->v_min, w->f22_ref, w->n_ref, &w->s0, &w->inv_v,
-                      &w->n_eff, &w->f22);
-}
-
 int sq_wheel_set_modal_state(sq_wheel *w, const double *Q, const double *V)
 {
     if (!w->ready) return not_ready(w, "modal state");
     int n = w->base.n;
     memcpy(w->Q, Q, sizeof(double) * (size_t)n);
     memcpy(w->V, V, sizeof(double) * (size_t)n);
-    hold_inputs(w);
+    sq_wheel_hold_inputs_(w, w->v.angle_of_attack, w->v.rolling_speed, w->v.normal_load);
     sq_wheel_state_scalars_(w);
     w->sc[SC_U] = sq_dot(n, w->base.phi, w->Q);
     w->sc[SC_HIST] = 0.0;   /* the force jumped: the Hermite scheme recomputes its rate (sq_hermite.c) */

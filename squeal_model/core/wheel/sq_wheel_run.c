@@ -83,11 +83,10 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
         w->checked_in[0] = alpha; w->checked_in[1] = speed; w->checked_in[2] = load;
     }
     if (!(alpha == w->last_in[0] && speed == w->last_in[1] && load == w->last_in[2])) {
-        sq_contact_inputs(alpha, speed, load, w->v_min, w->f22_ref, w->n_ref, &w->s0, &w->inv_v, &w->n_eff, &w->f22);
+        sq_wheel_hold_inputs_(w, alpha, speed, load);
         double mu;   /* sample and hold: the force at t_n follows the new inputs */
         w->sc[SC_F] = sq_force(w->sc[SC_W], w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &mu);
         w->sc[SC_HIST] = 0.0;   /* the force jumped: the Hermite scheme recomputes its rate (sq_hermite.c) */
-        w->last_in[0] = alpha; w->last_in[1] = speed; w->last_in[2] = load;
     }
     double y = v->contact_position;
     if (!(y == w->position)) {   /* the contact point moved (held over the step like the other inputs) */
@@ -202,7 +201,6 @@ int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size)
     w->v.contact_position = s.position;
     memcpy(w->sc, s.sc, sizeof s.sc);
     for (int k = 0; k < 10; ++k) *outputs_of(&w->v, k) = s.outputs[k];
-    memcpy(w->last_in, s.last_in, sizeof s.last_in);
     memcpy(w->checked_in, s.checked_in, sizeof s.checked_in);
     w->v.angle_of_attack = s.last_in[0]; w->v.rolling_speed = s.last_in[1]; w->v.normal_load = s.last_in[2];
     w->next_update = s.next_update; w->energy0 = s.energy0; w->h_comm = s.h_comm; w->n_comm = s.n_comm;
@@ -211,7 +209,6 @@ int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size)
     memcpy(w->Q, p, sizeof(double) * n); p += sizeof(double) * n;
     memcpy(w->V, p, sizeof(double) * n); p += sizeof(double) * n;
     memcpy(w->ring, p, sizeof(double) * 2 * r);
-    sq_contact_inputs(w->last_in[0], w->last_in[1], w->last_in[2], w->v_min, w->f22_ref, w->n_ref, &w->s0, &w->inv_v,
-                      &w->n_eff, &w->f22);
+    sq_wheel_hold_inputs_(w, s.last_in[0], s.last_in[1], s.last_in[2]);
     return SQ_STATUS_OK;
 }
