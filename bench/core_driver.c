@@ -59,6 +59,12 @@ int main(int argc, char **argv)
 #ifdef SQ_HAS_SIMD_CHOICE
         L.simd = sq_simd_choice();
 #endif
+#ifdef SQ_PACK_ROWS   /* a core whose Hermite loop reads the packed blocks (sq_step.h) */
+        static double *pk;
+        if (!pk) pk = calloc((size_t)sq_pack_len(n), sizeof(double));
+        L.pk = pk;
+        sq_loop_pack(&L);
+#endif
         double t0 = now();
         long long done = sq_advance(&L, nsteps, hd[6], hd[7], hd[8], hd[9], hd[10]);
         double t = now() - t0;

@@ -62,6 +62,9 @@ cdef extern from "sq_step.h":
         long long blk_len, ring_len
         double *ring
         int simd
+        double *pk
+    long long sq_pack_len(int n)
+    void sq_loop_pack(sq_loop *L)
     int sq_simd_choice()
     const char *sq_simd_name(int simd)
     int sq_phi_functions(double m, double c, double k, double h, double E[4], double out[4][2])
@@ -659,7 +662,10 @@ cdef class Kernel:
             raise ValueError(f"coef must be ({SQ_COEF_ROWS}, n) and Q, V of length n")
         if sc.shape[0] != SC_LEN:
             raise ValueError(f"sc must have {SC_LEN} entries")
-        self._keep = [coef, Q, V, sc, None, None, None]
+        import numpy as np
+        pk = np.zeros(sq_pack_len(Q.shape[0]))   # the Hermite loop's blocks of coef (sq_step.h)
+        cdef double[::1] pkv = pk
+        self._keep = [coef, Q, V, sc, None, None, None, pk]
         self.L.n = Q.shape[0]
         self.L.coef = &coef[0, 0]
         self.L.Q = &Q[0]
@@ -676,6 +682,8 @@ cdef class Kernel:
         self.L.ring_len = 0
         self.L.ring = NULL
         self.L.simd = sq_simd_choice()   # read at set-up (SQUEAL_SIMD=portable forces the portable path)
+        self.L.pk = &pkv[0]
+        sq_loop_pack(&self.L)
 
     def set_recording(self, long long rec_every, double[:, ::1] rec, double[:, ::1] recm=None):
         """Record (u, w, F) every ``rec_every`` steps into rec (3, cap); modal velocities into recm."""

@@ -146,17 +146,28 @@ static inline double dot2(int n, const double *a, const double *b, const double 
     return (l[0] + l[1]) + (l[2] + l[3]);
 }
 
+void sq_loop_pack(sq_loop *L)
+{
+    if (L->scheme != SQ_SCHEME_HERMITE || !L->pk) return;
+    const int n = L->n, nb = (n + 3) / 4;
+    for (int b = 0; b < nb; ++b)
+        for (int r = 0; r < SQ_PACK_ROWS; ++r)
+            for (int j = 0; j < 4; ++j) {
+                const int i = 4 * b + j;
+                L->pk[(size_t)b * (4 * SQ_PACK_ROWS) + 4 * r + j] = i < n ? L->coef[(size_t)r * n + i] : 0.0;
+            }
+}
+
 static inline __attribute__((always_inline)) long long
 hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double load, double f22, double fref)
 {
     const int n = L->n;
     const double *coef = L->coef;
-    const double *p11 = coef, *p12 = coef + n, *p21 = coef + 2 * n, *p22 = coef + 3 * n;
     const double *f0q = coef + 4 * n, *f1q = coef + 5 * n, *f0v = coef + 6 * n, *f1v = coef + 7 * n;
-    const double *a21 = coef + 8 * n, *a22 = coef + 9 * n, *cc = coef + 10 * n, *phi = coef + 11 * n;
+    const double *a21 = coef + 8 * n, *a22 = coef + 9 * n, *phi = coef + 11 * n;
     const double *d0q = coef + 12 * n, *d1q = coef + 13 * n, *d0v = coef + 14 * n, *d1v = coef + 15 * n;
     const double *hq = coef + 16 * n, *hv = coef + 17 * n, *lk = coef + 18 * n, *lc_ = coef + 19 * n;
-    const double *pm = coef + 20 * n;
+    const double *pm = coef + 20 * n, *pk = L->pk;
     double *Q = L->Q, *V = L->V, *sc = L->sc, *rec = L->rec, *recm = L->recm;
     const long long rec_every = L->rec_every, rec_cap = L->rec_cap;
     const double Ga = L->Ga, Gb = L->Gb, h = L->h, mu0 = L->mu0, kappa = L->kappa, lam = L->lam;
@@ -205,30 +216,33 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
         }
         v4d lh = {0.0, 0.0, 0.0, 0.0}, ll = lh, lc = lh, lu = lh;
         const v4d Fv = {F, F, F, F}, Fnv = {Fn, Fn, Fn, Fn}, Dv = {Fd, Fd, Fd, Fd}, Dnv = {Fdn, Fdn, Fdn, Fdn};
+        const double *cb = pk;   /* the block of modes i..i+3: row r at cb + 4 r (sq_step.h, sq_loop_pack) */
         int i = 0;
-        for (; i + 4 <= n; i += 4) {
+        for (; i + 4 <= n; i += 4, cb += 4 * SQ_PACK_ROWS) {
+#define R(r) load4(cb + 4 * (r))
             const v4d q = load4(Q + i), v = load4(V + i);
-            const v4d qn = load4(p11 + i) * q + load4(p12 + i) * v + load4(f0q + i) * Fv + load4(f1q + i) * Fnv
-                           + load4(d0q + i) * Dv + load4(d1q + i) * Dnv;
-            const v4d vn = load4(p21 + i) * q + load4(p22 + i) * v + load4(f0v + i) * Fv + load4(f1v + i) * Fnv
-                           + load4(d0v + i) * Dv + load4(d1v + i) * Dnv;
+            const v4d qn = R(0) * q + R(1) * v + R(4) * Fv + R(5) * Fnv + R(12) * Dv + R(13) * Dnv;
+            const v4d vn = R(2) * q + R(3) * v + R(6) * Fv + R(7) * Fnv + R(14) * Dv + R(15) * Dnv;
             store4(Q + i, qn);
             store4(V + i, vn);
-            if (rec_u) lu += load4(phi + i) * qn;
-            lh += load4(a21 + i) * qn + load4(a22 + i) * vn;
-            ll += load4(hq + i) * qn + load4(hv + i) * vn;
-            lc += load4(cc + i) * vn * vn;
+            if (rec_u) lu += R(11) * qn;
+            lh += R(8) * qn + R(9) * vn;
+            ll += R(16) * qn + R(17) * vn;
+            lc += R(10) * vn * vn;
+#undef R
         }
-        for (; i < n; ++i) {   /* the same arithmetic in lane i & 3 */
+        for (int j = 0; i < n; ++i, ++j) {   /* the same arithmetic in lane i & 3 = j (the last block) */
+#define R(r) cb[4 * (r) + j]
             const double q = Q[i], v = V[i];
-            const double qn = p11[i] * q + p12[i] * v + f0q[i] * F + f1q[i] * Fn + d0q[i] * Fd + d1q[i] * Fdn;
-            const double vn = p21[i] * q + p22[i] * v + f0v[i] * F + f1v[i] * Fn + d0v[i] * Fd + d1v[i] * Fdn;
+            const double qn = R(0) * q + R(1) * v + R(4) * F + R(5) * Fn + R(12) * Fd + R(13) * Fdn;
+            const double vn = R(2) * q + R(3) * v + R(6) * F + R(7) * Fn + R(14) * Fd + R(15) * Fdn;
             Q[i] = qn;
             V[i] = vn;
-            if (rec_u) lu[i & 3] += phi[i] * qn;
-            lh[i & 3] += a21[i] * qn + a22[i] * vn;
-            ll[i & 3] += hq[i] * qn + hv[i] * vn;
-            lc[i & 3] += cc[i] * vn * vn;
+            if (rec_u) lu[j] += R(11) * qn;
+            lh[j] += R(8) * qn + R(9) * vn;
+            ll[j] += R(16) * qn + R(17) * vn;
+            lc[j] += R(10) * vn * vn;
+#undef R
         }
         const double Hn = (lh[0] + lh[1]) + (lh[2] + lh[3]);
         const double Hln = (ll[0] + ll[1]) + (ll[2] + ll[3]);

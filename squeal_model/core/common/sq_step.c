@@ -85,6 +85,7 @@ void sq_loop_move_contact(sq_loop *L, double *coef, const double *unit, const do
     const int n = L->n;
     double mu;
     sq_coefficients_at_phi(L->scheme, n, unit, phi, coef, &L->Ga, &L->Gb);
+    sq_loop_pack(L);
     const double w = sq_dot(n, phi, L->V);
     L->sc[SC_W] = w;
     L->sc[SC_WPREV] = w;
@@ -287,6 +288,11 @@ SQ_AVX2 static long long advance_exponential_avx2(const sq_loop *L, long long ns
 long long sq_advance(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
                      double f22, double fref)
 {
+    if (L->scheme == SQ_SCHEME_HERMITE && !L->pk) {
+        L->sc[SC_STATUS] = (double)SQ_NOPACK;
+        L->sc[SC_FAILSTEP] = L->sc[SC_STEP];
+        return 0;
+    }
 #if SQ_HAVE_AVX2_PATH
     if (L->simd == SQ_SIMD_AVX2) {
         if (L->scheme == SQ_SCHEME_NEWMARK) return advance_newmark_avx2(L, nsteps, s0, inv_v, load, f22, fref);

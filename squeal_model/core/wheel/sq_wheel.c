@@ -338,7 +338,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
         w->ring_len = (long long)nearbyint(v->monitor_window / ((double)w->block_len * w->dt));
         if (w->ring_len < 8) w->ring_len = 8;
         size_t nl = (size_t)(w->ring_len / 2 + 1);
-        w->coef = malloc(sizeof(double) * ((size_t)n * (2 * SQ_COEF_ROWS + 4)));
+        w->coef = malloc(sizeof(double) * ((size_t)n * (2 * SQ_COEF_ROWS + 4) + (size_t)sq_pack_len(n)));
         w->ring = malloc(sizeof(double) * (2 * (size_t)w->ring_len * 3 + 3 * nl));
         if (!w->coef || !w->ring || sq_fft_init(&w->fft, (int)w->ring_len)) problem(&P, "out of memory");
     }
@@ -405,6 +405,8 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->L.rec_every = 0; w->L.rec_cap = 0; w->L.rec = NULL; w->L.recm = NULL;
     w->L.blk_len = w->block_len; w->L.ring_len = w->ring_len; w->L.ring = w->ring;
     w->L.simd = sq_simd_choice();   /* SIMD path, read at set-up (SQUEAL_SIMD=portable: portable) */
+    w->L.pk = w->mon_phi + n;       /* the Hermite loop's blocks of coef (sq_step.h) */
+    sq_loop_pack(&w->L);
     sq_hann((int)w->ring_len, w->hann);
     w->checked_in[0] = w->checked_in[1] = w->checked_in[2] = NAN;
     w->have_last = 1;
