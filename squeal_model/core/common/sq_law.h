@@ -153,27 +153,33 @@ static inline double sq_solve_hermite(double c0, double Gb, double Gdb, double P
         int sat;
         double mu = sq_friction_d(s0 + w * inv_v, kf, mu0, kappa, lam, &dmu, &d2mu, &sat, 1);
         double F = -load * mu, D = -load * dmu * inv_v, dD = -load * d2mu * inv_v * inv_v;
-        double pf = P + SL * F, iden = 1.0 / (1.0 + D * Ldb);   /* one division for g and g' */
-        double g = D * pf * iden;
-        double dg = (dD * pf + D * SL * D - g * dD * Ldb) * iden;
-        double r = w - c0 - Gb * F - Gdb * g;
-        if (r > 0.0) hi = w; else if (r < 0.0) lo = w; else { *F_out = F; *g_out = g; *iters = it; return w; }
-        double dr = 1.0 - Gb * D - Gdb * dg;
-        double step = dr > 0.0 ? -r / dr : 0.0;
+        /* with den = 1 + D Ldb: rd = r den and drd = r' den^2 are polynomials in the law's values
+         * (g = D pf / den, g' = (dD pf + D^2 SL - g dD Ldb) / den, and den - D Ldb = 1), so Newton's
+         * step -r / r' = -rd den / drd takes one division; 1 / den, for g and g' only, runs beside it */
+        const double pf = P + SL * F, den = 1.0 + D * Ldb;
+        const double rd = (w - c0 - Gb * F) * den - Gdb * D * pf;
+        const double drd = (1.0 - Gb * D) * den * den - Gdb * (dD * pf + D * D * SL * den);
+        const double rs = rd * den;   /* the sign of r */
+        const double iden = 1.0 / den;
+        const double g = D * pf * iden;
+        if (rs > 0.0) hi = w; else if (rs < 0.0) lo = w; else { *F_out = F; *g_out = g; *iters = it; return w; }
+        const double step = drd > 0.0 ? -rd * den / drd : 0.0;
+        const double dg = (dD * pf + D * SL * D - g * dD * Ldb) * iden;
         /* converged: the step is below tol, or the quadratic estimate of the error left after
-         * it, |Gb dD/dw| step^2 / (2 r'), is: in the saturated zone as in sq_solve; in the creep
-         * zone (mu'' known there too) with a margin of 4, and only if s keeps its sign over the
-         * step (mu is C1, not C2, at s = 0) */
+         * it, |Gb dD/dw| step^2 / (2 r'), is (times den^2 on both sides): in the saturated zone as
+         * in sq_solve; in the creep zone (mu'' known there too) with a margin of 4, and only if s
+         * keeps its sign over the step (mu is C1, not C2, at s = 0) */
         const double sw = s0 + w * inv_v, sn = sw + step * inv_v;
-        if (dr > 0.0 && (fabs(step) <= tol || ((sat || sw * sn > 0.0)
-                                               && fabs(Gb * dD) * step * step <= (sat ? 2.0 : 0.5) * dr * tol))) {
+        if (drd > 0.0 && (fabs(step) <= tol || ((sat || sw * sn > 0.0)
+                                                && fabs(Gb * dD) * step * step * den * den
+                                                   <= (sat ? 2.0 : 0.5) * drd * tol))) {
             *F_out = F + D * step;
             *g_out = g + dg * step;
             *iters = it;
             return w + step;
         }
         double wn = w + step;
-        if (!(dr > 0.0) || !(wn > lo && wn < hi) || it > 30) wn = 0.5 * (lo + hi);   /* bisection (after 30
+        if (!(drd > 0.0) || !(wn > lo && wn < hi) || it > 30) wn = 0.5 * (lo + hi);   /* bisection (after 30
                                                          Newton steps: Newton may cycle where r is not monotonic) */
         if (hi - lo <= tol) {   /* the bracket has closed on a root (where r may not be monotonic) */
             *F_out = F + D * (wn - w);
