@@ -209,14 +209,14 @@ def bench_c_host(fmu, repeats, h=1e-3):
         configs = {"defaults, one thread": ([], 1), "defaults, two threads": ([], 2),
                    "old defaults (newmark, 1e-6 s), one thread": ([f"s{vr['scheme']}=newmark",
                                                                     f"r{vr['time_step']}=1e-6"], 1)}
-        best = {k: 0.0 for k in configs}
+        got = {k: [] for k in configs}
         for _ in range(repeats):
             for label, (extra, threads) in configs.items():
                 out = subprocess.run([exe, os.path.join(d, "binaries/linux64/CurveSquealWheel.so"), md.guid, repr(h),
                                       "2.0", "8", str(threads), "none", outs, f"s{vr['initial_condition']}=0L2",
                                       *extra], capture_output=True, text=True, check=True).stdout
-                best[label] = max(best[label], float(out.split("real-time factor")[1].split()[0]))
-    return best
+                got[label].append(float(out.split("real-time factor")[1].split()[0]))
+    return {k: (max(v), float(np.median(v)), min(v)) for k, v in got.items()}
 
 
 # -- 4. the monitor ------------------------------------------------------------------------
@@ -360,12 +360,15 @@ def main(argv=None):
               "| FMU settings | real-time factor of the eight wheels |", "|---|---|"]
     lines += [f"| {k} | {v:.1f}x |" for k, v in fm.items()]
     lines += ["", "Target: at least 8x real time with the defaults."]
-    ch = bench_c_host(fmu, 2 if args.quick else 3)
+    nrep = 3 if args.quick else 7
+    ch = bench_c_host(fmu, nrep)
     lines += ["", "## 3. The same eight wheels in a C host (tests/c_host/vehicle_host.c), 1 ms, wall time of the "
-              "stepping", "", "| FMU settings, host threads | real-time factor of the eight wheels |", "|---|---|"]
-    lines += [f"| {k} | {v:.1f}x |" for k, v in ch.items()]
+              "stepping", "", f"| FMU settings, host threads | real-time factor of the eight wheels: best of {nrep} "
+              "| median | worst |", "|---|---|---|---|"]
+    lines += [f"| {k} | {b:.1f}x | {m:.1f}x | {w:.1f}x |" for k, (b, m, w) in ch.items()]
     lines += ["", "Target: at least 40x real time with the defaults. The two-thread figure needs both cores free "
-              "(the barrier spins)."]
+              "(the barrier spins): on this shared 2-core machine the second core is often busy with other work, "
+              "hence the spread of the two-thread runs (the one-thread runs are steady)."]
     mon, share = bench_monitor(fmu, reps)
     lines += ["", "## 4. The monitor at 1 ms communication (one wheel, 0L2, 2 s, best of the repeats)", ""]
     lines += monitor_lines(mon, share)

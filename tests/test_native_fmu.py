@@ -171,6 +171,73 @@ def test_truncated_or_garbage_states_are_an_error_never_a_crash(fmus):
         x.freeInstance()
 
 
+
+def _fnv1a(data: bytes) -> int:
+    h = 1469598103934665603
+    for b in data:
+        h = ((h ^ b) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
+    return h
+
+
+def _edited(blob: bytes, offset: int, fmt: str, value) -> bytes:
+    """The state with one field of its payload replaced and the header's checksum recomputed (core/common/sq_model.h:
+    a 48-byte header whose last 8 bytes are the FNV-1a of the payload)."""
+    import struct
+    b = bytearray(blob)
+    struct.pack_into("<" + fmt, b, 48 + offset, value)
+    struct.pack_into("<Q", b, 40, _fnv1a(bytes(b[48:])))
+    return bytes(b)
+
+
+SCI = {name: 8 * i for i, name in enumerate(__import__("squeal_model")._kernel.SCALARS)}
+N_SC = len(SCI)
+EDITS = {   # field edited in a valid state, and the message's words (core/wheel/sq_wheel_run.c, state_problem)
+    "ring position past the ring": (SCI["ring_pos"], "d", 1e9, "monitor ring position = 1000000000.0; allowed: an integer in [0, 999]"),
+    "negative ring position": (SCI["ring_pos"], "d", -1.0, "monitor ring position = -1.0; allowed"),
+    "fractional ring position": (SCI["ring_pos"], "d", 2.5, "monitor ring position = 2.5; allowed"),
+    "block count past the block": (SCI["blk_count"], "d", 1e6, "samples in the monitor's current block = 1000000.0; allowed: an integer in [0, 1]"),
+    "ring position not the fill count's": (SCI["ring_pos"], "d", 3.0, "does not follow from the blocks filled"),
+    "force-rate history 7": (SCI["hist"], "d", 7.0, "force-rate history = 7.0; allowed: an integer in [0, 2]"),
+    "step count NaN": (SCI["step"], "d", float("nan"), "step count = nan; allowed"),
+    "internal steps per communication step": (8 * (N_SC + 21), "q", 10 ** 15, "1000000000000000 internal steps"),
+    "failed flag 2": (8 * (N_SC + 22) + 12, "i", 2, "failed flag = 2.0; allowed: an integer in [0, 1]"),
+}
+
+
+@pytest.mark.parametrize("edit", list(EDITS))
+def test_an_edited_state_with_a_valid_checksum_is_refused_before_anything_is_restored(fmus, edit, capsys):
+    """A state whose counters were edited (and its checksum recomputed) would index outside the monitor's ring
+    or run 1e15 internal steps in one doStep: deserializing it is an error naming the field, and the instance goes on
+    exactly as if it had not been tried."""
+    offset, fmt, value, words = EDITS[edit]
+    fmu = fmus["fmi2"]
+    d = unpack(fmu)
+    runs = []
+    for attempt in (False, True):
+        s, vr = _slave(fmu, d, None, initial_condition="V_0.1", time_step=2.5e-5)
+        for k in range(60):   # 6 ms: the ring of 50 us blocks has 120 filled
+            s.doStep(currentCommunicationPoint=k * 1e-4, communicationStepSize=1e-4)
+        blob = bytes(s.serializeFMUstate(s.getFMUstate()))
+        if attempt:
+            assert _edited(blob, 0, "d", struct_unpack(blob, SCI["w"])) == blob   # the editor keeps a valid state
+            with pytest.raises(FMICallException) as exc:
+                s.deSerializeFMUstate(_edited(blob, offset, fmt, value))
+            assert exc.value.status == 3
+            assert words in capsys.readouterr().out
+        out = []
+        for k in range(60, 120):
+            s.doStep(currentCommunicationPoint=k * 1e-4, communicationStepSize=1e-4)
+            out.append(s.getReal([vr["contact_velocity"], vr["contact_velocity_rms"]]))
+        runs.append(np.array(out))
+        s.terminate()
+        s.freeInstance()
+    assert np.array_equal(runs[0], runs[1])
+
+
+def struct_unpack(blob: bytes, offset: int) -> float:
+    import struct
+    return struct.unpack_from("<d", blob, 48 + offset)[0]
+
 MALFORMED = {
     "missing column": ("mode,name,frequency_hz,damping_ratio,phi\n1,a,100,0.01,0.1\n", "missing column(s) modal_mass_kg"),
     "nan": ("mode,name,frequency_hz,damping_ratio,modal_mass_kg,phi\n1,a,nan,0.01,1,0.1\n", "frequency_hz = nan"),

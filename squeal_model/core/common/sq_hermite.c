@@ -32,6 +32,8 @@
  * 8 Phi E21, 9 Phi E22; 10 c; 11 Phi; 12 cD0_q Phi, 13 cD1_q Phi, 14 cD0_v Phi, 15 cD1_v Phi;
  * 16 (Phi/m)(k E11 + c E21), 17 (Phi/m)(k E12 + c E22) (so that sum 16 q + 17 v = L(E x));
  * 18 Phi k / m, 19 Phi c / m, 20 Phi / m. Ga = sum row6 Phi, Gb = sum row7 Phi.
+ * The step loop reads rows 0-17 from their copy in blocks of four modes (L->pk, sq_loop_pack,
+ * sq_step.h), the modes of the last, partial block one by one in their lanes.
  */
 #include <math.h>
 

@@ -173,6 +173,54 @@ int sq_wheel_serialize(sq_wheel *w, unsigned char *buf, size_t size)
     return SQ_STATUS_OK;
 }
 
+/* The saved counters the step loop indexes with (the ring of block means, the step count, the
+ * Hermite rate's history) and the flags, checked before anything is restored: a state edited
+ * by hand and given a new checksum must not index outside the ring. Returns 0, or -1 with the
+ * field, its value and the allowed values in msg. */
+static int integral_in(double x, double lo, double hi) { return isfinite(x) && x == floor(x) && x >= lo && x <= hi; }
+
+static int state_problem(const sq_wheel *w, const scalars_t *s, char *msg, size_t len)
+{
+    const double blk = (double)w->block_len, ring = (double)w->ring_len, big = 9007199254740992.0;   /* 2^53 */
+    const struct { const char *name; double x, lo, hi; } f[] = {
+        {"step count", s->sc[SC_STEP], 0.0, big},
+        {"recorded samples", s->sc[SC_RECIDX], 0.0, big},
+        {"samples in the monitor's current block", s->sc[SC_BCOUNT], 0.0, blk - 1.0},
+        {"monitor ring position", s->sc[SC_RPOS], 0.0, ring - 1.0},
+        {"monitor blocks filled", s->sc[SC_RFILLED], 0.0, big},
+        {"force-rate history", s->sc[SC_HIST], 0.0, 2.0},
+        {"lifted flag", (double)s->lifted, 0.0, 1.0},
+        {"slow flag", (double)s->slow, 0.0, 1.0},
+        {"squeal_active", (double)s->squeal_active, 0.0, 1.0},
+        {"failed flag", (double)s->failed, 0.0, 1.0},
+    };
+    for (size_t k = 0; k < sizeof f / sizeof f[0]; ++k)
+        if (!integral_in(f[k].x, f[k].lo, f[k].hi)) {
+            char a[40];
+            sq_format_double(f[k].x, a, sizeof a);
+            snprintf(msg, len, "serialized state: %s = %s; allowed: an integer in [%.17g, %.17g]", f[k].name, a, f[k].lo,
+                     f[k].hi);
+            return -1;
+        }
+    /* the internal steps per communication step: none validated yet (NaN, 0), or those of h_comm as sq_wheel_step
+     * validates them */
+    const double r = nearbyint(s->h_comm / w->dt);
+    if (!(isnan(s->h_comm) ? s->n_comm == 0
+          : (isfinite(s->h_comm) && s->h_comm > 0.0 && r >= 1.0 && r <= (double)SQ_MAX_INTERNAL_STEPS
+             && fabs(r * w->dt - s->h_comm) <= 1e-6 * w->dt && (double)s->n_comm == r))) {
+        snprintf(msg, len, "serialized state: %lld internal steps per communication step of %.17g s; allowed: the "
+                 "communication step's own count at time_step = %.17g s (at most %lld), or 0 before any step",
+                 s->n_comm, s->h_comm, w->dt, (long long)SQ_MAX_INTERNAL_STEPS);
+        return -1;
+    }
+    if (fmod(s->sc[SC_RFILLED], ring) != s->sc[SC_RPOS]) {
+        snprintf(msg, len, "serialized state: monitor ring position = %.17g does not follow from the blocks filled = %.17g "
+                 "(it is their count modulo the ring length %.17g)", s->sc[SC_RPOS], s->sc[SC_RFILLED], ring);
+        return -1;
+    }
+    return 0;
+}
+
 int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size)
 {
     char err[512];
@@ -188,6 +236,10 @@ int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size)
     const unsigned char *p = buf + sizeof(sq_state_header);
     scalars_t s;
     memcpy(&s, p, sizeof s); p += sizeof s;
+    if (state_problem(w, &s, err, sizeof err)) {
+        sq_wheel_say_(w, SQ_LOG_ERROR, "%s", err);
+        return SQ_STATUS_ERROR;
+    }
     if (!(s.position == w->position)) {   /* the saved contact point: checked before anything is restored */
         char msg[1024];
         if (!sq_base_check_position(&w->base, s.position, "the saved state's contact_position", msg, sizeof msg)) {
