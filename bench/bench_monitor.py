@@ -34,8 +34,9 @@ LENGTHS = (1000, 500, 1024, 2000)   # the default window; half of it; a power of
 
 
 def _build(src_dir, exe):
+    srcs = [os.path.join(src_dir, f) for f in ("sq_fft.c", "sq_detmath.c") if os.path.exists(os.path.join(src_dir, f))]
     subprocess.run(["gcc", "-std=gnu11", "-O3", "-fno-math-errno", "-ffp-contract=off", f"-I{src_dir}", "-o", exe,
-                    os.path.join(HERE, "fft_driver.c"), os.path.join(src_dir, "sq_fft.c"), "-lm"],
+                    os.path.join(HERE, "fft_driver.c"), *srcs, "-lm"],
                    check=True, capture_output=True, text=True)
 
 

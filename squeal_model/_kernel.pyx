@@ -126,6 +126,11 @@ cdef extern from "sq_fft.h":
     void sq_fft_power(const sq_fft *p, const double *x, double *out)
     void sq_fft_power_windowed(const sq_fft *p, const double *x, double mean, const double *w, double *out)
 
+cdef extern from "sq_detmath.h":
+    void sq_cos_sin_2pi(long long k, long long n, double *c, double *s)
+    double sq_log(double x)
+    double sq_log10(double x)
+
 cdef extern from "sq_monitor.h":
     ctypedef struct sq_radiation_params:
         double rho0, c0, wheel_mass, radius, area
@@ -553,6 +558,25 @@ def initial_state(str kind, double epsilon, double ud0, const double[::1] phi, c
         free(numbers)
         free(isel)
     return q0, v0
+
+
+def cos_sin_2pi(long long k, long long n):
+    """(cos, sin) of 2 pi k / n [-] as the core's FFT and Hann window take them (sq_cos_sin_2pi)."""
+    if n < 1:
+        raise ValueError(f"n = {n}; allowed: n >= 1")
+    cdef double c = 0.0, s = 0.0
+    sq_cos_sin_2pi(k, n, &c, &s)
+    return c, s
+
+
+def log(double x):
+    """ln x [-] as the core's monitor takes it (sq_log: the same bits on every platform)."""
+    return sq_log(x)
+
+
+def log10(double x):
+    """log10 x [-] as the core's monitor takes it (sq_log10)."""
+    return sq_log10(x)
 
 
 def power_spectrum(const double[::1] x, mean=None, const double[::1] window=None):

@@ -129,3 +129,31 @@ def test_the_win64_binary_under_wine_gives_the_linux64_numbers(native, reference
     scale = np.max(np.abs(reference), axis=0)
     assert np.all(np.abs(win - reference) <= 1e-12 * scale)
     print(f"\nwin64 under wine vs linux64: bit-identical = {np.array_equal(win, reference)}")
+
+
+@pytest.mark.parametrize("window", [0.0499, 0.0512])
+def test_the_win64_monitor_equals_the_linux64_one_bit_for_bit_at_other_windows(native, tmp_path, window):
+    """monitor_window 0.0499 s (998 block means: 2 x 499, the direct DFT of a large prime factor) and 0.0512 s
+    (1024): the squeal frequency and the sound power levels of the win64 DLL under wine are those of linux64 bit for
+    bit (the FFT's twiddles and the Hann window from the core's own cosine, sq_cos_sin_2pi, not the C runtime's)."""
+    MINGW = require("x86_64-w64-mingw32-gcc")
+    WINE = require("wine", "wine64")
+    exe, d, guid, vr = native
+    names = ("contact_velocity", "squeal_frequency", "sound_power_level", "sound_power_level_a")
+    outs = ",".join(str(vr[n]) for n in names)
+    start = [f"s{vr['initial_condition']}=0L2", f"r{vr['monitor_window']}={window!r}", f"r{vr['time_step']}=2.5e-5"]
+    lin = tmp_path / "lin.txt"
+    proc = subprocess.run([str(exe), str(d / "binaries/linux64/CurveSquealWheel.so"), guid, repr(STEP), "0.12",
+                           str(lin), "1", outs, *start], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    win_exe = tmp_path / "native_host.exe"
+    subprocess.run([MINGW, "-O2", "-Wall", "-o", str(win_exe), str(HOST_C), f"-I{_include()}"], check=True,
+                   capture_output=True, text=True)
+    win = tmp_path / "win.txt"
+    env = dict(os.environ, WINEDEBUG="-all", WINEPREFIX=str(Path.home() / ".wine"))
+    proc = subprocess.run([WINE, str(win_exe), f"Z:{d / 'binaries/win64/CurveSquealWheel.dll'}", guid, repr(STEP),
+                           "0.12", f"Z:{win}", "1", outs, *start], capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    a, b = np.loadtxt(lin), np.loadtxt(win)
+    assert a.shape == b.shape and np.all(a[-1, 3:] > 0.0)   # the window filled: sound power levels at the end
+    assert np.array_equal(a, b)

@@ -1,5 +1,6 @@
 /* Mixed-radix FFT (see sq_fft.h). */
 #include "sq_fft.h"
+#include "sq_detmath.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -54,10 +55,11 @@ static int plan(sq_fft *p, int n)
     p->tw_im = p->tw_re + n;
     p->work_re = p->tw_re + 2 * n;
     p->work_im = p->tw_re + 3 * n;
-    for (int k = 0; k < n; ++k) {
-        double a = -2.0 * M_PI * (double)k / (double)n;
-        p->tw_re[k] = cos(a);
-        p->tw_im[k] = sin(a);
+    for (int k = 0; k < n; ++k) {   /* exp(-2 pi i k / n) */
+        double c, s;
+        sq_cos_sin_2pi(k, n, &c, &s);
+        p->tw_re[k] = c;
+        p->tw_im[k] = -s;
     }
     double *ptw = p->tw_re + (size_t)n * 4;
     int *idx = (int *)(ptw + nptw);

@@ -1,5 +1,6 @@
 /* Monitor outputs: peak frequency and sound power weights (equations in sq_monitor.h). */
 #include "sq_monitor.h"
+#include "sq_detmath.h"
 
 #include <ctype.h>
 #include <math.h>
@@ -14,7 +15,11 @@
 void sq_hann(int n, double *w)
 {
     if (n == 1) { w[0] = 1.0; return; }
-    for (int j = 0; j < n; ++j) w[j] = 0.5 - 0.5 * cos(2.0 * M_PI * j / (n - 1));
+    for (int j = 0; j < n; ++j) {   /* 0.5 - 0.5 cos(2 pi j / (n - 1)), with the FFT's platform-independent cosine */
+        double c, s;
+        sq_cos_sin_2pi(j, n - 1, &c, &s);
+        w[j] = 0.5 - 0.5 * c;
+    }
 }
 
 double sq_peak_frequency(const double *power, int nl, double df, double f_min)
@@ -26,9 +31,9 @@ double sq_peak_frequency(const double *power, int nl, double df, double f_min)
     if (!(power[k] > 0.0)) return 0.0;
     double d = 0.0;
     if (k > 0 && k < nl - 1) {
-        double a = log(power[k - 1] > 1e-300 ? power[k - 1] : 1e-300);
-        double b = log(power[k] > 1e-300 ? power[k] : 1e-300);
-        double c = log(power[k + 1] > 1e-300 ? power[k + 1] : 1e-300);
+        double a = sq_log(power[k - 1] > 1e-300 ? power[k - 1] : 1e-300);   /* the core's log: the same bits everywhere */
+        double b = sq_log(power[k] > 1e-300 ? power[k] : 1e-300);
+        double c = sq_log(power[k + 1] > 1e-300 ? power[k + 1] : 1e-300);
         double den = a - 2 * b + c;
         d = den != 0.0 ? 0.5 * (a - c) / den : 0.0;
     }
@@ -113,8 +118,10 @@ static double line_frequency(int k, int n, double fs) { return k * fs / n; }
 static double hann_sum_squares(int n)
 {
     double sum_w2 = 0.0;
-    for (int j = 0; j < n; ++j) {
-        double w = 0.5 - 0.5 * cos(2.0 * M_PI * j / (n - 1));
+    for (int j = 0; j < n; ++j) {   /* the window of sq_hann */
+        double c, s;
+        sq_cos_sin_2pi(j, n - 1, &c, &s);
+        double w = 0.5 - 0.5 * c;
         sum_w2 += w * w;
     }
     return sum_w2;

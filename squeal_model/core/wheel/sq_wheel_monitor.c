@@ -11,6 +11,7 @@
 
 #include <math.h>
 
+#include "sq_detmath.h"
 #include "sq_energy.h"
 #include "sq_monitor.h"
 
@@ -123,8 +124,8 @@ void sq_wheel_monitor_resolve_(sq_wheel *w)
         }
         double sz = 0.0, sa = 0.0;
         for (int k = 0; k < nl; ++k) { sz += w->wz[k] * w->power[k]; sa += w->wa[k] * w->power[k]; }
-        v->sound_power_level = sz > 0.0 ? fmax(10.0 * log10(sz), 0.0) : 0.0;
-        v->sound_power_level_a = sa > 0.0 ? fmax(10.0 * log10(sa), 0.0) : 0.0;
+        v->sound_power_level = sz > 0.0 ? fmax(10.0 * sq_log10(sz), 0.0) : 0.0;
+        v->sound_power_level_a = sa > 0.0 ? fmax(10.0 * sq_log10(sa), 0.0) : 0.0;
     } else sq_fft_free(&small);
 }
 
