@@ -24,6 +24,8 @@ import sys
 import tempfile
 import time
 
+import numpy as np
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, HERE)
@@ -61,8 +63,8 @@ def bench_fft(repeats, baseline, calls=4000):
                     o = subprocess.run([exe, str(n), str(calls * 1000 // n), "3", os.path.join(d, f"{k}.bin")],
                                        capture_output=True, text=True, check=True).stdout.split()
                     best[k].append(float(o[0]))
-            with open(os.path.join(d, "old.bin"), "rb") as a, open(os.path.join(d, "new.bin"), "rb") as b:
-                same = a.read() == b.read()
+            a, b = (np.fromfile(os.path.join(d, f"{k}.bin")) for k in ("old", "new"))
+            same = "yes" if a.tobytes() == b.tobytes() else f"{float(np.max(np.abs(a - b)) / np.max(np.abs(a))):.1e}"
             res[n] = (min(best["old"]), min(best["new"]), same)
     return res
 
@@ -83,8 +85,11 @@ def main(argv=None):
              f"ratios).", ""]
     fft = bench_fft(reps, args.baseline)
     lines += [f"## 1. The FFT: power spectrum of a real signal (sq_fft_power), best of the repeats", "",
-              f"| n | {args.baseline} [us] | today [us] | ratio | spectra bit-identical |", "|---|---|---|---|---|"]
-    lines += [f"| {n} | {a:.2f} | {b:.2f} | {b / a:.2f} | {'yes' if same else 'no'} |" for n, (a, b, same) in fft.items()]
+              f"| n | {args.baseline} [us] | today [us] | ratio | spectra bit-identical (else the largest difference, "
+              "relative to the largest line) |", "|---|---|---|---|---|"]
+    lines += [f"| {n} | {a:.2f} | {b:.2f} | {b / a:.2f} | {same} |" for n, (a, b, same) in fft.items()]
+    lines += ["", "(The twiddles come from the core's own cosine since sq_detmath.c, the same bits on every platform: "
+              "the spectra moved by about one unit of the last place; docs/monitor.md.)"]
     fmu = str(build_all(tempfile.mkdtemp(prefix="bench_monitor_build_"), quiet=True, kinds=("fmi2",),
                         platforms=["linux64"])["fmi2"])
     mon, share = bench_speed.bench_monitor(fmu, reps)
