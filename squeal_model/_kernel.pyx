@@ -115,6 +115,8 @@ cdef extern from "sq_base.h":
                             const double *zeta, const double *m, const double *phi, char *err, size_t errlen)
     void sq_base_free(sq_base *b)
     double sq_static_point(int n, const double *phi, const double *k, double f_st, double *q_st)
+    double sq_static_equilibrium(int n, const double *phi, const double *k, double alpha, double f22, double load,
+                                 double mu0, double kappa, double lam, double *q_st, double *f_st, double *mu_st)
     int sq_initial_state(const sq_base *b, int kind, double epsilon, double ud0, const double *q_st,
                          const int *sel, int nsel, double *q0, double *v0, char *err, size_t errlen)
 
@@ -275,6 +277,21 @@ def static_point(const double[::1] phi, const double[::1] k, double f_st):
     cdef double[::1] qv = q
     cdef double u = sq_static_point(phi.shape[0], &phi[0], &k[0], f_st, &qv[0])
     return q, u
+
+
+def static_equilibrium(const double[::1] phi, const double[::1] k, double alpha, double f22, double load, double mu0,
+                       double kappa, double lam):
+    """(Q_st, U_st [m], F_st [N], mu_st [-]) at angle of attack alpha [rad], creep stiffness f22 [N] and normal
+    load [N] (sq_static_equilibrium, the wheel model's set-up)."""
+    import numpy as np
+    if phi.shape[0] != k.shape[0]:
+        raise ValueError("phi and k must have the same length")
+    q = np.empty(phi.shape[0])
+    cdef double[::1] qv = q
+    cdef double f_st = 0.0, mu_st = 0.0
+    cdef double u = sq_static_equilibrium(phi.shape[0], &phi[0], &k[0], alpha, f22, load, mu0, kappa, lam, &qv[0],
+                                          &f_st, &mu_st)
+    return q, u, f_st, mu_st
 
 
 def energy(const double[::1] m, const double[::1] k, const double[::1] Q, const double[::1] V,

@@ -96,13 +96,11 @@ def case(name: str) -> InitialCondition:
 def static_equilibrium(base: ModalBase, params: ModelParameters):
     """Quasi-static point: (Q_st [modal], U_st [m], F_st [N], mu_st [-]), Q_st = Phi F_st / K
     with the C core's friction law (the FMUs compute the same point the same way)."""
-    op = params.operating
+    op, fr = params.operating, params.friction
     f22 = creep_stiffness(params.contact, op.normal_load)
-    fr = params.friction
-    mu_st, _ = _kernel.friction(op.angle_of_attack, f22 / op.normal_load, fr.mu0, fr.kappa, fr.lam)
-    f_st = -op.normal_load * mu_st
-    q_st, u_st = _kernel.static_point(np.ascontiguousarray(base.phi, dtype=float),
-                                      np.ascontiguousarray(base.stiffness, dtype=float), f_st)
+    q_st, u_st, f_st, mu_st = _kernel.static_equilibrium(
+        np.ascontiguousarray(base.phi, dtype=float), np.ascontiguousarray(base.stiffness, dtype=float),
+        op.angle_of_attack, f22, op.normal_load, fr.mu0, fr.kappa, fr.lam)
     return q_st, float(u_st), float(f_st), float(mu_st)
 
 

@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "sq_law.h"
 #include "sq_step.h"
 #include "sq_var.h"
 
@@ -250,6 +251,15 @@ double sq_static_point(int n, const double *phi, const double *k, double f_st, d
 {
     for (int i = 0; i < n; ++i) q_st[i] = phi[i] * f_st / k[i];
     return sq_dot(n, phi, q_st);
+}
+
+double sq_static_equilibrium(int n, const double *phi, const double *k, double alpha, double f22, double load,
+                             double mu0, double kappa, double lam, double *q_st, double *f_st, double *mu_st)
+{
+    double dmu;
+    *mu_st = sq_friction(alpha, f22 / load, mu0, kappa, lam, &dmu);
+    *f_st = -load * *mu_st;
+    return sq_static_point(n, phi, k, *f_st, q_st);
 }
 
 int sq_initial_state(const sq_base *b, int kind, double epsilon, double ud0, const double *q_st,

@@ -70,6 +70,12 @@ int sq_base_index(const sq_base *b, const char *token);
  * written into q_st (n); returns U_st = Phi Q_st [m]. */
 double sq_static_point(int n, const double *phi, const double *k, double f_st, double *q_st);
 
+/* The quasi-static equilibrium at the operating point (docs/model.md §4): mu_st = mu(alpha) of the
+ * creep law (kf = f22 / N), F_st = -N mu_st, and Q_st, U_st of sq_static_point; writes F_st and
+ * mu_st, returns U_st [m]. The wheel model's set-up and the library's static_equilibrium. */
+double sq_static_equilibrium(int n, const double *phi, const double *k, double alpha, double f22, double load,
+                             double mu0, double kappa, double lam, double *q_st, double *f_st, double *mu_st);
+
 enum { SQ_IC_QUASI_STATIC = 0, SQ_IC_VELOCITY = 1, SQ_IC_DISPLACEMENT = 2, SQ_IC_MODAL = 3 };
 
 /* Relative initial state (q0, v0) of a disturbance; sel: indices of the modal kind's modes.

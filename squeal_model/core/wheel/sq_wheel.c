@@ -376,9 +376,9 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->weights_at = -1;   /* the sound power's line weights: at the first full window's spectrum */
     /* quasi-static point and reference of the energy balance */
     w->n_ref = op_load;
-    double dmu, mu_st = sq_friction(op_alpha, w->f22_ref / op_load, w->mu0, w->kappa, w->lam, &dmu);
-    double f_st = -op_load * mu_st;
-    w->u_ref = sq_static_point(n, w->base.phi, w->base.k, f_st, w->q_ref);
+    double mu_st, f_st;
+    w->u_ref = sq_static_equilibrium(n, w->base.phi, w->base.k, op_alpha, w->f22_ref, op_load, w->mu0, w->kappa,
+                                     w->lam, w->q_ref, &f_st, &mu_st);
     w->f_ref = f_st;
     w->round_off = sq_energy_floor(n, w->base.k, w->q_ref);
     /* initial state */
