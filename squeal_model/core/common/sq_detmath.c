@@ -31,12 +31,12 @@ void sq_cos_sin_2pi(long long k, long long n, double *c, double *s)
     switch (o) {
     case 0: cc = cs; ss = sn; break;
     case 1: cc = sn; ss = cs; break;
-    case 2: cc = -sn; ss = cs; break;
-    case 3: cc = -cs; ss = sn; break;
-    case 4: cc = -cs; ss = -sn; break;
-    case 5: cc = -sn; ss = -cs; break;
-    case 6: cc = sn; ss = -cs; break;
-    default: cc = cs; ss = -sn; break;
+    case 2: cc = 0.0 - sn; ss = cs; break;   /* 0 - v: a zero comes out +0, as cos(pi/2) rounds */
+    case 3: cc = 0.0 - cs; ss = sn; break;
+    case 4: cc = 0.0 - cs; ss = 0.0 - sn; break;
+    case 5: cc = 0.0 - sn; ss = 0.0 - cs; break;
+    case 6: cc = sn; ss = 0.0 - cs; break;
+    default: cc = cs; ss = 0.0 - sn; break;
     }
     *c = cc;
     *s = ss;
