@@ -93,6 +93,10 @@ class Stepper:
         loop = self._k.loop()
         self.n = at.n_modes
         self.Q, self.V, self.sc, self.coef, self._q_ref = loop["Q"], loop["V"], loop["sc"], loop["coef"], loop["q_ref"]
+        # the step's coefficients are read-only here: the Hermite loop reads its own copy of them in blocks
+        # (core/common/sq_step.h, sq_loop_pack), which only the model's set-up and contact moves refresh
+        self.coef = np.asarray(self.coef)
+        self.coef.flags.writeable = False
         self.f22_ref, self.n_ref = loop["f22_ref"], loop["n_ref"]
         self.f_ref = self._k.balance()[3]
         self._last_inputs = None
