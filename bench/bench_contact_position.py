@@ -5,7 +5,7 @@ bench/results_contact_position.md.
 
 1. The core's wheel model (``squeal_model.fmu.cosim.CoSimModel``, what every FMU runs), case
    V_0.1 for 0.2 s on a 37-mode base with a 5-position phi table, communication step 1e-4 s,
-   Newmark at 1e-6 s and the exponential scheme at 1e-5 s: the contact position held
+   Newmark at 1e-6 s, the exponential scheme at 1e-5 s and the Hermite hold at 2.5e-5 s (the FMUs' default): the contact position held
    constant against a ramp that moves it at every communication step (each move: phi
    interpolated, the phi-dependent coefficients rescaled, w, u and F recomputed,
    ``sq_loop_move_contact``; the sound-power weights at the next monitor update). Ratio ramp /
@@ -63,7 +63,7 @@ def main(argv=None):
     path = os.path.join(tmp, "table.csv")
     table_base().to_csv(path)
     rows = []
-    for scheme, dt in (("newmark", 1e-6), ("exponential", 1e-5)):
+    for scheme, dt in (("newmark", 1e-6), ("exponential", 1e-5), ("hermite", 2.5e-5)):
         const = best(lambda: run(path, scheme, dt, False), a.repeats)
         ramp = best(lambda: run(path, scheme, dt, True), a.repeats)
         const_rare = best(lambda: run(path, scheme, dt, False, update=1.0), a.repeats)

@@ -148,10 +148,19 @@ static inline double dot2(int n, const double *a, const double *b, const double 
     return (l[0] + l[1]) + (l[2] + l[3]);
 }
 
+
 void sq_loop_pack(sq_loop *L)
 {
     if (L->scheme != SQ_SCHEME_HERMITE || !L->pk) return;
     const int n = L->n, nb = (n + 3) / 4;
+    const double *coef = L->coef;
+    const double *f0q = coef + 4 * n, *f1q = coef + 5 * n, *f0v = coef + 6 * n, *f1v = coef + 7 * n, *phi = coef + 11 * n;
+    const double *d0q = coef + 12 * n, *d1q = coef + 13 * n, *d0v = coef + 14 * n, *d1v = coef + 15 * n;
+    const double *lk = coef + 18 * n, *lc_ = coef + 19 * n, *pm = coef + 20 * n;
+    /* the scalars of the step equation (module doc), from the coefficient rows */
+    L->hs[0] = sq_dot4(n, pm, phi); L->hs[1] = sq_dot4(n, d0v, phi); L->hs[2] = sq_dot4(n, d1v, phi);
+    L->hs[3] = dot2(n, lk, f0q, lc_, f0v); L->hs[4] = dot2(n, lk, d0q, lc_, d0v);
+    L->hs[5] = dot2(n, lk, f1q, lc_, f1v); L->hs[6] = dot2(n, lk, d1q, lc_, d1v);
     for (int b = 0; b < nb; ++b)
         for (int r = 0; r < SQ_PACK_ROWS; ++r)
             for (int j = 0; j < 4; ++j) {
@@ -165,18 +174,15 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
 {
     const int n = L->n;
     const double *coef = L->coef;
-    const double *f0q = coef + 4 * n, *f1q = coef + 5 * n, *f0v = coef + 6 * n, *f1v = coef + 7 * n;
     const double *a21 = coef + 8 * n, *a22 = coef + 9 * n, *phi = coef + 11 * n;
-    const double *d0q = coef + 12 * n, *d1q = coef + 13 * n, *d0v = coef + 14 * n, *d1v = coef + 15 * n;
     const double *hq = coef + 16 * n, *hv = coef + 17 * n, *lk = coef + 18 * n, *lc_ = coef + 19 * n;
-    const double *pm = coef + 20 * n, *pk = L->pk;
+    const double *pk = L->pk;
     double *Q = L->Q, *V = L->V, *sc = L->sc, *rec = L->rec, *recm = L->recm;
     const long long rec_every = L->rec_every, rec_cap = L->rec_cap;
     const double Ga = L->Ga, Gb = L->Gb, h = L->h, mu0 = L->mu0, kappa = L->kappa, lam = L->lam;
-    /* the scalars of the step equation (module doc), from the coefficient rows */
-    const double S = sq_dot4(n, pm, phi), Gda = sq_dot4(n, d0v, phi), Gdb = sq_dot4(n, d1v, phi);
-    const double La = dot2(n, lk, f0q, lc_, f0v), Lda = dot2(n, lk, d0q, lc_, d0v);
-    const double Lb = dot2(n, lk, f1q, lc_, f1v), Ldb = dot2(n, lk, d1q, lc_, d1v);
+    /* the scalars of the step equation (module doc), summed from the coefficient rows by sq_loop_pack */
+    const double S = L->hs[0], Gda = L->hs[1], Gdb = L->hs[2], La = L->hs[3], Lda = L->hs[4], Lb = L->hs[5],
+                 Ldb = L->hs[6];
     double w = sc[SC_W], F = sc[SC_F], cv2 = sc[SC_CV2], Fd = sc[SC_FD], Fdp = sc[SC_FPREV];
     int hist = (int)sc[SC_HIST];   /* 0: Fd to recompute; 1: Fd valid; 2: Fdp (the previous rate) too */
     double Wt = sc[SC_WT], Dt = sc[SC_DT];

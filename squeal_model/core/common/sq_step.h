@@ -76,6 +76,8 @@ typedef struct {
     int simd;   /* SQ_SIMD_*: the code path of the mode loop (sq_simd_choice() at set-up; 0 portable) */
     double *pk; /* the Hermite loop's coefficients in blocks of four modes (sq_loop_pack; sq_pack_len(n)
                  * doubles owned by the caller); required by the hermite scheme, unused by the others */
+    double hs[7];   /* the Hermite step's scalars of the coefficients, S, Gda, Gdb, La, Lda, Lb, Ldb
+                     * (sq_hermite.c), summed by sq_loop_pack rather than at every sq_advance */
 } sq_loop;
 
 /* The Hermite loop reads coefficient rows 0-17 of four modes at a time from one block: pk holds,
@@ -83,7 +85,7 @@ typedef struct {
  * last block are 0). One pointer with constant offsets instead of eighteen row pointers: the
  * loop's addresses fit the registers (7 % faster on 0L2) and the arithmetic is the same, lane for
  * lane (bit-identical to the row-major loop it replaced). Pack again whenever coef changes:
- * sq_loop_move_contact does. */
+ * sq_loop_move_contact does. sq_loop_pack also sums the step's constant scalars into L->hs. */
 #define SQ_PACK_ROWS 18
 static inline long long sq_pack_len(int n) { return (long long)SQ_PACK_ROWS * 4 * ((n + 3) / 4); }
 void sq_loop_pack(sq_loop *L);
