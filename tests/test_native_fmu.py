@@ -3,6 +3,7 @@ pythonfmu FMU: the same C core, so the same numbers; bad input, bad states and b
 an error status and a message, never a crash."""
 import math
 import re
+import struct
 import subprocess
 import zipfile
 
@@ -15,7 +16,7 @@ from fmpy.validation import validate_fmu
 
 from tools import require
 from fmu_helpers import fmu_settings, initialized_slave, unpack
-from squeal_model import simulate
+from squeal_model import _kernel, simulate
 from squeal_model.physics.initial_conditions import case_names
 from squeal_model.variables import WHEEL
 
@@ -182,14 +183,17 @@ def _fnv1a(data: bytes) -> int:
 def _edited(blob: bytes, offset: int, fmt: str, value) -> bytes:
     """The state with one field of its payload replaced and the header's checksum recomputed (core/common/sq_model.h:
     a 48-byte header whose last 8 bytes are the FNV-1a of the payload)."""
-    import struct
     b = bytearray(blob)
     struct.pack_into("<" + fmt, b, 48 + offset, value)
     struct.pack_into("<Q", b, 40, _fnv1a(bytes(b[48:])))
     return bytes(b)
 
 
-SCI = {name: 8 * i for i, name in enumerate(__import__("squeal_model")._kernel.SCALARS)}
+def _payload_double(blob: bytes, offset: int) -> float:
+    return struct.unpack_from("<d", blob, 48 + offset)[0]
+
+
+SCI = {name: 8 * i for i, name in enumerate(_kernel.SCALARS)}
 N_SC = len(SCI)
 EDITS = {   # field edited in a valid state, and the message's words (core/wheel/sq_wheel_run.c, state_problem)
     "ring position past the ring": (SCI["ring_pos"], "d", 1e9, "monitor ring position = 1000000000.0; allowed: an integer in [0, 999]"),
@@ -219,7 +223,7 @@ def test_an_edited_state_with_a_valid_checksum_is_refused_before_anything_is_res
             s.doStep(currentCommunicationPoint=k * 1e-4, communicationStepSize=1e-4)
         blob = bytes(s.serializeFMUstate(s.getFMUstate()))
         if attempt:
-            assert _edited(blob, 0, "d", struct_unpack(blob, SCI["w"])) == blob   # the editor keeps a valid state
+            assert _edited(blob, 0, "d", _payload_double(blob, SCI["w"])) == blob   # the editor keeps a valid state
             with pytest.raises(FMICallException) as exc:
                 s.deSerializeFMUstate(_edited(blob, offset, fmt, value))
             assert exc.value.status == 3
@@ -233,10 +237,6 @@ def test_an_edited_state_with_a_valid_checksum_is_refused_before_anything_is_res
         s.freeInstance()
     assert np.array_equal(runs[0], runs[1])
 
-
-def struct_unpack(blob: bytes, offset: int) -> float:
-    import struct
-    return struct.unpack_from("<d", blob, 48 + offset)[0]
 
 MALFORMED = {
     "missing column": ("mode,name,frequency_hz,damping_ratio,phi\n1,a,100,0.01,0.1\n", "missing column(s) modal_mass_kg"),

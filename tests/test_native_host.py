@@ -23,6 +23,16 @@ def _include():
     return str(Path(fmpy.__file__).parent / "c-code")
 
 
+def _win_host(tmp_path):
+    """(native_host.exe built by mingw-w64, the wine command); skips (fails under CI=true) without them."""
+    mingw = require("x86_64-w64-mingw32-gcc")
+    wine = require("wine", "wine64")
+    exe = tmp_path / "native_host.exe"
+    subprocess.run([mingw, "-O2", "-Wall", "-o", str(exe), str(HOST_C), f"-I{_include()}"], check=True,
+                   capture_output=True, text=True)
+    return exe, wine
+
+
 @pytest.fixture(scope="module")
 def native(fmus, tmp_path_factory):
     """(host exe, unpacked FMU, guid, value references)."""
@@ -110,11 +120,7 @@ def test_sanitized_core_and_host_report_nothing(fmus, tmp_path):
 
 
 def test_the_win64_binary_under_wine_gives_the_linux64_numbers(native, reference, tmp_path):
-    MINGW = require("x86_64-w64-mingw32-gcc")
-    WINE = require("wine", "wine64")
-    exe = tmp_path / "native_host.exe"
-    subprocess.run([MINGW, "-O2", "-Wall", "-o", str(exe), str(HOST_C), f"-I{_include()}"], check=True,
-                   capture_output=True, text=True)
+    exe, WINE = _win_host(tmp_path)
     _, d, guid, vr = native
     dll = d / "binaries/win64/CurveSquealWheel.dll"
     assert dll.exists()
@@ -136,8 +142,7 @@ def test_the_win64_monitor_equals_the_linux64_one_bit_for_bit_at_other_windows(n
     """monitor_window 0.0499 s (998 block means: 2 x 499, the direct DFT of a large prime factor) and 0.0512 s
     (1024): the squeal frequency and the sound power levels of the win64 DLL under wine are those of linux64 bit for
     bit (the FFT's twiddles and the Hann window from the core's own cosine, sq_cos_sin_2pi, not the C runtime's)."""
-    MINGW = require("x86_64-w64-mingw32-gcc")
-    WINE = require("wine", "wine64")
+    win_exe, WINE = _win_host(tmp_path)
     exe, d, guid, vr = native
     names = ("contact_velocity", "squeal_frequency", "sound_power_level", "sound_power_level_a")
     outs = ",".join(str(vr[n]) for n in names)
@@ -146,9 +151,6 @@ def test_the_win64_monitor_equals_the_linux64_one_bit_for_bit_at_other_windows(n
     proc = subprocess.run([str(exe), str(d / "binaries/linux64/CurveSquealWheel.so"), guid, repr(STEP), "0.12",
                            str(lin), "1", outs, *start], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    win_exe = tmp_path / "native_host.exe"
-    subprocess.run([MINGW, "-O2", "-Wall", "-o", str(win_exe), str(HOST_C), f"-I{_include()}"], check=True,
-                   capture_output=True, text=True)
     win = tmp_path / "win.txt"
     env = dict(os.environ, WINEDEBUG="-all", WINEPREFIX=str(Path.home() / ".wine"))
     proc = subprocess.run([WINE, str(win_exe), f"Z:{d / 'binaries/win64/CurveSquealWheel.dll'}", guid, repr(STEP),

@@ -13,6 +13,7 @@
  * the exact (the argument's three roundings, 1.5 u, and the polynomial's, 1.5 u). */
 void sq_cos_sin_2pi(long long k, long long n, double *c, double *s)
 {
+    if (n < 1) { *c = *s = NAN; return; }   /* no angle (and no division by zero) */
     k %= n;
     if (k < 0) k += n;
     const long long o = (8 * k) / n, j = 8 * k - o * n, m = (o & 1) ? n - j : j;

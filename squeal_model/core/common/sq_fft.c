@@ -6,10 +6,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#ifndef M_PI
-#define M_PI 3.14159265358979323846
-#endif
-
 #if defined(__GNUC__)
 #define SQ_INLINE static inline __attribute__((always_inline))
 #else

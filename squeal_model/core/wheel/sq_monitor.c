@@ -12,14 +12,19 @@
 
 #define P_REF 1e-12
 
+/* w_j = 0.5 - 0.5 cos(2 pi j / (n - 1)) of the Hann window of n samples (1 for n = 1), with the
+ * FFT's platform-independent cosine: the window and the sum of its squares alike. */
+static double hann_at(int j, int n)
+{
+    if (n == 1) return 1.0;
+    double c, s;
+    sq_cos_sin_2pi(j, n - 1, &c, &s);
+    return 0.5 - 0.5 * c;
+}
+
 void sq_hann(int n, double *w)
 {
-    if (n == 1) { w[0] = 1.0; return; }
-    for (int j = 0; j < n; ++j) {   /* 0.5 - 0.5 cos(2 pi j / (n - 1)), with the FFT's platform-independent cosine */
-        double c, s;
-        sq_cos_sin_2pi(j, n - 1, &c, &s);
-        w[j] = 0.5 - 0.5 * c;
-    }
+    for (int j = 0; j < n; ++j) w[j] = hann_at(j, n);
 }
 
 double sq_peak_frequency(const double *power, int nl, double df, double f_min)
@@ -119,9 +124,7 @@ static double hann_sum_squares(int n)
 {
     double sum_w2 = 0.0;
     for (int j = 0; j < n; ++j) {   /* the window of sq_hann */
-        double c, s;
-        sq_cos_sin_2pi(j, n - 1, &c, &s);
-        double w = 0.5 - 0.5 * c;
+        const double w = hann_at(j, n);
         sum_w2 += w * w;
     }
     return sum_w2;
