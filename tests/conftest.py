@@ -24,11 +24,32 @@ def pytest_configure(config):
         os.environ["SQUEAL_FULL_SUITE"] = "1"
 
 
+_EXIT_STATUS = []
+
+
+def pytest_sessionfinish(session, exitstatus):
+    _EXIT_STATUS.append(int(exitstatus))
+
+
+@pytest.hookimpl(trylast=True)
 def pytest_unconfigure(config):
-    """After the last test: the recipe of docs/c_hosts.md for the pythonfmu FMUs the tests
-    loaded in this process (pythonfmu's exit-time use-after-free; fmu_helpers)."""
+    """After the last test and every other plugin's unconfigure: the recipe of docs/c_hosts.md for the
+    pythonfmu FMUs the tests loaded in this process (pythonfmu's exit-time use-after-free;
+    fmu_helpers), then os._exit(the session's exit status).
+
+    The recipe reaches only the binaries still mapped. fmpy unloads a binary at freeInstance, and
+    one that is really unmapped then (after a single fmpy run of the pythonfmu FMU none is left
+    mapped at this point) has run pythonfmu's destructors without the call, so the heap may be
+    corrupted when the C runtime frees at exit: "corrupted double-linked list", rc 134, after all
+    tests had passed, in 1 of about 10 full runs even with the recipe. So the session ends without
+    the C runtime's exit-time frees, once everything is written, as the CLI's worker processes that
+    run the pythonfmu FMU do; tests/test_pythonfmu_exit.py keeps showing the bug itself."""
     from fmu_helpers import finalize_loaded_pythonfmu
     finalize_loaded_pythonfmu()
+    if _EXIT_STATUS:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(_EXIT_STATUS[-1])
 
 
 @pytest.fixture(scope="session")
