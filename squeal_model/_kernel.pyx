@@ -15,4 +15,5 @@ from cpython.bytes cimport PyBytes_FromStringAndSize
 include "kernel/decl.pxi"
 include "kernel/physics.pxi"
 include "kernel/monitor.pxi"
+include "kernel/detmath.pxi"
 include "kernel/wheel.pxi"

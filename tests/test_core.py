@@ -24,43 +24,6 @@ def test_fft_power_spectrum_equals_numpy(n):
     assert np.allclose(got, ref, rtol=1e-11, atol=1e-11 * ref.max())
 
 
-@pytest.mark.parametrize("n", [1, 2, 3, 4, 5, 7, 8, 12, 499, 500, 998, 999, 1000, 1024, 65536, 100003])
-def test_the_cosine_and_sine_of_the_fft_and_window_are_within_two_ulp_of_the_exact(n):
-    """sq_cos_sin_2pi (the twiddles and the Hann window, the same bits on every platform) against mpmath at 40
-    digits, for every k of small n and 2000 spread ones of large n, and k outside [0, n) (periodic)."""
-    import mpmath
-    mpmath.mp.dps = 40
-    ks = list(range(n)) if n <= 1024 else sorted(set(np.linspace(0, n - 1, 2000).astype(int)))
-    for k in ks + [-1, -n - 3, n, 3 * n + 1]:
-        c, s = _kernel.cos_sin_2pi(k, n)
-        a = 2 * mpmath.pi * k / n
-        for got, exact in ((c, mpmath.cos(a)), (s, mpmath.sin(a))):
-            # relative error <= 3 u (u = 2^-53): the reduced argument x = (pi/4) m / n carries <= 1.5 u (three
-            # roundings), which reaches sin x and cos x at most as 1.5 u relative (x cot x <= 1, x tan x <= 1 for
-            # x <= pi/4), and the polynomial with its last product <= 1.5 u; exact zeros (to 40 digits) exactly
-            assert abs(mpmath.mpf(got) - exact) <= max(3 * 2.0 ** -53 * abs(exact), 1e-35), (k, n, got)
-    with pytest.raises(ValueError, match="n = 0"):
-        _kernel.cos_sin_2pi(1, 0)
-
-
-def test_the_monitor_logarithm_is_within_three_units_of_the_exact():
-    """sq_log, sq_log10 (the peak's interpolation and the sound power levels, the same bits on every platform)
-    against mpmath at 40 digits over 1e-300..1e300, around 1 and the octave boundaries of the reduction: within
-    3 u (u = 2^-53) of the result, or 3 u absolute where the result is near 0 (x near 1; the series' z there is
-    exact to 1.5 u relative, the result's absolute error u ln 2 where e ln 2 cancels the series)."""
-    import mpmath
-    mpmath.mp.dps = 40
-    rng = np.random.default_rng(7)
-    xs = list(10.0 ** rng.uniform(-300, 300, 3000)) + list(1.0 + rng.uniform(-0.3, 0.3, 1000))
-    xs += [math.sqrt(0.5) * (1 + d) * 2.0 ** e for d in (-1e-16, 0.0, 1e-16) for e in range(-5, 6)] + [1.0, 2.0, 0.5, 10.0]
-    u = 2.0 ** -53
-    for x in xs:
-        for got, exact in ((_kernel.log(x), mpmath.log(x)), (_kernel.log10(x), mpmath.log10(x))):
-            assert abs(mpmath.mpf(got) - exact) <= 3 * u * max(abs(exact), 1.0), (x, got)
-    assert _kernel.log(1.0) == 0.0 and _kernel.log(0.0) == -math.inf and math.isnan(_kernel.log(-1.0))
-    assert _kernel.log(math.inf) == math.inf
-
-
 def test_peak_frequency_is_the_gaussian_interpolation_of_the_largest_line():
     rng = np.random.default_rng(3)
     power = rng.uniform(0.1, 1.0, 500)

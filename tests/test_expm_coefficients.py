@@ -41,7 +41,7 @@ import scipy.linalg
 from naive_expm import augmented_matrix, exponential_coefficients_reference, newmark_step_matrices
 
 CORE = Path(__file__).resolve().parents[1] / "squeal_model" / "core"
-SOURCES = [CORE / "common" / "sq_expm.c"]
+SOURCES = [CORE / "common" / "sq_expm.c", CORE / "common" / "sq_detmath.c"]   # the core's exp, log2, pow, sinh
 HEADER = CORE / "common" / "sq_expm.h"
 WARN = ["-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic"]
 _P = ctypes.POINTER(ctypes.c_double)

@@ -144,7 +144,7 @@ def _driver(tmp_path, cc, name):
     src = tmp_path / "drv.c"
     src.write_text(DRIVER)
     exe = tmp_path / name
-    srcs = [str(CORE / "common" / f) for f in ("sq_step.c", "sq_expm.c", "sq_hermite.c")]
+    srcs = [str(CORE / "common" / f) for f in ("sq_step.c", "sq_expm.c", "sq_hermite.c", "sq_detmath.c")]
     subprocess.run([cc, "-std=gnu11", "-O3", "-fno-math-errno", "-ffp-contract=off", "-Wall", "-Wno-psabi",
                     f"-I{CORE / 'common'}", "-o", str(exe), str(src), *srcs, "-lm", *(["-static"] if "aarch64" in cc else [])],
                    check=True, capture_output=True, text=True)
@@ -161,11 +161,9 @@ def test_the_core_builds_for_aarch64_with_the_portable_path_and_runs_under_qemu(
     assert arm[0] == "portable" and host[0] == "portable"
     w, F, q = (float.fromhex(x) for x in arm[1:])
     assert np.isfinite([w, F, q]).all() and abs(F) > 1e3
-    # the same arithmetic in the same lane order; libm's exp may differ in the last bit between
-    # glibc builds, so the architectures agree to round-off (bit for bit where exp agrees)
-    hw, hF, hq = (float.fromhex(x) for x in host[1:])
-    assert abs(w - hw) <= 1e-9 * max(abs(hw), 1e-3) and abs(F - hF) <= 1e-9 * abs(hF)
-    print(f"\naarch64 vs x86-64 portable: bit-identical = {arm[1:] == host[1:]}")
+    # the same arithmetic in the same lane order, and the law's exp the core's own (sq_detmath.h), not
+    # the C library's (glibc's aarch64 exp takes FMA paths): the architectures agree bit for bit
+    assert arm[1:] == host[1:], (arm, host)
 
 
 def test_the_win64_avx2_clones_make_no_aligned_vector_move(native):

@@ -20,6 +20,9 @@ __all__ = ["full_suite", "require", "require_library", "skip_or_fail", "DEBIAN_P
 DEBIAN_PACKAGES = {
     "x86_64-w64-mingw32-gcc": "gcc-mingw-w64-x86-64",
     "x86_64-w64-mingw32-objdump": "binutils-mingw-w64-x86-64",
+    "x86_64-w64-mingw32-nm": "binutils-mingw-w64-x86-64",
+    "nm": "binutils",   # gcc's own dependency
+    "aarch64-linux-gnu-nm": "binutils-aarch64-linux-gnu",
     "wine": "wine",
     "valgrind": "valgrind",
     "ccx": "calculix-ccx",

@@ -120,7 +120,14 @@ cdef extern from "sq_fft.h":
 cdef extern from "sq_detmath.h":
     void sq_cos_sin_2pi(long long k, long long n, double *c, double *s)
     double sq_log(double x)
+    double sq_log2(double x)
     double sq_log10(double x)
+    double sq_exp(double x)
+    double sq_pow(double x, double y)
+    double sq_powi(double x, int n)
+    double sq_cbrt(double x)
+    double sq_sinh(double x)
+    double sq_sinpi(double x)
 
 cdef extern from "sq_monitor.h":
     ctypedef struct sq_radiation_params:

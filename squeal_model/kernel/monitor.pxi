@@ -186,25 +186,6 @@ def initial_state(str kind, double epsilon, double ud0, const double[::1] phi, c
     return q0, v0
 
 
-def cos_sin_2pi(long long k, long long n):
-    """(cos, sin) of 2 pi k / n [-] as the core's FFT and Hann window take them (sq_cos_sin_2pi)."""
-    if n < 1:
-        raise ValueError(f"n = {n}; allowed: n >= 1")
-    cdef double c = 0.0, s = 0.0
-    sq_cos_sin_2pi(k, n, &c, &s)
-    return c, s
-
-
-def log(double x):
-    """ln x [-] as the core's monitor takes it (sq_log: the same bits on every platform)."""
-    return sq_log(x)
-
-
-def log10(double x):
-    """log10 x [-] as the core's monitor takes it (sq_log10)."""
-    return sq_log10(x)
-
-
 def power_spectrum(const double[::1] x, mean=None, const double[::1] window=None):
     """|X_k|^2, k = 0..n/2, of the core's FFT (sq_fft.h) of x, or with ``mean`` and ``window`` of
     (x - mean) * window formed inside the transform (sq_fft_power_windowed)."""

@@ -1,5 +1,6 @@
 /* Hertz ellipse, Kalker C22 and the contact inputs (equations in sq_contact.h). */
 #include "sq_contact.h"
+#include "sq_detmath.h"
 
 #include <math.h>
 
@@ -69,7 +70,7 @@ int sq_hertz_semi_axes(double wheel_radius, double rail_radius, double youngs_mo
     double big = A > B ? A : B, small = A > B ? B : A;
     double ratio = big / small;
     if (ratio == 1.0) {
-        double r = pow(3.0 * normal_load / (8.0 * e_star * A), 1.0 / 3.0);
+        double r = sq_cbrt(3.0 * normal_load / (8.0 * e_star * A));
         *a = r; *b = r;
         return 0;
     }
@@ -82,7 +83,7 @@ int sq_hertz_semi_axes(double wheel_radius, double rail_radius, double youngs_mo
     }
     double num, den;
     sq_elliptic_reduced(m, &num, &den);
-    double long_axis = pow(3.0 * normal_load * den / (2.0 * M_PI * e_star * small), 1.0 / 3.0);
+    double long_axis = sq_cbrt(3.0 * normal_load * den / (2.0 * M_PI * e_star * small));
     double short_axis = long_axis * sqrt(1.0 - m);
     if (A < B) { *a = long_axis; *b = short_axis; } else { *a = short_axis; *b = long_axis; }
     return 0;
@@ -139,6 +140,10 @@ void sq_contact_inputs(double alpha, double speed, double load, double v_min, do
     double v_eff = fabs(speed) > v_min ? fabs(speed) : v_min;
     *s0 = speed >= v_min ? alpha : alpha * speed / v_eff;
     *n_eff = load > 0.0 ? load : 0.0;
-    *f22 = *n_eff == n_ref ? f22_ref : f22_ref * pow(*n_eff / n_ref, 2.0 / 3.0);
+    if (*n_eff == n_ref) *f22 = f22_ref;
+    else {
+        const double cr = sq_cbrt(*n_eff / n_ref);   /* (N / N_ref)^(2/3) */
+        *f22 = f22_ref * (cr * cr);
+    }
     *inv_v = 1.0 / v_eff;
 }

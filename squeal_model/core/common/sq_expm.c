@@ -61,6 +61,8 @@
  */
 #include "sq_expm.h"
 
+#include "sq_detmath.h"
+
 #include <math.h>
 
 /* c = a b (4x4 row-major); c must not alias a or b. */
@@ -109,13 +111,13 @@ static double vmax4(const double *v)
     return best;
 }
 
-/* max(0, ceil(log2(ratio) / p)), safe for ratio = 0 (-> 0) and ratio = inf (-> 1000). */
+/* max(0, ceil(sq_log2(ratio) / p)), safe for ratio = 0 (-> 0) and ratio = inf (-> 1000). */
 static int ell_excess(double ratio, double p)
 {
     double e;
     if (!(ratio > 0.0)) return 0;
     if (ratio >= HUGE_VAL) return 1000;
-    e = ceil(log2(ratio) / p);
+    e = ceil(sq_log2(ratio) / p);
     if (e <= 0.0) return 0;
     if (e > 1000.0) return 1000;
     return (int)e;
@@ -146,8 +148,8 @@ static void pick_pade(const double *A, double *A2, double *A4, double *A6, doubl
     mm4(A, A, A2);
     mm4(A2, A2, A4);
     mm4(A2, A4, A6);
-    d4 = pow(norm1_4(A4), 0.25);
-    d6 = pow(norm1_4(A6), 1.0 / 6.0);
+    d4 = sq_pow(norm1_4(A4), 0.25);
+    d6 = sq_pow(norm1_4(A6), 1.0 / 6.0);
     eta0 = fmax(d4, d6);
 
     /* m = 3: || |A|^7 || */
@@ -162,7 +164,7 @@ static void pick_pade(const double *A, double *A2, double *A4, double *A6, doubl
 
     /* m = 7: || |A|^15 || */
     mm4(A4, A4, A8);
-    d8 = pow(norm1_4(A8), 0.125);
+    d8 = sq_pow(norm1_4(A8), 0.125);
     eta2 = fmax(d6, d8);
     for (i = 0; i < 2; i++) { spin(absa, v, w); spin(absa, w, v); }
     lm = ell_excess(vmax4(v) / normA / coeff[2], 14.0);
@@ -175,12 +177,12 @@ static void pick_pade(const double *A, double *A2, double *A4, double *A6, doubl
 
     /* m = 13 with scaling */
     mm4(A4, A6, A10);
-    d10 = pow(norm1_4(A10), 0.1);
+    d10 = sq_pow(norm1_4(A10), 0.1);
     eta3 = fmax(d8, d10);
     eta4 = fmin(eta2, eta3);
     *s = 0;
     if (eta4 > 0.0) {
-        e = ceil(log2(eta4 / theta[4]));
+        e = ceil(sq_log2(eta4 / theta[4]));
         if (e > 0.0) *s = (e > 2000.0) ? 2000 : (int)e;
     }
     if (*s != 0) {
@@ -309,12 +311,12 @@ static void pade_eval(int m, const double *A1, const double *A2, const double *A
 static double exp_divdiff(double x, double y)
 {
     double d = y - x;
-    if (d == 0.0) return exp(x);
+    if (d == 0.0) return sq_exp(x);
     if (fabs(d) < 1.0) {
         double hd = 0.5 * d;
-        return exp(x + hd) * (sinh(hd) / hd);
+        return sq_exp(x + hd) * (sq_sinh(hd) / hd);
     }
-    return (exp(y) - exp(x)) / d;
+    return (sq_exp(y) - sq_exp(x)) / d;
 }
 
 int sq_expm4(const double a[16], double out[16])
@@ -336,7 +338,7 @@ int sq_expm4(const double a[16], double out[16])
 
     if (!lower && !upper) {                       /* diagonal (also the zero matrix) */
         for (i = 0; i < 16; i++) out[i] = 0.0;
-        for (i = 0; i < 4; i++) out[5 * i] = exp(A[5 * i]);
+        for (i = 0; i < 4; i++) out[5 * i] = sq_exp(A[5 * i]);
         for (i = 0; i < 4; i++) if (!isfinite(out[5 * i])) return -1;
         return 0;
     }
@@ -346,7 +348,7 @@ int sq_expm4(const double a[16], double out[16])
      * for ||A||_1 <= 2^50, where the choice of (m, s) is exactly scipy's. */
     nrm = norm1_4(A);
     if (nrm > 1125899906842624.0) {
-        extra = (int)ceil(log2(nrm)) - 50;
+        extra = (int)ceil(sq_log2(nrm)) - 50;
         for (i = 0; i < 16; i++) A[i] = ldexp(A[i], -extra);
     }
 
@@ -367,11 +369,11 @@ int sq_expm4(const double a[16], double out[16])
         } else {
             /* triangular: diagonal and first off-diagonal from the original entries */
             int lvl;
-            for (i = 0; i < 4; i++) R[5 * i] = exp(ldexp(a[5 * i], -s));
+            for (i = 0; i < 4; i++) R[5 * i] = sq_exp(ldexp(a[5 * i], -s));
             for (lvl = s - 1; lvl >= 0; lvl--) {
                 mm4(R, R, T);
                 for (j = 0; j < 16; j++) R[j] = T[j];
-                for (i = 0; i < 4; i++) R[5 * i] = exp(ldexp(a[5 * i], -lvl));
+                for (i = 0; i < 4; i++) R[5 * i] = sq_exp(ldexp(a[5 * i], -lvl));
                 for (i = 0; i < 3; i++) {
                     int p = upper ? 5 * i + 1 : 5 * i + 4;   /* (i, i+1) or (i+1, i) */
                     R[p] = exp_divdiff(ldexp(a[5 * i], -lvl), ldexp(a[5 * i + 5], -lvl)) *

@@ -14,6 +14,8 @@
 #define SQ_LAW_H
 #include <math.h>
 
+#include "sq_detmath.h"
+
 /* Shen-Hedrick-Elkins law with falling friction: returns mu, writes dmu/ds and d2mu/ds2.
  * creep_d2 = 0 (sq_friction2): d2mu is written only in the saturated zone (x >= 3, where
  * mu = mu_sat), as the derivative in r = |s| (0 in the creep zone, where those callers do not
@@ -30,7 +32,7 @@ sq_friction_d(double s, double kf, double mu0, double kappa, double lam, double 
     double r = fabs(s);
     if (r == 0.0) { *dmu = kf; *d2mu = 0.0; *saturated = 0; return 0.0; }
     double inv_r = 1.0 / r;
-    double ex = exp(-kappa * inv_r);
+    double ex = sq_exp(-kappa * inv_r);   /* the core's exp: the same bits everywhere */
     double musat = mu0 * (1.0 - lam * ex);
     double dmusat = (ex > 0.0) ? -mu0 * lam * ex * kappa * inv_r * inv_r : 0.0;
     double mu;

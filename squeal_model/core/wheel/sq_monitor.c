@@ -72,17 +72,17 @@ double sq_a_weighting_db(double f)
     double f2 = f * f;
     double ra = (12194.0 * 12194.0 * f2 * f2)
                 / ((f2 + 20.6 * 20.6) * sqrt((f2 + 107.7 * 107.7) * (f2 + 737.9 * 737.9)) * (f2 + 12194.0 * 12194.0));
-    return 20.0 * log10(ra) + 2.0;
+    return 20.0 * sq_log10(ra) + 2.0;
 }
 
-static double a_weight_power(double f) { return pow(10.0, sq_a_weighting_db(f) / 10.0); }
+static double a_weight_power(double f) { return sq_pow(10.0, sq_a_weighting_db(f) / 10.0); }
 
 double sq_radiation_efficiency(int kind, int nd, double f, double c0, double radius)
 {
     if (!(f > 0.0)) return 0.0;
     double fc = (nd + 1) * c0 / (2.0 * M_PI * radius);
     int p = (kind == 0 || kind == 3) ? 2 * nd + 4 : 2 * nd + 2;
-    return 1.0 / (1.0 + pow(fc / f, p));
+    return 1.0 / (1.0 + sq_powi(fc / f, p));
 }
 
 double sq_radiation_surface_share(int kind, double mass, double phi, double wheel_mass)
@@ -134,13 +134,13 @@ static double hann_sum_squares(int n)
 static double block_response(double f, double fs)
 {
     double x = f / fs;
-    return x == 0.0 ? 1.0 : sin(M_PI * x) / (M_PI * x);
+    return x == 0.0 ? 1.0 : sq_sinpi(x) / (M_PI * x);
 }
 
 static void bands(const sq_radiation_params *rp, double *lo, double *hi)
 {   /* third-octave bands x = band_x_lo .. band_x_hi (nominal 1000 * 10^(x/10) Hz) */
-    *lo = 1000.0 * pow(10.0, rp->band_x_lo / 10.0) * pow(10.0, -1.0 / 20.0);
-    *hi = 1000.0 * pow(10.0, rp->band_x_hi / 10.0) * pow(10.0, 1.0 / 20.0);
+    *lo = 1000.0 * sq_pow(10.0, rp->band_x_lo / 10.0) * sq_pow(10.0, -1.0 / 20.0);
+    *hi = 1000.0 * sq_pow(10.0, rp->band_x_hi / 10.0) * sq_pow(10.0, 1.0 / 20.0);
 }
 
 int sq_radiation_line_table(int nm, const char *const *names, const sq_radiation_params *rp, int n, double fs,
