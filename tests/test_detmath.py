@@ -89,12 +89,12 @@ def test_exp_is_within_half_an_ulp_and_a_hundredth_of_the_exact():
 
 
 def test_the_friction_law_takes_the_cores_exp():
-    """In the saturated zone mu = mu0 (1 - lambda e^(-kappa/|s|)) exactly as written with sq_exp: the law's
-    one exponential is the core's (so a host's libm cannot change the stepping)."""
+    """In the saturated zone mu = mu0 - (mu0 lambda) e^(-kappa/|s|) exactly as sq_law.h writes it, with
+    sq_exp: the law's one exponential is the core's (so a host's libm cannot change the stepping)."""
     mu0, kappa, lam, kf = 0.3, 0.05, 0.2, 156.4
     for s in np.linspace(0.006, 0.05, 200):   # x = kf s / mu_sat >= 3: saturated
         mu, _ = _kernel.friction(s, kf, mu0, kappa, lam)
-        assert mu == mu0 * (1.0 - lam * _kernel.exp(-kappa * (1.0 / s))), s
+        assert mu == mu0 - (mu0 * lam) * _kernel.exp(-(kappa * (1.0 / s))), s
 
 
 def test_pow_powi_cbrt_sinh_sinpi_are_within_their_bounds():

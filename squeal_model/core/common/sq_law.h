@@ -32,25 +32,28 @@ sq_friction_d(double s, double kf, double mu0, double kappa, double lam, double 
     double r = fabs(s);
     if (r == 0.0) { *dmu = kf; *d2mu = 0.0; *saturated = 0; return 0.0; }
     double inv_r = 1.0 / r;
-    double ex = sq_exp(-kappa * inv_r);   /* the core's exp: the same bits everywhere */
-    double musat = mu0 * (1.0 - lam * ex);
-    double dmusat = (ex > 0.0) ? -mu0 * lam * ex * kappa * inv_r * inv_r : 0.0;
+    const double kr = kappa * inv_r;
+    double ex = sq_exp(-kr);   /* the core's exp: the same bits everywhere */
+    /* beside the exponential: mu_sat' = cd e^(-kappa/r), mu_sat''/mu_sat' = c2 */
+    const double cd = (-mu0 * lam) * (kr * inv_r), c2 = (kr - 2.0) * inv_r;
+    double musat = mu0 - (mu0 * lam) * ex;
+    double dmusat = (ex > 0.0) ? cd * ex : 0.0;
     double mu;
     if (kf * r >= 3.0 * musat) {            /* x = kf r / mu_sat >= 3: f = 1, f' = 0 */
         *dmu = dmusat;
-        *d2mu = dmusat * (kappa * inv_r - 2.0) * inv_r;
+        *d2mu = dmusat * c2;
         if (creep_d2 && s < 0.0) *d2mu = -*d2mu;
         *saturated = 1;
         mu = musat;
     } else {
         double inv_musat = 1.0 / musat;
         double x = kf * r * inv_musat;
-        double t = 1.0 - x / 3.0;
-        double fx = x * (1.0 - x / 3.0 + x * x / 27.0);
+        double t = 1.0 - x * (1.0 / 3.0);
+        double fx = x * (t + (x * x) * (1.0 / 27.0));
         double dxdr = kf * inv_musat * (1.0 - r * dmusat * inv_musat);
         *dmu = dmusat * fx + musat * t * t * dxdr;
         if (creep_d2) {
-            double d2musat = dmusat * (kappa * inv_r - 2.0) * inv_r;
+            double d2musat = dmusat * c2;
             double d2xdr = kf * inv_musat * inv_musat * (-2.0 * dmusat - r * d2musat + 2.0 * r * dmusat * dmusat * inv_musat);
             double d2 = d2musat * fx + 2.0 * dmusat * t * t * dxdr
                         + musat * (-(2.0 / 3.0) * t * dxdr * dxdr + t * t * d2xdr);
@@ -150,11 +153,12 @@ static inline double sq_solve_hermite(double c0, double Gb, double Gdb, double P
     double w = guess;
     if (!(w > lo && w < hi)) w = c0;
     double tol = 1e-15 * (fabs(c0) + fabs(Gb * load) * mu0) + 1e-300;
+    const double nliv = -load * inv_v, nliv2 = nliv * inv_v;
     for (int it = 1; it <= 200; ++it) {
         double dmu, d2mu;
         int sat;
         double mu = sq_friction_d(s0 + w * inv_v, kf, mu0, kappa, lam, &dmu, &d2mu, &sat, 1);
-        double F = -load * mu, D = -load * dmu * inv_v, dD = -load * d2mu * inv_v * inv_v;
+        double F = -load * mu, D = dmu * nliv, dD = d2mu * nliv2;
         /* with den = 1 + D Ldb: rd = r den and drd = r' den^2 are polynomials in the law's values
          * (g = D pf / den, g' = (dD pf + D^2 SL - g dD Ldb) / den, and den - D Ldb = 1), so Newton's
          * step -r / r' = -rd den / drd takes one division; 1 / den, for g and g' only, runs beside it */
