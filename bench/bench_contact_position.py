@@ -10,8 +10,13 @@ bench/results_contact_position.md.
    interpolated, the phi-dependent coefficients rescaled, w, u and F recomputed,
    ``sq_loop_move_contact``; the sound-power weights at the next monitor update). Ratio ramp /
    constant, best of ``--repeats``, in this process; and the ramp with the monitor updated once
-   a second, which leaves the move alone.
-2. Reading a 2000-mode base with a 64-position table: the core's reader
+   a second, which leaves the move alone. The master reads the contact outputs only, so the
+   sound-power weights are never needed (the monitor's spectrum is taken on demand).
+2. The same at 1-ms communication steps over 1 s with the Hermite hold, the master reading the
+   A-weighted sound power level after every step: a move makes the next spectrum recompute the
+   line weights at the new phi (from the line table of a moving contact point: three sums over
+   the modes per line; sq_monitor.c).
+3. Reading a 2000-mode base with a 64-position table: the core's reader
    (``ModalBase.from_csv``, C) against the slow Python reference (tests/naive_modal.py).
 """
 from __future__ import annotations
@@ -38,7 +43,7 @@ from squeal_model.fmu.cosim import CoSimModel  # noqa: E402
 INPUTS = (0.011, 30 / 3.6, 51e3)
 
 
-def run(path, scheme, dt, moving, h=1e-4, duration=0.2, update=0.01):
+def run(path, scheme, dt, moving, h=1e-4, duration=0.2, update=0.01, read=False):
     m = CoSimModel()
     m.initialize({"initial_condition": "V_0.1", "modal_base_file": path, "scheme": scheme, "time_step": dt,
                   "contact_position": -0.025, "monitor_update_interval": update}, INPUTS)
@@ -47,6 +52,8 @@ def run(path, scheme, dt, moving, h=1e-4, duration=0.2, update=0.01):
     for k in range(n):
         y = -0.025 + 0.05 * k / n if moving else None
         m.do_step(k * h, h, *INPUTS, contact_position=y)
+        if read:
+            m.get("sound_power_level_a")
     return time.perf_counter() - t0
 
 
@@ -69,6 +76,8 @@ def main(argv=None):
         const_rare = best(lambda: run(path, scheme, dt, False, update=1.0), a.repeats)
         rare = best(lambda: run(path, scheme, dt, True, update=1.0), a.repeats)
         rows.append((scheme, dt, const, ramp, const_rare, rare))
+    read = {(mv, rd): best(lambda: run(path, "hermite", 2.5e-5, mv, h=1e-3, duration=1.0, read=rd), a.repeats)
+            for mv in (False, True) for rd in (False, True)}
     # a big file
     rng = np.random.default_rng(0)
     n, npos = 2000, 64
@@ -93,11 +102,19 @@ def main(argv=None):
     for s_, dt, c, r, cq, q in rows:
         lines += [f"| {s_} | {dt:g} | 0.01 | {c:.3f} | {r:.3f} | {r / c:.2f} |",
                   f"| {s_} | {dt:g} | 1 | {cq:.3f} | {q:.3f} | {q / cq:.2f} |"]
-    lines += ["", "With `monitor_update_interval` = 1 s the sound-power "
-              "line weights (which depend on phi, recomputed at the first monitor update after a move, about 1 ms "
-              "each for 37 modes and 501 lines) are not recomputed: the rest is the move itself (phi interpolated, "
-              "the coefficients rescaled, w, u and F)."]
-    lines += ["", f"## 2. Reading a {n}-mode base with a {npos}-position phi table ({size / 1e6:.1f} MB)", "",
+    lines += ["", "The master reads the contact outputs only: the sound-power line weights (which depend on phi) are "
+              "never recomputed, with either monitor update interval; the ratio is the move itself (phi interpolated, "
+              "the coefficients rescaled and packed, w, u and F)."]
+    lines += ["", "## 2. The A-weighted sound power level read after every step, 1-ms communication, V_0.1, 1 s, "
+              "hermite 2.5e-5 s", "",
+              "| master reads | constant position [s] | moved every step [s] | ratio |", "|---|---|---|---|"]
+    for rd, label in ((False, "the contact outputs only"), (True, "also `sound_power_level_a`")):
+        lines.append(f"| {label} | {read[(False, rd)]:.4f} | {read[(True, rd)]:.4f} | "
+                     f"{read[(True, rd)] / read[(False, rd)]:.2f} |")
+    lines += ["", "With the sound power read, every monitor update (10 ms) after a move recomputes the 501 lines' "
+              "weights at the new phi from the line table (three sums over the 37 modes per line, about 20 us; "
+              "before the table held the receptance terms, about 70 us with two divisions per mode and line)."]
+    lines += ["", f"## 3. Reading a {n}-mode base with a {npos}-position phi table ({size / 1e6:.1f} MB)", "",
               "| reader | seconds | ratio |", "|---|---|---|",
               f"| core's C reader (`ModalBase.from_csv`, all checks) | {c_read:.3f} | 1 |",
               f"| Python reference (tests/naive_modal.py, parsing only) | {py_read:.3f} | {py_read / c_read:.1f} |",

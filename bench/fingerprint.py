@@ -7,7 +7,8 @@ Each entry is the SHA-256 of the float64 bytes of a result's arrays: the 22 Tabl
 through the library (Newmark at 1e-6 s, 2 s: contact velocity and force) and 0L2 with the
 Hermite hold at 2.5e-5 s, case 0L2 through the native FMI 2.0 and 3.0 FMUs (the three schemes
 set explicitly, so a change of the FMUs' defaults does not count as a change of numbers; the
-Hermite run with the monitor's outputs), and the R = 150 m curve negotiation on a
+Hermite run with the monitor's outputs), the monitor's sound-power line weights of the default
+base (1000-sample window), and the R = 150 m curve negotiation on a
 short route (the wheels' scheme and step set explicitly). Bit-identical before and after,
 or the check names what differs.
 """
@@ -40,6 +41,13 @@ def fingerprints() -> dict:
         out[f"library/{name}"] = _h(r.ud, r.F)
     r = simulate("0L2", settings=IntegrationSettings(scheme="hermite", dt=2.5e-5, output_interval=5e-5))
     out["library/0L2/hermite"] = _h(r.ud, r.F, r.final_state)
+    # the monitor's sound-power line weights themselves (the levels in dB hide changes below ~1e-13)
+    from squeal_model import _kernel, default_base
+    from squeal_model.physics.radiation import RadiationParameters
+    b = default_base()
+    out["monitor/radiation_weights"] = _h(*_kernel.radiation_weights(
+        list(b.names), b.frequency_hz, b.damping_ratio, b.modal_mass, b.phi, 1000, 20000.0,
+        RadiationParameters().constants))
     with tempfile.TemporaryDirectory() as d:
         fmus = build_all(d, quiet=True, kinds=("fmi2", "fmi3", "bogie"))
         for kind in ("fmi2", "fmi3"):

@@ -6,6 +6,7 @@ import glob
 import math
 import os
 import subprocess
+import sys
 import zipfile
 
 import numpy as np
@@ -112,7 +113,7 @@ def test_pow_powi_cbrt_sinh_sinpi_are_within_their_bounds():
         n = int(n)
         bound = abs(n) + 2 * math.log2(abs(n)) + 1 if n else 0
         assert _rel(_kernel.powi(x, n), mpmath.power(x, n)) <= bound, (x, n)
-    for x in list(10.0 ** rng.uniform(-300, 300, 3000)) + [1.0, 8.0, 27.0, 1e-320]:
+    for x in list(10.0 ** rng.uniform(-300, 300, 3000)) + [1.0, 8.0, 27.0, 1e-320, 5e-324, 1.7e308, sys.float_info.max]:
         for v in (x, -x):
             assert _rel(_kernel.cbrt(v), mpmath.cbrt(abs(v)) * (1 if v > 0 else -1)) <= 1.5, v
     assert _kernel.cbrt(0.0) == 0.0 and _kernel.cbrt(-math.inf) == -math.inf

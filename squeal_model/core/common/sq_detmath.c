@@ -137,7 +137,8 @@ double sq_cbrt(double x)
 {
     if (x == 0.0 || !isfinite(x)) return x;
     double a = fabs(x), scale = 1.0;
-    if (a < 0x1p-1000) { a *= 0x1p162; scale = 0x1p-54; }   /* c^3 normal (both scalings exact) */
+    if (a < 0x1p-1000) { a *= 0x1p162; scale = 0x1p-54; }   /* c^3 normal and finite (the scalings exact) */
+    else if (a > 0x1p1000) { a *= 0x1p-162; scale = 0x1p54; }
     double c = sq_pow(a, 1.0 / 3.0);
     c = (c - (c * c * c - a) / (3.0 * c * c)) * scale;
     return x < 0.0 ? -c : c;

@@ -90,30 +90,71 @@ double sq_radiation_surface_share(int kind, double mass, double phi, double whee
     return kind == 3 ? phi * phi : mass / wheel_mass;
 }
 
-/* sq_radiation_share with the sigma_i(f) of a line table (NULL: computed here). */
-static double share(int nm, const int *kind, const int *nd, const double *g, const double *freq_hz, const double *zeta,
-                    const double *mass, const double *phi, const sq_radiation_params *rp, double f,
-                    const double *sigma_f, double *num)
+/* The modes' terms at f that do not depend on phi: with w = 2 pi f, dr = m_i (w_i^2 - w^2),
+ * di = 2 zeta_i m_i w_i w, den = dr^2 + di^2, the receptance H_i = i w phi_i / (dr + i di) is
+ * phi_i (a_i + i b_i), a_i = w di / den, b_i = w dr / den, and sigma_i |H_i|^2 = phi_i^2 c_i,
+ * c_i = sigma_i (a_i^2 + b_i^2) (sigma_f: the sigma_i(f) of a line table, NULL: computed here). */
+static void mode_terms(int nm, const int *kind, const int *nd, const double *freq_hz, const double *zeta,
+                       const double *mass, const sq_radiation_params *rp, double f, const double *sigma_f, double *a,
+                       double *b, double *c)
 {
-    double w = 2.0 * M_PI * f, yr = 0.0, yi = 0.0;
-    for (int i = 0; i < nm; ++i) {          /* Y = sum Phi_i H_i */
-        double wi = 2.0 * M_PI * freq_hz[i];
-        double dr = mass[i] * (wi * wi - w * w), di = mass[i] * 2.0 * zeta[i] * wi * w;
-        double den = dr * dr + di * di;     /* H = i w phi / (dr + i di) */
-        double hr = w * phi[i] * di / den, hi = w * phi[i] * dr / den;
-        yr += phi[i] * hr;
-        yi += phi[i] * hi;
-        double sigma = sigma_f ? sigma_f[i] : sq_radiation_efficiency(kind[i], nd[i], f, rp->c0, rp->radius);
-        num[i] = sigma * g[i] * (hr * hr + hi * hi);
+    const double w = 2.0 * M_PI * f;
+    for (int i = 0; i < nm; ++i) {
+        const double wi = 2.0 * M_PI * freq_hz[i];
+        const double dr = mass[i] * (wi * wi - w * w), di = mass[i] * 2.0 * zeta[i] * wi * w;
+        const double den = dr * dr + di * di;
+        a[i] = w * di / den;
+        b[i] = w * dr / den;
+        const double sigma = sigma_f ? sigma_f[i] : sq_radiation_efficiency(kind[i], nd[i], f, rp->c0, rp->radius);
+        c[i] = sigma * (a[i] * a[i] + b[i] * b[i]);
     }
-    return yr * yr + yi * yi;
+}
+
+/* |Y|^2, Y = sum_i Phi_i H_i = sum_i p_i (a_i + i b_i) with p_i = Phi_i^2, and num_i = sigma_i g_i |H_i|^2
+ * = gp_i c_i with gp_i = g_i Phi_i^2 (written to num unless NULL), their sum in *num_sum: three sums
+ * over the modes in four lanes (mode i in lane i mod 4, reduced (l0 + l1) + (l2 + l3)), no division (a
+ * contact point that moves recomputes only these, from the terms of a line table). */
+static double share_terms(int nm, const double *a, const double *b, const double *c, const double *p,
+                          const double *gp, double *num, double *num_sum)
+{
+    double r0 = 0.0, r1 = 0.0, r2 = 0.0, r3 = 0.0, q0 = 0.0, q1 = 0.0, q2 = 0.0, q3 = 0.0;
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    int i = 0;
+    for (; i + 4 <= nm; i += 4) {
+        const double n0 = gp[i] * c[i], n1 = gp[i + 1] * c[i + 1], n2 = gp[i + 2] * c[i + 2], n3 = gp[i + 3] * c[i + 3];
+        r0 += p[i] * a[i]; r1 += p[i + 1] * a[i + 1]; r2 += p[i + 2] * a[i + 2]; r3 += p[i + 3] * a[i + 3];
+        q0 += p[i] * b[i]; q1 += p[i + 1] * b[i + 1]; q2 += p[i + 2] * b[i + 2]; q3 += p[i + 3] * b[i + 3];
+        s0 += n0; s1 += n1; s2 += n2; s3 += n3;
+        if (num) { num[i] = n0; num[i + 1] = n1; num[i + 2] = n2; num[i + 3] = n3; }
+    }
+    for (; i < nm; ++i) {   /* the last modes, in their lanes i mod 4 */
+        const double ni = gp[i] * c[i], ra = p[i] * a[i], qb = p[i] * b[i];
+        if ((i & 3) == 0) { r0 += ra; q0 += qb; s0 += ni; }
+        else if ((i & 3) == 1) { r1 += ra; q1 += qb; s1 += ni; }
+        else { r2 += ra; q2 += qb; s2 += ni; }
+        if (num) num[i] = ni;
+    }
+    *num_sum = (s0 + s1) + (s2 + s3);
+    const double r = (r0 + r1) + (r2 + r3), q = (q0 + q1) + (q2 + q3);
+    return r * r + q * q;
+}
+
+static double share(int nm, const int *kind, const int *nd, const double *g, const double *freq_hz, const double *zeta,
+                    const double *mass, const double *phi, const sq_radiation_params *rp, double f, double *num)
+{
+    double a[SQ_RADIATION_MAX_MODES], b[SQ_RADIATION_MAX_MODES], c[SQ_RADIATION_MAX_MODES];
+    double p[SQ_RADIATION_MAX_MODES], gp[SQ_RADIATION_MAX_MODES];
+    mode_terms(nm, kind, nd, freq_hz, zeta, mass, rp, f, NULL, a, b, c);
+    for (int i = 0; i < nm; ++i) { p[i] = phi[i] * phi[i]; gp[i] = g[i] * p[i]; }
+    double sum;
+    return share_terms(nm, a, b, c, p, gp, num, &sum);
 }
 
 double sq_radiation_share(int nm, const int *kind, const int *nd, const double *g, const double *freq_hz,
                           const double *zeta, const double *mass, const double *phi, const sq_radiation_params *rp,
                           double f, double *num)
 {
-    return share(nm, kind, nd, g, freq_hz, zeta, mass, phi, rp, f, NULL, num);
+    return share(nm, kind, nd, g, freq_hz, zeta, mass, phi, rp, f, num);
 }
 
 /* The lines' frequencies f_k = k fs / n, k < n/2 + 1, and whether the sound power counts them. */
@@ -143,24 +184,25 @@ static void bands(const sq_radiation_params *rp, double *lo, double *hi)
     *hi = 1000.0 * sq_pow(10.0, rp->band_x_hi / 10.0) * sq_pow(10.0, 1.0 / 20.0);
 }
 
-int sq_radiation_line_table(int nm, const char *const *names, const sq_radiation_params *rp, int n, double fs,
-                            double *table)
+int sq_radiation_line_table(int nm, const char *const *names, const double *freq_hz, const double *zeta,
+                            const double *mass, const sq_radiation_params *rp, int n, double fs, double *table)
 {
     if (nm < 1 || nm > SQ_RADIATION_MAX_MODES || n < 2 || !(fs > 0.0)) return -1;
     double band_lo, band_hi;
     bands(rp, &band_lo, &band_hi);
-    int nl = n / 2 + 1;
+    int nl = n / 2 + 1, kind[SQ_RADIATION_MAX_MODES], nd[SQ_RADIATION_MAX_MODES];
+    double sigma[SQ_RADIATION_MAX_MODES];
+    for (int i = 0; i < nm; ++i) sq_mode_family(names ? names[i] : NULL, &kind[i], &nd[i]);
     table[0] = hann_sum_squares(n);
     for (int k = 0; k < nl; ++k) {
-        double f = line_frequency(k, n, fs), *row = table + 1 + (size_t)k * (size_t)(nm + 2);
+        double f = line_frequency(k, n, fs), *row = table + 1 + (size_t)k * (size_t)(3 * nm + 2);
         row[0] = f > 0.0 ? a_weight_power(f) : 0.0;
         row[1] = block_response(f, fs);
-        for (int i = 0; i < nm; ++i) {
-            int kind, nd;
-            sq_mode_family(names ? names[i] : NULL, &kind, &nd);
-            row[2 + i] = f >= band_lo && f < band_hi && f > 0.0 ? sq_radiation_efficiency(kind, nd, f, rp->c0, rp->radius)
-                                                              : 0.0;
-        }
+        if (f >= band_lo && f < band_hi && f > 0.0) {
+            for (int i = 0; i < nm; ++i) sigma[i] = sq_radiation_efficiency(kind[i], nd[i], f, rp->c0, rp->radius);
+            mode_terms(nm, kind, nd, freq_hz, zeta, mass, rp, f, sigma, row + 2, row + 2 + nm, row + 2 + 2 * nm);
+        } else
+            for (int i = 0; i < 3 * nm; ++i) row[2 + i] = 0.0;
     }
     return 0;
 }
@@ -178,27 +220,31 @@ int sq_radiation_weights_table(int nm, const char *const *names, const double *f
 {
     if (nm < 1 || nm > SQ_RADIATION_MAX_MODES || n < 2 || !(fs > 0.0)) return -1;
     int kind[SQ_RADIATION_MAX_MODES], nd[SQ_RADIATION_MAX_MODES];
-    double g[SQ_RADIATION_MAX_MODES], num[SQ_RADIATION_MAX_MODES];
+    double p[SQ_RADIATION_MAX_MODES], gp[SQ_RADIATION_MAX_MODES];
+    double a[SQ_RADIATION_MAX_MODES], b[SQ_RADIATION_MAX_MODES], c[SQ_RADIATION_MAX_MODES];
     for (int i = 0; i < nm; ++i) {
         sq_mode_family(names ? names[i] : NULL, &kind[i], &nd[i]);
-        g[i] = sq_radiation_surface_share(kind[i], mass[i], phi[i], rp->wheel_mass);
+        p[i] = phi[i] * phi[i];
+        gp[i] = sq_radiation_surface_share(kind[i], mass[i], phi[i], rp->wheel_mass) * p[i];
     }
     double band_lo, band_hi;
     bands(rp, &band_lo, &band_hi);
     double rho_c_s = rp->rho0 * rp->c0 * rp->area;
     double sum_w2 = table ? table[0] : hann_sum_squares(n);
+    const double scale_all = 2.0 / (n * sum_w2);
     int nl = n / 2 + 1;
     for (int k = 0; k < nl; ++k) {
         double f = line_frequency(k, n, fs);
-        const double *row = table ? table + 1 + (size_t)k * (size_t)(nm + 2) : NULL;
-        double scale = 2.0 / (n * sum_w2);
+        const double *row = table ? table + 1 + (size_t)k * (size_t)(3 * nm + 2) : NULL;
+        double scale = scale_all;
         if (k == 0) scale /= 2.0;
         if (n % 2 == 0 && k == n / 2) scale /= 2.0;
         double total = 0.0;
         if (f >= band_lo && f < band_hi && f > 0.0) {
-            double y2 = share(nm, kind, nd, g, freq_hz, zeta, mass, phi, rp, f, row ? row + 2 : NULL, num);
-            double share_num = 0.0;
-            for (int i = 0; i < nm; ++i) share_num += num[i];
+            if (!row) mode_terms(nm, kind, nd, freq_hz, zeta, mass, rp, f, NULL, a, b, c);
+            double share_num;
+            double y2 = row ? share_terms(nm, row + 2, row + 2 + nm, row + 2 + 2 * nm, p, gp, NULL, &share_num)
+                            : share_terms(nm, a, b, c, p, gp, NULL, &share_num);
             total = y2 > 0.0 ? rho_c_s * share_num / y2 : 0.0;
             if (!isfinite(total)) total = 0.0;
         }

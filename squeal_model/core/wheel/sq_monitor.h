@@ -51,10 +51,12 @@ int sq_radiation_weights(int nm, const char *const *names, const double *freq_hz
                          double *wz, double *wa);
 
 /* The part of those weights that does not depend on phi, for a base whose contact point moves
- * (1 + (n/2 + 1)(nm + 2) doubles): sum_j w_j^2, then per line k 10^(A(f_k)/10), the block mean's
- * sinc(f_k / fs) and the nm sigma_i(f_k) (0 outside the bands). Returns 0, or -1 for bad input. */
-int sq_radiation_line_table(int nm, const char *const *names, const sq_radiation_params *rp, int n, double fs,
-                            double *table);
+ * (1 + (n/2 + 1)(3 nm + 2) doubles): sum_j w_j^2, then per line k 10^(A(f_k)/10), the block mean's
+ * sinc(f_k / fs) and the modes' a_i, b_i and c_i (H_i = phi_i (a_i + i b_i), sigma_i |H_i|^2 = phi_i^2
+ * c_i; 0 outside the bands), so that the weights at a new phi take three sums per line and no
+ * division. Returns 0, or -1 for bad input. */
+int sq_radiation_line_table(int nm, const char *const *names, const double *freq_hz, const double *zeta,
+                            const double *mass, const sq_radiation_params *rp, int n, double fs, double *table);
 
 /* sq_radiation_weights with such a table (NULL: computed on the way), the same numbers. */
 int sq_radiation_weights_table(int nm, const char *const *names, const double *freq_hz, const double *zeta,

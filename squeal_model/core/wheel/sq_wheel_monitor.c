@@ -26,9 +26,10 @@ double sq_wheel_energy_(const sq_wheel *w)
 
 /* The sound power's line weights of the base at phi (the first spectrum of a full window taken at
  * another phi than the last weights'). A base whose contact point can move (a phi table) keeps the
- * weights' phi-independent line table (the radiation efficiencies: most of their cost) from the
- * first computation on; it is made then, or never when the memory is not there or it would take
- * more than RAD_TABLE_MAX doubles (a 1 s window of a 2000-mode base: 160 MB). */
+ * weights' phi-independent line table (the radiation efficiencies and the modes' receptance terms:
+ * a new phi then costs three sums over the modes per line) from the first computation on; it is
+ * made then, or never when the memory is not there or it would take more than RAD_TABLE_MAX doubles
+ * (the default 1000-sample window of a 37-mode base: 57 000; of a 2000-mode base: 24 MB). */
 #define RAD_TABLE_MAX ((size_t)1 << 21)   /* 16 MB */
 static void radiation_weights(sq_wheel *w, const double *phi)
 {
@@ -40,10 +41,11 @@ static void radiation_weights(sq_wheel *w, const double *phi)
     sq_radiation_params rp = {v->air_density, v->sound_speed, v->wheel_mass, v->wheel_radius,
                               2.0 * M_PI * (v->wheel_radius * v->wheel_radius - v->hub_radius * v->hub_radius),
                               SQ_RADIATION_BAND_X_LO, SQ_RADIATION_BAND_X_HI};
-    size_t table_len = 1 + (size_t)(w->ring_len / 2 + 1) * (size_t)(n + 2);
+    size_t table_len = 1 + (size_t)(w->ring_len / 2 + 1) * (size_t)(3 * n + 2);
     if (w->base.n_pos >= 2 && !w->rad_table && table_len <= RAD_TABLE_MAX) {
         w->rad_table = malloc(sizeof(double) * table_len);
-        if (w->rad_table && sq_radiation_line_table(n, names, &rp, (int)w->ring_len, fs, w->rad_table)) {
+        if (w->rad_table && sq_radiation_line_table(n, names, w->base.f, w->base.zeta, w->base.m, &rp, (int)w->ring_len, fs,
+                                                    w->rad_table)) {
             free(w->rad_table);
             w->rad_table = NULL;
         }
