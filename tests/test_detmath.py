@@ -9,13 +9,13 @@ import subprocess
 import sys
 import zipfile
 
+import mpmath   # a dev dependency (pyproject.toml)
 import numpy as np
 import pytest
 
 from squeal_model import _kernel
 from tools import require
 
-mpmath = pytest.importorskip("mpmath")
 U = 2.0 ** -53   # the unit roundoff
 
 
