@@ -1,0 +1,5 @@
+"""The main job: the paper reproduced through the FMU (reproduce.py) and its report
+(writer.py: report.md, report.html, the figures, the comparison with the paper).
+
+May import everything else of the package; nothing imports it but the CLI.
+"""
