@@ -47,7 +47,7 @@ WHEEL_INPUTS = ("angle_of_attack", "rolling_speed", "normal_load")
 
 def default_time_step(scheme: str) -> float:
     """The wheels' internal step [s] when none is given: the scheme's own default (``DEFAULT_DT``
-    of sweep.py, what ``run`` uses: 1e-6 s with newmark, 1e-5 s with exponential)."""
+    of sweep.py, what ``run`` uses: 1e-6 s with newmark, 1e-5 s with exponential, 2.5e-5 s with hermite)."""
     from .sweep import DEFAULT_DT
     if scheme not in DEFAULT_DT:
         raise ValidationError([f"scheme = {scheme!r} is not one of {', '.join(DEFAULT_DT)}"], "curve negotiation")

@@ -40,7 +40,8 @@ def add_cli(sub):
                     help=f"the wheels' integration scheme ({CURVE_SCHEME})")
     sp.add_argument("--time-step", dest="time_step", type=float, default=None, metavar="S",
                     help="the wheels' internal time step [s] (default the scheme's: "
-                         f"{default_time_step('exponential'):g} exponential, {default_time_step('newmark'):g} newmark)")
+                         f"{default_time_step('hermite'):g} hermite, {default_time_step('exponential'):g} exponential, "
+                         f"{default_time_step('newmark'):g} newmark)")
     sp.add_argument("--squeal-level", dest="squeal_level", type=float, default=90.0, metavar="DBA",
                     help="radiated L_WA [dB(A) re 1 pW] above which an active wheel counts as squealing (90)")
     sp.set_defaults(func=_cmd)
