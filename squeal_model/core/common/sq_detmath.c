@@ -195,7 +195,7 @@ double sq_exp_outside(double tmp, uint64_t sbits, uint64_t ki)
 
 /* 2^(j/128) = H_j (1 + T_j), j < 128, H_j rounded: entries 2j, 2j + 1 are the bits of T_j and those of
  * H_j less j 2^45 (so that adding k 2^45, k = 128 q + j, multiplies H_j by 2^q); computed with mpmath at
- * 200 bits (tests/test_core.py checks sq_exp against mpmath, which checks the table). */
+ * 200 bits (tests/test_detmath.py checks sq_exp against mpmath, which checks the table). */
 const uint64_t sq_exp_tab[256] = {
     0x0000000000000000ULL, 0x3ff0000000000000ULL, 0x3c9b3b4f1a88bf6eULL, 0x3feff63da9fb3335ULL,
     0xbc7160139cd8dc5dULL, 0x3fefec9a3e778061ULL, 0xbc905e7a108766d1ULL, 0x3fefe315e86e7f85ULL,

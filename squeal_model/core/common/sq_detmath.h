@@ -5,8 +5,8 @@
  * win64 build's monitor differ from linux64 for some windows, and would let the same FMU step
  * differently on another host's libm (a 1-ulp difference in the friction law grows into a different
  * phase of a quasi-periodic orbit within a second). Accurate to a few units of the last place
- * (bounds at each function); tests/test_core.py checks them against mpmath and
- * tests/test_detmath_binaries.py that the built binaries import none of the C library's.
+ * (bounds at each function); tests/test_detmath.py checks them against mpmath and that the built
+ * binaries import none of the C library's.
  *
  *     sq_exp      e^x, table-driven: x = k ln2/128 + r, e^x = 2^(k/128) e^r     (sq_law.h: the friction law)
  *     sq_log      ln x = e ln 2 + 2 atanh((m - 1)/(m + 1))                        (peak interpolation)

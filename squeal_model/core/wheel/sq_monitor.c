@@ -93,10 +93,9 @@ double sq_radiation_surface_share(int kind, double mass, double phi, double whee
 /* The modes' terms at f that do not depend on phi: with w = 2 pi f, dr = m_i (w_i^2 - w^2),
  * di = 2 zeta_i m_i w_i w, den = dr^2 + di^2, the receptance H_i = i w phi_i / (dr + i di) is
  * phi_i (a_i + i b_i), a_i = w di / den, b_i = w dr / den, and sigma_i |H_i|^2 = phi_i^2 c_i,
- * c_i = sigma_i (a_i^2 + b_i^2) (sigma_f: the sigma_i(f) of a line table, NULL: computed here). */
+ * c_i = sigma_i (a_i^2 + b_i^2). */
 static void mode_terms(int nm, const int *kind, const int *nd, const double *freq_hz, const double *zeta,
-                       const double *mass, const sq_radiation_params *rp, double f, const double *sigma_f, double *a,
-                       double *b, double *c)
+                       const double *mass, const sq_radiation_params *rp, double f, double *a, double *b, double *c)
 {
     const double w = 2.0 * M_PI * f;
     for (int i = 0; i < nm; ++i) {
@@ -105,8 +104,7 @@ static void mode_terms(int nm, const int *kind, const int *nd, const double *fre
         const double den = dr * dr + di * di;
         a[i] = w * di / den;
         b[i] = w * dr / den;
-        const double sigma = sigma_f ? sigma_f[i] : sq_radiation_efficiency(kind[i], nd[i], f, rp->c0, rp->radius);
-        c[i] = sigma * (a[i] * a[i] + b[i] * b[i]);
+        c[i] = sq_radiation_efficiency(kind[i], nd[i], f, rp->c0, rp->radius) * (a[i] * a[i] + b[i] * b[i]);
     }
 }
 
@@ -144,7 +142,7 @@ static double share(int nm, const int *kind, const int *nd, const double *g, con
 {
     double a[SQ_RADIATION_MAX_MODES], b[SQ_RADIATION_MAX_MODES], c[SQ_RADIATION_MAX_MODES];
     double p[SQ_RADIATION_MAX_MODES], gp[SQ_RADIATION_MAX_MODES];
-    mode_terms(nm, kind, nd, freq_hz, zeta, mass, rp, f, NULL, a, b, c);
+    mode_terms(nm, kind, nd, freq_hz, zeta, mass, rp, f, a, b, c);
     for (int i = 0; i < nm; ++i) { p[i] = phi[i] * phi[i]; gp[i] = g[i] * p[i]; }
     double sum;
     return share_terms(nm, a, b, c, p, gp, num, &sum);
@@ -191,17 +189,15 @@ int sq_radiation_line_table(int nm, const char *const *names, const double *freq
     double band_lo, band_hi;
     bands(rp, &band_lo, &band_hi);
     int nl = n / 2 + 1, kind[SQ_RADIATION_MAX_MODES], nd[SQ_RADIATION_MAX_MODES];
-    double sigma[SQ_RADIATION_MAX_MODES];
     for (int i = 0; i < nm; ++i) sq_mode_family(names ? names[i] : NULL, &kind[i], &nd[i]);
     table[0] = hann_sum_squares(n);
     for (int k = 0; k < nl; ++k) {
         double f = line_frequency(k, n, fs), *row = table + 1 + (size_t)k * (size_t)(3 * nm + 2);
         row[0] = f > 0.0 ? a_weight_power(f) : 0.0;
         row[1] = block_response(f, fs);
-        if (f >= band_lo && f < band_hi && f > 0.0) {
-            for (int i = 0; i < nm; ++i) sigma[i] = sq_radiation_efficiency(kind[i], nd[i], f, rp->c0, rp->radius);
-            mode_terms(nm, kind, nd, freq_hz, zeta, mass, rp, f, sigma, row + 2, row + 2 + nm, row + 2 + 2 * nm);
-        } else
+        if (f >= band_lo && f < band_hi && f > 0.0)
+            mode_terms(nm, kind, nd, freq_hz, zeta, mass, rp, f, row + 2, row + 2 + nm, row + 2 + 2 * nm);
+        else
             for (int i = 0; i < 3 * nm; ++i) row[2 + i] = 0.0;
     }
     return 0;
@@ -241,7 +237,7 @@ int sq_radiation_weights_table(int nm, const char *const *names, const double *f
         if (n % 2 == 0 && k == n / 2) scale /= 2.0;
         double total = 0.0;
         if (f >= band_lo && f < band_hi && f > 0.0) {
-            if (!row) mode_terms(nm, kind, nd, freq_hz, zeta, mass, rp, f, NULL, a, b, c);
+            if (!row) mode_terms(nm, kind, nd, freq_hz, zeta, mass, rp, f, a, b, c);
             double share_num;
             double y2 = row ? share_terms(nm, row + 2, row + 2 + nm, row + 2 + 2 * nm, p, gp, NULL, &share_num)
                             : share_terms(nm, a, b, c, p, gp, NULL, &share_num);

@@ -29,8 +29,9 @@ double sq_wheel_energy_(const sq_wheel *w)
  * weights' phi-independent line table (the radiation efficiencies and the modes' receptance terms:
  * a new phi then costs three sums over the modes per line) from the first computation on; it is
  * made then, or never when the memory is not there or it would take more than RAD_TABLE_MAX doubles
- * (the default 1000-sample window of a 37-mode base: 57 000; of a 2000-mode base: 24 MB). */
-#define RAD_TABLE_MAX ((size_t)1 << 21)   /* 16 MB */
+ * (the default 1000-sample window of a 37-mode base: 57 000; of a 2000-mode base: 24 MB; three
+ * times the efficiencies-only table's limit, so that every base that had a table keeps one). */
+#define RAD_TABLE_MAX ((size_t)3 << 21)   /* 48 MB */
 static void radiation_weights(sq_wheel *w, const double *phi)
 {
     const char *names[SQ_MAX_MODES];
