@@ -36,6 +36,34 @@ def test_peak_frequency_is_the_gaussian_interpolation_of_the_largest_line():
     assert _kernel.peak_frequency(power, df, 50.0) == pytest.approx(k * df, rel=1e-14)
 
 
+def _naive_peak(power, df, f_min):
+    """The largest line at or above f_min; interpolated (Gaussian) only where it is a local maximum."""
+    k0 = int(np.ceil(f_min / df))
+    k = k0 + int(np.argmax(power[k0:]))
+    if 0 < k < len(power) - 1 and power[k] >= power[k - 1] and power[k] >= power[k + 1]:
+        return (k + float(parabolic_vertex(*np.log(power[k - 1:k + 2])))) * df
+    return k * df
+
+
+def test_peak_frequency_at_the_lowest_allowed_line_below_a_larger_one():
+    # the largest line at or above 50 Hz is the lowest one (k0 = 20 at 2.5 Hz), and its neighbour below
+    # 50 Hz is larger: the parabola through them has its vertex far away (here 9 lines lower, at 27.5 Hz,
+    # below f_min; nearer a log-linear slope it is anywhere, negative frequencies included). Before the
+    # fix the FMU's squeal_frequency read -735 Hz in such a window (a falling-speed transient).
+    df = 2.5
+    power = np.full(400, 1e-6)
+    power[19], power[20], power[21] = 1.0, 0.9, 0.8
+    assert float(parabolic_vertex(*np.log(power[19:22]))) < -8.0   # what the unguarded interpolation gave
+    assert _kernel.peak_frequency(power, df, 50.0) == 50.0
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        p = rng.uniform(0.0, 1.0, 64) ** 4
+        p[rng.integers(0, 64)] *= 50.0
+        f = _kernel.peak_frequency(p, df, 50.0)
+        assert f == pytest.approx(_naive_peak(p, df, 50.0), rel=1e-13)
+        assert f >= 50.0 - 0.5 * df
+
+
 @pytest.mark.parametrize("rw, rr, nu, load", [(0.43, 0.3, 0.3, 51e3), (0.3, 0.43, 0.25, 10e3), (0.5, 0.08, 0.28, 80e3),
                                               (0.3, 0.3, 0.3, 51e3), (0.43, 0.4, 0.0, 51e3), (0.2, 1.5, 0.5, 3e3)])
 def test_core_contact_equals_the_reference_implementation(rw, rr, nu, load):

@@ -359,3 +359,19 @@ def test_a_wrong_guid_is_refused(fmus):
                   modelIdentifier=md.coSimulation.modelIdentifier, instanceName="s")
     with pytest.raises(Exception):
         s.instantiate()
+
+
+def test_squeal_frequency_is_zero_or_above_50_hz_through_a_falling_speed_transient(fmus):
+    # a user's input sequence (speed falling to 0.05 m/s, wheel lift, a reversal, then 10 m/s at 80 kN):
+    # the window's largest line at or above 50 Hz is then at times the lowest one with a larger line
+    # below it, where the unguarded Gaussian interpolation read -735.5 Hz (and 19-24 Hz) before the fix
+    sig = np.array([(0, 0, 8.33, 51e3), (0.05, 0.011, 8.33, 51e3), (0.1, 0.011, 2, 30e3), (0.15, 0.011, 0.05, 0),
+                    (0.2, -0.01, -3, -100), (0.25, 0.02, 10, 80e3), (0.3, 0.02, 10, 80e3)],
+                   dtype=[("time", float), ("angle_of_attack", float), ("rolling_speed", float),
+                          ("normal_load", float)])
+    r = simulate_fmu(str(fmus["fmi2"]), input=sig, stop_time=0.3, output_interval=1e-4,
+                     start_values={"initial_condition": "quasi_static", "angle_of_attack": 0.0})
+    f = r["squeal_frequency"]
+    assert np.all(np.isfinite(f))
+    assert np.all((f == 0.0) | (f >= 50.0 - 0.5 * 20.0)), f[(f != 0.0) & (f < 40.0)]   # half a 20-Hz line
+    assert np.count_nonzero(f) > 100   # it squeals in this run: the check is not empty

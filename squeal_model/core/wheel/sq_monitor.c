@@ -35,7 +35,11 @@ double sq_peak_frequency(const double *power, int nl, double df, double f_min)
     for (int j = k0 + 1; j < nl; ++j) if (power[j] > power[k]) k = j;
     if (!(power[k] > 0.0)) return 0.0;
     double d = 0.0;
-    if (k > 0 && k < nl - 1) {
+    /* the Gaussian interpolation through the line and its neighbours, only where the line is a local
+     * maximum of them (then |d| <= 1/2): the largest line at or above f_min can be the lowest one,
+     * k0, with a larger neighbour below f_min, where the parabola's vertex lies anywhere (a negative
+     * frequency, or far below f_min); that line is then reported at its own frequency */
+    if (k > 0 && k < nl - 1 && power[k] >= power[k - 1] && power[k] >= power[k + 1]) {
         double a = sq_log(power[k - 1] > 1e-300 ? power[k - 1] : 1e-300);   /* the core's log: the same bits everywhere */
         double b = sq_log(power[k] > 1e-300 ? power[k] : 1e-300);
         double c = sq_log(power[k + 1] > 1e-300 ? power[k + 1] : 1e-300);

@@ -41,7 +41,9 @@ typedef struct {
 /* 1/2 - 1/2 cos(2 pi j / (n - 1)), numpy.hanning. */
 void sq_hann(int n, double *w);
 
-/* Frequency [Hz] of the largest line at or above f_min of power[0..nl) (line spacing df). */
+/* Frequency [Hz] of the largest line at or above f_min of power[0..nl) (line spacing df): its
+ * Gaussian interpolation with its two neighbours where it is a local maximum of them (within half a
+ * line of it), else the line's own frequency; 0 when no line there has power. */
 double sq_peak_frequency(const double *power, int nl, double df, double f_min);
 
 /* Weights wz (L_W) and wa (L_WA) of the n/2 + 1 lines of an n-sample window at fs [Hz], for a
