@@ -149,7 +149,8 @@ WHEEL_VARIABLES = (
 WHEEL = Model(
     identifier="CurveSquealWheel", c_prefix="sq_wheel",
     description=("Railway curve squeal: wheel modal base with one lateral contact DOF, Shen-Hedrick-Elkins "
-                 "falling friction, Newmark or exponential integration (Arango Montoya et al., Appl. Sci. 2025)"),
+                 "falling friction, Hermite-hold (default), exponential or Newmark integration (Arango Montoya et al., "
+                 "Appl. Sci. 2025)"),
     variables=WHEEL_VARIABLES)
 
 _OUT = "output"

@@ -90,3 +90,36 @@ def test_one_version_string():
     for path in [root / "pyproject.toml", root / "fmu_src" / "CurveSquealWheel.py"]:
         if path.exists():
             assert not re.search(r'version\s*=\s*"\d+\.\d+\.\d+"', path.read_text()), path
+
+
+def test_the_readme_table_of_the_wheel_fmu_agrees_with_the_variable_table():
+    """README's "FMU variables" table is written by hand: each row's causality, unit, start and
+    range (with its open or closed ends) must be the table's (found by an integrator: it gave
+    falling_ratio as [0, 1] where the FMU refuses 1)."""
+    text = (Path(squeal_model.__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    section = text.split("### FMU variables", 1)[1].split("\n## ", 1)[0]
+    rows = {}
+    for line in section.splitlines():
+        m = re.match(r"\| `(\w+)` \|([^|]+)\|([^|]+)\|([^|]*)\|([^|]*)\|", line)
+        if m:
+            rows[m.group(1)] = [c.strip() for c in m.groups()[1:]]
+    names = {v.name for v in WHEEL.variables}
+    assert set(rows) == names, (set(rows) ^ names)
+    number = r"(-?[0-9.]+(?:e-?[0-9]+)?)"
+    checked = 0
+    for v in WHEEL.variables:
+        causality, unit, start, rng = rows[v.name]
+        assert causality.split(" (")[0] == v.causality, v.name
+        if v.type != "Real":
+            continue
+        assert unit == v.unit, (v.name, unit, v.unit)
+        if v.causality != "output":
+            assert abs(float(start) - v.start) <= 1e-5 * abs(v.start), (v.name, start, v.start)   # 6 digits written
+        m = re.match(rf"([\[(]){number}, {number}([\])])$", rng)
+        if v.min is None or not m:   # outputs, and ranges written in words (hub_radius, contact_position)
+            continue
+        lo, a, b, hi = m.groups()
+        assert (float(a), float(b)) == (v.min, v.max), (v.name, rng)
+        assert (lo == "(", hi == ")") == (v.lo_open, v.hi_open), (v.name, rng, v.lo_open, v.hi_open)
+        checked += 1
+    assert checked >= 15

@@ -100,7 +100,22 @@ SQ_API int sq_capi_init(void *p, double t0)
     c->start_time = t0;
     return sq_instance_init(c, "sq_capi_init");
 }
-SQ_API int sq_capi_step(void *p, double t, double h) { sq_instance *c = p; return c ? c->ops->step(c->model, t, h) : SQ_STATUS_ERROR; }
+/* The stop time of fmi2SetupExperiment (stopTimeDefined): a step ending after it is refused, as
+ * the FMI 2.0 wrapper refuses it (sq_check_stop_time). */
+SQ_API void sq_capi_set_stop_time(void *p, double stop)
+{
+    sq_instance *c = p;
+    if (!c) return;
+    c->stop_time_defined = 1;
+    c->stop_time = stop;
+}
+SQ_API int sq_capi_step(void *p, double t, double h)
+{
+    sq_instance *c = p;
+    if (!c) return SQ_STATUS_ERROR;
+    if (sq_check_stop_time(c, t, h, "fmi2DoStep", "fmi2SetupExperiment")) return SQ_STATUS_ERROR;
+    return c->ops->step(c->model, t, h);
+}
 SQ_API size_t sq_capi_state_size(void *p) { sq_instance *c = p; return c ? c->ops->state_size(c->model) : 0; }
 SQ_API int sq_capi_serialize(void *p, unsigned char *buf, size_t n)
 {

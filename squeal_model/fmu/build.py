@@ -220,6 +220,13 @@ def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platfo
     return out
 
 
+def python_guid(token: str) -> str:
+    """The pythonfmu FMU's GUID: derived from the build token (the core library's, which the slave
+    checks), but not equal to the native FMI 2.0 FMU's, so that a tool caching FMUs by GUID keeps
+    the two apart."""
+    return fmu_token({"pythonfmu slave of": token})
+
+
 def _build_python(dest: Path, tmp: Path, files: dict, token: str, capi: Path) -> Path:
     """The pythonfmu FMU: slave module named after the build token (a second build in one
     process never reuses the first's module), the table and the core library in resources."""
@@ -243,9 +250,9 @@ def _build_python(dest: Path, tmp: Path, files: dict, token: str, capi: Path) ->
             if item.filename.startswith("binaries/") and not item.filename.startswith("binaries/linux64/"):
                 continue
             data = z.read(item.filename)
-            if item.filename == "modelDescription.xml":
+            if item.filename == "modelDescription.xml":   # a GUID of its own: another FMU than the native one
                 import re
-                data = re.sub(rb'guid="[^"]*"', f'guid="{token}"'.encode(), data, count=1)
+                data = re.sub(rb'guid="[^"]*"', f'guid="{python_guid(token)}"'.encode(), data, count=1)
             members[item.filename] = data
     return _zip(target, members)
 
