@@ -97,6 +97,10 @@ def cmd_run(args):
     dt = DEFAULT_DT[args.scheme] if args.dt is None else args.dt
     settings = IntegrationSettings(dt=dt, duration=args.duration, output_interval=args.output_interval,
                                    record_modes=bool(args.out), scheme=args.scheme).validate()
+    from .physics.analysis import too_short
+    short = too_short(args.duration, args.output_interval, "--duration", "--output-interval")
+    if short:
+        raise ValidationError(short, "run")
     res = simulate(args.case, _load_base(args.base), _params(args), settings)
     lc = analyse(res)
     summary = run_summary(res, lc)
@@ -158,6 +162,10 @@ def main(argv=None) -> int:
         return 2
     except BrokenPipeError:
         return 0
+    except OSError as exc:   # a file the user named: cannot be read or written (no such folder, permissions, ...)
+        where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
+        print(f"error: cannot use the file{where}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130

@@ -40,9 +40,46 @@ def test_run_json(tmp_path):
     (("run", "0L2", "--dt", "-1"), "dt = '-1'"),
     (("run", "0L2", "--speed", "nan"), "speed = nan"),
     (("stability", "--base", "/nonexistent.csv"), "does not exist"),
+    # a run too short for its analysis (found by a user's review: an IndexError before)
+    (("run", "0L2", "--duration", "1e-9"), "--duration = 1e-09 s gives 1 recorded sample(s)"),
+    (("run", "0L2", "--duration", "0.01", "--output-interval", "0.5"), "the analysis needs at least 16"),
+    (("map", "--nonlinear", "--alpha", "0.004:0.012:2", "--speed", "5:10:2", "--duration", "1e-6"),
+     "--duration = 1e-06 s gives 1 recorded sample(s)"),
+    (("sweep", "--duration", "1e-6", "--out", "never.csv"), "--duration = 1e-06 s gives 1 recorded sample(s)"),
+    # ranges: MIN < MAX for N >= 2, MIN = MAX for N = 1
+    (("map", "--alpha", "0.01:0.001:5", "--speed", "1:10:3"), "--alpha = '0.01:0.001:5': MIN:MAX:N needs MIN < MAX"),
+    (("map", "--alpha", "0.01:0.02:3", "--speed", "5:5:3"), "--speed = '5:5:3': MIN:MAX:N needs MIN < MAX"),
+    (("map", "--nonlinear", "--alpha", "0.01:0.02:1", "--speed", "1:10:3"), "--alpha = '0.01:0.02:1': MIN:MAX:N needs MIN < MAX"),
+    # output files: the format before the map is computed, an unwritable path as an error, not a traceback
+    (("map", "--alpha", "0.01:0.02:3", "--speed", "1:10:3", "--out", "m.txt"), "--out = 'm.txt': the figure's format"),
+    (("run", "0L2", "--duration", "0.01", "--out", "/nonexistent/dir/x.npz"), "cannot use the file '/nonexistent/dir/x.npz'"),
 ])
 def test_bad_input_exits_nonzero_without_traceback(args, needle):
     r = cli(*args)
-    assert r.returncode != 0
+    assert r.returncode == 2, r.stderr
     assert needle in r.stderr
-    assert "Traceback" not in r.stderr
+    assert "Traceback" not in r.stderr and "unexpected" not in r.stderr
+
+
+def test_map_nonlinear_takes_the_generic_base_by_name_as_map_does():
+    r = cli("map", "--nonlinear", "--base", "fe-generic", "--alpha", "0.005:0.01:2", "--speed", "5:10:2",
+            "--duration", "0.05", "--json")
+    assert r.returncode == 0, r.stderr   # before: "modal base file 'fe-generic' does not exist"
+    d = json.loads(r.stdout)
+    assert d["runs"] == 12 and d["failed"] == 0
+
+
+def test_sweep_defaults_work_with_another_base(tmp_path):
+    """A velocity sweep needs no mode set; 'all_unstable' is the base's own unstable modes where it
+    does not name the paper's ten (before: "mode = 'mode16' is not in the modal base")."""
+    r = cli("sweep", "--base", "fe-generic", "--duration", "0.05", "--out", str(tmp_path / "v.csv"), "--quiet")
+    assert r.returncode == 0, r.stderr
+    r = cli("sweep", "--base", "fe-generic", "--kind", "modal", "--duration", "0.05", "--out", str(tmp_path / "m.csv"),
+            "--quiet")
+    assert r.returncode == 0, r.stderr
+    from squeal_model import ModelParameters, stability
+    from squeal_model.wheel.generic_base import generic_base
+    b = generic_base()
+    st = stability(b, ModelParameters())
+    row = (tmp_path / "m.csv").read_text().splitlines()[1].split(",")
+    assert row[4] == "+".join(b.names[i] for i in st.unstable.nonzero()[0])

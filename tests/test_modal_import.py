@@ -272,3 +272,11 @@ def test_import_modes_cli_writes_the_base_and_reports_the_node(tmp_path, capsys)
                str(tmp_path / "x.csv")])
     err = capsys.readouterr().err
     assert rc == 2 and "missing.frd: does not exist" in err and "Traceback" not in err
+
+
+def test_a_table_position_off_the_mesh_is_an_error_naming_it():
+    """A requested position 4 m beyond the beam's end became its end node without a word (a user's
+    review); a node stands for a position only within half the spacing to the neighbouring ones."""
+    with pytest.raises(ValidationError, match=r"contact position 5 m: the mesh's nearest node \(\d+\) lies 4 m from it"):
+        _beam_base(positions=(0.0, 5.0))
+    assert list(_beam_base(positions=(0.0, 0.5)).position_offsets) == [0.0, 0.5]

@@ -49,6 +49,17 @@ def test_reproduce_writes_summary_and_report(fmu, tmp_path):
     assert "Comparison with the paper" in md
 
 
+def test_reproduce_at_its_shortest_duration_writes_the_report_without_sound_power(fmu, tmp_path):
+    """0.05 s, the smallest duration reproduce accepts, is the monitor's window: no full window, no
+    sound power; the report leaves that figure out (a TypeError in the figure before)."""
+    out = tmp_path / "short"
+    s = reproduce(str(out), jobs=1, duration=0.05, cases=["0L2"], fmu=fmu, progress=False, orbits=False,
+                  direct=False)
+    md = (out / "report.md").read_text()
+    assert s["cases"][0]["regime"] in ("periodic", "quasi-periodic", "quiet")
+    assert "fig_spectra.png" in md and "fig_sound_power.png" not in md and not (out / "fig_sound_power.png").exists()
+
+
 def test_reproduce_rejects_unknown_cases():
     r = subprocess.run([sys.executable, "-m", "squeal_model", "reproduce", "--cases", "0L2", "nope", "--out",
                         os.devnull], capture_output=True, text=True, timeout=120)

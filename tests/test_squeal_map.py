@@ -119,6 +119,6 @@ def test_cli_map_json_figure_and_errors(tmp_path, capsys):
     assert main(["map", "--alpha", "0.002:0.03:4", "--speed", "8", "--lam", "0:0.3:3"]) == 0
     assert "squeal map: angle_of_attack" in capsys.readouterr().out
     assert main(["map", "--alpha", "0:1:x"]) == 2
-    assert "--angle-of-attack = '0:1:x'" in capsys.readouterr().err
+    assert "--alpha = '0:1:x'" in capsys.readouterr().err
     assert main(["map", "--mu0", "0.2:0.4:3", "--lam", "0:0.3:3", "--speed", "1:3:2"]) == 2
     assert "give exactly two" in capsys.readouterr().err

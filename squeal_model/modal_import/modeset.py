@@ -321,8 +321,9 @@ def to_modal_base(ms: ModeSet, contact_node: int | None = None, contact_point=No
         x0 = np.asarray(ms.coordinates[i0], float)
         idx, dists = [], []
         for y in ys:
-            i, _ = ms.nearest_node(x0 + y * e_lat)
+            i, d = ms.nearest_node(x0 + y * e_lat)
             idx.append(i)
+            dists.append(float(d))
         offsets = np.round([(ms.coordinates[i] - x0) @ e_lat for i in idx], 9)   # to the nanometre
         pdist = np.array([np.linalg.norm((ms.coordinates[i] - x0) - o * e_lat) for i, o in zip(idx, offsets)])
         same = [f"{ys[k]:g} and {ys[k + 1]:g} m" for k in range(len(idx) - 1) if idx[k] == idx[k + 1]]
@@ -330,6 +331,19 @@ def to_modal_base(ms: ModeSet, contact_node: int | None = None, contact_point=No
             raise ValidationError([f"contact positions {', '.join(same) or list(ys)} fall on the same or on "
                                    "non-increasing nodes of the mesh; choose positions further apart (the nodes' "
                                    f"lateral offsets are {', '.join(f'{o:.4g}' for o in offsets)} m)"], "modal import")
+        # a node stands for a position only nearer to it than half the spacing to the neighbouring positions
+        # (a position off the mesh would otherwise become the mesh's edge without a word)
+        gaps = np.diff(np.sort(ys)) if len(ys) > 1 else np.array([np.inf])
+        far = []
+        for k, (y, d) in enumerate(zip(ys, dists)):
+            j = int(np.searchsorted(np.sort(ys), y))
+            near = min(gaps[max(j - 1, 0)] if j > 0 else np.inf, gaps[j] if j < len(gaps) else np.inf)
+            if d > 0.5 * near:
+                far.append(f"contact position {y:g} m: the mesh's nearest node ({int(ms.node_ids[idx[k]])}) lies "
+                           f"{d:.4g} m from it, more than {0.5 * near:.4g} m, half the spacing to the next position: "
+                           "the position is off the mesh or between nodes too far apart")
+        if far:
+            raise ValidationError(far, "modal import")
         pos_nodes = tuple(int(ms.node_ids[i]) for i in idx)
         table = np.stack([phi_at_node(i) for i in idx], axis=1)
     order = np.argsort(ms.frequency_hz, kind="stable")

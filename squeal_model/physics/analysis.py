@@ -192,10 +192,32 @@ class LimitCycle:
         return axes
 
 
+MIN_SAMPLES = 16   # the fewest recorded samples a run's analysis takes (a spectrum of 16 points: 8 lines)
+
+
+def too_short(duration: float, output_interval: float, duration_name: str = "duration",
+              interval_name: str | None = "output_interval") -> list:
+    """The problem (a list of at most one message) when a run of ``duration`` recorded every
+    ``output_interval`` has fewer samples than its analysis needs (MIN_SAMPLES);
+    ``interval_name`` None: the interval is not the user's to choose."""
+    n = int(round(duration / output_interval)) + 1 if output_interval > 0 else 0
+    if n >= MIN_SAMPLES:
+        return []
+    given = f" at {interval_name} = {output_interval!r} s" if interval_name else f" (one every {output_interval!r} s)"
+    return [f"{duration_name} = {duration!r} s gives {n} recorded sample(s){given}; the analysis needs at least "
+            f"{MIN_SAMPLES}: {duration_name} >= {(MIN_SAMPLES - 1) * output_interval:.3g} s"
+            + (f" or a smaller {interval_name}" if interval_name else "")]
+
+
 def analyse(result, window: float = 1.25, ptp_window: float = 0.05, rel_threshold: float = 1e-2,
             f_min: float = 50.0, tol_bins: float = 2.0, unstable_hz=None) -> LimitCycle:
-    """Analyse the final limit cycle of a :class:`SimulationResult`."""
+    """Analyse the final limit cycle of a :class:`SimulationResult` (at least MIN_SAMPLES
+    samples: a ValidationError otherwise)."""
     t, ud = result.t, result.ud
+    if len(t) < MIN_SAMPLES:
+        from ..parameters import ValidationError
+        raise ValidationError([f"the run has {len(t)} recorded sample(s); the analysis needs at least {MIN_SAMPLES} "
+                               "(a longer duration or a smaller output_interval)"], "analysis")
     dt = float(t[1] - t[0])
     n_w = min(len(t), int(round(window / dt)))
     n_pp = min(len(t), max(2, int(round(ptp_window / dt))))

@@ -309,7 +309,8 @@ def add_cli(sub):
                     help="run the cases through the native FMI 2.0 FMU (default) or the pythonfmu one")
     sp.add_argument("--scheme", choices=SCHEMES, default="newmark",
                     help="time integration of the FMU runs and the report's library runs: newmark (default, the "
-                         "paper's) or exponential (docs/exponential.md)")
+                         "paper's), exponential or hermite (the FMUs' co-simulation default; docs/exponential.md)")
     sp.add_argument("--dt", type=float, default=None,
-                    help="internal time step [s] (default 1e-6 with newmark, 1e-5 with exponential)")
+                    help="internal time step [s] (default 1e-6 with newmark, 1e-5 with exponential, 2.5e-5 with "
+                         "hermite)")
     sp.set_defaults(func=_cmd)

@@ -279,9 +279,14 @@ def write_report(out_dir, summary, arrays, st, projections=None, extra_sections=
                 "contact velocity (left) and friction force (right). Computed from library runs of the same "
                 "kernel sampled every 2 us: the FMU's 20 kHz samples are fine for the modes (up to 6.25 kHz) "
                 "but would fold the friction force's harmonics above 10 kHz back into the band")
-    if all("third_octave_dba" in c for c in cases):
+    def _levels(c):   # the case's band levels, or None (a run shorter than the FMU's monitor window has none)
+        bands = c.get("third_octave_dba")
+        if not isinstance(bands, dict) or c.get("sound_power_level_dba") is None:
+            return None
+        return None if any(v is None for v in bands.values()) else bands
+    shown = [c for c in cases if c["case"] in SPECTRA_CASES and _levels(c)]
+    if all("third_octave_dba" in c for c in cases) and shown:
         fig, ax = plt.subplots(figsize=(9, 4))
-        shown = [c for c in cases if c["case"] in SPECTRA_CASES]
         width = 0.8 / max(len(shown), 1)
         for j, c in enumerate(shown):
             bands = list(c["third_octave_dba"])

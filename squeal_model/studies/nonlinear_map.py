@@ -284,10 +284,14 @@ def cmd_nonlinear_map(args, parse_axis) -> None:
     scheme = args.scheme or "hermite"
     settings = IntegrationSettings(scheme=scheme, dt=dt or DEFAULT_DT[scheme], duration=duration or 1.0,
                                    output_interval=5e-5).validate()
+    from ..physics.analysis import too_short
+    short = too_short(settings.duration, settings.output_interval, "--duration", None)
+    if short:
+        raise ValidationError(short, "map")
     base_csv = None
-    if args.base:
-        from ..physics.modal import ModalBase
-        base_csv = ModalBase.from_csv(args.base).to_csv_text()
+    if args.base:   # a CSV file or fe-generic, as for every command that takes --base
+        from ..bases import load_base
+        base_csv = load_base(args.base).to_csv_text()
     res = nonlinear_map(alpha, speed, args.initial_conditions or DEFAULT_INITIAL_CONDITIONS, params, settings,
                         base_csv, workers=jobs, scheduler=args.scheduler)
     emit(res, args.out, args.json, dpi=110, tight=True)

@@ -261,14 +261,22 @@ def _range_or_value(name: str, text: str):
             lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
             if not (1 <= n <= 2000) or not (np.isfinite(lo) and np.isfinite(hi)):
                 raise ValueError
-            return np.linspace(lo, hi, n)
+            ok = lo == hi if n == 1 else lo < hi
+            if ok:
+                return np.linspace(lo, hi, n)
+            raise LookupError
     except ValueError:
         pass
-    raise ValidationError([f"--{name} = {text!r} is not VALUE or MIN:MAX:N with finite MIN, MAX and "
+    except LookupError:
+        raise ValidationError([f"--{name} = {text!r}: MIN:MAX:N needs MIN < MAX for N >= 2 (N = 1: MIN = MAX; "
+                               "one value can also be given as VALUE)"], "map") from None
+    raise ValidationError([f"--{name} = {text!r} is not VALUE or MIN:MAX:N with finite MIN < MAX and "
                            "N in [1, 2000]"], "map")
 
 
 def cmd_map(args):
+    from .output import check_out
+    check_out(args.out)   # before the map is computed
     if getattr(args, "nonlinear", False):
         from .nonlinear_map import cmd_nonlinear_map
         return cmd_nonlinear_map(args, _range_or_value)
@@ -279,7 +287,7 @@ def cmd_map(args):
         text = getattr(args, nm, None)
         if text is None:
             continue
-        v = _range_or_value(nm.replace("_", "-"), text)
+        v = _range_or_value("alpha" if nm == "angle_of_attack" else nm.replace("_", "-"), text)   # as --help and --nonlinear
         (ranges if isinstance(v, np.ndarray) else fixed)[nm] = v
     for nm, default in (("angle_of_attack", np.linspace(0.0005, 0.03, 50)), ("speed", np.linspace(1.0, 30.0, 50))):
         if len(ranges) < 2 and nm not in ranges and nm not in fixed:

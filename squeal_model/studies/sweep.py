@@ -106,8 +106,22 @@ def _base(base_csv):
     return default_base() if base_csv is None else ModalBase.from_csv_text(base_csv, source="study base")
 
 
+def _unstable_names(base) -> tuple:
+    """The paper's ten unstable modes where the base names them all (the built-in base), else the
+    base's own linearly unstable modes at the default operating point."""
+    if all(n in base.names for n in UNSTABLE_MODES):
+        return UNSTABLE_MODES
+    from ..physics.stability import stability
+    st = stability(base, ModelParameters())
+    names = tuple(base.names[i] for i in np.flatnonzero(st.unstable))
+    if not names:
+        raise ValidationError(["modes = 'all_unstable': the modal base has no linearly unstable mode at the default "
+                               "operating point; name the modes (e.g. --modes 3+5)"], "study")
+    return names
+
+
 def _mode_set(token: str, base) -> str:
-    names = UNSTABLE_MODES if token in ("all_unstable", "all") else tuple(t for t in token.split("+") if t)
+    names = _unstable_names(base) if token in ("all_unstable", "all") else tuple(t for t in token.split("+") if t)
     if not names:
         raise ValidationError([f"modes = {token!r} names no mode; use e.g. 0L2, 0L2+0L7 or all_unstable"], "study")
     return "+".join(base.names[base.index(m)] for m in names)
@@ -154,7 +168,7 @@ def grid_study(kinds=("velocity",), epsilons=(0.1,), modes=("all_unstable",), sp
     """Cartesian product of the coordinates; the mode sets ("0L2", "0L4+0L7", "all_unstable")
     only multiply modal runs."""
     settings, fr, base, radiation = _common(settings, friction, base_csv, radiation)
-    sets = [_mode_set(m, base) for m in modes]
+    sets = [_mode_set(m, base) for m in modes] if "modal" in kinds else [""]   # only modal runs use them
     specs = []
     for kind, eps, v, a, n in itertools.product(kinds, epsilons, speeds, angles_of_attack, normal_loads):
         for m in (sets if kind == "modal" else [""]):
@@ -176,7 +190,7 @@ def random_study(n_runs: int, seed: int = 0, kinds=("velocity",), epsilon_range=
     if p:
         raise ValidationError(p, "study")
     settings, fr, base, radiation = _common(settings, friction, base_csv, radiation)
-    sets = [_mode_set(m, base) for m in modes]
+    sets = [_mode_set(m, base) for m in modes] if "modal" in kinds else [""]   # only modal runs use them
     rng = np.random.default_rng(seed)
     uni = lambda r: float(rng.uniform(min(r), max(r))) if min(r) != max(r) else float(r[0])  # noqa: E731
     specs = []
@@ -441,6 +455,10 @@ def cmd_sweep(args) -> None:
     dt = DEFAULT_DT[scheme] if args.dt is None else args.dt
     settings = IntegrationSettings(dt=dt, duration=args.duration, output_interval=args.output_interval,
                                    scheme=scheme)
+    from ..physics.analysis import too_short
+    short = too_short(args.duration, args.output_interval, "--duration", "--output-interval")
+    if short:
+        raise ValidationError(short, "sweep")
     friction = {k: getattr(args, k) for k in ("mu0", "kappa", "lam") if getattr(args, k) is not None}
     base_csv = None
     if args.base:

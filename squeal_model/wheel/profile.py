@@ -31,12 +31,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..variables import WHEEL
+
 from ..parameters import ValidationError
 
 __all__ = ["Profile", "load_profile", "read_profile_text"]
 
 _MAX_BYTES = 1024 * 1024
 _MAX_VERTICES = 20000
+_MAX_SIZE = WHEEL.var("wheel_radius").max   # [m]: the largest rolling radius the FMU accepts
 
 
 def _segments_cross(p1, p2, p3, p4) -> bool:
@@ -98,6 +101,12 @@ class Profile:
             i = int(np.argmin(r))
             p.append(f"profile {self.name}: r = {float(r[i])!r} m at vertex {i + 1} is outside the allowed range "
                      f"(0, inf) m: the section must not reach the axis (a wheel has a bore)")
+        extent = max(float(r.max()), float(z.max() - z.min()))
+        if extent > _MAX_SIZE:   # before any meshing: a section in mm would take minutes, then fail elsewhere
+            i = int(np.argmax(r)) if float(r.max()) >= float(z.max() - z.min()) else int(np.argmax(np.abs(z - z.mean())))
+            p.append(f"profile {self.name}: vertex {i + 1} = ({float(r[i])!r}, {float(z[i])!r}) m makes the section "
+                     f"{extent:.4g} m across; allowed at most {_MAX_SIZE:g} m (the wheel_radius range of the "
+                     f"variable table): coordinates are in m (a profile in mm?)")
         if True:
             n = len(r)
             pts = np.column_stack([r, z])
