@@ -98,7 +98,7 @@ WHEEL_VARIABLES = (
     _r("contact_velocity", "output", 0.0, "m/s", desc="Lateral contact velocity u_dot of the wheel [m/s]"),
     _r("contact_force", "output", 0.0, "N", desc="Lateral friction force F = -N mu on the wheel [N]"),
     _r("contact_displacement", "output", 0.0, "m", desc="Lateral contact displacement u = Phi Q (absolute) [m]"),
-    _r("creepage", "output", 0.0, "1", desc="Lateral creepage s = (alpha V_x + u_dot) / V_x [-]"),
+    _r("creepage", "output", 0.0, "1", desc="Lateral creepage s = (alpha V_x + u_dot) / max(|V_x|, min_speed) [-]"),
     _r("friction_coefficient", "output", 0.0, "1", desc="Friction coefficient mu(s, N) [-]"),
     _r("contact_velocity_rms", "output", 0.0, "m/s", desc="RMS of u_dot over monitor_window [m/s]"),
     _r("squeal_frequency", "output", 0.0, "Hz",

@@ -145,3 +145,21 @@ def test_aft_jacobian_against_finite_differences():
     Jn = np.column_stack([(s.fun(y + e)[0] - s.fun(y - e)[0]) / (2 * e.max())
                           for e in np.diag(np.maximum(1e-7 * np.abs(y), 1e-9))])
     assert np.abs(J - Jn).max() < 1e-6 * np.abs(Jn).max()
+
+
+def test_hb_and_hill_on_the_generic_fe_base_against_shooting():
+    """The generic FE base has a mode with no motion at the contact (1C0, phi = 2.6e-15): Hill's root
+    search met 0/0 there and `hb 0L2 --base fe-generic` failed (a user's review). Its exponents are
+    the free ones; the cycle and its multipliers against shooting on the same base."""
+    from squeal_model.wheel.generic_base import generic_base
+    b = generic_base()
+    assert abs(b.phi[b.names.index("1C0")]) < 1e-12
+    c = hb_cycle("0L2", b, P)
+    o = orbit("0L2", b, P, guess="mode")
+    assert abs(c.peak_to_peak_velocity / o.peak_to_peak_velocity - 1) < 3e-3 and abs(c.frequency_hz - o.frequency_hz) < 0.2
+    mu, _ = shooting_multipliers(c)
+    triv = int(np.argmin(np.abs(mu - 1)))
+    top_h = np.sort(np.abs(c.hill.nontrivial()))[::-1][:6]
+    top_s = np.sort(np.abs(np.delete(mu, triv)))[::-1][:6]
+    assert np.allclose(top_h, top_s, atol=2e-5)
+    assert c.stable == o.stable

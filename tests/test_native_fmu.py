@@ -375,3 +375,33 @@ def test_squeal_frequency_is_zero_or_above_50_hz_through_a_falling_speed_transie
     assert np.all(np.isfinite(f))
     assert np.all((f == 0.0) | (f >= 50.0 - 0.5 * 20.0)), f[(f != 0.0) & (f < 40.0)]   # half a 20-Hz line
     assert np.count_nonzero(f) > 100   # it squeals in this run: the check is not empty
+
+
+def test_repeated_steps_after_a_discard_repeat_the_first_error_without_nesting_it(fmus):
+    """FMI 3.0 allows fmi3DoStep after a discarded one; each then says which error stopped the model,
+    and the message stays the first error's (it grew by "stopped after an earlier error: " per call)."""
+    from fmpy.fmi3 import FMU3Slave
+    messages = []
+
+    def logger(env, status, category, message):   # referenced for the whole run
+        messages.append(message.decode())
+
+    md = read_model_description(str(fmus["fmi3"]))
+    s = FMU3Slave(guid=md.guid, unzipDirectory=str(unpack(fmus["fmi3"])),
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="s3")
+    s.instantiate(loggingOn=True, logMessage=logger)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    s.enterInitializationMode(startTime=0.0)
+    s.exitInitializationMode()
+    s.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-4)
+    s.setFloat64([vr["rolling_speed"]], [math.inf])
+    for k in range(1, 5):
+        try:
+            s.doStep(currentCommunicationPoint=k * 1e-4, communicationStepSize=1e-4)
+        except Exception:   # noqa: BLE001 - the discarded steps
+            pass
+    again = [m for m in messages if "stopped after an earlier error" in m]
+    assert len(again) == 3 and len(set(again)) == 1, again
+    assert again[0].count("stopped after an earlier error") == 1 and "rolling_speed" in again[0]
+    s.terminate()
+    s.freeInstance()

@@ -146,9 +146,17 @@ def hill_multipliers(cycle, K: int | None = None, carrier: int | None = None) ->
         q1 = Receptance(b).modal_amplitudes(np.array([cycle.omega]), cycle.F[:1])[0]
         carrier = int(np.argmax(np.abs(phi * q1)))
     exps, modes, failures = [], [], []
+    # a mode whose coupling phi^2 / m is at the round-off level of the others' (a node of the mode at the
+    # contact: the generic FE base's 1C0 has phi = 2.6e-15) moves its free exponent by that relative
+    # amount: its exponents are the free ones (the root search there meets 0/0 in the determinant)
+    coupling = phi ** 2 / m
+    free = coupling <= 1e-24 * np.max(coupling)
     groups: dict = {}
     for j in range(n):
-        if j != carrier:
+        if j != carrier and free[j]:
+            exps += [lam0[j], lam0b[j]]
+            modes += [j, j]
+        elif j != carrier:
             groups.setdefault((round(b.frequency_hz[j], 9), round(b.damping_ratio[j], 12)), []).append(j)
     for (_, _), js in groups.items():
         j = js[0]

@@ -328,7 +328,7 @@ def to_modal_base(ms: ModeSet, contact_node: int | None = None, contact_point=No
         pdist = np.array([np.linalg.norm((ms.coordinates[i] - x0) - o * e_lat) for i, o in zip(idx, offsets)])
         same = [f"{ys[k]:g} and {ys[k + 1]:g} m" for k in range(len(idx) - 1) if idx[k] == idx[k + 1]]
         if same or np.any(np.diff(offsets) <= 0):
-            raise ValidationError([f"contact positions {', '.join(same) or list(ys)} fall on the same or on "
+            raise ValidationError([f"contact positions {', '.join(same) or ', '.join(f'{y:g}' for y in ys) + ' m'} fall on the same or on "
                                    "non-increasing nodes of the mesh; choose positions further apart (the nodes' "
                                    f"lateral offsets are {', '.join(f'{o:.4g}' for o in offsets)} m)"], "modal import")
         # a node stands for a position only nearer to it than half the spacing to the neighbouring positions

@@ -61,7 +61,10 @@ def _options(args):
     p += step_problems(args.step, args.time_step, args.scheme,
                        {"step": "--step", "time_step": "--time-step", "scheme": "--scheme"})
     check_range(p, "--squeal-level", args.squeal_level, 0.0, 200.0, unit="dB(A)")
-    if not p and args.tangent + args.transition >= args.length:
+    if not p and args.tangent >= args.length:
+        p.append(f"--tangent = {args.tangent!r} m is not shorter than the route, --length = {args.length!r} m "
+                 "(the route is the tangent, the transition and the full curve)")
+    elif not p and args.tangent + args.transition >= args.length:
         p.append(f"--transition = {args.transition!r} m is longer than the route after the tangent "
                  f"(--length - --tangent = {args.length - args.tangent!r} m); allowed range "
                  f"[0, {args.length - args.tangent!r}) m")

@@ -142,7 +142,12 @@ int sq_curving_init(sq_curving *m, double start_time)
 
 int sq_curving_step(sq_curving *m, double t, double h)
 {
-    if (m->failed) { fail(m, "stopped after an earlier error: %.3000s", m->err); return SQ_STATUS_DISCARD; }
+    if (m->failed) {   /* logged; the first error stays the one kept (a message that does not nest) */
+        char buf[3200];
+        snprintf(buf, sizeof buf, "stopped after an earlier error: %.3000s", m->err);
+        if (m->log) m->log(m->env, SQ_LOG_ERROR, buf);
+        return SQ_STATUS_DISCARD;
+    }
     if (!m->ready) { fail(m, "the model is not initialized"); return SQ_STATUS_ERROR; }
     if (!(isfinite(h) && h > 0.0)) {
         char hs[40];

@@ -44,7 +44,12 @@ int sq_wheel_check_position_(const sq_wheel *w, double y, char *msg, size_t len)
 
 int sq_wheel_step(sq_wheel *w, double t, double h)
 {
-    if (w->failed) return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "stopped after an earlier error: %.4000s", w->err);
+    if (w->failed) {   /* logged, but the first error stays the one kept (a message that does not nest) */
+        char buf[4200];
+        snprintf(buf, sizeof buf, "stopped after an earlier error: %.4000s", w->err);
+        if (w->log) w->log(w->env, SQ_LOG_ERROR, buf);
+        return SQ_STATUS_DISCARD;
+    }
     if (!w->ready) return sq_wheel_fail_(w, SQ_STATUS_ERROR, "the model is not initialized (exit_initialization_mode failed)");
     if (!(h == w->h_comm)) {   /* validated once per distinct step size (NaN: never equal) */
         w->h_comm = NAN; w->n_comm = 0;
