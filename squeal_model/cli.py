@@ -112,7 +112,8 @@ def cmd_run(args):
     if args.json:
         print(json.dumps(summary, indent=1))
     else:
-        print(f"case {lc.name}: {lc.regime}, fundamentals {', '.join(f'{f:.1f}' for f in lc.fundamentals_hz)} Hz, "
+        funds = ", ".join(f"{f:.1f}" for f in lc.fundamentals_hz)
+        print(f"case {lc.name}: {lc.regime}, " + (f"fundamentals {funds} Hz, " if funds else "no fundamental, ") +
               f"peak-to-peak contact velocity {lc.peak_to_peak_velocity:.4f} m/s"
               f"{'' if lc.settled else ' (not settled)'}")
         print(f"energy-balance residual {res.energy_balance_residual:.2e}; integration {res.integration_seconds:.3f} s "

@@ -195,3 +195,13 @@ def test_a_branch_past_its_hopf_point_ends_with_a_reason_not_a_traceback():
     for b in br.bifurcations:
         if b["kind"] == "hopf":
             assert abs(b["value"] - 0.610023) < 1e-3
+
+
+def test_both_directions_from_a_hopf_start_share_the_points_budget():
+    """From the Hopf point the downward branch ends at once (zero amplitude): the upward one gets the
+    points it left (it had half of --points and stopped short of the range, a user's review)."""
+    from squeal_model.hb.continuation import cycle_from_hopf
+    c = cycle_from_hopf(BASE, ModelParameters(), "0L2", "angle_of_attack", 0.005, 0.02)
+    br = continue_cycle(c, "angle_of_attack", 0.005, 0.02, direction=0, max_points=100, stability=False)
+    assert len(br.values) <= 100
+    assert br.values.max() >= 0.02 * (1 - 1e-3)   # the range end (the last arc step may pass it), not the budget's

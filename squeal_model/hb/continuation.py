@@ -138,9 +138,11 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
         down = continue_cycle(cycle, parameter, lo, hi, direction=-1, ds=ds, ds_min=ds_min, ds_max=ds_max,
                               max_points=max_points // 2, min_amplitude=min_amplitude, stability=stability,
                               _refine_points=False)
+        # the points the downward branch left unused go to the upward one (at a Hopf start the downward
+        # branch ends at once; the whole budget then continues upward): at most max_points in all
         up = continue_cycle(cycle, parameter, lo, hi, direction=+1, ds=ds, ds_min=ds_min, ds_max=ds_max,
-                            max_points=max_points - max_points // 2, min_amplitude=min_amplitude, stability=stability,
-                            _refine_points=False)
+                            max_points=max(2, max_points - len(down.cycles) + 1), min_amplitude=min_amplitude,
+                            stability=stability, _refine_points=False)
         cyc = down.cycles[::-1] + up.cycles[1:]
         return _assemble(parameter, cyc, down, up, time.perf_counter() - t0)
     H = cycle.harmonics

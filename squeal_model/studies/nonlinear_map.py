@@ -192,6 +192,10 @@ def nonlinear_map(alpha, speed, initial_conditions=DEFAULT_INITIAL_CONDITIONS, p
         p.append(f"--initial-conditions has {len(ics)} names; allowed 1 to 50")
     cases = []
     for name in ics:
+        if name == "quasi_static":   # a case of the FMU, not a run kind of the study (velocity, displacement, modal)
+            p.append("--initial-conditions: quasi_static is not an initial condition of the map's runs; give Table 3 "
+                     "cases (the cases command lists them)")
+            continue
         try:
             cases.append(case(name))
         except ValidationError as exc:
