@@ -2,8 +2,8 @@
  * wrappers map, addressed by value reference, through the same checked variable access
  * (sq_fmi_common.h: value reference in range, type, settable now, string length), each refusal
  * logged through the slave's callback with the variable named. The slave holds no physics
- * either; pythonfmu runs the FMI state machine, this API only tracks whether the model is set
- * up (parameters are fixed after sq_capi_init).
+ * either; it keeps the FMI call sequence itself (pythonfmu 0.7 runs none), this API only tracks
+ * whether the model is set up (parameters are fixed after sq_capi_init) and the stop time.
  */
 #include <stdlib.h>
 #include <string.h>
