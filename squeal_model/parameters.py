@@ -24,7 +24,7 @@ from .variables import WHEEL
 
 __all__ = [
     "ValidationError", "FrictionParameters", "ContactParameters", "OperatingPoint",
-    "IntegrationSettings", "ModelParameters", "check_range", "SCHEMES", "from_table", "table_problems",
+    "IntegrationSettings", "ModelParameters", "check_range", "SCHEMES", "from_table", "table_problems", "type_problems",
 ]
 
 
@@ -39,6 +39,19 @@ class ValidationError(ValueError):
 
     def __reduce__(self):  # survives a process pool: rebuilt from its problems, not its message
         return (type(self), (self.problems, self.context))
+
+
+def type_problems(**args) -> list[str]:
+    """One message per argument ``name=(value, type or tuple of types)`` of another type (a
+    ModelParameters passed where the modal base goes, say)."""
+    out = []
+    for name, (value, types) in args.items():
+        types = types if isinstance(types, tuple) else (types,)
+        if not isinstance(value, types):
+            text = repr(value)
+            out.append(f"{name} = {text[:60] + ('...' if len(text) > 60 else '')} is a {type(value).__name__}; "
+                       f"expected {' or '.join(t.__name__ for t in types)}")
+    return out
 
 
 def check_range(problems: list, name: str, value, lo=None, hi=None, *, lo_open=False,

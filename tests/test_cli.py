@@ -50,6 +50,12 @@ def test_run_json(tmp_path):
     (("map", "--alpha", "0.01:0.001:5", "--speed", "1:10:3"), "--alpha = '0.01:0.001:5': MIN:MAX:N needs MIN < MAX"),
     (("map", "--alpha", "0.01:0.02:3", "--speed", "5:5:3"), "--speed = '5:5:3': MIN:MAX:N needs MIN < MAX"),
     (("map", "--nonlinear", "--alpha", "0.01:0.02:1", "--speed", "1:10:3"), "--alpha = '0.01:0.02:1': MIN:MAX:N needs MIN < MAX"),
+    # options of the time integration do nothing without --nonlinear; --dt must divide the map's 5e-5 s grid
+    (("map", "--initial-conditions", "V_0.1", "--alpha", "0.005:0.01:2", "--speed", "5:10:2"),
+     "--initial-conditions: only with --nonlinear"),
+    (("map", "--nonlinear", "--dt", "3e-6", "--alpha", "0.005:0.01:2", "--speed", "5:10:2"),
+     "--dt = 3e-06 s does not divide the map's 5e-5 s sampling interval"),
+    (("map", "--nonlinear", "--initial-conditions", "quasi_static"), "quasi_static is not an initial condition"),
     # output files: the format before the map is computed, an unwritable path as an error, not a traceback
     (("map", "--alpha", "0.01:0.02:3", "--speed", "1:10:3", "--out", "m.txt"), "--out = 'm.txt': the figure's format"),
     (("run", "0L2", "--duration", "0.01", "--out", "/nonexistent/dir/x.npz"), "cannot use the file '/nonexistent/dir/x.npz'"),

@@ -202,3 +202,15 @@ def test_fmu_runs_are_bit_identical(built_fmu):
     b = simulate_fmu(built_fmu, start_values={"initial_condition": "V_1.0"}, stop_time=0.05, output_interval=5e-5)
     for name in a.dtype.names:
         assert np.array_equal(a[name], b[name]), name
+
+
+def test_arguments_of_another_type_are_an_error_naming_them():
+    """simulate("0L2", ModelParameters()) (the parameters where the base goes) ended in an
+    AttributeError deep inside (a user's review)."""
+    from squeal_model import ModelParameters, ValidationError, simulate, stability
+    with pytest.raises(ValidationError, match=r"base = ModelParameters\(.* is a ModelParameters; expected ModalBase"):
+        simulate("0L2", ModelParameters())
+    with pytest.raises(ValidationError, match=r"settings = 0.5 is a float; expected IntegrationSettings"):
+        simulate("0L2", None, ModelParameters(), 0.5)
+    with pytest.raises(ValidationError, match=r"base = 'notabase' is a str; expected ModalBase"):
+        stability("notabase")

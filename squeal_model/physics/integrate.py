@@ -48,7 +48,7 @@ from .initial_conditions import InitialCondition, case, modal_selection
 from .modal import ModalBase, default_base
 from .stepper import SC, Stepper, loop_state, step_coefficients
 from .wheel_model import set_up
-from ..parameters import IntegrationSettings, ModelParameters, ValidationError
+from ..parameters import IntegrationSettings, ModelParameters, ValidationError, type_problems
 
 __all__ = ["Stepper", "simulate", "SimulationResult", "SimulationError", "step_coefficients"]
 
@@ -187,6 +187,10 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
     table. ``u`` is then relative to the quasi-static displacement at the current position.
     """
     base = default_base() if base is None else base
+    wrong = type_problems(ic=(ic, (InitialCondition, str)), base=(base, ModalBase), params=(params, ModelParameters),
+                          settings=(settings, IntegrationSettings))
+    if wrong:
+        raise ValidationError(wrong, "simulate arguments")
     problems = params.problems() + settings.problems()
     if isinstance(ic, str):
         ic = case(ic)

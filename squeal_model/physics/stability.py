@@ -17,7 +17,7 @@ import numpy as np
 
 from .linearization import coupling, energy_from_vectors, pair_modes, state_matrix
 from .modal import ModalBase
-from ..parameters import ModelParameters
+from ..parameters import ModelParameters, ValidationError, type_problems
 
 __all__ = ["StabilityResult", "stability"]
 
@@ -108,6 +108,9 @@ def stability(base: ModalBase, params: ModelParameters = ModelParameters(),
     the lateral contact position [m] ``contact_position`` (default
     ``params.contact.contact_position``; positions other than 0 need a phi table)."""
     from scipy.linalg import eig  # here: the FMU never runs the stability analysis
+    wrong = type_problems(base=(base, ModalBase), params=(params, ModelParameters))
+    if wrong:
+        raise ValidationError(wrong, "stability arguments")
     params.validate()
     base = base.at_contact_position(params.contact.contact_position if contact_position is None
                                     else contact_position)

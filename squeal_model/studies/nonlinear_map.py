@@ -286,8 +286,12 @@ def cmd_nonlinear_map(args, parse_axis) -> None:
              if getattr(args, nm, None) is not None}
     params = ModelParameters().replace(**fixed).validate() if fixed else ModelParameters()
     scheme = args.scheme or "hermite"
-    settings = IntegrationSettings(scheme=scheme, dt=dt or DEFAULT_DT[scheme], duration=duration or 1.0,
-                                   output_interval=5e-5).validate()
+    dt = dt or DEFAULT_DT[scheme]
+    ratio = 5e-5 / dt
+    if abs(ratio - round(ratio)) > 1e-6 * ratio:   # the runs are analysed on a 5e-5 s grid
+        raise ValidationError([f"--dt = {dt!r} s does not divide the map's 5e-5 s sampling interval (e.g. 2.5e-5, 1e-5, "
+                               "5e-6 or 1e-6 s)"], "map")
+    settings = IntegrationSettings(scheme=scheme, dt=dt, duration=duration or 1.0, output_interval=5e-5).validate()
     from ..physics.analysis import too_short
     short = too_short(settings.duration, settings.output_interval, "--duration", None)
     if short:

@@ -280,6 +280,10 @@ def cmd_map(args):
     if getattr(args, "nonlinear", False):
         from .nonlinear_map import cmd_nonlinear_map
         return cmd_nonlinear_map(args, _range_or_value)
+    only = [f"--{o.replace('_', '-')}" for o in ("initial_conditions", "duration", "scheme", "dt", "jobs", "scheduler")
+            if getattr(args, o, None) is not None]
+    if only:   # options of the time integration: the linear map has none, they would do nothing
+        raise ValidationError([f"{', '.join(only)}: only with --nonlinear (the linear map integrates nothing)"], "map")
     from ..bases import load_base
     base = load_base(args.base)
     fixed, ranges = {}, {}
