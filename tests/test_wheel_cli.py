@@ -31,6 +31,7 @@ def test_generic_json(tmp_path):
     (["--generic", "--contact-position", "0.2"], "--contact-position"),
     (["--generic", "--fmax", "nan"], "--fmax"),
     (["--profile", "/nonexistent/profile.csv"], "profile"),
+    (["--generic", "--harmonics", "0:1", "--fmax", "1", "--out", "never.csv"], "--fmax = 1.0 Hz: the wheel has no mode"),
 ])
 def test_bad_option_exits_2(args, option):
     r = _run(*args)

@@ -105,6 +105,9 @@ def cmd_wheel(args) -> None:
     settings = FESettings(bore=args.bore, max_harmonic=args.harmonics, fmax=args.fmax,
                           element_size=args.element_size).validate()
     modes = wheel_modes(profile, material, settings)
+    if modes.n_modes == 0:   # a base of the wheelset modes alone has no wheel to squeal
+        raise ValidationError([f"--fmax = {args.fmax!r} Hz: the wheel has no mode below it (its lowest is above); "
+                               "the base would hold the wheelset modes only"], "wheel options")
     damping = DampingModel(*args.damping)
     positions = tread_positions(profile, args.tread_step) if args.tread_step > 0 else None
     table_at = positions if positions is not None and len(positions) >= 2 else None
