@@ -213,7 +213,7 @@ def write_report(out_dir, summary, arrays, st, projections=None, extra_sections=
     doc.h(2, "Comparison with the paper's findings")
     rows = comparison_rows(cases)
     doc.table(["finding", "paper", "this project", "difference", "relative"],
-              [(r[0], f"{_fmt(r[1], r[5])} {r[5]}", f"{_fmt(r[2], r[5])} {r[5]}" if r[2] is not None else "not found",
+              [(r[0], f"{_fmt(r[1], r[5])} {r[5]}", f"{_fmt(r[2], r[5])} {r[5]}" if r[2] is not None else "not found (settled cases only)",
                 "" if r[3] is None else f"{r[3]:+.4g} {r[5]}", "" if r[4] is None else f"{100 * r[4]:+.2f} %")
                for r in rows])
     phys = [c for c in cases if CASES[c["case"]].kind != "modal"]
@@ -228,7 +228,7 @@ def write_report(out_dir, summary, arrays, st, projections=None, extra_sections=
                 f"{st.growth_rate[i]:.3f}") for i in np.flatnonzero(st.unstable)])
     doc.fig(_friction_figure(st), "fig_friction.png", "Friction law with the initial creepages of the "
             "velocity cases (s0 = alpha (1 + eps))")
-    doc.h(2, "Final states of the 22 cases")
+    doc.h(2, f"Final states of the {len(cases)} case{'s' if len(cases) != 1 else ''}")
     doc.table(["case", "regime", "fundamentals [Hz]", "p-p u_dot [m/s]", "settled", "energy residual",
                "L_W [dB re 1 pW]", "L_WA [dB(A)]"],
               [(c["case"], c["regime"], ", ".join(f"{f:.1f}" for f in c["fundamentals_hz"]),
@@ -275,7 +275,8 @@ def write_report(out_dir, summary, arrays, st, projections=None, extra_sections=
         for ax in axes[-1]:
             ax.set_xlabel("frequency [Hz]")
         fig.tight_layout()
-        doc.fig(fig, "fig_spectra.png", "Spectra of the final limit cycles (last 1.25 s, 0.8 Hz resolution): "
+        win = min(1.25, float(summary["duration"]))
+        doc.fig(fig, "fig_spectra.png", f"Spectra of the final limit cycles (last {win:g} s, {1 / win:.1f} Hz resolution): "
                 "contact velocity (left) and friction force (right). Computed from library runs of the same "
                 "kernel sampled every 2 us: the FMU's 20 kHz samples are fine for the modes (up to 6.25 kHz) "
                 "but would fold the friction force's harmonics above 10 kHz back into the band")
