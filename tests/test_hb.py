@@ -163,3 +163,8 @@ def test_hb_and_hill_on_the_generic_fe_base_against_shooting():
     top_s = np.sort(np.abs(np.delete(mu, triv)))[::-1][:6]
     assert np.allclose(top_h, top_s, atol=2e-5)
     assert c.stable == o.stable
+
+
+def test_a_quiet_operating_point_says_so_instead_of_suggesting_the_torus():
+    with pytest.raises(HBError, match="ends on a quiet state .no limit cycle at this operating point"):
+        hb_cycle("0L2", BASE, P.replace(angle_of_attack=0.001))

@@ -27,6 +27,9 @@ def cycle_from_run(res, harmonics: int = DEFAULT_HARMONICS, name: str = "") -> H
     """HB cycle started from the final periods of a SimulationResult ``res`` (periodic)."""
     from .. import analyse
     lc = analyse(res)
+    if lc.regime == "quiet":
+        raise HBError(f"case {res.name}: the time integration ends on a quiet state (no limit cycle at this operating "
+                      "point: the stability command shows whether any mode is unstable there)")
     if lc.regime != "periodic":
         raise HBError(f"case {res.name}: the time integration ends on a {lc.regime} state, not a periodic cycle "
                       "(one frequency cannot represent it: use the torus, hb CASE --torus)")
