@@ -185,7 +185,8 @@ def test_a_failed_step_stops_the_stepper_until_a_new_state_and_its_arrays_outliv
     V[0] = 1e300   # its damping power overflows at the first step
     st.reset(st.q_ref, V, *inp)
     assert st.advance(10, *inp) == 1 and st.status == 1   # "the state became non-finite"
-    assert st.advance(10, *inp) == 0 and "stopped after an earlier error" in st._k.last_error
+    # stopped: no step, and the error kept is still the first one (the cause), not "stopped after ..."
+    assert st.advance(10, *inp) == 0 and "the state became non-finite" in st._k.last_error
     st.reset(st.q_ref, np.zeros(st.n), *inp)   # the quasi-static point: stays there
     assert st.advance(10, *inp) == 10 and st.status == 0
     assert abs(st.contact_displacement - st.u_ref) < 1e-12 * abs(st.u_ref)
