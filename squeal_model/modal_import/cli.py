@@ -27,7 +27,9 @@ def _floats(name, text, counts):
         raise ValidationError([f"{name} = {text!r} is not a comma-separated list of numbers"], name) from None
     if len(vals) not in counts or not all(math.isfinite(v) for v in vals):
         want = " or ".join(str(c) for c in counts) if len(counts) < 4 else "at least 2"
-        raise ValidationError([f"{name} = {text!r}: {want} finite numbers expected, got {len(vals)}"], name)
+        bad = sum(not math.isfinite(v) for v in vals)
+        got = f"{len(vals)}" + (f", {bad} of them not finite" if bad else "")
+        raise ValidationError([f"{name} = {text!r}: {want} finite numbers expected, got {got}"], name)
     return vals
 
 

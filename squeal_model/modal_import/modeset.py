@@ -240,7 +240,9 @@ def to_modal_base(ms: ModeSet, contact_node: int | None = None, contact_point=No
     if fmax is not None:
         keep &= ms.frequency_hz <= fmax
     if not keep.any():
-        raise ValidationError([f"no mode of {ms.source} in [{fmin}, {fmax}] Hz; its modes span "
+        band = (f"[{fmin:g}, {fmax:g}] Hz" if fmin is not None and fmax is not None
+                else f"at or above {fmin:g} Hz" if fmin is not None else f"at or below {fmax:g} Hz")
+        raise ValidationError([f"no mode of {ms.source} {band}; its modes span "
                                f"{ms.frequency_hz.min():g}..{ms.frequency_hz.max():g} Hz"], "modal import")
     if contact_node is not None:
         i0, dist = ms.node_index(contact_node), 0.0
