@@ -159,3 +159,25 @@ def test_the_win64_monitor_equals_the_linux64_one_bit_for_bit_at_other_windows(n
     a, b = np.loadtxt(lin), np.loadtxt(win)
     assert a.shape == b.shape and np.all(a[-1, 3:] > 0.0)   # the window filled: sound power levels at the end
     assert np.array_equal(a, b)
+
+
+@pytest.mark.parametrize("step, stop, outs, needle", [
+    ("1e-4", "inf", None, "STOP = inf is not a finite number"),
+    ("1e-4", "1e30", None, "recorded rows in all"),
+    ("nan", "0.1", None, "STEP = nan is not a finite number"),
+    ("0.3", "0.5", None, "STOP = 0.5 s is not a whole number of STEP = 0.3 s"),
+    ("1e-4", "0.001", "abc", "VR_OUT = abc is not a comma-separated list"),
+    ("1e-4", "0.001", "4,", "VR_OUT = 4, is not a comma-separated list"),
+    ("1e-4", "0.001", ",".join(["4"] * 17), "at most 16 value references"),
+])
+def test_bad_host_arguments_are_exit_1_with_a_message(native, tmp_path, step, stop, outs, needle):
+    """A review found an infinite STOP run as '-9223372036854775808 steps' with exit 0, VR_OUT 'abc'
+    read as value reference 0, and a STOP off the STEP grid stepped past the stop time."""
+    exe = native[0]
+    args = _args(native, tmp_path / "o.txt", 1)
+    args[2], args[3] = step, stop
+    if outs is not None:
+        args[6] = outs
+    proc = subprocess.run([str(exe), *args], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 1 and needle in proc.stderr, (proc.returncode, proc.stderr)
+    assert "fmi2Instantiate" not in proc.stderr   # refused before anything is loaded

@@ -101,4 +101,17 @@ def test_the_vehicle_host_refuses_bad_arguments(vehicle, wheels, threads):
     exe, d, guid, vr, _ = vehicle
     proc = subprocess.run([str(exe), str(d / "binaries/linux64/CurveSquealWheel.so"), guid, "1e-3", "0.01", wheels,
                            threads, "none", str(vr["contact_velocity"])], capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 1 and "bad arguments" in proc.stderr
+    assert proc.returncode == 1 and f"WHEELS = {wheels} and THREADS = {threads}: whole numbers in [1, 64]" in proc.stderr
+
+
+@pytest.mark.parametrize("wheels, threads, extra, needle", [
+    ("2x", "2", (), "WHEELS = 2x and THREADS = 2: whole numbers"),
+    ("2", "2", ("x:s33=0L2",), "the prefix before ':' is not a wheel 0..1"),
+    ("2", "2", ("5:s33=0L2",), "the prefix before ':' is not a wheel 0..1"),
+])
+def test_bad_vehicle_host_arguments_are_exit_1_with_a_message(vehicle, wheels, threads, extra, needle):
+    exe, d, guid, vr, tmp = vehicle
+    outs = ",".join(str(vr[n]) for n in OUTPUTS)
+    proc = subprocess.run([str(exe), str(d / "binaries/linux64/CurveSquealWheel.so"), guid, repr(STEP), repr(STOP),
+                           wheels, threads, "none", outs, *extra], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 1 and needle in proc.stderr, (proc.returncode, proc.stderr)

@@ -37,6 +37,7 @@ static void lib_close(lib_t l) { dlclose(l); }
 #endif
 
 #include "fmi2Functions.h"
+#include "host_args.h"
 
 static void logger(fmi2ComponentEnvironment env, fmi2String instance, fmi2Status status, fmi2String category,
                    fmi2String message, ...)
@@ -117,19 +118,23 @@ int main(int argc, char **argv)
         return 1;
     }
     const char *binary = argv[1], *guid = argv[2], *outfile = argv[5];
-    double step = strtod(argv[3], NULL), stop = strtod(argv[4], NULL);
-    int repeat = atoi(argv[6]);
+    double step, stop;
+    long nsteps;
+    char *end;
+    long repeat = strtol(argv[6], &end, 10);
     fmi2ValueReference vro[MAX_OUT];
     int nout = 0;
-    for (char *p = argv[7]; *p && nout < MAX_OUT; ) {
-        vro[nout++] = (fmi2ValueReference)strtoul(p, &p, 10);
-        if (*p == ',') ++p;
+    if (host_steps(argv[3], argv[4], 1, &step, &stop, &nsteps) || host_vrs(argv[7], vro, MAX_OUT, &nout)) return 1;
+    if (*end || repeat < 1 || repeat > 100000) {
+        fprintf(stderr, "host: REPEAT = %s is not a whole number in [1, 100000]\n", argv[6]);
+        return 1;
     }
-    if (!(step > 0) || !(stop > 0) || repeat < 1 || nout < 1) { fprintf(stderr, "host: bad arguments\n"); return 1; }
-    long nrows = (long)floor(stop / step + 0.5) + 1;
+    FILE *out = strcmp(outfile, "-") == 0 ? stdout : fopen(outfile, "w");   /* before the runs: fail early */
+    if (!out) { fprintf(stderr, "host: cannot write OUTFILE %s\n", outfile); return 4; }
+    long nrows = nsteps + 1;
     double *rows = malloc(sizeof(double) * (size_t)nrows * (size_t)(nout + 1));
     double *first = malloc(sizeof(double) * (size_t)nrows * (size_t)(nout + 1));
-    if (!rows || !first) return 3;
+    if (!rows || !first) { fprintf(stderr, "host: out of memory for %ld rows\n", nrows); return 3; }
     double best = HUGE_VAL;
     for (int r = 0; r < repeat; ++r) {
         clock_t t0 = clock();   /* processor time of this run (load, set up, steps, free) */
@@ -144,8 +149,6 @@ int main(int argc, char **argv)
             return 5;
         }
     }
-    FILE *out = strcmp(outfile, "-") == 0 ? stdout : fopen(outfile, "w");
-    if (!out) { free(rows); free(first); return 4; }
     for (long k = 0; k < nrows; ++k) {
         for (int j = 0; j <= nout; ++j) fprintf(out, j ? " %.17g" : "%.17g", rows[k * (nout + 1) + j]);
         fputc('\n', out);
@@ -153,6 +156,6 @@ int main(int argc, char **argv)
     if (out != stdout) fclose(out);
     free(rows);
     free(first);
-    printf("host: %d run(s) of %ld steps, clean; best run %.6f s\n", repeat, nrows - 1, best);
+    printf("host: %ld run(s) of %ld steps, clean; best run %.6f s\n", repeat, nrows - 1, best);
     return 0;
 }

@@ -2,8 +2,8 @@
  * FMI 3.0 twin of native_host.c, for the FMI 3.0 FMU's binaries of every platform (the tests
  * cross-compile it for aarch64 and run it under qemu-user against binaries/aarch64-linux).
  *
- * Build (Linux):   gcc -O2 -Wall -o native_host3 native_host3.c -I<fmpy>/c-code -ldl
- * Build (aarch64): aarch64-linux-gnu-gcc -O2 -Wall -o native_host3 native_host3.c -I<fmpy>/c-code -ldl
+ * Build (Linux):   gcc -O2 -Wall -o native_host3 native_host3.c -I<fmpy>/c-code -ldl -lm
+ * Build (aarch64): aarch64-linux-gnu-gcc -O2 -Wall -o native_host3 native_host3.c -I<fmpy>/c-code -ldl -lm
  *                  run: qemu-aarch64 -L /usr/aarch64-linux-gnu ./native_host3 ...
  *
  * Usage: native_host3 BINARY TOKEN STEP STOP OUTFILE VR_OUT[,VR_OUT...] [START ...]
@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "fmi3Functions.h"
+#include "host_args.h"
 
 static void logger(fmi3InstanceEnvironment env, fmi3Status status, fmi3String category, fmi3String message)
 {
@@ -53,17 +54,16 @@ int main(int argc, char **argv)
         return 1;
     }
     const char *binary = argv[1], *token = argv[2], *outfile = argv[5];
-    double step = strtod(argv[3], NULL), stop = strtod(argv[4], NULL);
+    double step, stop;
+    long nsteps;
     fmi3ValueReference vro[MAX_OUT];
     int nout = 0;
-    for (char *p = argv[6]; *p && nout < MAX_OUT; ) {
-        vro[nout++] = (fmi3ValueReference)strtoul(p, &p, 10);
-        if (*p == ',') ++p;
-    }
-    if (!(step > 0) || !(stop > 0) || nout < 1) { fprintf(stderr, "host: bad arguments\n"); return 1; }
-    long nrows = (long)floor(stop / step + 0.5) + 1;
+    if (host_steps(argv[3], argv[4], 1, &step, &stop, &nsteps) || host_vrs(argv[6], vro, MAX_OUT, &nout)) return 1;
+    FILE *out = strcmp(outfile, "-") == 0 ? stdout : fopen(outfile, "w");   /* before the run: fail early */
+    if (!out) { fprintf(stderr, "host: cannot write OUTFILE %s\n", outfile); return 4; }
+    long nrows = nsteps + 1;
     double *rows = malloc(sizeof(double) * (size_t)nrows * (size_t)(nout + 1));
-    if (!rows) return 3;
+    if (!rows) { fprintf(stderr, "host: out of memory for %ld rows\n", nrows); return 3; }
 
     void *lib = dlopen(binary, RTLD_NOW | RTLD_LOCAL);
     if (!lib) { fprintf(stderr, "host: cannot load %s: %s\n", binary, dlerror()); free(rows); return 2; }
@@ -105,8 +105,6 @@ done:
     fmi3FreeInstance(c);
     dlclose(lib);
     if (rc) { free(rows); return rc; }
-    FILE *out = strcmp(outfile, "-") == 0 ? stdout : fopen(outfile, "w");
-    if (!out) { free(rows); return 4; }
     for (long k = 0; k < nrows; ++k) {
         for (int j = 0; j <= nout; ++j) fprintf(out, j ? " %.17g" : "%.17g", rows[k * (nout + 1) + j]);
         fputc('\n', out);

@@ -20,6 +20,7 @@
  * Exit codes: 0 ok, 1 usage, 2 load error, 3 an FMI call failed, 4 output file error.
  */
 #include <dlfcn.h>
+#include <limits.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdarg.h>
@@ -29,6 +30,7 @@
 #include <time.h>
 
 #include "fmi2Functions.h"
+#include "host_args.h"
 
 #define MAX_OUT 16
 #define MAX_WHEELS 64
@@ -55,7 +57,7 @@ typedef struct {
     fmi2ValueReference vro[MAX_OUT];
     double *rows;                 /* wheels x (nsteps + 1) x nout */
     int arrived, sense;           /* the spinning barrier (below) */
-    int failed;                   /* set by any thread on a failed call; all stop at the next barrier */
+    long failed_at;               /* the first step of a failed call (LONG_MAX: none); all stop at its barrier */
 } vehicle;
 
 typedef struct { vehicle *v; int id; } worker_arg;
@@ -85,16 +87,20 @@ static void *worker(void *p)
     int sense = 0;
     for (long k = 1; k <= v->nsteps; ++k) {
         double t = (double)(k - 1) * v->step;
-        for (int w = a->id; w < v->wheels && !v->failed; w += v->threads) {
+        for (int w = a->id; w < v->wheels && __atomic_load_n(&v->failed_at, __ATOMIC_SEQ_CST) > k; w += v->threads) {
             fmi2Status s = v->doStep(v->c[w], t, v->step, fmi2True);
             if (s == fmi2OK || s == fmi2Warning) s = v->getReal(v->c[w], v->vro, (size_t)v->nout, row(v, w, k));
             if (s != fmi2OK && s != fmi2Warning) {
                 fprintf(stderr, "host: wheel%d at t = %g s: status %d\n", w, t, (int)s);
-                __atomic_store_n(&v->failed, 1, __ATOMIC_SEQ_CST);
+                long cur = __atomic_load_n(&v->failed_at, __ATOMIC_SEQ_CST);   /* keep the first step that failed */
+                while (k < cur && !__atomic_compare_exchange_n(&v->failed_at, &cur, k, 0, __ATOMIC_SEQ_CST,
+                                                               __ATOMIC_SEQ_CST)) {}
             }
         }
         barrier_wait(v, &sense);
-        if (__atomic_load_n(&v->failed, __ATOMIC_SEQ_CST)) break;
+        /* stop after the barrier of the step that failed: a failure in the next step (another thread may
+         * already be in it) must not stop this thread one barrier early, which left the other waiting */
+        if (__atomic_load_n(&v->failed_at, __ATOMIC_SEQ_CST) <= k) break;
     }
     return NULL;
 }
@@ -131,22 +137,36 @@ int main(int argc, char **argv)
     }
     static vehicle v;
     const char *binary = argv[1], *guid = argv[2], *outfile = argv[7];
-    double stop = strtod(argv[4], NULL);
-    v.step = strtod(argv[3], NULL);
-    v.wheels = atoi(argv[5]);
-    v.threads = atoi(argv[6]);
-    for (char *p = argv[8]; *p && v.nout < MAX_OUT; ) {
-        v.vro[v.nout++] = (fmi2ValueReference)strtoul(p, &p, 10);
-        if (*p == ',') ++p;
-    }
-    if (!(v.step > 0) || !(stop > 0) || v.wheels < 1 || v.wheels > MAX_WHEELS || v.threads < 1 || v.nout < 1) {
-        fprintf(stderr, "host: bad arguments (WHEELS 1..%d, THREADS >= 1)\n", MAX_WHEELS);
+    double stop;
+    char *e1, *e2;
+    v.wheels = (int)strtol(argv[5], &e1, 10);
+    v.threads = (int)strtol(argv[6], &e2, 10);
+    v.failed_at = LONG_MAX;
+    if (*e1 || *e2 || v.wheels < 1 || v.wheels > MAX_WHEELS || v.threads < 1 || v.threads > MAX_WHEELS) {
+        fprintf(stderr, "host: WHEELS = %s and THREADS = %s: whole numbers in [1, %d]\n", argv[5], argv[6], MAX_WHEELS);
         return 1;
     }
+    if (host_steps(argv[3], argv[4], v.wheels, &v.step, &stop, &v.nsteps) || host_vrs(argv[8], v.vro, MAX_OUT, &v.nout))
+        return 1;
+    for (int i = 9; i < argc; ++i) {   /* a k: prefix names a wheel: digits, then ':' */
+        const char *spec = argv[i], *colon = strchr(spec, ':'), *eq = strchr(spec, '=');
+        if (colon && eq && colon < eq) {
+            char *e;
+            long k = strtol(spec, &e, 10);
+            if (e != colon || e == spec || k < 0 || k >= v.wheels) {
+                fprintf(stderr, "host: start value %s: the prefix before ':' is not a wheel 0..%d\n", spec, v.wheels - 1);
+                return 1;
+            }
+        }
+    }
     if (v.threads > v.wheels) v.threads = v.wheels;
-    v.nsteps = (long)floor(stop / v.step + 0.5);
+    FILE *out = NULL;   /* opened before the run: fail early */
+    if (strcmp(outfile, "none") != 0) {
+        out = strcmp(outfile, "-") == 0 ? stdout : fopen(outfile, "w");
+        if (!out) { fprintf(stderr, "host: cannot write OUTFILE %s\n", outfile); return 4; }
+    }
     v.rows = calloc((size_t)v.wheels * (size_t)(v.nsteps + 1) * (size_t)v.nout, sizeof(double));
-    if (!v.rows) return 3;
+    if (!v.rows) { fprintf(stderr, "host: out of memory for %ld rows\n", v.nsteps + 1); return 3; }
     void *lib = dlopen(binary, RTLD_NOW | RTLD_LOCAL);
     if (!lib) { fprintf(stderr, "host: cannot load %s\n", binary); return 2; }
     SYM(fmi2InstantiateTYPE, fmi2Instantiate)
@@ -196,16 +216,14 @@ int main(int argc, char **argv)
         worker(&args[0]);   /* the main thread is worker 0 */
         for (int j = 1; j < v.threads; ++j) pthread_join(tid[j], NULL);
         wall = now() - t0;
-        if (v.failed) rc = 3;
+        if (v.failed_at != LONG_MAX) rc = 3;
     }
     for (int w = 0; w < made; ++w) {
         if (!rc) fmi2Terminate(v.c[w]);
         fmi2FreeInstance(v.c[w]);
     }
     dlclose(lib);
-    if (!rc && strcmp(outfile, "none") != 0) {
-        FILE *out = strcmp(outfile, "-") == 0 ? stdout : fopen(outfile, "w");
-        if (!out) { free(v.rows); return 4; }
+    if (!rc && out) {
         for (int w = 0; w < v.wheels; ++w)
             for (long k = 0; k <= v.nsteps; ++k) {
                 fprintf(out, "%d %.17g", w, (double)k * v.step);
