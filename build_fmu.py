@@ -10,5 +10,4 @@ if __name__ == "__main__":
     ap.add_argument("dest", nargs="?", default=None, help="output folder (default dist/)")
     ap.add_argument("--base", metavar="CSV", help="bake this modal base in as the built-in one")
     args = ap.parse_args()
-    for path in build_all(args.dest, args.base).values():
-        print(path)
+    build_all(args.dest, args.base)   # it names each FMU it builds (on stderr)

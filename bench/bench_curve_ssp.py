@@ -7,12 +7,12 @@ The R = 150 m curve of the ``curve`` command (30 km/h, 20 m tangent, 10 m transi
 curve: 10.8 s simulated at 1 ms communication steps), one archive per setting, run by
 libcosim, ecos and fmpy (squeal_model.studies.ssp_run), all in this process, best of ``--repeats``:
 
-1. the command's default (exponential scheme at 1e-5 s) in each master, against the same
-   archive in libcosim with the old default (Newmark at 1e-6 s) as the baseline: ratios of wall
-   times measured here, real-time factors (simulated over wall time);
+1. the command's default (the Hermite hold at 2.5e-5 s, the wheel FMU's) in each master, and
+   the first-order hold (exponential, 1e-5 s) in libcosim, against the same archive in libcosim
+   with the paper's Newmark at 1e-6 s as the baseline: ratios of wall times measured here,
+   real-time factors (simulated over wall time);
 2. agreement: the largest relative difference of every recorded output between the masters
-   (0 = bit for bit), and the summary (onset, frequency, L_WA) of exponential 1e-5 s against
-   Newmark 1e-6 s.
+   (0 = bit for bit), and the summary (onset, frequency, L_WA) of each scheme.
 """
 from __future__ import annotations
 
@@ -29,6 +29,9 @@ import numpy as np  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
+
+
+DEFAULT = "hermite"   # the curve command's and the wheel FMU's scheme (2.5e-5 s)
 
 def _worst(a, b) -> float:
     from squeal_model.studies.curve import WHEELS
@@ -52,17 +55,18 @@ def main(argv=None):
     fmus = _fmus()
     d = tempfile.mkdtemp(prefix="bench_curve_ssp_")
     runs, walls = {}, {}
-    settings = [("libcosim", "newmark", 1e-6)] + [(m, "exponential", 1e-5) for m in ("libcosim", "ecos", "fmpy")]
+    settings = ([("libcosim", "newmark", 1e-6), ("libcosim", "exponential", 1e-5)]
+                + [(m, DEFAULT, 2.5e-5) for m in ("libcosim", "ecos", "fmpy")])
     for master, scheme, dt in settings:
         best = None
-        for r in range(args.repeats if scheme == "exponential" else 1):
+        for r in range(args.repeats if scheme != "newmark" else 1):
             t = time.perf_counter()
             run = run_curve(route, folder=os.path.join(d, f"{master}_{scheme}_{r}"), master=master, scheme=scheme,
                             time_step=dt, fmus=fmus)
             w = time.perf_counter() - t
             best = w if best is None else min(best, w)
         runs[master, scheme], walls[master, scheme] = run, best
-    sim = float(runs["libcosim", "exponential"].time[-1])
+    sim = float(runs["libcosim", DEFAULT].time[-1])
     base = walls["libcosim", "newmark"]
     lines = ["# The curve negotiation's SSP archive in three masters", "",
              f"Machine: {machine()}  ", f"Date: {time.strftime('%Y-%m-%d %H:%M')}  ",
@@ -76,19 +80,19 @@ def main(argv=None):
     for (master, scheme), w in walls.items():
         dt = runs[master, scheme].time_step
         lines.append(f"| {master} | {scheme}, {dt:g} s | {w:.2f} | {sim / w:.1f}x | {base / w:.1f}x |")
-    ref = runs["libcosim", "exponential"]
-    lines += ["", "Agreement of the masters (exponential, 1e-5 s): largest difference of any recorded output "
+    ref = runs["libcosim", DEFAULT]
+    lines += ["", "Agreement of the masters (the default, hermite 2.5e-5 s): largest difference of any recorded output "
               "(bogie: position, alpha, loads, curvature; each wheel: u_dot, its RMS, squeal frequency, L_WA, "
               "squeal_active) relative to its largest magnitude, and of the clocks:", "",
               "| master | against libcosim | time stamps (max abs. difference) [s] |", "|---|---|---|"]
     for m in ("ecos", "fmpy"):
-        b = runs[m, "exponential"]
+        b = runs[m, DEFAULT]
         lines.append(f"| {m} | {_worst(ref, b):.3g} | {float(np.max(np.abs(b.time - ref.time))):.3g} |")
     keys = ("onset_position_m", "squeal_frequency_hz", "max_sound_power_level_dba", "squealing_wheel")
-    a, n = ref.summary(), runs["libcosim", "newmark"].summary()
+    a, n, e = ref.summary(), runs["libcosim", "newmark"].summary(), runs["libcosim", "exponential"].summary()
     lines += ["", "The summary with each scheme (libcosim):", "",
               "| | " + " | ".join(keys) + " |", "|---" * (len(keys) + 1) + "|"]
-    for name, s in (("newmark 1e-6 s", n), ("exponential 1e-5 s", a)):
+    for name, s in (("newmark 1e-6 s", n), ("exponential 1e-5 s", e), ("hermite 2.5e-5 s (default)", a)):
         lines.append(f"| {name} | " + " | ".join(f"{s[k]:.6g}" if isinstance(s[k], float) else str(s[k])
                                                  for k in keys) + " |")
     text = "\n".join(lines) + "\n"

@@ -117,6 +117,12 @@ def _cli(*args, cwd):
     (["--radius", "-5"], "--radius = -5.0 m is outside the allowed range"),
     (["--speed", "0"], "--speed = 0.0 km/h is outside the allowed range"),
     (["--transition", "100", "--length", "50"], "--transition = 100.0 m is longer than the route"),
+    # found by a review: a time step the wheel FMU refuses passed the check (its test is absolute in r)
+    (["--scheme", "newmark", "--time-step", "9.999995e-07"], "--step = 0.001 s is not a positive integer multiple"),
+    (["--radius", "1000.121", "1000.124"], "--radius: curve_R1000.12 would be written by more than one radius"),
+    (["--radius", "150", "150"], "--radius: curve_R150 would be written by more than one radius"),
+    (["--tangent", "0", "--transition", "0", "--length", "0.5", "--step", "0.1"], "less than one --step = 0.1 s"),
+    (["--length", "5"], "--tangent = 20.0 m is not shorter than the route, --length = 5.0 m"),
 ])
 def test_bad_options_give_one_clear_error_and_exit_status_2(args, needle, tmp_path):
     proc = _cli(*args, cwd=tmp_path)
@@ -139,3 +145,25 @@ def test_the_curve_command_writes_the_ssd_plot_and_summary(tmp_path):
     assert proc.returncode == 0, proc.stderr[-2000:]
     lines = [ln.split() for ln in proc.stdout.splitlines() if ln.strip()[:1].isdigit()]
     assert [(ln[0], ln[2]) for ln in lines] == [("150", "yes"), ("1000", "no")]
+
+
+def test_a_wheel_input_out_of_range_is_an_error_whatever_the_master(curve_fmus, tmp_path):
+    """ecos steps on past a wheel's discarded step with its outputs frozen, and the summary read as a
+    valid run; the bogie's recorded outputs are checked against the wheel FMU's input ranges."""
+    from squeal_model import ValidationError
+    from squeal_model.physics.curving import Route
+    from squeal_model.studies.curve import run_curve
+    from tools import require_library
+    tight = Route(tangent_length=1.0, transition_length=1.0, curve_length=1.0, radius=5.0)
+    masters = ["fmpy"]
+    try:
+        require_library("libtbb.so.12")
+        masters.append("ecos")
+    except pytest.skip.Exception:
+        pass
+    expect = {"fmpy": r"inner_wheel stopped at communication step 238, t = 0\.238 s",   # the master's own stop
+              "ecos": r"the bogie's angle_of_attack = 0\.20\d* rad at t = 0\.238 s is outside the wheel FMU's "
+                      r"angle_of_attack range \[-0\.2, 0\.2\] rad"}                     # the check after the run
+    for m in masters:
+        with pytest.raises(ValidationError, match=expect[m]):
+            run_curve(tight, folder=tmp_path / m, fmus=curve_fmus, master=m)

@@ -181,3 +181,20 @@ def test_bad_host_arguments_are_exit_1_with_a_message(native, tmp_path, step, st
     proc = subprocess.run([str(exe), *args], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 1 and needle in proc.stderr, (proc.returncode, proc.stderr)
     assert "fmi2Instantiate" not in proc.stderr   # refused before anything is loaded
+
+
+def test_the_c_host_readme_example_runs_as_written(fmus, tmp_path):
+    """tests/c_host/README.md's shell example, in a folder with dist/CurveSquealWheel.fmu (its value
+    references had gone stale: 3 and 30 named other variables after the table grew)."""
+    import re
+    import shutil
+    text = (HOST_C.parent / "README.md").read_text(encoding="utf-8")
+    block = re.search(r"```sh\n(.*?)```", text, re.S).group(1)
+    (tmp_path / "dist").mkdir()
+    shutil.copy(fmus["fmi2"], tmp_path / "dist" / "CurveSquealWheel.fmu")
+    (tmp_path / "tests").symlink_to(HOST_C.parent.parent)
+    proc = subprocess.run(["bash", "-e", "-c", block.replace("/tmp/fmu", str(tmp_path / "fmu"))], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    rows = np.loadtxt(tmp_path / "u_dot.txt")
+    assert rows.shape == (5001, 2) and np.all(np.isfinite(rows))

@@ -204,8 +204,8 @@ def step_problems(step: float, time_step: float | None, scheme: str, names: dict
         lo, hi, lo_open, hi_open = _time_step_range()
         check_range(p, n["time_step"], time_step, lo, hi, lo_open=lo_open, hi_open=hi_open, unit="s")
     if not p and time_step is not None:
-        r = step / time_step
-        if abs(r - round(r)) > 1e-6 * r or round(r) < 1:
+        r = round(step / time_step)   # the wheel FMU's own test (sq_wheel_run.c): |r dt - h| <= 1e-6 dt
+        if r < 1 or abs(r * time_step - step) > 1e-6 * time_step:
             p.append(f"{n['step']} = {step!r} s is not a positive integer multiple of the wheels' "
                      f"{n['time_step']} = {time_step!r} s")
     return p
@@ -226,6 +226,24 @@ def _fmus(folder=None):
         built = build_all(paths["fmi2"].parent, quiet=True, kinds=("fmi2", "bogie"))
         paths = {k: built[k] for k in paths}
     return paths["fmi2"], paths["bogie"]
+
+
+def _check_wheel_inputs(res, master: str) -> None:
+    """The inputs the bogie gave the wheels stayed in the wheel FMU's ranges. libcosim and the fmpy
+    master stop with an error when a wheel refuses one; ecos steps on with that wheel's outputs
+    frozen, so a run would otherwise read as a valid result: an error naming the input and where."""
+    p = []
+    for src, var in (("angle_of_attack", "angle_of_attack"), ("rolling_speed", "rolling_speed"),
+                     ("normal_load_inner", "normal_load"), ("normal_load_outer", "normal_load")):
+        v, x = WHEEL.var(var), np.asarray(res[("bogie", src)], float)
+        bad = np.flatnonzero(~((x >= v.min) & (x <= v.max)))
+        if len(bad):
+            k = int(bad[0])
+            p.append(f"the bogie's {src} = {x[k]:.6g} {v.unit} at t = {float(res.time[k]):.6g} s is outside the wheel "
+                     f"FMU's {var} range [{v.min:g}, {v.max:g}] {v.unit}: the wheels stopped there ({master}); a "
+                     "smaller speed or a larger radius keeps them running")
+    if p:
+        raise ValidationError(p, "curve negotiation")
 
 
 def run_curve(route: Route = Route(tangent_length=20.0, transition_length=10.0, curve_length=60.0),
@@ -250,6 +268,7 @@ def run_curve(route: Route = Route(tangent_length=20.0, transition_length=10.0, 
     archive = write_curve_ssp(folder / f"{name or f'curve_R{route.radius:g}'}.ssp", route, bogie, speed, wheel_fmu,
                               bogie_fmu, step, n * step, scheme, time_step, wheel)
     res = run_ssp(archive, master, {"bogie": RECORD_BOGIE, **{w: RECORD_WHEEL + RECORD_BOOL for w in WHEELS}})
+    _check_wheel_inputs(res, master)
     return CurveRun(route=route, speed=speed, time=res.time, bogie={k: res[("bogie", k)] for k in RECORD_BOGIE},
                     wheels={w: {k: res[(w, k)] for k in RECORD_WHEEL + RECORD_BOOL} for w in WHEELS},
                     master=master, folder=folder, archive=archive, scheme=scheme, time_step=time_step, step=step)

@@ -2,12 +2,13 @@
 
     python -m squeal_model curve [--radius M ...] [--speed KMH] [--cant MM] [--tangent M]
         [--transition M] [--length M] [--out DIR] [--json] [--master libcosim|ecos|fmpy]
-        [--step S] [--scheme newmark|exponential] [--time-step S]
+        [--step S] [--scheme hermite|exponential|newmark] [--time-step S]
 
 Every option is checked first (one message naming it, exit status 2); each radius writes its
 SSP archive ``DIR/curve_R<radius>.ssp``, runs it in the master, and writes a plot and a summary
-row. The wheels' scheme defaults to exponential; ``--time-step`` to the scheme's own default
-(curve.default_time_step: 1e-5 s exponential, 1e-6 s newmark), as ``run`` does.
+row. The wheels' scheme defaults to hermite, the wheel FMU's; ``--time-step`` to the scheme's own
+default (curve.default_time_step: 2.5e-5 s hermite, 1e-5 s exponential, 1e-6 s newmark), as ``run``
+does.
 """
 from __future__ import annotations
 
@@ -61,6 +62,14 @@ def _options(args):
     p += step_problems(args.step, args.time_step, args.scheme,
                        {"step": "--step", "time_step": "--time-step", "scheme": "--scheme"})
     check_range(p, "--squeal-level", args.squeal_level, 0.0, 200.0, unit="dB(A)")
+    names = [f"curve_R{r:g}" for r in args.radius]   # the files of each radius
+    same = sorted({n for n in names if names.count(n) > 1})
+    if same:
+        p.append(f"--radius: {', '.join(same)} would be written by more than one radius (radii that agree to 6 "
+                 "digits, or repeated); give each radius once")
+    if not p and args.length / (args.speed / 3.6) < args.step:
+        p.append(f"--length = {args.length!r} m at --speed = {args.speed!r} km/h takes "
+                 f"{args.length / (args.speed / 3.6):.4g} s, less than one --step = {args.step!r} s")
     if not p and args.tangent >= args.length:
         p.append(f"--tangent = {args.tangent!r} m is not shorter than the route, --length = {args.length!r} m "
                  "(the route is the tangent, the transition and the full curve)")
