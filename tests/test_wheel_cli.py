@@ -55,17 +55,22 @@ def test_contact_position_moves_the_json_phi_not_the_files(tmp_path):
     assert table[list(ys).index(0.02), i] == pytest.approx(phi1["0L2"], rel=1e-12)
 
 
-def test_a_profile_in_millimetres_is_refused_before_any_meshing(tmp_path):
+def test_a_profile_in_millimetres_is_refused_before_any_meshing(tmp_path, monkeypatch):
     """A section 430 m across (a profile written in mm) took 2 min 40 s of meshing and solving, then
     failed on the size of the tread table; it is now refused at once, naming the vertex."""
-    import time
-
     from squeal_model.parameters import ValidationError
-    from squeal_model.wheel.profile import load_profile
+    from squeal_model.wheel import modes
+    from squeal_model.wheel.cli import add_cli
     f = tmp_path / "mm.csv"
     f.write_text("r,z\n100,-50\n430,-50\n430,50\n100,50\n")
-    t0 = time.perf_counter()
+    import argparse
+    ap = argparse.ArgumentParser()
+    add_cli(ap.add_subparsers())
+    args = ap.parse_args(["wheel", "--profile", str(f)])
+
+    def no_meshing(*a, **k):
+        raise AssertionError("the FE solve ran")
+    monkeypatch.setattr(modes, "wheel_modes", no_meshing)   # the command must refuse before it
     with pytest.raises(ValidationError, match=r"vertex 2 = \(430\.0, -50\.0\) m makes the section 430 m across; "
                                               r"allowed at most 5 m .*a profile in mm\?"):
-        load_profile(f).validate()
-    assert time.perf_counter() - t0 < 5.0   # a check, not a computation (generous: a loaded machine)
+        args.func(args)
