@@ -252,26 +252,21 @@ def squeal_map(base: ModalBase, params: ModelParameters = ModelParameters(), x=N
 
 # -- command line -------------------------------------------------------------------------
 def _range_or_value(name: str, text: str):
-    """'MIN:MAX:N' -> array of N values, 'VALUE' -> float."""
+    """'MIN:MAX:N' -> array of N values (MIN < MAX for N >= 2, MIN = MAX for N = 1), 'VALUE' -> float."""
     parts = text.split(":")
     try:
         if len(parts) == 1:
             return float(parts[0])
-        if len(parts) == 3:
-            lo, hi, n = float(parts[0]), float(parts[1]), int(parts[2])
-            if not (1 <= n <= 2000) or not (np.isfinite(lo) and np.isfinite(hi)):
-                raise ValueError
-            ok = lo == hi if n == 1 else lo < hi
-            if ok:
-                return np.linspace(lo, hi, n)
-            raise LookupError
+        lo, hi, n = (float(parts[0]), float(parts[1]), int(parts[2])) if len(parts) == 3 else (None, None, 0)
     except ValueError:
-        pass
-    except LookupError:
+        lo, hi, n = None, None, 0
+    if lo is None or not (1 <= n <= 2000) or not (np.isfinite(lo) and np.isfinite(hi)):
+        raise ValidationError([f"--{name} = {text!r} is not VALUE or MIN:MAX:N with finite MIN < MAX and "
+                               "N in [1, 2000]"], "map")
+    if not (lo == hi if n == 1 else lo < hi):
         raise ValidationError([f"--{name} = {text!r}: MIN:MAX:N needs MIN < MAX for N >= 2 (N = 1: MIN = MAX; "
-                               "one value can also be given as VALUE)"], "map") from None
-    raise ValidationError([f"--{name} = {text!r} is not VALUE or MIN:MAX:N with finite MIN < MAX and "
-                           "N in [1, 2000]"], "map")
+                               "one value can also be given as VALUE)"], "map")
+    return np.linspace(lo, hi, n)
 
 
 def cmd_map(args):
