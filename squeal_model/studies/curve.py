@@ -233,8 +233,8 @@ def _check_wheel_inputs(res, master: str) -> None:
     master stop with an error when a wheel refuses one; ecos steps on with that wheel's outputs
     frozen, so a run would otherwise read as a valid result: an error naming the input and where."""
     p = []
-    for src, var in (("angle_of_attack", "angle_of_attack"), ("rolling_speed", "rolling_speed"),
-                     ("normal_load_inner", "normal_load"), ("normal_load_outer", "normal_load")):
+    for src, var in [("angle_of_attack", "angle_of_attack"), ("rolling_speed", "rolling_speed")] + \
+            [(LOADS[w], "normal_load") for w in WHEELS]:   # the connections of write_curve_ssp
         v, x = WHEEL.var(var), np.asarray(res[("bogie", src)], float)
         bad = np.flatnonzero(~((x >= v.min) & (x <= v.max)))
         if len(bad):
