@@ -72,7 +72,8 @@ def check_range(problems: list, name: str, value, lo=None, hi=None, *, lo_open=F
     if not bad and hi is not None:
         bad = v >= hi if hi_open else v > hi
     if bad:
-        value = v if not isinstance(value, (str, bytes)) else value
+        if not isinstance(value, (str, bytes, int)) or isinstance(value, bool):   # an int stays as given: "points = 0"
+            value = v
         problems.append(f"{name} = {value!r}{u} is outside the allowed range {rng}{u}")
 
 

@@ -89,3 +89,8 @@ def test_sweep_defaults_work_with_another_base(tmp_path):
     st = stability(b, ModelParameters())
     row = (tmp_path / "m.csv").read_text().splitlines()[1].split(",")
     assert row[4] == "+".join(b.names[i] for i in st.unstable.nonzero()[0])
+
+
+def test_a_whole_number_option_out_of_range_is_printed_as_given():
+    r = cli("sweep", "--workers", "0", "--duration", "0.05", "--out", "never.csv")
+    assert r.returncode == 2 and "workers = 0 is outside the allowed range [1, 1024]" in r.stderr, r.stderr
