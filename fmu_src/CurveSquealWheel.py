@@ -65,7 +65,7 @@ def _library(resources):
                                 ("sq_capi_get_boolean", i, [vp, i]), ("sq_capi_set_string", i, [vp, i, s]),
                                 ("sq_capi_get_string", s, [vp, i]), ("sq_capi_reset", None, [vp]),
                                 ("sq_capi_init", i, [vp, d]), ("sq_capi_step", i, [vp, d, d]),
-                                ("sq_capi_set_stop_time", None, [vp, d]),
+                                ("sq_capi_set_stop_time", None, [vp, d]), ("sq_capi_init_outputs", i, [vp, d]),
                                 ("sq_capi_state_size", ctypes.c_size_t, [vp]),
                                 ("sq_capi_serialize", i, [vp, ctypes.c_char_p, ctypes.c_size_t]),
                                 ("sq_capi_deserialize", i, [vp, ctypes.c_char_p, ctypes.c_size_t]),
@@ -130,7 +130,8 @@ class CurveSquealWheel(Fmi2Slave):
             self._vr[name] = vr
             causality = {"input": C.input, "output": C.output, "parameter": C.parameter}[caus]
             variability = V.fixed if caus == "parameter" else (V.discrete if kind == "Boolean" else V.continuous)
-            extra = {"initial": I.exact} if caus == "output" else {}
+            # outputs are calculated: in initialization mode from the values set so far (_get)
+            extra = {"initial": I.calculated} if caus == "output" else {}
             if kind == "Real":
                 getter = (lambda vr=vr: lib.sq_capi_get_real(m, vr))
                 setter = None if caus == "output" else (lambda x, vr=vr: lib.sq_capi_set_real(m, vr, float(x)) == 0)
@@ -160,6 +161,22 @@ class CurveSquealWheel(Fmi2Slave):
                 SubElement(SubElement(units, "Unit", {"name": name}), "BaseUnit",
                            {k: str(e) for k, e in exps.items()})
         root.insert(list(root).index(root.find("CoSimulation")) + 1, units)
+        # the ModelStructure of the variable table (variables.Model.direct_dependencies and
+        # initial_dependencies, as the native FMUs'): no output depends directly on an input; in
+        # initialization mode on the inputs and parameters the table names
+        structure = root.find("ModelStructure")
+        for child in list(structure):
+            structure.remove(child)
+        table = self._table["variables"]
+        outputs = [i for i, v in enumerate(table) if v["causality"] == "output"]
+        if outputs:
+            node = SubElement(structure, "Outputs")
+            for i in outputs:
+                SubElement(node, "Unknown", {"index": str(i + 1), "dependencies": ""})
+            node = SubElement(structure, "InitialUnknowns")
+            for i in outputs:
+                deps = " ".join(str(j + 1) for j in table[i]["initial_dependency_indices"])
+                SubElement(node, "Unknown", {"index": str(i + 1), "dependencies": deps})
         return root
 
     # -- calls ---------------------------------------------------------------------------
@@ -243,6 +260,12 @@ class CurveSquealWheel(Fmi2Slave):
 
     def _get(self, fn, vrs, cls, empty):
         out = []
+        if self._phase == _PHASES[1] and any(self._table["variables"][vr]["causality"] == "output"
+                                             for vr in vrs if isinstance(vr, int) and 0 <= vr < len(self._table["variables"])):
+            # the outputs at the values set so far: what they read right after fmi2ExitInitializationMode (the
+            # core runs its set-up again only when a value changed; a set-up it refuses is logged, and the outputs
+            # keep their last values until a value is fixed: pythonfmu lets a get return no status)
+            self._lib.sq_capi_init_outputs(self._m, self._start_time)
         for vr in vrs:
             var = self._var(fn, vr, cls)
             try:

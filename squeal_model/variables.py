@@ -41,6 +41,14 @@ class Var:
     lo_open: bool = False
     hi_open: bool = False
     choices: tuple = ()
+    initial_depends: tuple | None = None
+
+    # An output's dependencies (FMI ModelStructure). In a step no output depends directly on an
+    # input: the outputs are the model's values at the end of the last step (states and the
+    # monitor's sums), which a new input changes only through the next step. In initialization
+    # mode an output is computed at the values set so far: ``initial_depends`` names the inputs
+    # and parameters it reads there (None: every input and parameter, the conservative default;
+    # (): none, an output that is 0 at the start whatever the values).
 
     @property
     def variability(self) -> str:
@@ -76,9 +84,23 @@ class Model:
     def parameters(self):
         return tuple(v for v in self.variables if v.causality == "parameter")
 
+    def direct_dependencies(self, output: Var) -> tuple:
+        """The inputs ``output`` depends on directly in a step (FMI ModelStructure/Outputs): none,
+        for every output of these models (no direct feedthrough)."""
+        return ()
 
-def _r(name, causality, start, unit, lo=None, hi=None, desc="", lo_open=False, hi_open=False):
-    return Var(name, "Real", causality, float(start), unit, lo, hi, desc, lo_open, hi_open)
+    def initial_dependencies(self, output: Var) -> tuple:
+        """The inputs and parameters ``output`` depends on in initialization mode, in table order
+        (FMI ModelStructure/InitialUnknowns)."""
+        knowns = tuple(v for v in self.variables if v.causality in ("input", "parameter"))
+        if output.initial_depends is None:
+            return knowns
+        return tuple(v for v in knowns if v.name in output.initial_depends)
+
+
+def _r(name, causality, start, unit, lo=None, hi=None, desc="", lo_open=False, hi_open=False, initial_depends=None):
+    return Var(name, "Real", causality, float(start), unit, lo, hi, desc, lo_open, hi_open,
+               initial_depends=initial_depends)
 
 
 def _s(name, start, desc, choices=()):
@@ -102,39 +124,37 @@ WHEEL_VARIABLES = (
     _r("friction_coefficient", "output", 0.0, "1", desc="Friction coefficient mu(s, N) [-]"),
     _r("contact_velocity_rms", "output", 0.0, "m/s", desc="RMS of u_dot over monitor_window [m/s]"),
     _r("squeal_frequency", "output", 0.0, "Hz",
-       desc="Dominant frequency of u_dot over monitor_window, 0 when quiet [Hz]"),
+       desc="Dominant frequency of u_dot over monitor_window, 0 when quiet [Hz]", initial_depends=()),
     _r("sound_power_level", "output", 0.0, "dB",
        desc="Radiated sound power level L_W of the wheel over monitor_window, 0 until the first full "
-            "window [dB re 1 pW]"),
+            "window [dB re 1 pW]", initial_depends=()),
     _r("sound_power_level_a", "output", 0.0, "dB",
-       desc="A-weighted radiated sound power level L_WA over monitor_window [dB(A) re 1 pW]"),
+       desc="A-weighted radiated sound power level L_WA over monitor_window [dB(A) re 1 pW]", initial_depends=()),
     _r("energy_balance_residual", "output", 0.0, "1",
-       desc="Relative power-balance residual |dE - (W - D)| / max(|W|, |D|, |dE|) since the start [-]"),
+       desc="Relative power-balance residual |dE - (W - D)| / max(|W|, |D|, |dE|) since the start [-]", initial_depends=()),
     Var("squeal_active", "Boolean", "output", False, description="True when contact_velocity_rms >= squeal_threshold"),
     # parameters
-    _r("mu0", "parameter", 0.3, "1", 0.0, 2.0, "Static friction coefficient mu0 [-]", lo_open=True),
-    _r("kappa", "parameter", 0.05, "1", 0.0, 10.0, "Falling-friction creepage scale kappa [-]", lo_open=True),
-    _r("falling_ratio", "parameter", 0.2, "1", 0.0, 1.0, "Falling ratio lambda in the saturated regime [-]",
-       hi_open=True),
-    _r("wheel_radius", "parameter", 0.43, "m", 0.05, 5.0, "Wheel rolling radius R_w [m]", lo_open=True),
-    _r("rail_radius", "parameter", 0.3, "m", 0.01, 10.0, "Rail transverse radius R_r [m]", lo_open=True),
-    _r("youngs_modulus", "parameter", 210e9, "Pa", 1e9, 1e12, "Young's modulus E of wheel and rail [Pa]",
-       lo_open=True),
+    _r("mu0", "parameter", 0.3, "1", 0.0, 2.0, "Static friction coefficient mu0 [-]; 0: no friction"),
+    _r("kappa", "parameter", 0.05, "1", 0.0, 10.0, "Falling-friction creepage scale kappa [-]; 0: constant "
+                                                   "friction mu0 (1 - falling_ratio)"),
+    _r("falling_ratio", "parameter", 0.2, "1", 0.0, 1.0, "Falling ratio lambda in the saturated regime [-]"),
+    _r("wheel_radius", "parameter", 0.43, "m", 0.05, 5.0, "Wheel rolling radius R_w [m]"),
+    _r("rail_radius", "parameter", 0.3, "m", 0.01, 10.0, "Rail transverse radius R_r [m]"),
+    _r("youngs_modulus", "parameter", 210e9, "Pa", 1e9, 1e12, "Young's modulus E of wheel and rail [Pa]"),
     _r("poisson_ratio", "parameter", 0.3, "1", 0.0, 0.5, "Poisson's ratio nu [-]"),
-    _r("time_step", "parameter", 2.5e-5, "s", 0.0, 1e-4, "Internal time step dt of the integrator [s]; the communication "
-       "step must be an integer multiple of it", lo_open=True),
-    _r("min_speed", "parameter", 0.1, "m/s", 0.0, 10.0, "Speed below which the creepage is regularized [m/s]",
-       lo_open=True),
+    _r("time_step", "parameter", 2.5e-5, "s", 1e-7, 1e-4, "Internal time step dt of the integrator [s]; a "
+       "communication step of any size h takes floor(h / dt) steps of dt and one step of the rest"),
+    _r("min_speed", "parameter", 0.1, "m/s", 1e-3, 10.0, "Speed below which the creepage is regularized [m/s]"),
     _r("initial_epsilon", "parameter", 0.1, "1", -100.0, 100.0, "Disturbance ratio eps of a custom initial condition [-]"),
     _r("monitor_window", "parameter", 0.05, "s", 0.001, 1.0, "Sliding window of the rms and frequency monitor [s]"),
     _r("monitor_update_interval", "parameter", 0.01, "s", 0.0, 1.0, "Update interval of squeal_frequency [s]"),
     _r("squeal_threshold", "parameter", 1e-3, "m/s", 0.0, 10.0, "RMS contact velocity above which squeal_active [m/s]"),
-    _r("air_density", "parameter", 1.21, "kg/m3", 0.0, 10.0, "Air density rho0 of the radiation model [kg/m^3]",
-       lo_open=True),
+    _r("air_density", "parameter", 1.21, "kg/m3", 0.0, 10.0, "Air density rho0 of the radiation model [kg/m^3]; 0: "
+                                                            "no radiation (sound power levels 0)"),
     _r("sound_speed", "parameter", 343.0, "m/s", 100.0, 2000.0, "Speed of sound c0 of the radiation model [m/s]"),
     _r("wheel_mass", "parameter", 300.0, "kg", 1.0, 1e4, "Vibrating mass M_w of the wheel (radiation model) [kg]"),
-    _r("hub_radius", "parameter", 0.1, "m", 0.0, 5.0, "Inner radius of the radiating web, below wheel_radius: "
-                                                     "S = 2 pi (wheel_radius^2 - hub_radius^2) [m]", hi_open=True),
+    _r("hub_radius", "parameter", 0.1, "m", 0.0, 5.0, "Inner radius of the radiating web, at most wheel_radius: "
+                                                     "S = 2 pi (wheel_radius^2 - hub_radius^2) [m]"),
     _s("modal_base_file", "", "Modal base CSV path; empty for the built-in base"),
     _s("initial_condition", "V_0.01", "quasi_static, a Table 3 case name (e.g. V_0.01, 0L2) or custom"),
     _s("initial_kind", "velocity", "Custom initial condition: velocity, displacement or modal",
@@ -167,23 +187,22 @@ CURVING_VARIABLES = (
                                                         "gauge [m/s^2]"),
     _r("angle_of_attack_trailing", _OUT, 0.0, "rad", desc="Angle of attack of the trailing wheelset [rad]"),
     # parameters: vehicle
-    _r("speed", "parameter", 30.0 / 3.6, "m/s", 0.0, 100.0, "Vehicle speed V [m/s]", lo_open=True),
+    _r("speed", "parameter", 30.0 / 3.6, "m/s", 0.1, 100.0, "Vehicle speed V [m/s]"),
     _r("start_position", "parameter", 0.0, "m", -1e5, 1e5, "Track position of the leading axle at the start [m]"),
-    _r("semi_wheelbase", "parameter", 1.0, "m", 0.2, 3.0, "Half the bogie wheelbase a [m]", lo_open=True),
+    _r("semi_wheelbase", "parameter", 1.0, "m", 0.2, 3.0, "Half the bogie wheelbase a [m]"),
     _r("contact_distance", "parameter", 1.5, "m", 0.9, 2.0, "Lateral distance 2 b0 of the contact points [m]"),
-    _r("wheel_radius", "parameter", 0.43, "m", 0.1, 1.5, "Nominal rolling radius r0 [m]", lo_open=True),
+    _r("wheel_radius", "parameter", 0.43, "m", 0.1, 1.5, "Nominal rolling radius r0 [m]"),
     _r("conicity", "parameter", 0.2, "1", 0.0, 1.0, "Equivalent conicity lambda [-]"),
     _r("flangeway_clearance", "parameter", 0.004, "m", 0.0, 0.03, "Lateral play y0 to flange contact [m]"),
-    _r("creep_ratio", "parameter", 0.9, "1", 0.0, 10.0, "Lateral over longitudinal creep coefficient f22/f11 "
-                                                       "(> conicity contact_distance / (2 wheel_radius)) [-]",
-       lo_open=True),
-    _r("static_wheel_load", "parameter", 51e3, "N", 0.0, 1e6, "Static wheel load N0 [N]", lo_open=True),
+    _r("creep_ratio", "parameter", 0.9, "1", 0.01, 10.0, "Lateral over longitudinal creep coefficient f22/f11 "
+                                                        "(> conicity contact_distance / (2 wheel_radius)) [-]"),
+    _r("static_wheel_load", "parameter", 51e3, "N", 1.0, 1e6, "Static wheel load N0 [N]"),
     _r("cg_height", "parameter", 1.4, "m", 0.0, 5.0, "Centre-of-gravity height above the rail plane [m]"),
     # parameters: route
     _r("tangent_length", "parameter", 50.0, "m", 0.0, 1e5, "Tangent track before the curve [m]"),
     _r("transition_length", "parameter", 20.0, "m", 0.0, 1e4, "Entry clothoid (curvature and cant linear) [m]"),
     _r("curve_length", "parameter", 100.0, "m", 0.0, 1e5, "Circular curve at full radius and cant [m]"),
-    _r("radius", "parameter", 150.0, "m", 0.0, 1e5, "Curve radius R [m]", lo_open=True),
+    _r("radius", "parameter", 150.0, "m", 1.0, 1e5, "Curve radius R [m]"),
     _r("cant", "parameter", 0.0, "m", 0.0, 0.2, "Cant h_t of the circular curve [m]"),
     _r("exit_transition_length", "parameter", -1.0, "m", -1.0, 1e4, "Exit clothoid [m]; -1: no exit, the curve "
                                                                    "goes on"),
@@ -252,7 +271,14 @@ def table_json(model: Model = WHEEL) -> str:
     return json.dumps({"identifier": model.identifier, "description": model.description,
                        "version": model.version,
                        "default_experiment": [model.start_time, model.stop_time, model.step_size],
-                       "variables": [asdict(v) for v in model.variables], "units": UNITS}, indent=1)
+                       "variables": [_json_var(model, v) for v in model.variables], "units": UNITS}, indent=1)
+
+
+def _json_var(model: Model, v: Var) -> dict:
+    d = asdict(v)
+    if v.causality == "output":   # positions in the table (value references) of its initial dependencies
+        d["initial_dependency_indices"] = [model.variables.index(k) for k in model.initial_dependencies(v)]
+    return d
 
 
 if __name__ == "__main__":  # python variables.py OUT_DIR: write every model's header

@@ -152,7 +152,7 @@ fmi2Status fmi2Reset(fmi2Component c)
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[])
 {
     ACCESS(M_Get, "fmi2GetReal")
-    if (nvr && C->state == SQ_INIT && C->ops->init_outputs) C->ops->init_outputs(C->model);
+    if (sq_init_outputs(C, vr, nvr, "fmi2GetReal")) return fmi2Error;
     for (size_t i = 0; i < nvr; ++i) {
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_REAL, "fmi2GetReal");
         if (!v) return fmi2Error;
@@ -171,7 +171,7 @@ fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t
 fmi2Status fmi2GetBoolean(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Boolean value[])
 {
     ACCESS(M_Get, "fmi2GetBoolean")
-    if (nvr && C->state == SQ_INIT && C->ops->init_outputs) C->ops->init_outputs(C->model);
+    if (sq_init_outputs(C, vr, nvr, "fmi2GetBoolean")) return fmi2Error;
     for (size_t i = 0; i < nvr; ++i) {
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_BOOLEAN, "fmi2GetBoolean");
         if (!v) return fmi2Error;

@@ -139,7 +139,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], 
                           size_t nValues)
 {
     ACCESS(M3_Get, "fmi3GetFloat64")
-    if (nvr && C->state == SQ_INIT && C->ops->init_outputs) C->ops->init_outputs(C->model);
+    if (sq_init_outputs(C, vr, nvr, "fmi3GetFloat64")) return fmi3Error;
     for (size_t i = 0; i < nvr; ++i) {
         if (vr[i] == (fmi3ValueReference)C->ops->n_vars) {   /* the independent variable: time */
             values[i] = C->state & (SQ_STEP | SQ_TERMINATED | SQ_ERROR) ? C->ops->time(C->model) : C->start_time;
@@ -172,7 +172,7 @@ fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference vr[], 
                           size_t nValues)
 {
     ACCESS(M3_Get, "fmi3GetBoolean")
-    if (nvr && C->state == SQ_INIT && C->ops->init_outputs) C->ops->init_outputs(C->model);
+    if (sq_init_outputs(C, vr, nvr, "fmi3GetBoolean")) return fmi3Error;
     for (size_t i = 0; i < nvr; ++i) {
         const sq_var_info *v = sq_lookup(C, vr[i], SQ_BOOLEAN, "fmi3GetBoolean");
         if (!v) return fmi3Error;

@@ -100,6 +100,14 @@ SQ_API int sq_capi_init(void *p, double t0)
     c->start_time = t0;
     return sq_instance_init(c, "sq_capi_init");
 }
+/* The outputs in initialization mode at the values set so far (the model's init_outputs, as the
+ * native wrappers' gets there): the status of that set-up, t0 the start time. */
+SQ_API int sq_capi_init_outputs(void *p, double t0)
+{
+    sq_instance *c = p;
+    if (!c) return SQ_STATUS_ERROR;
+    return c->ops->init_outputs ? c->ops->init_outputs(c->model, t0) : SQ_STATUS_OK;
+}
 /* The stop time of fmi2SetupExperiment (stopTimeDefined): a step ending after it is refused, as
  * the FMI 2.0 wrapper refuses it (sq_check_stop_time). */
 SQ_API void sq_capi_set_stop_time(void *p, double stop)

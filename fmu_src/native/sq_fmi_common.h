@@ -294,6 +294,22 @@ static inline void *sq_read_addr(sq_instance *c, const sq_var_info *v)
     return sq_addr(c, v);
 }
 
+/* Before a get in initialization mode that reads an output: the model computes its outputs at the
+ * values set so far (ops->init_outputs; once per distinct set of values), so that they read what
+ * they read right after ExitInitializationMode. 0, or -1 (the model's set-up refused them: its
+ * message, and one naming the call). */
+static inline int sq_init_outputs(sq_instance *c, const unsigned int vr[], size_t nvr, const char *fn)
+{
+    if (c->state != SQ_INIT || !c->ops->init_outputs) return 0;
+    int any = 0;
+    for (size_t i = 0; i < nvr && !any; ++i)
+        any = vr[i] < (unsigned int)c->ops->n_vars && c->ops->vars[vr[i]].causality == SQ_OUTPUT;
+    if (!any || c->ops->init_outputs(c->model, c->start_time) < SQ_STATUS_DISCARD) return 0;
+    sq_error(c, "%s in initialization mode: the outputs cannot be computed at the values set (the set-up's "
+             "message above)", fn);
+    return -1;
+}
+
 /* 0 when the variable may be set now, else -1 (and a message). */
 static inline int sq_settable(sq_instance *c, const sq_var_info *v, const char *fn)
 {

@@ -15,7 +15,7 @@ static size_t op_size(void *m) { return sq_curving_state_size(m); }
 static int op_ser(void *m, unsigned char *b, size_t n) { return sq_curving_serialize(m, b, n); }
 static int op_deser(void *m, const unsigned char *b, size_t n) { return sq_curving_deserialize(m, b, n); }
 static double op_time(void *m) { return sq_curving_time(m); }
-static void op_init_outputs(void *m) { sq_curving_init_outputs(m); }
+static int op_init_outputs(void *m, double t0) { (void)t0; sq_curving_init_outputs(m); return 0; }
 
 static const sq_model_ops OPS = {SQ_FMU_IDENTIFIER, SQ_CURVING_VARS, SQ_CURVING_N_VARS, op_create, op_destroy,
     op_vars, op_reset, op_init, op_step, op_size, op_ser, op_deser, op_time, op_init_outputs, NULL};

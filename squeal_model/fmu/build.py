@@ -199,14 +199,16 @@ def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platfo
             for kind in ("fmi2", "bogie"):
                 if kind in mine:
                     units = fmu_sources.compile_units(model, "fmi2")
-                    members = {"modelDescription.xml": model_description_fmi2(model, token, units), **doc,
+                    members = {"modelDescription.xml": model_description_fmi2(fmu_sources.declared(model, base), token,
+                                                                              units), **doc,
                                **fmu_sources.source_tree(model, files, "fmi2")}
                     for pf in bins:
                         if "fmi2" in bins[pf]:
                             members[f"binaries/{PLATFORMS[pf][1]}/{ident}{PLATFORMS[pf][3]}"] = bins[pf]["fmi2"]
                     out[kind] = _zip(dest / FILE_NAMES[kind], members)
             if fmi3:
-                members = {"modelDescription.xml": model_description_fmi3(model, token), **doc,
+                members = {"modelDescription.xml": model_description_fmi3(fmu_sources.declared(model, base), token),
+                           **doc,
                            **fmu_sources.source_tree(model, files, "fmi3")}
                 for pf in bins:
                     if "fmi3" in bins[pf]:

@@ -3,7 +3,9 @@
 Every variable of ``variables.Model`` becomes one ScalarVariable (FMI 2.0) or one typed
 variable (FMI 3.0, Float64 / Boolean / String) with its value reference (its position in the
 table), causality, variability, unit, min/max, start (inputs and parameters) and description;
-outputs are ``initial="calculated"`` and listed in the ModelStructure. Units are defined with
+outputs are ``initial="calculated"`` and listed in the ModelStructure with their dependencies
+(``variables.Model.direct_dependencies``: none, no output feeds an input through in a step;
+``initial_dependencies``: the inputs and parameters an output reads in initialization mode). Units are defined with
 their SI base-unit exponents (``variables.UNITS``). The log categories are those the native
 wrappers log under (fmu_src/native/sq_fmi_common.h, SQ_CATEGORY_NAMES); the FMI 2.0 FMUs may list
 their source files (``<SourceFiles>``, for hosts that compile them).
@@ -107,13 +109,21 @@ def model_description_fmi2(model: Model, guid: str, source_files=()) -> bytes:
                 if v.type == "Boolean" else _num(v.start)
         SubElement(sv, v.type, t)
     ms = SubElement(root, "ModelStructure")
+    index = {v.name: vr + 1 for vr, v in enumerate(model.variables)}   # FMI 2.0: 1-based ScalarVariable index
     outs = SubElement(ms, "Outputs")
     for i in outputs:
-        SubElement(outs, "Unknown", {"index": str(i)})
+        SubElement(outs, "Unknown", {"index": str(i), "dependencies": _deps(model.direct_dependencies(
+            model.variables[i - 1]), index)})
     init = SubElement(ms, "InitialUnknowns")
     for i in outputs:
-        SubElement(init, "Unknown", {"index": str(i)})
+        SubElement(init, "Unknown", {"index": str(i), "dependencies": _deps(model.initial_dependencies(
+            model.variables[i - 1]), index)})
     return _xml(root)
+
+
+def _deps(variables, index) -> str:
+    """The dependencies attribute: the variables' indices (FMI 2.0) or value references (FMI 3.0), "" for none."""
+    return " ".join(str(index[v.name]) for v in variables)
 
 
 def model_description_fmi3(model: Model, token: str) -> bytes:
@@ -153,8 +163,11 @@ def model_description_fmi3(model: Model, token: str) -> bytes:
         if v.causality != "output" and v.type == "String":
             SubElement(node, "Start", {"value": v.start})
     ms = SubElement(root, "ModelStructure")
+    refs = {v.name: vr for vr, v in enumerate(model.variables)}
     for vr in outputs:
-        SubElement(ms, "Output", {"valueReference": str(vr)})
+        SubElement(ms, "Output", {"valueReference": str(vr), "dependencies": _deps(model.direct_dependencies(
+            model.variables[vr]), refs)})
     for vr in outputs:
-        SubElement(ms, "InitialUnknown", {"valueReference": str(vr)})
+        SubElement(ms, "InitialUnknown", {"valueReference": str(vr), "dependencies": _deps(
+            model.initial_dependencies(model.variables[vr]), refs)})
     return _xml(root)

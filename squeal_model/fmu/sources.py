@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 from xml.etree.ElementTree import Element, SubElement, indent, tostring
@@ -108,6 +109,21 @@ const sq_model_ops *sq_fmu_ops(void);
 """
 
 
+def declared(model: Model, base=None) -> Model:
+    """The variable table as the FMU built with ``base`` declares it (modelDescription.xml and
+    the pythonfmu slave's table): for the wheel, ``contact_position``'s min/max are the range of
+    the built-in base's phi table ([0, 0] for a base without one), the positions that FMU
+    accepts; the core checks the table's [-1, 1] m and the base's own range, so a
+    ``modal_base_file`` with a table of its own takes that table's range."""
+    if model is not WHEEL:
+        return model
+    from .cosim import wheel_data
+    pos = wheel_data(base)["pos"]
+    lo, hi = (0.0, 0.0) if pos is None else (float(pos[0]), float(pos[-1]))
+    variables = tuple(replace(v, min=lo, max=hi) if v.name == "contact_position" else v for v in model.variables)
+    return replace(model, variables=variables)
+
+
 def sources(model: Model, base=None) -> dict:
     """{file name: text} of everything the binaries of ``model`` are compiled from (flat: the
     core's headers and the model's list, the native wrappers and glue, the generated files),
@@ -125,7 +141,7 @@ def sources(model: Model, base=None) -> dict:
     files.update({p.name: p.read_text() for p in sorted(native.iterdir())
                   if p.suffix == ".h" or (p.suffix == ".c" and p.name in keep)})
     files[f"{model.c_prefix}_vars.h"] = c_header(model)
-    files["table.json"] = table_json(model)
+    files["table.json"] = table_json(declared(model, base))
     if model is WHEEL:
         files[DATA_C] = _data_c(base)
         files["slave.py"] = _slave_source().read_text()

@@ -69,11 +69,11 @@ NOMINAL_CENTRES_HZ = (25, 31.5, 40, 50, 63, 80, 100, 125, 160, 200, 250, 315, 40
 class RadiationParameters(_Validated):
     """Acoustic and wheel data of the radiation model (SI units).
 
-    air_density:    rho0 [kg/m^3] (0, 10]
+    air_density:    rho0 [kg/m^3] [0, 10] (0: nothing radiates)
     sound_speed:    c0 [m/s] (100, 2000]
     wheel_mass:     M_w, mass of the vibrating wheel [kg] (1, 1e4]
     wheel_radius:   a [m] (0.05, 5]
-    hub_radius:     inner radius of the web [m] [0, wheel_radius)
+    hub_radius:     inner radius of the web [m] [0, wheel_radius] (equal: no web, nothing radiates)
     radiating_area: S [m^2]; None gives both faces of the annulus 2 pi (a^2 - a_hub^2)
     band_min_hz, band_max_hz: nominal centres of the lowest and highest bands [Hz]
     """
@@ -102,9 +102,9 @@ class RadiationParameters(_Validated):
 
     def problems(self, prefix=""):
         p = table_problems(self, prefix)
-        if not p and self.hub_radius >= self.wheel_radius:
+        if not p and self.hub_radius > self.wheel_radius:
             p.append(f"{prefix}hub_radius = {self.hub_radius!r} m is outside the allowed range "
-                     f"[0, wheel_radius = {self.wheel_radius!r} m)")
+                     f"[0, wheel_radius = {self.wheel_radius!r} m]")
         if self.radiating_area is not None:
             check_range(p, prefix + "radiating_area", self.radiating_area, 0.0, 100.0, lo_open=True, unit="m^2")
         for name in ("band_min_hz", "band_max_hz"):

@@ -18,6 +18,11 @@ enum { SQ_STATUS_OK = 0, SQ_STATUS_WARNING = 1, SQ_STATUS_DISCARD = 2, SQ_STATUS
  * message (SQ_STATUS_DISCARD) instead of running for hours. */
 #define SQ_MAX_INTERNAL_STEPS 1000000000LL
 
+/* A communication step within SQ_STEP_TOLERANCE time_step of a whole number r of internal steps
+ * runs r steps (r = 0: it is accepted and the state does not advance); any other step h > 0 runs
+ * floor(h / time_step) steps and one remainder step of the rest (sq_wheel.h). */
+#define SQ_STEP_TOLERANCE 1e-6
+
 typedef struct {
     const char *identifier;
     const sq_var_info *vars;
@@ -32,7 +37,8 @@ typedef struct {
     int (*serialize)(void *model, unsigned char *buf, size_t size);          /* SQ_STATUS_* */
     int (*deserialize)(void *model, const unsigned char *buf, size_t size);  /* SQ_STATUS_* */
     double (*time)(void *model);                          /* model time [s] */
-    void (*init_outputs)(void *model);   /* outputs in initialization mode (NULL: after set-up only) */
+    int (*init_outputs)(void *model, double start_time);   /* outputs in initialization mode, at the values
+                                                              set so far (SQ_STATUS_*; NULL: none) */
     void (*prepare_get)(void *model, int vr);   /* before variable vr is read: outputs evaluated on
                                                    demand brought up to date (NULL: none) */
 } sq_model_ops;

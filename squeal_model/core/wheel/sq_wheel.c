@@ -79,6 +79,10 @@ static void drop_run(sq_wheel *w)
     free(w->ring);
     free(w->rad_table);
     w->rad_table = NULL;
+    free(w->rem_coef);
+    w->rem_coef = NULL;
+    w->rem_at = -1;
+    w->rem_h = NAN;
     sq_fft_free(&w->fft);
     w->coef = w->Q = w->V = w->q_ref = w->unit = w->mon_phi = w->ring = w->wz = w->wa = w->hann = w->scratch = w->power = NULL;
     w->ready = 0;
@@ -108,13 +112,14 @@ sq_wheel_vars *sq_wheel_vars_of(sq_wheel *w) { return &w->v; }
 void sq_wheel_reset(sq_wheel *w)
 {
     drop_run(w);
+    w->init_key_valid = 0;
     sq_vars_set_defaults(SQ_WHEEL_VARS, SQ_WHEEL_N_VARS, &w->v);
     w->failed = 0;
     w->err[0] = 0;
 }
 
 const char *sq_wheel_last_error(const sq_wheel *w) { return w->err; }
-double sq_wheel_time(const sq_wheel *w) { return w->start_time + w->sc[SC_STEP] * w->dt; }
+double sq_wheel_time(const sq_wheel *w) { return w->start_time + (w->sc[SC_STEP] - (double)w->n_rem) * w->dt + w->t_extra; }
 int sq_wheel_n_modes(const sq_wheel *w) { return w->ready ? w->base.n : 0; }
 const double *sq_wheel_scalars(const sq_wheel *w) { return w->sc; }
 const double *sq_wheel_modal_state(const sq_wheel *w, int which) { return which ? w->V : w->Q; }
@@ -269,8 +274,8 @@ int sq_wheel_init(sq_wheel *w, double start_time)
             if (!sq_var_check_choice(vi, t, msg, sizeof msg)) problem(&P, "%s", msg);
         }
     }
-    if (isfinite(v->hub_radius) && isfinite(v->wheel_radius) && v->hub_radius >= v->wheel_radius)
-        problem(&P, "hub_radius = %g m is outside the allowed range [0, wheel_radius = %g m)", v->hub_radius,
+    if (isfinite(v->hub_radius) && isfinite(v->wheel_radius) && v->hub_radius > v->wheel_radius)
+        problem(&P, "hub_radius = %g m is outside the allowed range [0, wheel_radius = %g m]", v->hub_radius,
                 v->wheel_radius);
     double alpha = v->angle_of_attack, speed = v->rolling_speed, load = v->normal_load;
     sq_wheel_check_inputs_(w, alpha, speed, load, &P, NULL, 0);
@@ -313,7 +318,9 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->dt = v->time_step;
     w->v_min = v->min_speed;
     w->mu0 = v->mu0; w->kappa = v->kappa; w->lam = v->falling_ratio;
-    int valid_op = speed >= w->v_min && load > 0 && fabs(alpha) <= 0.1;
+    /* The reference operating point (creep stiffness f22(N_ref), quasi-static point, energy reference) is the
+     * start inputs' where they give one (a load, a speed of at least min_speed); else the start values'. */
+    int valid_op = speed >= w->v_min && load > 0 && fabs(alpha) <= info(SQ_WHEEL_VR_ANGLE_OF_ATTACK)->max;
     double op_alpha = valid_op ? alpha : info(SQ_WHEEL_VR_ANGLE_OF_ATTACK)->start;
     double op_speed = valid_op ? speed : info(SQ_WHEEL_VR_ROLLING_SPEED)->start;
     double op_load = valid_op ? load : info(SQ_WHEEL_VR_NORMAL_LOAD)->start;
@@ -323,13 +330,6 @@ int sq_wheel_init(sq_wheel *w, double start_time)
                                op_load, &w->f22_ref, &a, &b, &c22))
             problem(&P, "the Hertz ellipse of wheel_radius = %g m and rail_radius = %g m has a/b outside Kalker's "
                     "Table E.3 range [0.1, 10]", v->wheel_radius, v->rail_radius);
-    }
-    if (!P.count && !valid_op && kind != SQ_IC_QUASI_STATIC) {
-        char a[40], s[40], l[40];
-        sq_format_double(alpha, a, sizeof a); sq_format_double(speed, s, sizeof s); sq_format_double(load, l, sizeof l);
-        problem(&P, "initial_condition = '%s' needs 0 < normal_load, min_speed <= rolling_speed and "
-                "|angle_of_attack| <= 0.1 rad at the start; got normal_load = %s N, rolling_speed = %s m/s, "
-                "angle_of_attack = %s rad", v->initial_condition, l, s, a);
     }
     int n = w->base.n;
     if (!P.count) {
@@ -392,9 +392,28 @@ int sq_wheel_init(sq_wheel *w, double start_time)
             return sq_wheel_fail_(w, SQ_STATUS_ERROR, "invalid FMU set-up:\n  - %s", e2);
         }
         for (int i = 0; i < n; ++i) w->Q[i] += w->q_ref[i];
-    } else {   /* quasi-static at the actual inputs */
+    } else {   /* quasi-static at the actual inputs (wheel lift, a speed below min_speed or backwards), and the
+                  disturbance of the initial condition at those inputs: u_dot0 = eps alpha V_x, eps Q_st */
         double mu, f0 = sq_force(0.0, w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &mu);
         for (int i = 0; i < n; ++i) { w->Q[i] = w->base.phi[i] * f0 / w->base.k[i]; w->V[i] = 0.0; }
+        if (kind != SQ_IC_QUASI_STATIC) {
+            char e2[1024] = "", a[40], s[40], l[40];
+            double *dq = malloc(sizeof(double) * 3 * (size_t)n), *dv = dq ? dq + n : NULL, *qs = dq ? dq + 2 * n : NULL;
+            if (dq) memcpy(qs, w->Q, sizeof(double) * (size_t)n);
+            if (!dq || sq_initial_state(&w->base, kind, eps, eps * alpha * speed, qs, sel, nsel, dq, dv, e2, sizeof e2)) {
+                free(dq);
+                free(sel);
+                drop_run(w);
+                return sq_wheel_fail_(w, SQ_STATUS_ERROR, "invalid FMU set-up:\n  - %s", dq ? e2 : "out of memory");
+            }
+            for (int i = 0; i < n; ++i) { w->Q[i] += dq[i]; w->V[i] += dv[i]; }
+            free(dq);
+            sq_format_double(alpha, a, sizeof a); sq_format_double(speed, s, sizeof s); sq_format_double(load, l, sizeof l);
+            sq_wheel_say_(w, SQ_LOG_WARNING, "initial_condition = '%s' at normal_load = %s N, rolling_speed = %s m/s "
+                          "(min_speed = %g m/s), angle_of_attack = %s rad: the disturbance is added to the quasi-static "
+                          "state at these inputs (%s)", v->initial_condition, l, s, w->v_min, a,
+                          load <= 0 ? "wheel lift: no contact force" : "the creepage regularized with min_speed");
+        }
     }
     free(sel);
     memset(w->sc, 0, sizeof w->sc);
@@ -415,7 +434,8 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->update_interval = v->monitor_update_interval;
     w->next_update = start_time;
     w->lifted = w->slow = 0;
-    w->h_comm = NAN; w->n_comm = 0;
+    w->h_comm = NAN; w->n_comm = 0; w->h_rem = 0.0;
+    w->n_rem = 0; w->t_extra = 0.0; w->mon_phase = 0.0;
     w->ready = 1;
     w->energy0 = sq_wheel_energy_(w);
     w->layout = layout_hash(w);
@@ -423,4 +443,24 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->mon_pending = 0;
     sq_wheel_set_outputs_(w);
     return SQ_STATUS_OK;
+}
+
+/* The outputs in initialization mode: the set-up run at the values set so far, once per distinct
+ * set of parameters, inputs and start time (a key over their bytes), so that a get there reads
+ * what it reads right after the set-up that leaves initialization mode. */
+int sq_wheel_init_outputs(sq_wheel *w, double start_time)
+{
+    unsigned long long key = sq_fnv1a(&start_time, sizeof start_time, SQ_FNV_OFFSET);
+    for (int i = 0; i < SQ_WHEEL_N_VARS; ++i) {
+        const sq_var_info *vi = info(i);
+        if (vi->causality == SQ_OUTPUT) continue;
+        const char *a = (const char *)&w->v + vi->offset;
+        size_t n = vi->type == SQ_REAL ? sizeof(double) : vi->type == SQ_BOOLEAN ? sizeof(int) : strlen(a) + 1;
+        key = sq_fnv1a(a, n, key);
+    }
+    if (w->init_key_valid && key == w->init_key) return w->init_status;
+    w->init_status = sq_wheel_init(w, start_time);
+    w->init_key = key;
+    w->init_key_valid = 1;
+    return w->init_status;
 }

@@ -71,6 +71,11 @@ sq_wheel_vars *sq_wheel_vars_of(sq_wheel *w);
 void sq_wheel_reset(sq_wheel *w);
 int sq_wheel_init(sq_wheel *w, double start_time);
 int sq_wheel_step(sq_wheel *w, double t, double h);
+/* The outputs in initialization mode (FMI's initial unknowns): sq_wheel_init at the parameters and
+ * inputs set so far and start_time, run again only when one of them changed since the last call;
+ * the outputs are then those right after the set-up. Returns its status (a bad set-up: an error,
+ * logged the first time, and the outputs keep their last values). */
+int sq_wheel_init_outputs(sq_wheel *w, double start_time);
 /* Before reading variable vr from sq_wheel_vars_of: brings a lazily computed output up to date. */
 void sq_wheel_prepare_get(sq_wheel *w, int vr);
 size_t sq_wheel_state_size(sq_wheel *w);

@@ -43,10 +43,24 @@ struct sq_wheel {
     double last_in[3];      /* inputs the force was last evaluated at (sample and hold) */
     double checked_in[3];   /* inputs last validated (NaN at the start: the first step checks) */
     int have_last;
-    double h_comm;
-    long long n_comm;
+    /* The plan of the last communication step size (a cache, not state: a function of h_comm, dt
+     * and phi): n_comm steps of dt, then one of h_rem (0: none) with the loop Lrem, whose
+     * coefficients (rem_coef: the block and its Hermite pack) are of rem_h at phi's version
+     * rem_at (-1: none yet). */
+    double h_comm, h_rem, rem_h;
+    long long n_comm, rem_at;
+    double *rem_coef;
+    sq_loop Lrem;
+    /* Time: t = start_time + (sc[SC_STEP] - n_rem) dt + t_extra, n_rem the remainder steps taken
+     * and t_extra their total length (both 0 for a master whose steps are multiples of dt). */
+    long long n_rem;
+    double t_extra;
+    double mon_phase;   /* remainder time not yet given a monitor sample, in [0, dt) */
     double s0, inv_v, n_eff, f22;   /* contact inputs of the last inputs */
     unsigned long long layout;
+    /* sq_wheel_init_outputs: the key of the values its last set-up ran at, and that set-up's status */
+    unsigned long long init_key;
+    int init_key_valid, init_status;
 };
 
 void sq_wheel_say_(sq_wheel *w, int level, const char *fmt, ...);

@@ -40,6 +40,31 @@ int sq_wheel_check_position_(const sq_wheel *w, double y, char *msg, size_t len)
         && sq_base_check_position(&w->base, y, "input contact_position", msg, len);
 }
 
+/* The loop of the remainder step h_rem (sq_wheel.h: a communication step off the time_step grid):
+ * w->L with the coefficients at h_rem and the current phi, computed when h_rem or phi changed and
+ * kept for the next step of the same size. 0, or -1 (coefficients not finite, out of memory). */
+static int remainder_loop(sq_wheel *w)
+{
+    if (w->rem_h == w->h_rem && w->rem_at == w->phi_moves) return 0;
+    int n = w->base.n;
+    if (!w->rem_coef) {
+        w->rem_coef = malloc(sizeof(double) * ((size_t)n * SQ_COEF_ROWS + (size_t)sq_pack_len(n)));
+        if (!w->rem_coef) return -1;
+    }
+    w->rem_h = NAN;
+    w->Lrem = w->L;
+    w->Lrem.coef = w->rem_coef;
+    w->Lrem.pk = w->rem_coef + (size_t)n * SQ_COEF_ROWS;
+    w->Lrem.h = w->h_rem;
+    if (sq_coefficients(w->L.scheme, n, w->base.m, w->base.c, w->base.k, w->base.phi, w->h_rem, w->rem_coef,
+                        &w->Lrem.Ga, &w->Lrem.Gb))
+        return -1;
+    sq_loop_pack(&w->Lrem);
+    w->rem_h = w->h_rem;
+    w->rem_at = w->phi_moves;
+    return 0;
+}
+
 /* -- stepping ------------------------------------------------------------------------------ */
 
 int sq_wheel_step(sq_wheel *w, double t, double h)
@@ -51,8 +76,8 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
         return SQ_STATUS_DISCARD;
     }
     if (!w->ready) return sq_wheel_fail_(w, SQ_STATUS_ERROR, "the model is not initialized (exit_initialization_mode failed)");
-    if (!(h == w->h_comm)) {   /* validated once per distinct step size (NaN: never equal) */
-        w->h_comm = NAN; w->n_comm = 0;
+    if (!(h == w->h_comm)) {   /* planned once per distinct step size (NaN: never equal) */
+        w->h_comm = NAN; w->n_comm = 0; w->h_rem = 0.0;
         char hs[40], ds[40];
         sq_format_double(h, hs, sizeof hs);
         sq_format_double(w->dt, ds, sizeof ds);
@@ -61,10 +86,15 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
         if (r > (double)SQ_MAX_INTERNAL_STEPS)
             return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "communication step size = %s s would take %.4g internal steps of "
                         "time_step = %s s; at most %lld are allowed in one step", hs, r, ds, SQ_MAX_INTERNAL_STEPS);
-        if (r < 1 || fabs(r * w->dt - h) > 1e-6 * w->dt)
-            return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "communication step size = %s s is not a positive integer multiple of "
-                        "time_step = %s s", hs, ds);
-        w->h_comm = h; w->n_comm = (long long)r;
+        if (fabs(r * w->dt - h) <= SQ_STEP_TOLERANCE * w->dt) {
+            w->n_comm = (long long)r;   /* a whole number of time_step (0: a step too short to advance) */
+        } else {
+            double m = floor(h / w->dt);
+            if (m * w->dt > h) m -= 1.0;   /* floor of the rounded quotient */
+            w->n_comm = (long long)m;
+            w->h_rem = h - m * w->dt;      /* in (tolerance, time_step): one shorter step after the n_comm */
+        }
+        w->h_comm = h;
     }
     sq_wheel_vars *v = &w->v;
     double alpha = v->angle_of_attack, speed = v->rolling_speed, load = v->normal_load;
@@ -109,8 +139,29 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
     }
     long long done = sq_advance(&w->L, w->n_comm, w->s0, w->inv_v, w->n_eff, w->f22, w->f_ref);
     int status = (int)w->sc[SC_STATUS];
+    if (done == w->n_comm && status == SQ_OK && w->h_rem > 0.0) {   /* the remainder of a step off the dt grid */
+        if (remainder_loop(w))
+            return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "at t = %.9g s: the %s coefficients of the remainder step of "
+                        "%.17g s are not finite (or out of memory)", t, v->scheme, w->h_rem);
+        sq_loop Lr = w->L;   /* the loop as it is now (recording, ring, SIMD path), at the remainder's coefficients */
+        Lr.coef = w->Lrem.coef; Lr.pk = w->Lrem.pk; Lr.h = w->Lrem.h; Lr.Ga = w->Lrem.Ga; Lr.Gb = w->Lrem.Gb;
+        memcpy(Lr.hs, w->Lrem.hs, sizeof Lr.hs);
+        /* the monitor samples one value per time_step of time: the remainder step gives one only when the
+         * remainders since the last it gave add up to a whole time_step (the ring stays on time, its samples
+         * off the grid by less than time_step) */
+        int sample = w->mon_phase + w->h_rem >= w->dt;
+        if (!sample) Lr.blk_len = 0;
+        long long one = sq_advance(&Lr, 1, w->s0, w->inv_v, w->n_eff, w->f22, w->f_ref);
+        status = (int)w->sc[SC_STATUS];
+        if (one == 1 && status == SQ_OK) {
+            ++w->n_rem;
+            w->t_extra += w->h_rem;
+            w->mon_phase += sample ? w->h_rem - w->dt : w->h_rem;
+        }
+        else done = -1;
+    }
     if (done != w->n_comm || status != SQ_OK) {
-        double t_fail = w->start_time + w->sc[SC_FAILSTEP] * w->dt;
+        double t_fail = w->start_time + (w->sc[SC_FAILSTEP] - (double)w->n_rem) * w->dt + w->t_extra;
         return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "run stopped at t = %.9g s: %s", t_fail,
                     sq_status_text(status));
     }
@@ -124,9 +175,10 @@ typedef struct {
     double sc[SC_LEN];
     double outputs[11];
     double last_in[3], checked_in[3];
-    double next_update, energy0, h_comm, position;
-    long long n_comm;
+    double next_update, energy0, t_extra, position;
+    long long n_rem;
     int lifted, slow, squeal_active, failed;
+    double mon_phase;
 } scalars_t;
 
 static size_t payload_size(const sq_wheel *w)
@@ -164,7 +216,7 @@ int sq_wheel_serialize(sq_wheel *w, unsigned char *buf, size_t size)
     for (int k = 0; k < 10; ++k) s.outputs[k] = *outputs_of(&w->v, k);
     memcpy(s.last_in, w->last_in, sizeof s.last_in);
     memcpy(s.checked_in, w->checked_in, sizeof s.checked_in);
-    s.next_update = w->next_update; s.energy0 = w->energy0; s.h_comm = w->h_comm; s.n_comm = w->n_comm;
+    s.next_update = w->next_update; s.energy0 = w->energy0; s.t_extra = w->t_extra; s.n_rem = w->n_rem; s.mon_phase = w->mon_phase;
     s.position = w->position;
     s.lifted = w->lifted; s.slow = w->slow; s.squeal_active = w->v.squeal_active; s.failed = w->failed;
     memcpy(p, &s, sizeof s); p += sizeof s;
@@ -207,15 +259,14 @@ static int state_problem(const sq_wheel *w, const scalars_t *s, char *msg, size_
                      f[k].hi);
             return -1;
         }
-    /* the internal steps per communication step: none validated yet (NaN, 0), or those of h_comm as sq_wheel_step
-     * validates them */
-    const double r = nearbyint(s->h_comm / w->dt);
-    if (!(isnan(s->h_comm) ? s->n_comm == 0
-          : (isfinite(s->h_comm) && s->h_comm > 0.0 && r >= 1.0 && r <= (double)SQ_MAX_INTERNAL_STEPS
-             && fabs(r * w->dt - s->h_comm) <= 1e-6 * w->dt && (double)s->n_comm == r))) {
-        snprintf(msg, len, "serialized state: %lld internal steps per communication step of %.17g s; allowed: the "
-                 "communication step's own count at time_step = %.17g s (at most %lld), or 0 before any step",
-                 s->n_comm, s->h_comm, w->dt, (long long)SQ_MAX_INTERNAL_STEPS);
+    /* the remainder steps (of communication steps off the time_step grid): at most the steps taken, each shorter
+     * than time_step */
+    if (!(s->n_rem >= 0 && (double)s->n_rem <= s->sc[SC_STEP] && isfinite(s->t_extra) && s->t_extra >= 0.0
+          && s->t_extra <= (double)s->n_rem * w->dt && (s->n_rem > 0 || s->t_extra == 0.0)
+          && isfinite(s->mon_phase) && s->mon_phase >= 0.0 && s->mon_phase < w->dt)) {
+        snprintf(msg, len, "serialized state: %lld remainder steps of %.17g s in all after %.17g steps, monitor phase "
+                 "%.17g s; allowed: at most the steps taken, together shorter than that many time_step = %.17g s, "
+                 "and a phase in [0, time_step)", s->n_rem, s->t_extra, s->sc[SC_STEP], s->mon_phase, w->dt);
         return -1;
     }
     if (fmod(s->sc[SC_RFILLED], ring) != s->sc[SC_RPOS]) {
@@ -260,7 +311,7 @@ int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size)
     for (int k = 0; k < 10; ++k) *outputs_of(&w->v, k) = s.outputs[k];
     memcpy(w->checked_in, s.checked_in, sizeof s.checked_in);
     w->v.angle_of_attack = s.last_in[0]; w->v.rolling_speed = s.last_in[1]; w->v.normal_load = s.last_in[2];
-    w->next_update = s.next_update; w->energy0 = s.energy0; w->h_comm = s.h_comm; w->n_comm = s.n_comm;
+    w->next_update = s.next_update; w->energy0 = s.energy0; w->t_extra = s.t_extra; w->n_rem = s.n_rem; w->mon_phase = s.mon_phase;
     w->lifted = s.lifted; w->slow = s.slow; w->v.squeal_active = s.squeal_active; w->failed = s.failed;
     size_t n = (size_t)w->base.n, r = (size_t)w->ring_len;
     memcpy(w->Q, p, sizeof(double) * n); p += sizeof(double) * n;
