@@ -412,7 +412,8 @@ int sq_wheel_init(sq_wheel *w, double start_time)
             sq_wheel_say_(w, SQ_LOG_WARNING, "initial_condition = '%s' at normal_load = %s N, rolling_speed = %s m/s "
                           "(min_speed = %g m/s), angle_of_attack = %s rad: the disturbance is added to the quasi-static "
                           "state at these inputs (%s)", v->initial_condition, l, s, w->v_min, a,
-                          load <= 0 ? "wheel lift: no contact force" : "the creepage regularized with min_speed");
+                          load <= 0 ? "wheel lift: no contact force" : fabs(speed) < w->v_min
+                          ? "the creepage regularized with min_speed" : "rolling backwards");
         }
     }
     free(sel);
