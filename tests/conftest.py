@@ -46,6 +46,8 @@ def pytest_unconfigure(config):
     run the pythonfmu FMU do; tests/test_pythonfmu_exit.py keeps showing the bug itself."""
     from fmu_helpers import finalize_loaded_pythonfmu
     finalize_loaded_pythonfmu()
+    from squeal_model.scratch import remove_all
+    remove_all()   # the session's scratch folders (built and unpacked FMUs): os._exit runs no atexit
     if _EXIT_STATUS:
         sys.stdout.flush()
         sys.stderr.flush()

@@ -3,7 +3,6 @@ class loaded from the built FMU's resources (called in-process), fmpy runs."""
 import importlib.util
 import os
 import sys
-import tempfile
 import zipfile
 from pathlib import Path
 
@@ -28,13 +27,15 @@ def built_fmus() -> dict:
     if not _BUILT:
         import os
         from squeal_model.fmu.build import build_all
-        d = tempfile.mkdtemp(prefix="squeal_test_fmus_")
+        from squeal_model.scratch import scratch_dir
+        d = scratch_dir("squeal_test_fmus_")   # removed when the session ends (conftest)
         _BUILT.update(build_all(d, quiet=True, cflags=os.environ.get("SQUEAL_TEST_FMU_CFLAGS", "").split()))
     return dict(_BUILT)
 
 
 def unpack(fmu, dest=None) -> Path:
-    dest = Path(dest or tempfile.mkdtemp(prefix="squeal_unpacked_"))
+    from squeal_model.scratch import scratch_dir
+    dest = Path(dest or scratch_dir("squeal_unpacked_"))
     with zipfile.ZipFile(fmu) as z:
         z.extractall(dest)
     return dest

@@ -1,6 +1,6 @@
 """The C core's pieces against independent references: the FFT and peak interpolation against
 numpy, the Hertz/Kalker contact against the former Python implementation (naive_contact), the
-monitor's sound power weights against radiation.py, the initial states against the spec's
+monitor's sound power weights against radiation.py, the initial states against docs/model.md §7's
 formulas, the state block's checks, and the core model against the library's run."""
 import math
 
@@ -141,7 +141,7 @@ def test_the_core_model_lists_every_set_up_problem_at_once():
     with pytest.raises(CoSimError) as exc:
         m.initialize({"mu0": -1.0, "kappa": math.inf, "time_step": 0.0, "scheme": "euler"}, (0.5, 30 / 3.6, 51e3))
     text = str(exc.value)
-    for needle in ("mu0 = -1.0 is outside the allowed range (0, 2]", "kappa = inf", "time_step = 0.0 s",
+    for needle in ("mu0 = -1.0 is outside the allowed range [0, 2]", "kappa = inf", "time_step = 0.0 s",
                    "scheme = 'euler' is not one of newmark, exponential",
                    "input angle_of_attack = 0.5 rad is outside the allowed range [-0.2, 0.2] rad"):
         assert needle in text, text

@@ -158,7 +158,9 @@ def test_every_parameter_of_the_archive_is_applied_in_each_master(r150, curve_fm
     # values the FMUs' defaults do not have, so the outputs show them (the wheel's default scheme and
     # step may change: the archive states them, and the masters' read-back below shows them applied)
     assert values["inner_wheel"]["initial_condition"] == "quasi_static" != defaults["initial_condition"]
-    assert float(values["inner_wheel"]["angle_of_attack"]) == 0.0 != defaults["angle_of_attack"]
+    # a connected input has no start value: the .ssd sets start values only for what is not connected (the
+    # masters pass the bogie's initial outputs along the connections in initialization mode)
+    assert not set(values["inner_wheel"]) & {"angle_of_attack", "rolling_speed", "normal_load"}
     from squeal_model.studies.curve import CURVE_SCHEME
     from squeal_model.studies.sweep import DEFAULT_DT
     assert values["inner_wheel"]["scheme"] == CURVE_SCHEME and float(values["inner_wheel"]["time_step"]) == \
@@ -182,6 +184,16 @@ def test_every_parameter_of_the_archive_is_applied_in_each_master(r150, curve_fm
         for (c, p), v in got.items():
             want = values[c][p]
             assert (v == want) if isinstance(v, str) else (v == float(want)), (m, c, p, v, want)
+
+
+def test_a_start_value_for_a_connected_input_is_refused_naming_it(curve_fmus):
+    from squeal_model.physics.curving import BogieParameters, Route
+    from squeal_model.studies.curve import curve_system
+    system = curve_system(Route(), BogieParameters(), 10.0, curve_fmus[0], curve_fmus[1], 1e-3, 0.01,
+                          wheel={"normal_load": 40e3, "mu0": 0.35})
+    p = system.problems()
+    assert len(p) == 2 and all("normal_load = 40000.0: a start value of a connected input" in x for x in p), p
+    assert not any("mu0" in x for x in p)
 
 
 def test_ecos_applies_one_named_set_per_initialization_so_per_component_names_lose_values(short_archive, tmp_path):
@@ -293,10 +305,10 @@ def test_curve_time_step_option_is_applied(tmp_path):
 
 
 @pytest.mark.parametrize("value, needle", [
-    ("0", "--time-step = 0.0 s is outside the allowed range (0, 0.0001] s"),
-    ("-1e-6", "--time-step = -1e-06 s is outside the allowed range (0, 0.0001] s"),
-    ("2e-4", "--time-step = 0.0002 s is outside the allowed range (0, 0.0001] s"),
-    ("nan", "--time-step = nan s is outside the allowed range (0, 0.0001] s"),
+    ("0", "--time-step = 0.0 s is outside the allowed range [1e-07, 0.0001] s"),
+    ("-1e-6", "--time-step = -1e-06 s is outside the allowed range [1e-07, 0.0001] s"),
+    ("2e-4", "--time-step = 0.0002 s is outside the allowed range [1e-07, 0.0001] s"),
+    ("nan", "--time-step = nan s is outside the allowed range [1e-07, 0.0001] s"),
     ("3e-6", "--step = 0.001 s is not a positive integer multiple of the wheels' --time-step = 3e-06 s"),
     ("abc", "argument --time-step: invalid float value: 'abc'"),
 ])
@@ -347,7 +359,7 @@ def test_libcosim_reads_the_archive_its_folder_or_its_ssd(short_archive, tmp_pat
         assert ex.step(step_count=3) and ex.status().current_time == 3_000_000  # the annotation's 1 ms
 
 
-def test_the_bogie_clock_is_the_masters_time_to_the_nanosecond(curve_fmus):
+def test_the_bogie_clock_is_the_masters_time_to_the_nanosecond(curve_fmus, tmp_path):
     """Two clocks for the same 10 800 steps of 1 ms: libcosim's (t_k = k 1e6 ns / 1e9, h =
     t_k+1 - t_k) and ecos's (t_k+1 = t_k + h, accumulated): the bogie gives the same position
     bit for bit, x = x0 + V t_k+1 with t rounded to 1 ns."""
@@ -356,7 +368,7 @@ def test_the_bogie_clock_is_the_masters_time_to_the_nanosecond(curve_fmus):
     fmu = str(curve_fmus[1])
     md = read_model_description(fmu)
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    d = extract(fmu)
+    d = extract(fmu, str(tmp_path / "bogie"))
     xs = []
     for clock in ("libcosim", "ecos"):
         s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,

@@ -147,9 +147,9 @@ def _problems(excinfo):
 
 
 @pytest.mark.parametrize("kwargs, name, fragment", [
-    (dict(radius=0.0), "radius", "(0, 100000] m"),
-    (dict(radius=-50.0), "radius", "(0, 100000] m"),
-    (dict(radius=float("nan")), "radius", "(0, 100000] m"),
+    (dict(radius=0.0), "radius", "[1, 100000] m"),
+    (dict(radius=-50.0), "radius", "[1, 100000] m"),
+    (dict(radius=float("nan")), "radius", "[1, 100000] m"),
     (dict(cant=float("nan")), "cant", "[0, 0.2] m"),
     (dict(curve_length=-1.0), "curve_length", "[0, 100000] m"),
     (dict(tangent_length=float("inf")), "tangent_length", "[0, 100000] m"),

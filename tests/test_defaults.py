@@ -76,7 +76,8 @@ def test_the_pythonfmu_table_and_the_compiled_core_use_the_table_defaults(fmus):
     with zipfile.ZipFile(fmus["python"]) as z:
         tables = [n for n in z.namelist() if n.endswith(".json") and "resources" in n]
         shipped = [json.loads(z.read(n)) for n in tables]
-    table = json.loads(table_json())
+    from squeal_model.fmu.sources import declared
+    table = json.loads(table_json(declared(WHEEL)))   # the table as the FMU declares it (contact_position: the base's)
     assert any(t.get("variables") == table["variables"] for t in shipped), tables
     m = CoSimModel()  # the C core's defaults come from the header generated from the same table
     for v in WHEEL.variables:

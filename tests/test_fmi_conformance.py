@@ -359,9 +359,10 @@ def test_a_c_host_with_irregular_steps_reads_the_initialization_outputs_and_the_
 
 def test_fmpy_runs_to_a_stop_time_off_the_grid_and_a_variable_step_master(fmus):
     """fmpy's simulate_fmu to 0.10001 s at an output interval of 3e-4 s (neither a multiple of 2.5e-5 s)
-    returns every row (a discarded step truncates its result silently)."""
+    returns every row (a discarded step truncates its result silently), in the native FMUs and the
+    pythonfmu one."""
     from fmpy import simulate_fmu
-    for kind in ("fmi2", "fmi3"):
+    for kind in ("fmi2", "fmi3", "python"):
         r = simulate_fmu(str(fmus[kind]), start_values={"initial_condition": "0L2"}, stop_time=0.10001,
                          output_interval=3e-4, output=["contact_velocity"])
         assert r["time"][-1] == pytest.approx(0.10001, abs=1e-12) and len(r) >= 334, (kind, len(r))

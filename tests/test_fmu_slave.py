@@ -24,7 +24,7 @@ def test_outputs_are_consistent():
     assert value(s, "contact_force") == pytest.approx(-load * value(s, "friction_coefficient"), rel=1e-14)
 
 
-@pytest.mark.parametrize("h", [0.0, -1e-3, 1.5e-6, float("nan")])
+@pytest.mark.parametrize("h", [0.0, -1e-3, 1e300, float("nan")])
 def test_bad_communication_step_is_a_clean_stop(h):
     s = make_slave()
     assert s.do_step(0.0, h) is False

@@ -2,6 +2,7 @@
 module-level or inside a function, counts), and no call circle between the C core's units
 (read from the symbols each object file defines and needs)."""
 import ast
+import re
 import subprocess
 from pathlib import Path
 
@@ -105,13 +106,29 @@ def _c_units(tmp_path):
     return units
 
 
+def _include_edges() -> dict:
+    """unit -> the other units whose own header (X.h of X.c) the unit's .c file includes directly."""
+    core = PKG / "core"
+    units = {src.stem for src in core.rglob("*.c")}
+    out = {}
+    for src in core.rglob("*.c"):
+        heads = re.findall(r'^\s*#\s*include\s+"([^"]+)\.h"', src.read_text(), re.M)
+        out[src.stem] = {h for h in heads if h in units and h != src.stem}
+    return out
+
+
 def test_no_call_circle_between_the_c_units(tmp_path):
+    """A unit depends on another when it calls a function the other defines (nm) or includes the other's
+    own header (sq_hermite.c including sq_step.h while sq_step.c calls into sq_hermite.c was a circle):
+    no circle either way."""
     units = _c_units(tmp_path)
     owner = {sym: u for u, (defined, _) in units.items() for sym in defined}
     graph = {u: {owner[s] for s in needed if s in owner and owner[s] != u} for u, (_, needed) in units.items()}
     if not any(graph.values()):
         pytest.fail("no dependency between the core's units was found: the check reads nothing")
-    assert _cycles(graph) == []
+    includes = _include_edges()
+    assert includes["sq_step"] >= {"sq_expm"}   # the include reader reads
+    assert _cycles({u: graph[u] | includes.get(u, set()) for u in graph}) == []
 
 
 def test_every_subpackage_is_installed():

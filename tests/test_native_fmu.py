@@ -28,7 +28,9 @@ def test_every_fmu_validates_and_describes_the_table(fmus, kind):
     md = read_model_description(fmu)
     by_name = {v.name: v for v in md.modelVariables}
     assert float(md.defaultExperiment.stopTime) == 2.0 and float(md.defaultExperiment.stepSize) == 5e-5
-    for vr, v in enumerate(WHEEL.variables):
+    from squeal_model.fmu.sources import declared
+    assert declared(WHEEL).var("contact_position").max == 0.0   # the built-in base has no phi table: [0, 0]
+    for vr, v in enumerate(declared(WHEEL).variables):
         got = by_name[v.name]
         assert got.causality == v.causality and (got.description or "") == v.description, v.name
         if kind != "python":
@@ -203,7 +205,9 @@ EDITS = {   # field edited in a valid state, and the message's words (core/wheel
     "ring position not the fill count's": (SCI["ring_pos"], "d", 3.0, "does not follow from the blocks filled"),
     "force-rate history 7": (SCI["hist"], "d", 7.0, "force-rate history = 7.0; allowed: an integer in [0, 2]"),
     "step count NaN": (SCI["step"], "d", float("nan"), "step count = nan; allowed"),
-    "internal steps per communication step": (8 * (N_SC + 21), "q", 10 ** 15, "1000000000000000 internal steps"),
+    "remainder steps past the step count": (8 * (N_SC + 21), "q", 10 ** 15, "1000000000000000 remainder steps"),
+    "remainder time longer than its steps": (8 * (N_SC + 19), "d", 1.0, "remainder steps of 1 s in all"),
+    "monitor phase of a whole step": (8 * (N_SC + 22) + 16, "d", 2.5e-5, "monitor phase 2.5000000000000001e-05 s"),
     "failed flag 2": (8 * (N_SC + 22) + 12, "i", 2, "failed flag = 2.0; allowed: an integer in [0, 1]"),
 }
 

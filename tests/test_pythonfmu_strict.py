@@ -16,6 +16,8 @@ from fmpy import read_model_description
 HEADER = textwrap.dedent("""
     import sys
     sys.path.insert(0, {tests!r})
+    import os
+    import tempfile
     from fmpy import extract, read_model_description, simulate_fmu
     from fmpy.fmi2 import FMU2Slave
     from fmu_helpers import finalize_loaded_pythonfmu
@@ -23,7 +25,7 @@ HEADER = textwrap.dedent("""
     md = read_model_description(PY)
     vr = {{v.name: v.valueReference for v in md.modelVariables}}
     def slave(stop=None):
-        f = FMU2Slave(guid=md.guid, unzipDirectory=extract(PY), modelIdentifier=md.coSimulation.modelIdentifier,
+        f = FMU2Slave(guid=md.guid, unzipDirectory=extract(PY, tempfile.mkdtemp(dir=os.getcwd())), modelIdentifier=md.coSimulation.modelIdentifier,
                       instanceName="w")
         f.instantiate(loggingOn=True)
         f.setupExperiment(startTime=0.0, stopTime=stop)
@@ -128,7 +130,7 @@ def test_a_refused_value_stops_the_instance_with_a_message(fmus, tmp_path, body,
 
 def test_calls_out_of_sequence_do_nothing_and_the_stop_time_is_kept(fmus, tmp_path):
     out = _run(fmus, tmp_path, """
-        f = FMU2Slave(guid=md.guid, unzipDirectory=extract(PY), modelIdentifier=md.coSimulation.modelIdentifier,
+        f = FMU2Slave(guid=md.guid, unzipDirectory=extract(PY, tempfile.mkdtemp(dir=os.getcwd())), modelIdentifier=md.coSimulation.modelIdentifier,
                       instanceName="w")
         f.instantiate(loggingOn=True)
         call(f.doStep, 0.0, 1e-3)                 # before initialization: Discard, nothing done

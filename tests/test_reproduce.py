@@ -8,13 +8,12 @@ import numpy as np
 import pytest
 
 from squeal_model import IntegrationSettings, analyse, simulate
-from squeal_model.fmu.build import build_fmu
 from squeal_model.report.reproduce import reproduce, run_case_fmu
 
 
 @pytest.fixture(scope="module")
-def fmu(tmp_path_factory):
-    return str(build_fmu(tmp_path_factory.mktemp("fmu"), quiet=True))
+def fmu(fmus):
+    return str(fmus["fmi2"])
 
 
 def test_fmu_run_is_the_library_run(fmu):
@@ -64,3 +63,20 @@ def test_reproduce_rejects_unknown_cases():
     r = subprocess.run([sys.executable, "-m", "squeal_model", "reproduce", "--cases", "0L2", "nope", "--out",
                         os.devnull], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "case = 'nope'" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_reproduce_leaves_nothing_in_the_temporary_folder(fmu, tmp_path):
+    """Each worker unpacks the FMU once into a scratch folder (squeal_model/scratch.py), removed when the
+    worker ends: a reproduce on two workers leaves no squeal_* entry in the temporary folder (it left one
+    unpacked FMU of about 0.7 MB per worker for good)."""
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    code = (f"from squeal_model.report.reproduce import reproduce\n"
+            f"reproduce({str(tmp_path / 'rep')!r}, jobs=2, duration=0.05, cases=['0L2', 'V_0.1'], fmu={fmu!r}, "
+            f"progress=False, orbits=False, direct=False, report=False)\n"
+            f"import os, tempfile\nprint('DURING', sorted(os.listdir(tempfile.gettempdir())))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600,
+                       env={**os.environ, "TMPDIR": str(tmp)})
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert (tmp_path / "rep" / "summary.json").exists()
+    assert [p.name for p in tmp.iterdir() if p.name.startswith("squeal_")] == []

@@ -60,7 +60,7 @@ def test_a_changed_default_and_range_reach_every_face(tmp_path):
                      .replace(con, '_r("conicity", "parameter", 0.25, "1", 0.0, 1.0,'))
     got = _probe(tmp_path)
     assert got["mu0"] == 0.31 and got["conicity"] == 0.25
-    assert "mu0 = 1.8 is outside the allowed range (0, 1.5]" in got["error"]
+    assert "mu0 = 1.8 is outside the allowed range [0, 1.5]" in got["error"]
     assert 'start="0.31"' in got["md2"] and 'max="1.5"' in got["md2"]
     assert 'start="0.31"' in got["md3"] and 'max="1.5"' in got["md3"]
     assert ", 0.31, " in got["header"] and ", 1.5, " in got["header"]

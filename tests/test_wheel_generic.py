@@ -1,6 +1,6 @@
 """The shipped generic wheel: Table 2's axial modes, its stability and a 0L2 limit cycle.
 
-The paper's Table 2 (free modes) 0L2 ... 0L8 [Hz], model spec section 5, within 5 %.
+The paper's Table 2 (free modes) 0L2 ... 0L8 [Hz], docs/model.md §5, within 5 %.
 """
 import numpy as np
 import pytest

@@ -146,9 +146,11 @@ def test_the_wheel_set_up_takes_every_library_parameter():
     res = simulate("V_0.1", params=p, settings=S(duration=0.005, dt=1e-5))
     ref = reference_simulate("V_0.1", default_base(), p, S(duration=0.005, dt=1e-5))
     assert np.array_equal(res.ud, ref["ud"]) and res.F_static == ref["F_static"]
-    # a disturbance needs V_x >= min_speed at the start (the core's set-up; the FMU's message)
-    with pytest.raises(ValidationError, match=r"min_speed <= rolling_speed"):
-        simulate("V_0.1", params=ModelParameters().replace(speed=0.05), settings=S(duration=1e-3))
+    # a disturbance at a start below min_speed is added to the quasi-static state at those inputs, with a warning
+    # (the core's set-up, the FMU's): u_dot0 = eps alpha V_x
+    with pytest.warns(UserWarning, match=r"the disturbance is added to the quasi-static state"):
+        slow = simulate("V_0.1", params=ModelParameters().replace(speed=0.05), settings=S(duration=1e-3))
+    assert slow.ud[0] == pytest.approx(0.1 * 0.011 * 0.05, rel=1e-12)
 
 
 def test_a_stepper_on_the_wheel_runs_what_simulate_runs_moves_included():

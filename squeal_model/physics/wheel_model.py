@@ -92,8 +92,13 @@ def set_up(base: ModalBase, params: ModelParameters, ic: InitialCondition, modes
                       initial_modes=",".join(mode_token(base, i) for i in modes))
     for name, value in values.items():
         w.set(name, value)
+    seen = len(w.messages)
     if w.init(0.0) != 0:
         text = w.last_error
         lines = [ln[4:] if ln.startswith("  - ") else ln for ln in text.split("\n")[1:]] or [text]
         raise ValidationError(lines, "wheel model set-up")
+    import warnings
+    for level, text in w.messages[seen:]:   # the set-up's warnings (a disturbance at a start below min_speed)
+        if level == 1 and "initial_condition" in text:
+            warnings.warn(text, stacklevel=3)
     return w

@@ -70,15 +70,15 @@ def run_case_fmu(fmu: str, name: str, duration: float = 2.0, comm_step: float = 
     FMU parameters ``scheme`` and ``time_step`` = ``dt`` (default: the scheme's, module doc)
     set before initialization."""
     dt = _default_dt(scheme) if dt is None else dt
-    import tempfile
-
     from fmpy import extract, read_model_description
+
+    from ..scratch import scratch_dir
     from fmpy.fmi2 import FMU2Slave
     t0 = time.perf_counter()
     st = os.stat(fmu)
     key = (fmu, st.st_mtime_ns, st.st_size)  # a rebuilt FMU is unpacked again
     if key not in _UNPACKED:
-        _UNPACKED[key] = (extract(fmu, tempfile.mkdtemp(prefix="squeal_fmu_")), read_model_description(fmu))
+        _UNPACKED[key] = (extract(fmu, scratch_dir("squeal_fmu_")), read_model_description(fmu))   # removed at exit
     unpacked, md = _UNPACKED[key]
     vr = {v.name: v.valueReference for v in md.modelVariables}
     s = FMU2Slave(guid=md.guid, unzipDirectory=unpacked, modelIdentifier=md.coSimulation.modelIdentifier,

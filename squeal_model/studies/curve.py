@@ -59,7 +59,7 @@ def _bogie_parameters(route: Route, bogie: BogieParameters, speed: float) -> dic
 
 
 def _wheel_parameters(scheme: str, time_step: float, wheel: dict | None = None) -> dict:
-    p = {"initial_condition": "quasi_static", "scheme": scheme, "time_step": time_step, "angle_of_attack": 0.0}
+    p = {"initial_condition": "quasi_static", "scheme": scheme, "time_step": time_step}   # inputs: connected
     p.update(wheel or {})
     return p
 
@@ -260,8 +260,8 @@ def run_curve(route: Route = Route(tangent_length=20.0, transition_length=10.0, 
     _check(route, bogie, speed, step, time_step, scheme)
     if master not in MASTERS:
         raise ValidationError([f"master = {master!r} is not one of {', '.join(MASTERS)}"], "curve negotiation")
-    import tempfile
-    folder = Path(folder) if folder else Path(tempfile.mkdtemp(prefix="squeal_curve_"))
+    from ..scratch import scratch_dir
+    folder = Path(folder) if folder else Path(scratch_dir("squeal_curve_"))   # removed when the process ends
     wheel_fmu, bogie_fmu = fmus or _fmus(folder)
     stop = route.length / speed
     n = int(math.floor(stop / step + 1e-9))

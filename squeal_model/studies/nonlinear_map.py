@@ -1,11 +1,11 @@
 """Nonlinear squeal map: the final state of the time integration over operating conditions.
 
 For every operating point (alpha_i [rad], V_j [m/s]) of a grid and every initial condition c_k,
-the absolute equations of motion (spec section 4)
+the absolute equations of motion (docs/model.md §4)
 
     M Q_dd + C Q_d + K Q = Phi^T F(s, N),   F = -N mu(s),   s = alpha + u_dot / V_x,
 
-are integrated from the quasi-static point plus the disturbance of c_k (spec section 7,
+are integrated from the quasi-static point plus the disturbance of c_k (docs/model.md §7,
 u_dot0 = eps alpha V_x) over ``duration`` seconds with the fast scheme (by default the
 Hermite hold at 2.5e-5 s, the wheel FMUs' default, recorded every 5e-5 s; docs/exponential.md),
 and the final state is classified as a single

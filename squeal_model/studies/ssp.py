@@ -154,6 +154,11 @@ class SystemStructure:
                     p.append(f"connection {a}.{ka} -> {b}.{kb}: no component {el!r}")
                 elif k not in conns[el] or conns[el][k].kind != kind:
                     p.append(f"connection {a}.{ka} -> {b}.{kb}: {el} has no {kind} connector {k!r}")
+        by_name = {c.name: c for c in self.components}
+        for a, ka, b, kb in self.connections:   # a connected input takes its value from the connection
+            if b in by_name and kb in by_name[b].parameters:
+                p.append(f"{b}.{kb} = {by_name[b].parameters[kb]!r}: a start value of a connected input (from "
+                         f"{a}.{ka}); the .ssd sets start values only for what is not connected")
         return p
 
     def validate(self):

@@ -34,8 +34,6 @@ the fmpy master stop with an error.
 from __future__ import annotations
 
 import io
-import shutil
-import tempfile
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -43,6 +41,7 @@ from pathlib import Path
 import numpy as np
 
 from ..parameters import ValidationError
+from ..scratch import remove, scratch_dir
 from .ssp import SSD_NAME, read_ssp
 
 __all__ = ["SspRun", "run_ssp", "require_master", "MASTERS"]
@@ -197,7 +196,7 @@ def _fmpy(archive, system, keys):
     from fmpy.ssp.ssd import read_ssd
     ssd = read_ssd(str(archive))  # fmpy's reader; validates the .ssd against the SSP 1.0 schema
     comps = [e for e in ssd.system.elements if getattr(e, "source", None)]
-    root = Path(tempfile.mkdtemp(prefix="squeal_ssp_"))
+    root = Path(scratch_dir("squeal_ssp_"))
     slaves, vrs = {}, {}
     try:
         with zipfile.ZipFile(archive) as zf:
@@ -256,5 +255,5 @@ def _fmpy(archive, system, keys):
     finally:
         for s in slaves.values():
             s.freeInstance()
-        shutil.rmtree(root, ignore_errors=True)
+        remove(root)
     return time, data

@@ -37,8 +37,8 @@
  */
 #include <math.h>
 
+#include "sq_hermite.h"
 #include "sq_law.h"
-#include "sq_step.h"
 #include "sq_step_impl.h"
 
 int sq_phi_functions(double m, double c, double k, double h, double E[4], double out[4][2])

@@ -45,63 +45,12 @@
 #ifndef SQ_STEP_H
 #define SQ_STEP_H
 
-#define SQ_COEF_ROWS 21
-
-enum { SC_W, SC_F, SC_WPREV, SC_CV2, SC_WT, SC_DT, SC_WC, SC_DC, SC_STEP, SC_RECIDX,
-       SC_BCOUNT, SC_BSUM, SC_BSQ, SC_RPOS, SC_RFILLED, SC_STATUS, SC_NEWTON, SC_MAXIT,
-       SC_FAILSTEP, SC_U, SC_RSUM, SC_FPREV, SC_FPREV2, SC_FD, SC_HIST, SC_LEN };
-
-enum { SQ_OK = 0, SQ_NONFINITE = 1, SQ_NOCONVERGE = 2, SQ_NOPACK = 3 };
-enum { SQ_SCHEME_NEWMARK = 0, SQ_SCHEME_EXPONENTIAL = 1, SQ_SCHEME_HERMITE = 2 };
-enum { SQ_SIMD_PORTABLE = 0, SQ_SIMD_AVX2 = 1 };
-
-/* sc[SC_FPREV], sc[SC_FPREV2] (the two previous contact forces) are kept by the exponential
- * branch only (0 for newmark). With the exponential scheme the recorded u = Phi Q is summed
- * inside the mode loop in the same four lanes as sq_dot (bit-identical to it).
- *
- * Everything the loop needs, arrays and floats only. rec (3 x rec_cap: u, w, F), recm
- * (rec_cap x n modal velocities) and ring (2 x ring_len block means of w and w^2) are optional
- * (NULL / 0). */
-typedef struct {
-    int n;
-    const double *coef;
-    double Ga, Gb, h;
-    int scheme;
-    double mu0, kappa, lam;
-    double *Q, *V, *sc;
-    long long rec_every, rec_cap;
-    double *rec, *recm;
-    long long blk_len, ring_len;
-    double *ring;
-    int simd;   /* SQ_SIMD_*: the code path of the mode loop (sq_simd_choice() at set-up; 0 portable) */
-    double *pk; /* the Hermite loop's coefficients in blocks of four modes (sq_loop_pack; sq_pack_len(n)
-                 * doubles owned by the caller); required by the hermite scheme, unused by the others */
-    double hs[7];   /* the Hermite step's scalars of the coefficients, S, Gda, Gdb, La, Lda, Lb, Ldb
-                     * (sq_hermite.c), summed by sq_loop_pack rather than at every sq_advance */
-} sq_loop;
-
-/* The Hermite loop reads coefficient rows 0-17 of four modes at a time from one block: pk holds,
- * for modes 4b..4b+3, rows 0..17 as 18 x 4 doubles (block b at pk + 72 b; the modes past n of the
- * last block are 0). One pointer with constant offsets instead of eighteen row pointers: the
- * loop's addresses fit the registers (7 % faster on 0L2) and the arithmetic is the same, lane for
- * lane (bit-identical to the row-major loop it replaced). Pack again whenever coef changes:
- * sq_loop_move_contact does. sq_loop_pack also sums the step's constant scalars into L->hs. */
-#define SQ_PACK_ROWS 18
-static inline long long sq_pack_len(int n) { return (long long)SQ_PACK_ROWS * 4 * ((n + 3) / 4); }
-void sq_loop_pack(sq_loop *L);
+#include "sq_loop.h"
+#include "sq_hermite.h"
 
 /* Coefficients of either scheme into coef (12 x n); Ga, Gb. Returns 0, or -1 for bad input. */
 int sq_coefficients(int scheme, int n, const double *m, const double *c, const double *k,
                     const double *phi, double h, double *coef, double *Ga, double *Gb);
-
-/* Coefficients of the Hermite-hold scheme (sq_hermite.c; called by sq_coefficients). */
-int sq_hermite_coefficients(int n, const double *m, const double *c, const double *k, const double *phi, double h,
-                            double *coef, double *Ga, double *Gb);
-
-/* h phi_j(A h) b, j = 1..4 (out[j-1][0..1]: q and v components) and E = exp(A h) (row-major) of one
- * mode (m, c, k) at step h, by Taylor series of the balanced, scaled matrix and doubling
- * (sq_hermite.c). Returns 0, or -1 for bad input. */
-int sq_phi_functions(double m, double c, double k, double h, double E[4], double out[4][2]);
 
 /* The same block at another phi, from unit = sq_coefficients(scheme, ..., phi = 1, ...): rows
  * 0-3 and 10 copied, rows 4-9 (and the Hermite rows 12-20) the unit rows times phi_i, row 11 phi,

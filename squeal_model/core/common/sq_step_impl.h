@@ -5,7 +5,7 @@
 #define SQ_STEP_IMPL_H
 #include <string.h>
 
-#include "sq_step.h"
+#include "sq_loop.h"
 
 /* Four lanes of doubles (GCC/clang vector extension): on AVX2 one register, on SSE2 or NEON two;
  * the arithmetic per lane is the same, so are the results. */
@@ -74,13 +74,5 @@ static inline void sq_ring_store(const sq_ring_acc *a, double *sc)
     sc[SC_BCOUNT] = (double)a->bcount; sc[SC_BSUM] = a->bsum; sc[SC_BSQ] = a->bsq;
     sc[SC_RPOS] = (double)a->rpos; sc[SC_RFILLED] = (double)a->rfilled; sc[SC_RSUM] = a->rsum;
 }
-
-/* The Hermite-hold loop (sq_hermite.c), in both code paths. */
-long long sq_advance_hermite(const sq_loop *L, long long nsteps, double s0, double inv_v, double load, double f22,
-                             double fref);
-#if SQ_HAVE_AVX2_PATH
-long long sq_advance_hermite_avx2(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
-                                  double f22, double fref);
-#endif
 
 #endif

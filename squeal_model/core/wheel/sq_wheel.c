@@ -119,7 +119,7 @@ void sq_wheel_reset(sq_wheel *w)
 }
 
 const char *sq_wheel_last_error(const sq_wheel *w) { return w->err; }
-double sq_wheel_time(const sq_wheel *w) { return w->start_time + (w->sc[SC_STEP] - (double)w->n_rem) * w->dt + w->t_extra; }
+double sq_wheel_time(const sq_wheel *w) { return sq_wheel_time_(w); }
 int sq_wheel_n_modes(const sq_wheel *w) { return w->ready ? w->base.n : 0; }
 const double *sq_wheel_scalars(const sq_wheel *w) { return w->sc; }
 const double *sq_wheel_modal_state(const sq_wheel *w, int which) { return which ? w->V : w->Q; }

@@ -63,6 +63,13 @@ struct sq_wheel {
     int init_key_valid, init_status;
 };
 
+/* Model time [s]: t = start_time + (sc[SC_STEP] - n_rem) dt + t_extra (sq_wheel_time; inline here so
+ * that the monitor reads it without calling back into the set-up's file). */
+static inline double sq_wheel_time_(const sq_wheel *w)
+{
+    return w->start_time + (w->sc[SC_STEP] - (double)w->n_rem) * w->dt + w->t_extra;
+}
+
 void sq_wheel_say_(sq_wheel *w, int level, const char *fmt, ...);
 int sq_wheel_fail_(sq_wheel *w, int status, const char *fmt, ...);
 void sq_wheel_check_inputs_(const sq_wheel *w, double alpha, double speed, double load, void *problems, char *joined,

@@ -153,7 +153,7 @@ void sq_wheel_set_outputs_(sq_wheel *w)
     double rms = count ? sqrt(fmax(w->sc[SC_RSUM], 0.0) / (double)count) : fabs(wv);
     v->contact_velocity_rms = rms;
     v->squeal_active = count > 0 && rms >= w->threshold;
-    double t = sq_wheel_time(w);
+    double t = sq_wheel_time_(w);
     if (t >= w->next_update - 0.5 * w->dt) {
         update_monitor(w);
         w->next_update = t + w->update_interval;

@@ -161,7 +161,7 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
         else done = -1;
     }
     if (done != w->n_comm || status != SQ_OK) {
-        double t_fail = w->start_time + (w->sc[SC_FAILSTEP] - (double)w->n_rem) * w->dt + w->t_extra;
+        double t_fail = w->start_time + (w->sc[SC_FAILSTEP] - (double)w->n_rem) * w->dt + w->t_extra;   /* within the step */
         return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "run stopped at t = %.9g s: %s", t_fail,
                     sq_status_text(status));
     }
