@@ -114,9 +114,9 @@ class _Validated:
 class FrictionParameters(_Validated):
     """Shen-Hedrick-Elkins creep law with falling friction.
 
-    mu0:   static friction coefficient [-] (0, 2]
-    kappa: falling-friction creepage scale kappa [-] (0, 10]
-    lam:   falling ratio lambda in the saturated regime [-] [0, 1)
+    mu0:   static friction coefficient [-] [0, 2] (0: no friction)
+    kappa: falling-friction creepage scale kappa [-] [0, 10]
+    lam:   falling ratio lambda in the saturated regime [-] [0, 1]
     """
     mu0: float = from_table(WHEEL, "mu0")
     kappa: float = from_table(WHEEL, "kappa")
@@ -130,9 +130,9 @@ class FrictionParameters(_Validated):
 class ContactParameters(_Validated):
     """Wheel-rail contact geometry and material (Hertz + Kalker).
 
-    wheel_radius:          rolling radius R_w [m] (0.05, 5]
-    rail_radius:           rail transverse (head) radius R_r [m] (0.01, 10]
-    youngs_modulus:        Young's modulus E of wheel and rail [Pa] (1e9, 1e12]
+    wheel_radius:          rolling radius R_w [m] [0.05, 5]
+    rail_radius:           rail transverse (head) radius R_r [m] [0.01, 10]
+    youngs_modulus:        Young's modulus E of wheel and rail [Pa] [1e9, 1e12]
     poisson_ratio:         Poisson's ratio nu [-] [0, 0.5]
     contact_position:      lateral contact position y on the tread [m] from the nominal
                            rolling circle, positive towards the flange [-1, 1]; phi is the modal
@@ -183,7 +183,7 @@ SCHEMES = WHEEL.var("scheme").choices
 class IntegrationSettings(_Validated):
     """Time integration.
 
-    dt:              internal time step [s] (0, 1e-4]
+    dt:              internal time step [s] [1e-7, 1e-4]
     duration:        simulated time [s] (0, 1e4]
     output_interval: recording interval [s]; a positive integer multiple of dt
     record_modes:    also record the modal velocities q_dot_i [m/s per unit modal coordinate]

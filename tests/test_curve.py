@@ -117,8 +117,6 @@ def _cli(*args, cwd):
     (["--radius", "-5"], "--radius = -5.0 m is outside the allowed range"),
     (["--speed", "0"], "--speed = 0.0 km/h is outside the allowed range"),
     (["--transition", "100", "--length", "50"], "--transition = 100.0 m is longer than the route"),
-    # found by a review: a time step the wheel FMU refuses passed the check (its test is absolute in r)
-    (["--scheme", "newmark", "--time-step", "9.999995e-07"], "--step = 0.001 s is not a positive integer multiple"),
     (["--radius", "1000.121", "1000.124"], "--radius: curve_R1000.12 would be written by more than one radius"),
     (["--radius", "150", "150"], "--radius: curve_R150 would be written by more than one radius"),
     (["--tangent", "0", "--transition", "0", "--length", "0.5", "--step", "0.1"], "less than one --step = 0.1 s"),

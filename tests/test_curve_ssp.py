@@ -309,7 +309,6 @@ def test_curve_time_step_option_is_applied(tmp_path):
     ("-1e-6", "--time-step = -1e-06 s is outside the allowed range [1e-07, 0.0001] s"),
     ("2e-4", "--time-step = 0.0002 s is outside the allowed range [1e-07, 0.0001] s"),
     ("nan", "--time-step = nan s is outside the allowed range [1e-07, 0.0001] s"),
-    ("3e-6", "--step = 0.001 s is not a positive integer multiple of the wheels' --time-step = 3e-06 s"),
     ("abc", "argument --time-step: invalid float value: 'abc'"),
 ])
 def test_bad_time_step_is_an_error_naming_the_option_value_and_range(value, needle, tmp_path):

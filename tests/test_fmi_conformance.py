@@ -366,3 +366,23 @@ def test_fmpy_runs_to_a_stop_time_off_the_grid_and_a_variable_step_master(fmus):
         r = simulate_fmu(str(fmus[kind]), start_values={"initial_condition": "0L2"}, stop_time=0.10001,
                          output_interval=3e-4, output=["contact_velocity"])
         assert r["time"][-1] == pytest.approx(0.10001, abs=1e-12) and len(r) >= 334, (kind, len(r))
+
+
+@pytest.mark.parametrize("kind", ("fmi2", "fmi3"))
+def test_a_c_host_sets_every_declared_bound_and_steps(kind, step_host, unpacked, tmp_path):
+    """The bounds walk again through the C host (each value set in initialization mode, ten steps of 0.1 ms
+    and one of 0.037 ms off the grid): exit status 0 for every bound."""
+    d, md = unpacked[kind]
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    binary = d / "binaries" / ("x86_64-linux" if kind == "fmi3" else "linux64") / "CurveSquealWheel.so"
+    token = md.instantiationToken if kind == "fmi3" else md.guid
+    np.savetxt(tmp_path / "steps.txt", [1e-4] * 10 + [3.7e-5], fmt="%.17g")
+    walked = 0
+    for v, which, x in _bounds(md):
+        starts = [f"r{vr[n]}={y!r}" for n, y in {**COMPANIONS.get((md.modelName, v.name, which), {}), v.name: x}.items()]
+        r = subprocess.run([str(step_host), kind[-1], str(binary), token, str(tmp_path / "steps.txt"),
+                            str(tmp_path / "out.txt"), str(vr["contact_force"]), *starts], capture_output=True, text=True)
+        assert r.returncode == 0, (v.name, which, x, r.stderr[-1000:])
+        assert np.all(np.isfinite(np.loadtxt(tmp_path / "out.txt")))
+        walked += 1
+    assert walked >= 12

@@ -2,7 +2,7 @@
 
 The model every FMU runs (the native FMI 2.0 and 3.0 binaries and the pythonfmu slave) is
 the C core's: inputs alpha(t) [rad], V_x(t) [m/s], N(t) [N] held over each communication
-step H (a positive integer multiple of the internal step dt), the absolute equations of
+step H (of any size: floor(H / dt) internal steps of dt and one of the rest), the absolute equations of
 motion advanced by the chosen scheme,
 
     M Q_dd + C Q_d + K Q = Phi F(s, N),   F = -N mu(s),   s = (alpha V_x + u_dot) / V_x,

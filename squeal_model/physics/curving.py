@@ -74,15 +74,15 @@ GRAVITY = _kernel.BOGIE_GRAVITY  # g [m/s^2], the core's SQ_BOGIE_GRAVITY
 class BogieParameters(_Validated):
     """Two-axle rigid bogie of a metro / tram vehicle (SI units).
 
-    semi_wheelbase:      a, half the bogie wheelbase 2a [m] (0.2, 3]
+    semi_wheelbase:      a, half the bogie wheelbase 2a [m] [0.2, 3]
     contact_distance:    gauge_c = 2 b0, lateral distance of the contact points [m] [0.9, 2]
-    wheel_radius:        r0, nominal rolling radius [m] (0.1, 1.5] (squeal model: 0.43)
+    wheel_radius:        r0, nominal rolling radius [m] [0.1, 1.5] (squeal model: 0.43)
     conicity:            lambda, equivalent conicity [-] [0, 1]
     flangeway_clearance: y0, lateral play of a centred wheelset to flange contact [m] [0, 0.03]
     creep_ratio:         kappa = f22 / f11, lateral over longitudinal creep coefficient [-]
-                         (0, 10]; must exceed b0 lambda / r0. Kalker C22/C11 = 3.67/4.12 ~ 0.9
+                         [0.01, 10]; must exceed b0 lambda / r0. Kalker C22/C11 = 3.67/4.12 ~ 0.9
                          for a circular patch at nu = 0.25 (data/kalker_table_E3.csv)
-    static_wheel_load:   N0 [N] (0, 1e6] (squeal model: 51 kN)
+    static_wheel_load:   N0 [N] [1, 1e6] (squeal model: 51 kN)
     cg_height:           h_cg, centre-of-gravity height above the rail plane [m] [0, 5]
     """
     semi_wheelbase: float = from_table(CURVING, "semi_wheelbase")
@@ -128,7 +128,7 @@ class Route(_Validated):
     tangent_length:         tangent track before the curve [m] [0, 1e5]
     transition_length:      entry clothoid (curvature 0 -> 1/R, cant 0 -> h_t) [m] [0, 1e4]
     curve_length:           circular curve at full radius and cant [m] [0, 1e5]
-    radius:                 R [m] (0, 1e5]
+    radius:                 R [m] [1, 1e5]
     cant:                   h_t, superelevation of the outer rail [m] [0, 0.2] (100 mm = 0.1)
     exit_transition_length: exit clothoid [m] [0, 1e4]; None: no exit, the curve goes on
     exit_tangent_length:    tangent after the exit transition [m] [0, 1e5] (0 without exit)

@@ -192,8 +192,9 @@ def _time_step_range():
 
 def step_problems(step: float, time_step: float | None, scheme: str, names: dict | None = None) -> list[str]:
     """The problems of a communication ``step`` [s], the wheels' internal ``time_step`` [s] (the
-    FMU's range; ``step`` must be a positive integer multiple of it) and ``scheme``, one message
-    each; ``names`` maps step, time_step, scheme to the names the caller knows them by."""
+    FMU's range; the wheel FMU takes any ``step``: floor(step / time_step) internal steps and one of
+    the rest) and ``scheme``, one message each; ``names`` maps step, time_step, scheme to the names
+    the caller knows them by."""
     from .sweep import DEFAULT_DT
     n = {"step": "step", "time_step": "time_step", "scheme": "scheme", **(names or {})}
     p: list[str] = []
@@ -203,11 +204,6 @@ def step_problems(step: float, time_step: float | None, scheme: str, names: dict
     if time_step is not None:
         lo, hi, lo_open, hi_open = _time_step_range()
         check_range(p, n["time_step"], time_step, lo, hi, lo_open=lo_open, hi_open=hi_open, unit="s")
-    if not p and time_step is not None:
-        r = round(step / time_step)   # the wheel FMU's own test (sq_wheel_run.c): |r dt - h| <= 1e-6 dt
-        if r < 1 or abs(r * time_step - step) > 1e-6 * time_step:
-            p.append(f"{n['step']} = {step!r} s is not a positive integer multiple of the wheels' "
-                     f"{n['time_step']} = {time_step!r} s")
     return p
 
 

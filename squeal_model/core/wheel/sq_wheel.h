@@ -1,11 +1,14 @@
 /* CurveSquealWheel: the co-simulation model of one wheel (what every FMU and cosim.py run).
  *
  * Inputs alpha(t) [rad], V_x(t) [m/s], N(t) [N] and the contact position y(t) [m] are held over each communication step
- * [t_k, t_k + H] (sample and hold; the force at t_k follows the new inputs). H must be a
- * positive integer multiple n of the internal step dt: a step runs n steps of the chosen scheme
- * (sq_step.h) on the absolute equations
+ * [t_k, t_k + H] (sample and hold; the force at t_k follows the new inputs). A step of any H > 0
+ * runs n = floor(H / dt) steps of the chosen scheme (sq_step.h) at the internal step dt and, when H
+ * is not within SQ_STEP_TOLERANCE dt of n dt (sq_model.h), one step of the rest r = H - n dt at
+ * that rest's coefficients (kept for the next step of the same size), on the absolute equations
  *     M Q_dd + C Q_d + K Q = Phi F(s, N),  F = -N mu(s),  s = s0 + u_dot inv_v  (sq_contact.h)
- * and time is t = t_start + (steps done) dt, so it never drifts. The library's simulate() and
+ * and time is t = t_start + (steps of dt) dt + (sum of the rests), so it never drifts (on the dt
+ * grid no rest step is taken: t = t_start + (steps done) dt, as before). The monitor takes one
+ * sample per dt of time: a rest step gives one when the rests since the last add up to dt. The library's simulate() and
  * Stepper run on this model too (the hooks at the end, sq_wheel_lib.c): one set-up for all.
  *
  * Set-up: every parameter and start input is checked against the variable table, then the
