@@ -98,7 +98,7 @@ def cmd_run(args):
     settings = IntegrationSettings(dt=dt, duration=args.duration, output_interval=args.output_interval,
                                    record_modes=bool(args.out), scheme=args.scheme).validate()
     from .physics.analysis import too_short
-    short = too_short(args.duration, args.output_interval, "--duration", "--output-interval")
+    short = too_short(args.duration, settings.output_interval, "--duration", "--output-interval")
     if short:
         raise ValidationError(short, "run")
     res = simulate(args.case, _load_base(args.base), _params(args), settings)
@@ -142,7 +142,8 @@ def build_parser():
     sp.add_argument("--dt", type=_positive_float("dt"), default=None,
                     help="time step [s] (default 1e-6 with newmark, 1e-5 with exponential, 2.5e-5 with hermite)")
     sp.add_argument("--output-interval", dest="output_interval", type=_positive_float("output_interval"),
-                    default=1e-5, help="recording interval [s] (default 1e-5)")
+                    default=None, help="recording interval [s] (default 1e-5, or the smallest multiple of "
+                                       "--dt above it: 2.5e-5 with hermite)")
     sp.add_argument("--json", action="store_true", help="print one JSON object")
     sp.add_argument("--out", metavar="FILE.npz", help="save time histories and modal projections")
     _add_model_options(sp)

@@ -177,6 +177,27 @@ class OperatingPoint(_Validated):
 
 
 SCHEMES = WHEEL.var("scheme").choices
+DEFAULT_OUTPUT_INTERVAL = 1e-5   # [s]: 100 kHz, the paper's recording
+
+
+class AutoInterval(float):
+    """The default recording interval [s], which follows the step: DEFAULT_OUTPUT_INTERVAL where
+    dt divides it, else the smallest multiple of dt above it (2.5e-5 s for hermite's 2.5e-5 s
+    step). A float; its type marks it as the default, so that a settings object replaced with
+    another dt (``dataclasses.replace``) follows that dt too."""
+
+    @classmethod
+    def for_step(cls, dt) -> "AutoInterval":
+        try:
+            r = DEFAULT_OUTPUT_INTERVAL / float(dt)
+        except (TypeError, ValueError, ZeroDivisionError):
+            return cls(DEFAULT_OUTPUT_INTERVAL)
+        if not (math.isfinite(r) and r > 0):
+            return cls(DEFAULT_OUTPUT_INTERVAL)
+        k = round(r)
+        if k >= 1 and abs(r - k) <= 1e-6 * max(1.0, r):
+            return cls(DEFAULT_OUTPUT_INTERVAL)
+        return cls(max(1, math.ceil(r - 1e-9)) * float(dt))
 
 
 @dataclass(frozen=True)
@@ -185,7 +206,8 @@ class IntegrationSettings(_Validated):
 
     dt:              internal time step [s] [1e-7, 1e-4]
     duration:        simulated time [s] (0, 1e4]
-    output_interval: recording interval [s]; a positive integer multiple of dt
+    output_interval: recording interval [s]; a positive integer multiple of dt (default: 1e-5 s
+                     where dt divides it, else the smallest multiple of dt above it)
     record_modes:    also record the modal velocities q_dot_i [m/s per unit modal coordinate]
     scheme:          "newmark" (average acceleration, the paper's), "exponential" (each mode
                      advanced exactly with the contact force held first-order over the step) or
@@ -194,9 +216,13 @@ class IntegrationSettings(_Validated):
     """
     dt: float = from_table(WHEEL, "time_step", default=1e-6)  # the paper's Newmark step
     duration: float = 2.0
-    output_interval: float = 1e-5
+    output_interval: float = AutoInterval(DEFAULT_OUTPUT_INTERVAL)
     record_modes: bool = False
     scheme: str = "newmark"
+
+    def __post_init__(self):
+        if isinstance(self.output_interval, AutoInterval) or self.output_interval is None:   # the default follows dt
+            object.__setattr__(self, "output_interval", AutoInterval.for_step(self.dt))
 
     @property
     def n_steps(self) -> int:

@@ -94,3 +94,33 @@ def test_sweep_defaults_work_with_another_base(tmp_path):
 def test_a_whole_number_option_out_of_range_is_printed_as_given():
     r = cli("sweep", "--workers", "0", "--duration", "0.05", "--out", "never.csv")
     assert r.returncode == 2 and "workers = 0 is outside the allowed range [1, 1024]" in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("scheme, dt", [("hermite", None), ("hermite", "2.5e-5"), ("exponential", "3e-6")])
+def test_every_scheme_runs_at_its_defaults_the_output_interval_following_the_step(scheme, dt, tmp_path):
+    """`run 0L2 --scheme hermite` (with or without --dt 2.5e-5) stopped on "output_interval = 1e-05 s is not a
+    positive integer multiple of dt" (issue 27): the default interval is now 1e-5 s where dt divides it, else
+    the smallest multiple of dt above it; the run's samples are that far apart."""
+    out = tmp_path / "r.npz"
+    r = cli("run", "0L2", "--scheme", scheme, *(["--dt", dt] if dt else []), "--duration", "0.02", "--json",
+            "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    import numpy as np
+    step = float(dt or 2.5e-5)
+    want = 1e-5 if abs(1e-5 / step - round(1e-5 / step)) < 1e-9 else step * np.ceil(1e-5 / step - 1e-9)
+    t = np.load(out)["t"]
+    assert t[1] - t[0] == pytest.approx(want, rel=1e-12) and json.loads(r.stdout)["dt"] == step
+
+
+def test_the_library_settings_follow_the_step_and_an_explicit_interval_is_kept():
+    import dataclasses
+    from squeal_model import IntegrationSettings, simulate
+    s = IntegrationSettings(scheme="hermite", dt=2.5e-5).validate()   # the README's snippet
+    assert s.output_interval == 2.5e-5 and s.record_every == 1
+    assert dataclasses.replace(s, dt=1e-6).output_interval == 1e-5   # the default follows a replaced dt
+    assert IntegrationSettings().output_interval == 1e-5                # the paper's recording, unchanged
+    assert IntegrationSettings(dt=3e-6).output_interval == pytest.approx(1.2e-5, rel=1e-15)
+    with pytest.raises(Exception, match="output_interval = 1e-05 s is not a positive integer multiple"):
+        IntegrationSettings(scheme="hermite", dt=2.5e-5, output_interval=1e-5).validate()   # given: checked
+    res = simulate("0L2", settings=IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=0.01))
+    assert len(res.t) == 401 and res.t[1] == 2.5e-5

@@ -33,6 +33,8 @@ import zipfile
 from importlib import resources
 from pathlib import Path
 
+from dataclasses import replace
+
 from . import sources as fmu_sources
 from ..parameters import ValidationError
 from ..variables import CURVING, WHEEL
@@ -145,20 +147,54 @@ def is_stale(fmu: Path | None = None, kind: str = "fmi2", base=None) -> bool:
     return not fmu.exists() or _fmu_token_of(fmu) != fmu_token(fmu_sources.sources(model, base))
 
 
-def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platforms=None, cflags=()) -> dict:
+NAME_PATTERN = r"[A-Za-z_][A-Za-z0-9_]{0,63}"
+
+
+def file_names(name: str | None = None) -> dict:
+    """{kind: file name} of the FMUs; ``name`` (a wheel FMU's own model identifier): the wheel FMUs'."""
+    if not name:
+        return dict(FILE_NAMES)
+    return {**FILE_NAMES, "fmi2": f"{name}.fmu", "fmi3": f"{name}_fmi3.fmu"}
+
+
+def name_problems(name, kinds=FMU_KINDS) -> list:
+    """The problems of a wheel FMU's own model identifier ``name`` (None: the default)."""
+    import re
+    if name is None:
+        return []
+    p = []
+    if not isinstance(name, str) or not re.fullmatch(NAME_PATTERN, name):
+        p.append(f"name = {name!r} is not a model identifier: a letter or '_', then letters, digits or '_', "
+                 "at most 64 characters (it names the binaries and the C-visible model)")
+    elif name in (CURVING.identifier,):
+        p.append(f"name = {name!r} is the bogie FMU's identifier; choose another")
+    if "python" in kinds:
+        p.append("name: the pythonfmu FMU keeps its identifier (pythonfmu names it after its slave class): "
+                 "build the named wheel with --kind fmi2 fmi3")
+    return p
+
+
+def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platforms=None, cflags=(),
+              name: str | None = None) -> dict:
     """Build the FMUs ``kinds`` into the folder ``dest`` (default :func:`default_dist`); with
     ``base`` (a ModalBase or a CSV path) that base and its cases are the built-in ones.
     ``platforms``: subset of linux64, win64, aarch64-linux (default: those with a compiler here;
     aarch64-linux: the FMI 3.0 FMU only); ``cflags``: extra compiler flags of the linux64
     binaries (the tests build sanitized binaries with them). Every native FMU carries its
-    ``sources/`` (fmu_sources.source_tree). Returns {kind: path}. win64 binaries need Debian's
-    gcc-mingw-w64-x86-64, aarch64-linux ones gcc-aarch64-linux-gnu."""
+    ``sources/`` (fmu_sources.source_tree). ``name``: the wheel FMUs' own model identifier (their
+    binaries, modelIdentifier, file names ``<name>.fmu`` and ``<name>_fmi3.fmu``, a GUID of their
+    own), so that two different wheels load in one host. Returns {kind: path}. win64 binaries need
+    Debian's gcc-mingw-w64-x86-64, aarch64-linux ones gcc-aarch64-linux-gnu."""
     if isinstance(base, (str, os.PathLike)):
         from ..bases import load_base
         base = load_base(base)
     bad = [k for k in kinds if k not in FMU_KINDS]
     if bad:
         raise ValidationError([f"kind = {k!r} is not one of {', '.join(FMU_KINDS)}" for k in bad], "FMU build")
+    bad = name_problems(name, kinds)
+    if bad:
+        raise ValidationError(bad, "FMU build")
+    names = file_names(name)
     dest = Path(dest) if dest else default_dist()
     if platforms is None:
         platforms = [pf for pf in PLATFORMS if _have(PLATFORMS[pf][0])]
@@ -173,7 +209,8 @@ def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platfo
         raise ValidationError(["gcc is not installed: building the native FMU needs a C compiler"], "FMU build")
     from .description import model_description_fmi2, model_description_fmi3
     out = {}
-    for model in (WHEEL, CURVING):
+    wheel = replace(WHEEL, identifier=name) if name else WHEEL
+    for model in (wheel, CURVING):
         mine = [k for k in kinds if (k == "bogie") == (model is CURVING)]
         if not mine:
             continue
@@ -205,7 +242,7 @@ def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platfo
                     for pf in bins:
                         if "fmi2" in bins[pf]:
                             members[f"binaries/{PLATFORMS[pf][1]}/{ident}{PLATFORMS[pf][3]}"] = bins[pf]["fmi2"]
-                    out[kind] = _zip(dest / FILE_NAMES[kind], members)
+                    out[kind] = _zip(dest / names[kind], members)
             if fmi3:
                 members = {"modelDescription.xml": model_description_fmi3(fmu_sources.declared(model, base), token),
                            **doc,
@@ -213,7 +250,7 @@ def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platfo
                 for pf in bins:
                     if "fmi3" in bins[pf]:
                         members[f"binaries/{PLATFORMS[pf][2]}/{ident}{PLATFORMS[pf][3]}"] = bins[pf]["fmi3"]
-                out["fmi3"] = _zip(dest / FILE_NAMES["fmi3"], members)
+                out["fmi3"] = _zip(dest / names["fmi3"], members)
             if "python" in mine and "linux64" in platforms:
                 out["python"] = _build_python(dest, Path(tmp), files, token, bins["linux64"]["capi"])
     if not quiet:
@@ -271,11 +308,15 @@ def add_cli(sub):
     sp = sub.add_parser("build-fmu", help="build the native FMI 2.0 / 3.0 FMUs and the pythonfmu FMU")
     sp.add_argument("--out", default=None, help="output folder (default: dist/ in a checkout, else the user cache)")
     sp.add_argument("--base", metavar="CSV", help="bake this modal base (and its Table 3 cases) in as the built-in one")
-    sp.add_argument("--kind", nargs="+", choices=FMU_KINDS, default=list(FMU_KINDS), help="which FMUs (default all)")
+    sp.add_argument("--kind", nargs="+", choices=FMU_KINDS, default=None,
+                    help="which FMUs (default all; with --name: fmi2 fmi3)")
+    sp.add_argument("--name", default=None, help="the wheel FMUs' own model identifier (binaries, file names "
+                    "NAME.fmu and NAME_fmi3.fmu, a GUID of their own), so that two different wheels load in one host")
     sp.set_defaults(func=_cmd)
 
 
 def _cmd(args):
-    out = build_all(args.out, args.base, kinds=tuple(args.kind))
+    kinds = tuple(args.kind) if args.kind else (("fmi2", "fmi3") if args.name else FMU_KINDS)
+    out = build_all(args.out, args.base, kinds=kinds, name=args.name)
     for p in out.values():
         print(p)

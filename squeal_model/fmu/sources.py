@@ -37,8 +37,8 @@ __all__ = ["core_dir", "native_dir", "sources", "token", "glue_header", "compile
 C_STANDARD = "C11"
 SOURCE_FLAGS = ("-std=gnu11", "-ffp-contract=off", "-fno-math-errno")
 WRAPPERS = {"fmi2": ["fmi2.c"], "fmi3": ["fmi3.c", "fmi3_other.c"], "capi": ["sq_capi.c"]}
-GLUE = {WHEEL.identifier: "sq_glue_wheel.c", CURVING.identifier: "sq_glue_bogie.c"}
-LISTS = {WHEEL.identifier: "wheel", CURVING.identifier: "bogie"}
+GLUE = {WHEEL.c_prefix: "sq_glue_wheel.c", CURVING.c_prefix: "sq_glue_bogie.c"}   # by model (c_prefix): a wheel
+LISTS = {WHEEL.c_prefix: "wheel", CURVING.c_prefix: "bogie"}                        # FMU may carry its own name
 DATA_C = "sq_fmu_data.c"
 GLUE_H = "sq_fmu_glue.h"
 
@@ -115,7 +115,7 @@ def declared(model: Model, base=None) -> Model:
     the built-in base's phi table ([0, 0] for a base without one), the positions that FMU
     accepts; the core checks the table's [-1, 1] m and the base's own range, so a
     ``modal_base_file`` with a table of its own takes that table's range."""
-    if model is not WHEEL:
+    if model.c_prefix != WHEEL.c_prefix:
         return model
     from .cosim import wheel_data
     pos = wheel_data(base)["pos"]
@@ -130,19 +130,19 @@ def sources(model: Model, base=None) -> dict:
     plus ``table.json`` and, for the wheel, the pythonfmu slave ``slave.py``. Without the token
     header (it is the hash of these)."""
     try:
-        listed = model_sources(core_dir(), LISTS[model.identifier])
+        listed = model_sources(core_dir(), LISTS[model.c_prefix])
     except ValueError as exc:
         raise ValidationError([str(exc)], "FMU build") from None
     core = core_dir()
     files = {p.name: p.read_text() for p in sorted(core.rglob("*.h"))}   # flat: the file names are unique
     files.update({Path(name).name: (core / name).read_text() for name in listed})
     native = native_dir()
-    keep = {f for files in WRAPPERS.values() for f in files} | {GLUE[model.identifier]}
+    keep = {f for files in WRAPPERS.values() for f in files} | {GLUE[model.c_prefix]}
     files.update({p.name: p.read_text() for p in sorted(native.iterdir())
                   if p.suffix == ".h" or (p.suffix == ".c" and p.name in keep)})
     files[f"{model.c_prefix}_vars.h"] = c_header(model)
     files["table.json"] = table_json(declared(model, base))
-    if model is WHEEL:
+    if model.c_prefix == WHEEL.c_prefix:
         files[DATA_C] = _data_c(base)
         files["slave.py"] = _slave_source().read_text()
     return files
@@ -160,8 +160,8 @@ def token(files: dict) -> str:
 def compile_units(model: Model, wrapper: str) -> list:
     """The .c files of one binary of ``model``: its core list, its glue, its data (wheel), and
     the wrapper (fmi2, fmi3 or capi)."""
-    units = [Path(n).name for n in model_sources(core_dir(), LISTS[model.identifier])] + [GLUE[model.identifier]]
-    if model is WHEEL:
+    units = [Path(n).name for n in model_sources(core_dir(), LISTS[model.c_prefix])] + [GLUE[model.c_prefix]]
+    if model.c_prefix == WHEEL.c_prefix:
         units.append(DATA_C)
     return units + WRAPPERS[wrapper]
 
@@ -201,7 +201,7 @@ def _readme(model: Model, units: list, wrapper: str) -> str:
 
 Plain C: the squeal_model C core, the {fmi} wrapper and the model's glue, plus three generated
 files holding data only (`{model.c_prefix}_vars.h`: the variable table; `sq_fmu_glue.h`: the
-token of this build{"; `sq_fmu_data.c`: the built-in modal base, Kalker's table and the cases" if model is WHEEL else ""}).
+token of this build{"; `sq_fmu_data.c`: the built-in modal base, Kalker's table and the cases" if model.c_prefix == WHEEL.c_prefix else ""}).
 One binary is all the `.c` files listed in {where}, this folder the only include directory
 (plus the FMI {fmi[4:]} headers of the host), linked with the C maths library:
 

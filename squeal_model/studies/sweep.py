@@ -434,7 +434,8 @@ def add_cli(sub) -> None:
     for opt, dest, default, txt in (("duration", "duration", 2.0, "simulated time per run [s]"),
                                     ("dt", "dt", None, "time step [s] (default: "
                                      + ", ".join(f"{v:g} with {k}" for k, v in DEFAULT_DT.items()) + ")"),
-                                    ("output-interval", "output_interval", 1e-5, "recording interval [s]"),
+                                    ("output-interval", "output_interval", None, "recording interval [s] "
+                                     "(default 1e-5, or the smallest multiple of --dt above it)"),
                                     ("mu0", "mu0", None, "static friction coefficient [-]"),
                                     ("kappa", "kappa", None, "friction-law kappa [-]"),
                                     ("lam", "lam", None, "falling ratio lambda [-]")):
@@ -456,7 +457,7 @@ def cmd_sweep(args) -> None:
     settings = IntegrationSettings(dt=dt, duration=args.duration, output_interval=args.output_interval,
                                    scheme=scheme)
     from ..physics.analysis import too_short
-    short = too_short(args.duration, args.output_interval, "--duration", "--output-interval")
+    short = too_short(args.duration, settings.output_interval, "--duration", "--output-interval")
     if short:
         raise ValidationError(short, "sweep")
     friction = {k: getattr(args, k) for k in ("mu0", "kappa", "lam") if getattr(args, k) is not None}

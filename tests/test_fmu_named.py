@@ -1,0 +1,99 @@
+"""A wheel FMU of its own (issue 27, in part): `build-fmu --base CSV --name NAME` bakes a base in under
+its own model identifier and GUID, so that two different wheels load in one host process and each
+runs its own base; its contact_position declares the baked base's phi table range."""
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from fmpy import read_model_description
+from fmpy.fmi2 import FMU2Slave
+from fmpy.validation import validate_fmu
+
+from fmu_helpers import unpack
+from squeal_model.bases import load_base
+from squeal_model.fmu.build import build_all, name_problems
+from squeal_model.fmu.cosim import CoSimModel
+
+
+
+@pytest.fixture(scope="module")
+def named(tmp_path_factory):
+    from pathlib import Path
+    import squeal_model
+    csv = Path(squeal_model.__file__).parent / "data" / "fe_generic_base.csv"
+    out = build_all(tmp_path_factory.mktemp("named"), base=str(csv), quiet=True, kinds=("fmi2", "fmi3"),
+                    platforms=["linux64"], name="MyWheel")
+    return out, csv
+
+
+def test_a_named_wheel_fmu_has_its_own_identifier_guid_and_declared_range(named, fmus):
+    out, csv = named
+    assert out["fmi2"].name == "MyWheel.fmu" and out["fmi3"].name == "MyWheel_fmi3.fmu"
+    base = load_base(str(csv))
+    for kind in ("fmi2", "fmi3"):
+        assert validate_fmu(str(out[kind])) == []
+        md = read_model_description(str(out[kind]))
+        assert md.coSimulation.modelIdentifier == "MyWheel"
+        default = read_model_description(str(fmus[kind]))
+        assert (md.guid or md.instantiationToken) != (default.guid or default.instantiationToken)
+        y = next(v for v in md.modelVariables if v.name == "contact_position")
+        assert (float(y.min), float(y.max)) == (base.phi_table_positions[0], base.phi_table_positions[-1])
+
+
+def _slave(fmu, name, **start):
+    md = read_model_description(str(fmu))
+    s = FMU2Slave(guid=md.guid, unzipDirectory=str(unpack(fmu)), modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName=name)
+    s.instantiate()
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    for k, x in start.items():
+        (s.setString if isinstance(x, str) else s.setReal)([vr[k]], [x])
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.exitInitializationMode()
+    return s, vr
+
+
+def test_two_different_wheels_in_one_process_each_run_their_own_base(named, fmus):
+    """The shipped wheel and the named FE wheel instantiated side by side in one fmpy process and stepped
+    alternately, the named one along a contact_position ramp across its declared range: each equals the
+    library's holder of the same core with its own base, bit for bit."""
+    out, csv = named
+    a, va = _slave(fmus["fmi2"], "shipped", initial_condition="V_0.1")
+    b, vb = _slave(out["fmi2"], "mine", initial_condition="V_0.1")
+    ma, mb = CoSimModel(), CoSimModel(load_base(str(csv)))
+    ma.initialize({"initial_condition": "V_0.1"}, (0.011, 30 / 3.6, 51e3))
+    mb.initialize({"initial_condition": "V_0.1"}, (0.011, 30 / 3.6, 51e3))
+    ramp = np.linspace(-0.05, 0.03, 200)
+    got, want = [], []
+    for k, y in enumerate(ramp):
+        b.setReal([vb["contact_position"]], [float(y)])
+        a.doStep(k * 1e-4, 1e-4)
+        b.doStep(k * 1e-4, 1e-4)
+        ma.do_step(k * 1e-4, 1e-4, 0.011, 30 / 3.6, 51e3)
+        mb.do_step(k * 1e-4, 1e-4, 0.011, 30 / 3.6, 51e3, contact_position=float(y))
+        got.append((a.getReal([va["contact_velocity"]])[0], b.getReal([vb["contact_velocity"]])[0]))
+        want.append((ma.contact_velocity, mb.contact_velocity))
+    assert np.array_equal(np.array(got), np.array(want))
+    assert not np.array_equal(np.array(got)[:, 0], np.array(got)[:, 1])   # two different wheels
+    for s in (a, b):
+        s.terminate()
+        s.freeInstance()
+
+
+@pytest.mark.parametrize("name, kinds, needle", [
+    ("1wheel", ("fmi2",), "is not a model identifier"),
+    ("my-wheel", ("fmi2",), "is not a model identifier"),
+    ("CurvingBogie", ("fmi2",), "the bogie FMU's identifier"),
+    ("MyWheel", ("fmi2", "python"), "the pythonfmu FMU keeps its identifier"),
+])
+def test_a_bad_name_is_refused_naming_it(name, kinds, needle):
+    assert any(needle in p for p in name_problems(name, kinds))
+
+
+def test_the_cli_refuses_a_bad_name_before_building(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "squeal_model", "build-fmu", "--name", "my wheel", "--out",
+                        str(tmp_path)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2 and "name = 'my wheel' is not a model identifier" in r.stderr, r.stderr
+    assert list(tmp_path.iterdir()) == []
