@@ -97,3 +97,31 @@ def test_the_cli_refuses_a_bad_name_before_building(tmp_path):
                         str(tmp_path)], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2 and "name = 'my wheel' is not a model identifier" in r.stderr, r.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_curve_runs_a_named_wheel_fmu(named, tmp_path):
+    """`curve --wheel-fmu MyWheel.fmu`: the SSP archive carries that FMU and the masters run it (fmpy here; its
+    wheels are the FE wheel's, so their contact velocity differs from the shipped wheel's run)."""
+    import json
+    import zipfile
+    out, _ = named
+    runs = {}
+    for label, extra in (("mine", ["--wheel-fmu", str(out["fmi2"])]), ("shipped", [])):
+        r = subprocess.run([sys.executable, "-m", "squeal_model", "curve", "--tangent", "1", "--transition", "1",
+                            "--length", "3", "--out", str(tmp_path / label), "--json", "--master", "fmpy", *extra],
+                           capture_output=True, text=True, timeout=600, cwd=tmp_path)
+        assert r.returncode == 0, r.stderr[-2000:]
+        runs[label] = json.loads(r.stdout)
+    with zipfile.ZipFile(runs["mine"]["ssp"]) as z:
+        assert "resources/MyWheel.fmu" in z.namelist()
+    assert runs["mine"]["max_sound_power_level_dba"] != runs["shipped"]["max_sound_power_level_dba"]
+
+
+@pytest.mark.parametrize("which, needle", [("missing", "cannot be read as an FMU"),
+                                           ("bogie", "is not a wheel FMU of this model: it lacks"),
+                                           ("fmi3", "is FMI 3.0")])
+def test_curve_refuses_a_wheel_fmu_that_is_not_one(which, needle, named, fmus, tmp_path):
+    path = {"missing": str(tmp_path / "nope.fmu"), "bogie": str(fmus["bogie"]), "fmi3": str(named[0]["fmi3"])}[which]
+    r = subprocess.run([sys.executable, "-m", "squeal_model", "curve", "--out", str(tmp_path / "o"),
+                        "--wheel-fmu", path], capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert r.returncode == 2 and needle in r.stderr, r.stderr

@@ -3,12 +3,15 @@
     python -m squeal_model curve [--radius M ...] [--speed KMH] [--cant MM] [--tangent M]
         [--transition M] [--length M] [--out DIR] [--json] [--master libcosim|ecos|fmpy]
         [--step S] [--scheme hermite|exponential|newmark] [--time-step S]
+        [--wheel-fmu FMU | --base CSV]
 
 Every option is checked first (one message naming it, exit status 2); each radius writes its
 SSP archive ``DIR/curve_R<radius>.ssp``, runs it in the master, and writes a plot and a summary
 row. The wheels' scheme defaults to hermite, the wheel FMU's; ``--time-step`` to the scheme's own
 default (curve.default_time_step: 2.5e-5 s hermite, 1e-5 s exponential, 1e-6 s newmark), as ``run``
-does.
+does. ``--wheel-fmu`` runs another wheel FMU (FMI 2.0 co-simulation with the wheel's inputs and
+outputs: one of ``build-fmu --base CSV --name NAME``), ``--base`` builds one from a modal base into
+``DIR`` first (named ``Wheel_<file stem>``); the bogie's parameters stay its defaults.
 """
 from __future__ import annotations
 
@@ -43,9 +46,58 @@ def add_cli(sub):
                     help="the wheels' internal time step [s] (default the scheme's: "
                          f"{default_time_step('hermite'):g} hermite, {default_time_step('exponential'):g} exponential, "
                          f"{default_time_step('newmark'):g} newmark)")
+    g = sp.add_mutually_exclusive_group()
+    g.add_argument("--wheel-fmu", dest="wheel_fmu", metavar="FMU", default=None,
+                   help="the wheels' FMU (FMI 2.0 co-simulation, e.g. from build-fmu --base CSV --name NAME; "
+                        "default: the shipped one)")
+    g.add_argument("--base", metavar="CSV", default=None,
+                   help="build the wheels' FMU with this modal base baked in (into --out) and run it")
     sp.add_argument("--squeal-level", dest="squeal_level", type=float, default=90.0, metavar="DBA",
                     help="radiated L_WA [dB(A) re 1 pW] above which an active wheel counts as squealing (90)")
     sp.set_defaults(func=_cmd)
+
+
+def _wheel_problems(args) -> list:
+    """--wheel-fmu: an FMI 2.0 co-simulation FMU with the wheel's inputs and recorded outputs; --base: a
+    modal base the core reads (its own messages)."""
+    from .curve import RECORD_BOOL, RECORD_WHEEL, WHEEL_INPUTS
+    p = []
+    if args.wheel_fmu is not None:
+        path = Path(args.wheel_fmu)
+        try:
+            from fmpy import read_model_description
+            md = read_model_description(str(path))
+        except Exception as exc:  # noqa: BLE001 - any unreadable file: one message naming it
+            return [f"--wheel-fmu = {args.wheel_fmu!r} cannot be read as an FMU ({type(exc).__name__}: {exc})"]
+        have = {v.name: v.causality for v in md.modelVariables}
+        need = {**{n: "input" for n in WHEEL_INPUTS}, **{n: "output" for n in RECORD_WHEEL + RECORD_BOOL}}
+        missing = sorted(n for n, c in need.items() if have.get(n) != c)
+        if md.fmiVersion != "2.0" or md.coSimulation is None:
+            p.append(f"--wheel-fmu = {args.wheel_fmu!r} is FMI {md.fmiVersion}"
+                     f"{'' if md.coSimulation else ' without co-simulation'}; the SSP masters take the FMI 2.0 "
+                     "co-simulation wheel FMU")
+        elif missing:
+            p.append(f"--wheel-fmu = {args.wheel_fmu!r} is not a wheel FMU of this model: it lacks "
+                     f"{', '.join(missing)}")
+    if args.base is not None:
+        from ..bases import load_base
+        try:
+            load_base(args.base)
+        except (ValidationError, OSError, ValueError) as exc:
+            p.append(f"--base = {args.base!r}: {exc}")
+    return p
+
+
+def _wheel_fmu(args, out: Path):
+    """The wheels' FMU: --wheel-fmu, one built from --base into out (its own name), or None (the shipped)."""
+    if args.wheel_fmu is not None:
+        return Path(args.wheel_fmu)
+    if args.base is None:
+        return None
+    import re
+    from ..fmu.build import build_all
+    name = "Wheel_" + re.sub(r"[^A-Za-z0-9_]", "_", Path(args.base).stem)[:56]
+    return build_all(out, base=args.base, quiet=True, kinds=("fmi2",), name=name)["fmi2"]
 
 
 def _options(args):
@@ -77,6 +129,7 @@ def _options(args):
         p.append(f"--transition = {args.transition!r} m is longer than the route after the tangent "
                  f"(--length - --tangent = {args.length - args.tangent!r} m); allowed range "
                  f"[0, {args.length - args.tangent!r}) m")
+    p += _wheel_problems(args)
     if p:
         raise ValidationError(p, "curve options")
     require_master(args.master, "--master", "curve options")
@@ -93,6 +146,9 @@ def _cmd(args):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     fmus = _fmus(out)
+    own = _wheel_fmu(args, out)
+    if own is not None:
+        fmus = (own, fmus[1])
     rows = []
     from tqdm.auto import tqdm
     for route in tqdm(routes, desc="curve", unit="radius", file=sys.stderr, disable=len(routes) < 2):
