@@ -153,3 +153,24 @@ def test_the_core_folders_include_only_downwards():
                 seen += 1
                 assert where[inc] in allowed[src.parent.name], (src.name, inc)
     assert seen > 20
+
+
+def test_every_document_the_project_cites_is_in_the_repository():
+    """Issue 30: three files cited "spec section" numbers of a document that is not here. Every relative
+    Markdown link of README.md and docs/ resolves, and no file cites the spec's sections (docs/model.md
+    has the equations and the paper's tables, under the same numbers)."""
+    root = PKG.parent
+    texts = [root / "README.md", *sorted((root / "docs").glob("*.md"))]
+    broken, read = [], 0
+    for md in texts:
+        for target in re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", md.read_text()):
+            if "://" in target or target.startswith("mailto:"):
+                continue
+            read += 1
+            if not (md.parent / target).exists():
+                broken.append(f"{md.relative_to(root)} -> {target}")
+    assert broken == [] and read >= 20
+    cited = [str(p.relative_to(root)) for p in [*root.glob("squeal_model/**/*.py"), *root.glob("docs/*.md"),
+                                                 *root.glob("tests/*.py"), root / "README.md"]
+             if re.search(r"spec section|the spec's", p.read_text()) and p.name != "test_layout.py"]
+    assert cited == []
