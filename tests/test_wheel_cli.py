@@ -71,6 +71,72 @@ def test_a_profile_in_millimetres_is_refused_before_any_meshing(tmp_path, monkey
     def no_meshing(*a, **k):
         raise AssertionError("the FE solve ran")
     monkeypatch.setattr(modes, "wheel_modes", no_meshing)   # the command must refuse before it
-    with pytest.raises(ValidationError, match=r"vertex 2 = \(430\.0, -50\.0\) m makes the section 430 m across; "
-                                              r"allowed at most 5 m .*a profile in mm\?"):
+    with pytest.raises(ValidationError, match=r"vertex 2 = \(430\.0, -50\.0\) m is 430 m from the axis; "
+                                              r"allowed at most 5 m .*a profile in mm\? the wheel command reads "
+                                              r"one with --units mm"):
         args.func(args)
+
+
+RECT = "r,z\n0.1,-0.05\n0.43,-0.05\n0.43,0.05\n0.1,0.05\n"   # a bore edge at r = 0.1 m, tread [-0.05, 0.05] m
+
+
+def _refused_before_meshing(tmp_path, monkeypatch, text, *options):
+    """The wheel command on a profile ``text``: a ValidationError raised before any FE solve."""
+    import argparse
+    from squeal_model.parameters import ValidationError
+    from squeal_model.wheel import modes
+    from squeal_model.wheel.cli import add_cli
+    f = tmp_path / "p.csv"
+    f.write_text(text)
+    ap = argparse.ArgumentParser()
+    add_cli(ap.add_subparsers())
+    args = ap.parse_args(["wheel", "--profile", str(f), *options])
+
+    def no_meshing(*a, **k):
+        raise AssertionError("the FE solve ran")
+    monkeypatch.setattr(modes, "wheel_modes", no_meshing)
+    with pytest.raises(ValidationError) as exc:
+        args.func(args)
+    return str(exc.value)
+
+
+@pytest.mark.parametrize("text, options, needle", [
+    # issue 27's bad profiles and options: each one message naming it, before the FE solve
+    ("r;z\n0.1;-0.05\n0.43;-0.05\n0.43;0.05\n0.1;0.05\n", (), "separated by ';' (line 2: '0.1;-0.05'); the profile is "
+                                                            "comma-separated"),
+    ("r,z\n0.1,-0.05\n0.43,-0.05\n0.43,-0.05\n0.43,0.05\n0.1,0.05\n", (), "line 4: vertex '0.43,-0.05' repeats line 3"),
+    (RECT, ("--tread-step", "1e-9"), "--tread-step = 1e-09 m is outside the allowed range [0.0001, 0.1] m"),
+    ("# tread_m: -0.045, 0.045\n" + RECT, ("--tread-step", "0.0001"), "gives 903 positions across the tread"),
+    ("r,z\n0.1,0\n0.43,-0.05\n0.43,0.05\n", (), "--bore clamped: the profile's bore is one point (vertex 1, "
+                                               "r = 0.1 m)"),
+    ("r,z\n100,-50\n430,-50\n430,50\n100,50\n", (), "is 430 m from the axis; allowed at most 5 m"),
+])
+def test_a_bad_profile_or_option_is_one_message_before_the_fe_solve(tmp_path, monkeypatch, text, options, needle):
+    msg = _refused_before_meshing(tmp_path, monkeypatch, text, *options)
+    assert needle in msg, msg
+    assert msg.count("\n  - ") == 1 and "np.float64" not in msg
+
+
+def test_a_profile_in_millimetres_reads_with_units_mm_and_the_table_spans_the_tread(tmp_path):
+    """--units mm reads the same section as the file in m (the same modes); the table written spans the
+    tread the command accepts, its edges included (a thin tread: its two edges and 0)."""
+    mm, m = tmp_path / "mm.csv", tmp_path / "m.csv"
+    mm.write_text("# tread_m: -0.0013, 0.0021\nr,z\n100,-50\n430,-50\n430,50\n100,50\n")
+    m.write_text("# tread_m: -0.0013, 0.0021\n" + RECT)
+    common = ["--harmonics", "0:1", "--fmax", "1500", "--element-size", "0.03", "--no-wheelset-modes"]
+    r_mm = _run("--profile", str(mm), "--units", "mm", *common, "--json", "--out", str(tmp_path / "a.csv"))
+    r_m = _run("--profile", str(m), *common, "--json")
+    assert r_mm.returncode == 0 and r_m.returncode == 0, r_mm.stderr + r_m.stderr
+    f_mm = [x["frequency_hz"] for x in json.loads(r_mm.stdout)["modes"]]
+    f_m = [x["frequency_hz"] for x in json.loads(r_m.stdout)["modes"]]
+    assert f_mm == pytest.approx(f_m, rel=1e-9) and len(f_m) >= 2
+    from squeal_model.wheel import read_base_csv
+    _, ys, _, _ = read_base_csv(tmp_path / "a.csv")
+    assert list(ys) == [-0.0013, 0.0, 0.0021]
+
+
+def test_no_table_says_so(tmp_path):
+    r = _run("--generic", "--harmonics", "0:1", "--fmax", "600", "--element-size", "0.02", "--tread-step", "0",
+             "--out", str(tmp_path / "b.csv"))
+    assert r.returncode == 0, r.stderr
+    assert "no phi@Y table" in r.stdout and "phi@" not in (tmp_path / "b.csv").read_text().split("mode,", 1)[1].split("\n")[0]

@@ -13,7 +13,14 @@ import argparse
 import json
 import math
 
-__all__ = ["add_cli", "cmd_wheel"]
+import numpy as np
+
+from .profile import UNITS
+
+__all__ = ["add_cli", "cmd_wheel", "MIN_TREAD_STEP", "MAX_TREAD_POSITIONS"]
+
+MIN_TREAD_STEP = 1e-4        # [m]: 0.1 mm
+MAX_TREAD_POSITIONS = 401    # positions of the phi@Y table
 
 
 def _float(name, lo=None, hi=None, lo_open=False):
@@ -80,7 +87,10 @@ def add_cli(sub) -> None:
     sp.add_argument("--no-wheelset-modes", dest="wheelset_modes", action="store_false",
                     help="leave out the three rigid 10 Hz wheelset modes of the shipped base")
     sp.add_argument("--tread-step", dest="tread_step", type=_float("--tread-step", 0.0, 0.1), default=0.005,
-                    metavar="M", help="spacing of the phi@Y table across the tread [m] (default 0.005; 0: no table)")
+                    metavar="M", help="spacing of the phi@Y table across the tread [m] (default 0.005; at least "
+                    f"{MIN_TREAD_STEP:g}, at most {MAX_TREAD_POSITIONS} positions; the tread's edges are always in "
+                    "the table, a tread narrower than the step has its edges and 0; 0: no table)")
+    sp.add_argument("--units", choices=tuple(UNITS), default="m", help="unit of the profile's r, z (default m)")
     sp.add_argument("--out", metavar="base.csv", help="write the modal base (with phi@Y columns)")
     sp.add_argument("--json", action="store_true", help="print the modes as JSON")
     sp.add_argument("--plot", metavar="FILE.png", help="draw the mode shapes on the cross-section")
@@ -96,11 +106,26 @@ def cmd_wheel(args) -> None:
     from .profile import load_profile
     from .settings import DampingModel, FESettings, WheelMaterial
 
-    profile = generic_profile() if args.generic else load_profile(args.profile)
+    profile = generic_profile() if args.generic else load_profile(args.profile, units=args.units)
     lo, hi = profile.tread
+    p = []   # every option against the profile, before any meshing
     if not lo <= args.contact_position <= hi:
-        raise ValidationError([f"--contact-position = {args.contact_position!r} m is outside the profile's tread "
-                               f"[{lo:g}, {hi:g}] m"], "wheel options")
+        p.append(f"--contact-position = {args.contact_position!r} m is outside the profile's tread [{lo:g}, {hi:g}] m")
+    step = args.tread_step
+    if step > 0 and step < MIN_TREAD_STEP:
+        p.append(f"--tread-step = {step!r} m is outside the allowed range [{MIN_TREAD_STEP:g}, 0.1] m, or 0 for no "
+                 "table")
+    elif step > 0 and (hi - lo) / step > MAX_TREAD_POSITIONS - 3:
+        p.append(f"--tread-step = {step!r} m gives {len(tread_positions(profile, step)) + 2} positions across the "
+                 f"tread [{lo:.6g}, {hi:.6g}] m; at most {MAX_TREAD_POSITIONS}: --tread-step >= "
+                 f"{(hi - lo) / (MAX_TREAD_POSITIONS - 3):.3g}")
+    if args.bore == "clamped" and len(profile.bore_vertices) < 2:
+        i = int(profile.bore_vertices[0])
+        p.append(f"--bore clamped: the profile's bore is one point (vertex {i + 1}, r = {profile.r_min:g} m), so "
+                 "nothing would hold the wheel (rigid-body modes at 0 Hz); give the bore as an edge (two vertices "
+                 "at the smallest r) or use --bore free")
+    if p:
+        raise ValidationError(p, "wheel options")
     material = WheelMaterial(args.youngs_modulus, args.poisson_ratio, args.density).validate()
     settings = FESettings(bore=args.bore, max_harmonic=args.harmonics, fmax=args.fmax,
                           element_size=args.element_size).validate()
@@ -109,8 +134,11 @@ def cmd_wheel(args) -> None:
         raise ValidationError([f"--fmax = {args.fmax!r} Hz: the wheel has no mode below it (its lowest is above); "
                                "the base would hold the wheelset modes only"], "wheel options")
     damping = DampingModel(*args.damping)
-    positions = tread_positions(profile, args.tread_step) if args.tread_step > 0 else None
-    table_at = positions if positions is not None and len(positions) >= 2 else None
+    positions = None
+    if args.tread_step > 0:   # the step's grid and the tread's two edges: the table spans what the command accepts
+        grid = tread_positions(profile, args.tread_step)
+        positions = np.unique(np.concatenate([[lo], grid[(grid > lo + 1e-9) & (grid < hi - 1e-9)], [hi]]))
+    table_at = positions
     # the file's phi column is at the nominal contact point (Y = 0, the agreed format; phi@Y
     # carries the others); the JSON's phi is the FE shape at --contact-position
     wb = wheel_base(modes, args.contact_angle, damping, args.wheelset_modes, positions=table_at)
@@ -134,6 +162,8 @@ def cmd_wheel(args) -> None:
         print(f"\n{modes.n_modes} modes (cos members; n >= 1 are pairs), {modes.n_elements} quadratic elements, "
               f"{modes.n_dofs} DOFs, {modes.seconds:.2f} s")
         if args.out:
-            print(f"wrote {args.out} ({wb.base.n_modes} modes, phi at {len(wb.positions)} tread positions)")
+            where = (f"phi at {len(positions)} tread positions, {positions[0]:.6g} to {positions[-1]:.6g} m"
+                     if positions is not None else "phi at the nominal contact point only, no phi@Y table")
+            print(f"wrote {args.out} ({wb.base.n_modes} modes, {where})")
         if args.plot:
             print(f"wrote {args.plot}")

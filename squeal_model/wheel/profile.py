@@ -35,7 +35,7 @@ from ..variables import WHEEL
 
 from ..parameters import ValidationError
 
-__all__ = ["Profile", "load_profile", "read_profile_text"]
+__all__ = ["Profile", "load_profile", "read_profile_text", "UNITS"]
 
 _MAX_BYTES = 1024 * 1024
 _MAX_VERTICES = 20000
@@ -103,10 +103,19 @@ class Profile:
                      f"(0, inf) m: the section must not reach the axis (a wheel has a bore)")
         extent = max(float(r.max()), float(z.max() - z.min()))
         if extent > _MAX_SIZE:   # before any meshing: a section in mm would take minutes, then fail elsewhere
-            i = int(np.argmax(r)) if float(r.max()) >= float(z.max() - z.min()) else int(np.argmax(np.abs(z - z.mean())))
-            p.append(f"profile {self.name}: vertex {i + 1} = ({float(r[i])!r}, {float(z[i])!r}) m makes the section "
-                     f"{extent:.4g} m across; allowed at most {_MAX_SIZE:g} m (the wheel_radius range of the "
-                     f"variable table): coordinates are in m (a profile in mm?)")
+            radial = float(r.max()) >= float(z.max() - z.min())
+            i = int(np.argmax(r)) if radial else int(np.argmax(np.abs(z - z.mean())))
+            what = (f"is {extent:.4g} m from the axis" if radial else f"makes the section {extent:.4g} m wide")
+            p.append(f"profile {self.name}: vertex {i + 1} = ({float(r[i])!r}, {float(z[i])!r}) m {what}; allowed "
+                     f"at most {_MAX_SIZE:g} m (the wheel_radius range of the variable table): coordinates are in m "
+                     f"(a profile in mm? the wheel command reads one with --units mm)")
+        seen = {}
+        for i, key in enumerate(zip(r.tolist(), z.tolist())):   # a repeated vertex makes a zero-length edge
+            if key in seen:
+                p.append(f"profile {self.name}: vertex {i + 1} = ({key[0]!r}, {key[1]!r}) m repeats vertex "
+                         f"{seen[key] + 1}; every vertex once (the polygon closes by itself)")
+                return p
+            seen[key] = i
         if True:
             n = len(r)
             pts = np.column_stack([r, z])
@@ -137,6 +146,12 @@ class Profile:
     def r_min(self) -> float:
         """Bore radius [m]."""
         return float(self.r.min())
+
+    @property
+    def bore_vertices(self) -> np.ndarray:
+        """Indices of the vertices on the bore, r <= r_min (1 + 1e-9): two or more along an edge of a
+        bore that can be clamped, one for a section that touches its smallest radius at a point."""
+        return np.flatnonzero(self.r <= self.r_min + 1e-9 * max(1.0, self.r_max))
 
     @property
     def r_max(self) -> float:
@@ -226,8 +241,15 @@ class Profile:
         return out.getvalue()
 
 
-def read_profile_text(text: str, source: str = "<text>") -> Profile:
-    """Parse the profile CSV format of the module docstring."""
+UNITS = {"m": 1.0, "mm": 1e-3}
+
+
+def read_profile_text(text: str, source: str = "<text>", units: str = "m") -> Profile:
+    """Parse the profile CSV format of the module docstring; ``units``: of the vertices, m or mm (the
+    comments' values keep their own unit, m)."""
+    if units not in UNITS:
+        raise ValidationError([f"units = {units!r} is not one of {', '.join(UNITS)}"], "wheel profile")
+    scale, unit = UNITS[units], units
     meta, rows, p = {}, [], []
     body = []
     for lineno, line in enumerate(text.splitlines(), start=1):
@@ -240,17 +262,33 @@ def read_profile_text(text: str, source: str = "<text>") -> Profile:
                 meta[k.strip()] = v.strip()
             continue
         body.append((lineno, s))
+    data = [(n, s) for n, s in body if s.replace(" ", "").replace("\t", "").lower() not in ("r,z", "r;z", "rz")]
+    if data and not any("," in s for _, s in data):
+        n, s = data[0]   # not comma-separated at all: one message, not one a line
+        sep = "';'" if ";" in s else "tabs" if "\t" in s else "spaces" if " " in s.strip() else "nothing"
+        raise ValidationError([f"{source}: the values are separated by {sep} (line {n}: {s!r}); the profile is "
+                               "comma-separated: one vertex 'r,z' in m a line"], "wheel profile")
+    seen, repeats = {}, []
     for lineno, s in body:
         cells = next(csv.reader(io.StringIO(s)))
         if [c.strip().lower() for c in cells] == ["r", "z"]:
             continue
         if len(cells) != 2:
-            p.append(f"{source} line {lineno}: {len(cells)} fields, expected 2 (r, z in m)")
+            p.append(f"{source} line {lineno}: {len(cells)} fields, expected 2 (r, z in {unit})")
             continue
         try:
-            rows.append((float(cells[0]), float(cells[1])))
+            row = (float(cells[0]) * scale, float(cells[1]) * scale)
         except ValueError:
-            p.append(f"{source} line {lineno}: {s!r} is not two numbers (r, z in m)")
+            p.append(f"{source} line {lineno}: {s!r} is not two numbers (r, z in {unit})")
+            continue
+        if row in seen:
+            repeats.append((lineno, s, seen[row], len(rows)))
+        seen.setdefault(row, lineno)
+        rows.append(row)
+    for lineno, s, first, index in repeats:   # a last vertex that closes the polygon on the first is allowed
+        if not (index == len(rows) - 1 and rows[index] == rows[0]):
+            p.append(f"{source} line {lineno}: vertex {s!r} repeats line {first}; every vertex once (the "
+                     "polygon closes by itself)")
     kw = {}
     for key, conv in (("nominal_contact_z_m", lambda v: float(v)),
                       ("tread_m", lambda v: tuple(float(x) for x in v.split(",")))):
@@ -269,8 +307,9 @@ def read_profile_text(text: str, source: str = "<text>") -> Profile:
                    tread=kw.get("tread_m"), name=source)
 
 
-def load_profile(path) -> Profile:
-    """Read a profile CSV file (text only; directories, binary or >1 MB files are refused)."""
+def load_profile(path, units: str = "m") -> Profile:
+    """Read a profile CSV file (text only; directories, binary or >1 MB files are refused), its vertices in
+    ``units`` (m or mm)."""
     where = os.fspath(path)
     if not os.path.isfile(where):
         raise ValidationError([f"profile = {where!r}: no such file"], "wheel profile")
@@ -284,4 +323,4 @@ def load_profile(path) -> Profile:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
         raise ValidationError([f"profile = {where!r} is not UTF-8 text"], "wheel profile") from None
-    return read_profile_text(text, source=os.path.basename(where))
+    return read_profile_text(text, source=os.path.basename(where), units=units)
