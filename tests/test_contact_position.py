@@ -187,6 +187,11 @@ def test_the_pythonfmu_slave_ramp_equals_the_library_bit_for_bit(table_csv):
     assert np.array_equal(np.array(out), lib.ud)
 
 
+def _no_table(base):
+    from dataclasses import replace
+    return replace(base, phi_table_positions=None, phi_table=None)
+
+
 def test_out_of_range_positions_are_an_error_naming_the_range(fmus, table_csv, capsys):
     rng = r"\[-0\.03, 0\.035\] m"
     with pytest.raises(ValidationError, match=r"contact_position = 0\.05 m is outside the range " + rng):
@@ -194,14 +199,16 @@ def test_out_of_range_positions_are_an_error_naming_the_range(fmus, table_csv, c
                  contact_position=([0.0, 5e-4], [0.0, 0.05]))
     with pytest.raises(ValidationError, match=r"contact\.contact_position = 1\.5 m is outside the allowed range"):
         simulate("V_0.1", table_base(), params=ModelParameters().replace(contact_position=1.5))
-    with pytest.raises(ValidationError, match=r"outside the range \[0, 0\] m"):
-        stability(default_base(), contact_position=0.01)
+    with pytest.raises(ValidationError, match=r"outside the range \[0, 0\] m"):   # a base without a table: 0 only
+        stability(_no_table(default_base()), contact_position=0.01)
+    with pytest.raises(ValidationError, match=r"outside the range \[-0\.05, 0\.03\] m"):   # the shipped base's table
+        stability(default_base(), contact_position=0.04)
     # the core: set-up and a step
     m = CoSimModel()
     with pytest.raises(CoSimError, match=r"input contact_position = -0\.04 m is outside the range " + rng):
         m.initialize({"modal_base_file": table_csv, "contact_position": -0.04}, INPUTS)
-    with pytest.raises(CoSimError, match=r"input contact_position = 0\.01 m is outside the range \[0, 0\] m"):
-        m.initialize({"contact_position": 0.01}, INPUTS)
+    with pytest.raises(CoSimError, match=r"input contact_position = 0\.04 m is outside the range \[-0\.05, 0\.03\] m"):
+        m.initialize({"contact_position": 0.04}, INPUTS)   # the shipped base's table
     m.initialize({"modal_base_file": table_csv}, INPUTS)
     m.do_step(0.0, H, *INPUTS)
     with pytest.raises(CoSimError, match=r"at t = 0\.0001 s: input contact_position = 0\.04 m is outside the range "
@@ -232,7 +239,9 @@ def test_a_baked_in_table_base_moves_like_a_file_base(table_csv):
     from squeal_model.variables import WHEEL
     glue = sources(WHEEL, table_base())[DATA_C]   # the FMU's generated data (the glue itself is plain C)
     assert "static const double TABLE[]" in glue and f"{len(POSITIONS)}, POS, TABLE" in glue
-    assert "0, NULL, NULL" in sources(WHEEL)[DATA_C]
+    assert "17, POS, TABLE" in sources(WHEEL)[DATA_C]   # the shipped base's own table (docs/model.md §6)
+    from dataclasses import replace
+    assert "0, NULL, NULL" in sources(WHEEL, replace(table_base(), phi_table_positions=None, phi_table=None))[DATA_C]
     lib = library_ramp()
     m = CoSimModel(table_base())
     m.initialize({"initial_condition": "V_0.1", "contact_position": ramp(0)}, INPUTS)

@@ -115,7 +115,7 @@ def test_a_combination_out_of_its_range_names_both_variables(model, var, which, 
 
 def test_declared_bounds_are_the_variable_tables_and_closed(fmus):
     """The bounds every FMU declares are the table's, and no range in the table is open any more (an
-    open bound cannot be declared in FMI); contact_position declares the built-in base's range."""
+    open bound cannot be declared in FMI); contact_position declares the built-in base's phi table range."""
     for model in (WHEEL, CURVING):
         assert not any(v.lo_open or v.hi_open for v in model.variables), model.identifier
     for kind, model in (("fmi2", WHEEL), ("fmi3", WHEEL), ("python", WHEEL), ("bogie", CURVING)):
@@ -124,7 +124,7 @@ def test_declared_bounds_are_the_variable_tables_and_closed(fmus):
             if v.name == "time" or v.type not in ("Real", "Float64"):
                 continue
             t = model.var(v.name)
-            want = (0.0, 0.0) if v.name == "contact_position" else (t.min, t.max)   # the default base has no phi table
+            want = (-0.05, 0.03) if v.name == "contact_position" else (t.min, t.max)   # the shipped base's phi table
             got = tuple(None if b is None else float(b) for b in (v.min, v.max))
             assert got == want, (kind, v.name, got, want)
 

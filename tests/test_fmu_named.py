@@ -125,3 +125,62 @@ def test_curve_refuses_a_wheel_fmu_that_is_not_one(which, needle, named, fmus, t
     r = subprocess.run([sys.executable, "-m", "squeal_model", "curve", "--out", str(tmp_path / "o"),
                         "--wheel-fmu", path], capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert r.returncode == 2 and needle in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize("kind", ("fmi2", "fmi3"))
+def test_the_shipped_fmu_moves_its_contact_across_the_declared_range(kind, fmus):
+    """Issue 27 item 2: the shipped base carries a phi table over the tread (physics/calibrate.py), so the
+    shipped FMUs take the contact_position they declare: a ramp across [min, max] in fmpy (FMI 2.0 and 3.0),
+    equal to the library's holder of the same core with the same moves, bit for bit."""
+    from fmpy.fmi3 import FMU3Slave
+    md = read_model_description(str(fmus[kind]))
+    y = next(v for v in md.modelVariables if v.name == "contact_position")
+    lo, hi = float(y.min), float(y.max)
+    assert lo < 0 < hi
+    cls = FMU3Slave if kind == "fmi3" else FMU2Slave
+    s = cls(guid=md.guid, unzipDirectory=str(unpack(fmus[kind])), modelIdentifier=md.coSimulation.modelIdentifier,
+            instanceName="ramp")
+    s.instantiate()
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    s.setString([vr["initial_condition"]], ["0L2"])
+    if kind == "fmi3":
+        s.enterInitializationMode(startTime=0.0)
+    else:
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+    s.exitInitializationMode()
+    set_real, get_real = (s.setFloat64, s.getFloat64) if kind == "fmi3" else (s.setReal, s.getReal)
+    m = CoSimModel()
+    m.initialize({"initial_condition": "0L2"}, (0.011, 30 / 3.6, 51e3))
+    ramp = np.concatenate([np.linspace(0.0, hi, 50), np.linspace(hi, lo, 100), np.linspace(lo, 0.0, 50)])
+    got, want = [], []
+    for k, yk in enumerate(ramp):
+        set_real([vr["contact_position"]], [float(yk)])
+        s.doStep(k * 1e-4, 1e-4) if kind != "fmi3" else s.doStep(currentCommunicationPoint=k * 1e-4,
+                                                                   communicationStepSize=1e-4)
+        m.do_step(k * 1e-4, 1e-4, 0.011, 30 / 3.6, 51e3, contact_position=float(yk))
+        got.append(get_real([vr["contact_velocity"], vr["contact_displacement"]]))
+        want.append((m.contact_velocity, m.contact_displacement))
+    assert np.array_equal(np.array(got), np.array(want))
+    s.terminate()
+    s.freeInstance()
+
+
+def test_the_shipped_base_table_is_phi_at_zero_and_the_fe_wheels_shape_for_the_lateral_modes():
+    from squeal_model import default_base
+    from squeal_model.physics.calibrate import build_base, with_tread_table
+    from squeal_model.wheel.generic_base import generic_base
+    b, fe = default_base(), generic_base()
+    j0 = list(b.phi_table_positions).index(0.0)
+    assert np.array_equal(b.phi_table[:, j0], b.phi)   # at the nominal position: the calibrated phi, bit for bit
+    assert list(b.phi_table_positions) == list(fe.phi_table_positions)
+    for i, name in enumerate(b.names):
+        row = b.phi_table[i] / b.phi[i]
+        if name.startswith("0L"):
+            k = fe.names.index(name)
+            assert np.allclose(row, fe.phi_table[k] / fe.phi_table[k][j0], rtol=1e-12), name
+        else:
+            assert np.all(row == 1.0), name
+    assert np.array_equal(with_tread_table(b).phi_table, b.phi_table)   # the shipped file is the script's table
+    rebuilt = with_tread_table(build_base()[0])
+    assert np.allclose(rebuilt.phi_table, b.phi_table, rtol=1e-9, atol=0)

@@ -29,7 +29,7 @@ def test_every_fmu_validates_and_describes_the_table(fmus, kind):
     by_name = {v.name: v for v in md.modelVariables}
     assert float(md.defaultExperiment.stopTime) == 2.0 and float(md.defaultExperiment.stepSize) == 5e-5
     from squeal_model.fmu.sources import declared
-    assert declared(WHEEL).var("contact_position").max == 0.0   # the built-in base has no phi table: [0, 0]
+    assert declared(WHEEL).var("contact_position").max == 0.03   # the built-in base's phi table: [-0.05, 0.03] m
     for vr, v in enumerate(declared(WHEEL).variables):
         got = by_name[v.name]
         assert got.causality == v.causality and (got.description or "") == v.description, v.name

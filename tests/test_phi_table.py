@@ -89,7 +89,8 @@ def test_positions_outside_the_table_name_the_range(y):
 
 
 def test_a_base_without_a_table_is_valid_at_0_only():
-    b = default_base()
+    from dataclasses import replace
+    b = replace(default_base(), phi_table_positions=None, phi_table=None)   # the shipped base has one now
     assert b.at_contact_position(0.0) is b
     with pytest.raises(ValidationError, match=r"contact_position = 0\.01 m is outside the range \[0, 0\] m.*no phi@Y"):
         b.at_contact_position(0.01)
