@@ -101,7 +101,11 @@ def cmd_run(args):
     short = too_short(args.duration, settings.output_interval, "--duration", "--output-interval")
     if short:
         raise ValidationError(short, "run")
-    res = simulate(args.case, _load_base(args.base), _params(args), settings)
+    from .physics.initial_conditions import resolve
+    base, params = _load_base(args.base), _params(args)
+    modes = [m.strip() for m in args.modes.split(",") if m.strip()] if args.modes else None
+    ic = resolve(args.case, base, params, epsilon=args.epsilon, kind=args.kind, modes=modes)
+    res = simulate(ic, base, params, settings)
     lc = analyse(res)
     summary = run_summary(res, lc)
     if args.out:
@@ -133,7 +137,13 @@ def build_parser():
     sp = sub.add_parser("cases", help="list the 22 initial-condition cases (Table 3)")
     sp.set_defaults(func=cmd_cases)
     sp = sub.add_parser("run", help="integrate one case and analyse its limit cycle")
-    sp.add_argument("case", help="case name (see `cases`), or quasi_static")
+    sp.add_argument("case", help="a Table 3 case (see `cases`), quasi_static, a mode of the base (name or number: "
+                                 "a modal disturbance of it), or custom (with --kind, --epsilon, --modes)")
+    sp.add_argument("--epsilon", type=float, default=None, help="disturbance ratio eps [-] (default: the case's; "
+                                                                "0.1 for a mode or custom)")
+    sp.add_argument("--kind", choices=("velocity", "displacement", "modal"), default=None,
+                    help="custom: the kind of disturbance (default velocity)")
+    sp.add_argument("--modes", default=None, help="custom modal: comma-separated mode names or numbers")
     sp.add_argument("--duration", type=_positive_float("duration"), default=2.0, help="simulated time [s] (default 2)")
     sp.add_argument("--scheme", choices=("newmark", "exponential", "hermite"), default="newmark",
                     help="time integration: newmark (average acceleration, the paper's; default), exponential "

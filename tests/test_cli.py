@@ -124,3 +124,37 @@ def test_the_library_settings_follow_the_step_and_an_explicit_interval_is_kept()
         IntegrationSettings(scheme="hermite", dt=2.5e-5, output_interval=1e-5).validate()   # given: checked
     res = simulate("0L2", settings=IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=0.01))
     assert len(res.t) == 401 and res.t[1] == 2.5e-5
+
+
+def test_run_takes_a_mode_of_the_base_and_a_custom_initial_condition(tmp_path):
+    """Issue 27: `run` refused a mode (`1`, `mode1`) that `hb` accepts; now a mode of the base by name or number
+    is a modal disturbance of it (eps 0.1, or --epsilon), `custom` takes --kind/--epsilon/--modes, and an
+    unknown name lists what is allowed."""
+    by_number = cli("run", "6", "--duration", "0.03", "--json")
+    by_name = cli("run", "0L2", "--duration", "0.03", "--json")
+    a, b = json.loads(by_number.stdout), json.loads(by_name.stdout)
+    a.pop("integration_seconds"), b.pop("integration_seconds")
+    assert by_number.returncode == 0 and a == b   # mode 6 is 0L2
+    custom = cli("run", "custom", "--kind", "modal", "--modes", "0L2", "--epsilon", "0.1", "--duration", "0.03",
+                 "--json")
+    assert json.loads(custom.stdout)["peak_to_peak_velocity"] == json.loads(by_name.stdout)["peak_to_peak_velocity"]
+    other = cli("run", "mode16", "--epsilon", "0.5", "--duration", "0.03", "--json")
+    assert other.returncode == 0, other.stderr
+    bad = cli("run", "nope")
+    assert bad.returncode == 2 and "nor a mode of the base (names WS1, WS2" in bad.stderr and "numbers 1..37" in bad.stderr
+    mixed = cli("run", "0L2", "--modes", "0L3")
+    assert mixed.returncode == 2 and "kind and modes go with case = 'custom'" in mixed.stderr
+
+
+def test_all_unstable_means_this_bases_unstable_modes():
+    """On the shipped base All_unstable_V* are Table 3's ten modes; on a base without them (the generic FE
+    wheel has no mode16 / mode26) they are that base's own unstable modes at the operating point."""
+    from squeal_model import ModelParameters, default_base, stability
+    from squeal_model.physics.initial_conditions import UNSTABLE_MODES, resolve
+    from squeal_model.wheel.generic_base import generic_base
+    assert resolve("All_unstable_V1.0", default_base()).modes == UNSTABLE_MODES
+    fe = generic_base()
+    st = stability(fe, ModelParameters())
+    ic = resolve("All_unstable_V1.0", fe)
+    assert ic.kind == "modal" and ic.epsilon == 1.0
+    assert ic.modes == tuple(n for n, u in zip(fe.names, st.unstable) if u) and len(ic.modes) >= 3

@@ -22,7 +22,7 @@ from .modal import ModalBase
 from ..parameters import ModelParameters, ValidationError
 
 __all__ = ["InitialCondition", "CASES", "case", "case_names", "case_table", "initial_state", "modal_selection",
-           "static_equilibrium", "UNSTABLE_MODES"]
+           "static_equilibrium", "UNSTABLE_MODES", "resolve"]
 
 UNSTABLE_MODES = ("0L0", "0L2", "0L3", "0L4", "mode16", "0L5", "0L6", "mode26", "0L7", "0L8")
 KINDS = ("velocity", "displacement", "modal", "quasi_static")
@@ -91,6 +91,43 @@ def case(name: str) -> InitialCondition:
     except KeyError:
         raise ValidationError([f"case = {name!r} is not a Table 3 case; allowed: quasi_static, "
                                + ", ".join(CASES)], "initial condition") from None
+
+
+def resolve(spec: str, base: ModalBase, params: ModelParameters = ModelParameters(), epsilon: float | None = None,
+            kind: str | None = None, modes=None) -> InitialCondition:
+    """The initial condition ``spec`` names for ``base``: a Table 3 case or quasi_static (its
+    All_unstable_* cases: this base's unstable modes at ``params`` where the base lacks the paper's
+    ten), a mode of the base (its name or number: a modal disturbance of that mode, eps 0.1 or
+    ``epsilon``), or ``custom`` (``kind``, ``epsilon``, ``modes``: names or numbers). An unknown name is
+    a ValidationError listing what is allowed."""
+    if spec == "custom":
+        ic = InitialCondition(kind or "velocity", 0.1 if epsilon is None else float(epsilon),
+                              tuple(modes or ()), "custom")
+        return ic.validate()
+    if kind is not None or modes:
+        raise ValidationError([f"kind and modes go with case = 'custom', not {spec!r}"], "initial condition")
+    if spec == "quasi_static" or spec in CASES:
+        ic = case(spec)
+        if ic.name.startswith("All_unstable") and not set(ic.modes) <= set(base.names):
+            from .stability import stability
+            st = stability(base, params)
+            own = tuple(base.names[i] for i in range(base.n_modes) if st.unstable[i])
+            if not own:
+                raise ValidationError([f"case = {spec!r}: this base has no unstable mode at the operating point, "
+                                       "so there is nothing to disturb"], "initial condition")
+            ic = InitialCondition("modal", ic.epsilon, own, ic.name)
+        if epsilon is not None:
+            ic = InitialCondition(ic.kind, float(epsilon), ic.modes, ic.name)
+        return ic.validate()
+    try:
+        i = base.index(spec)
+    except (KeyError, ValueError, IndexError, ValidationError):
+        names = ", ".join(base.names[:12]) + (", ..." if base.n_modes > 12 else "")
+        raise ValidationError([f"case = {spec!r} is neither quasi_static, custom, a Table 3 case ({', '.join(CASES)}) "
+                               f"nor a mode of the base (names {names}, or numbers {base.numbers[0]}.."
+                               f"{base.numbers[-1]})"], "initial condition") from None
+    return InitialCondition("modal", 0.1 if epsilon is None else float(epsilon), (base.names[i],),
+                            base.names[i]).validate()
 
 
 def static_equilibrium(base: ModalBase, params: ModelParameters):
