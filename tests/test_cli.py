@@ -158,3 +158,24 @@ def test_all_unstable_means_this_bases_unstable_modes():
     ic = resolve("All_unstable_V1.0", fe)
     assert ic.kind == "modal" and ic.epsilon == 1.0
     assert ic.modes == tuple(n for n, u in zip(fe.names, st.unstable) if u) and len(ic.modes) >= 3
+
+
+def test_a_baked_base_runs_its_own_all_unstable_case_in_the_core():
+    """The core (every FMU, the library's holder) carries the cases of its built-in base: on the FE wheel
+    All_unstable_V1.0 is that wheel's unstable modes, and the holder's run equals the library's."""
+    import numpy as np
+    from squeal_model import IntegrationSettings, simulate
+    from squeal_model.fmu.cosim import CoSimModel
+    from squeal_model.physics.initial_conditions import resolve
+    from squeal_model.wheel.generic_base import generic_base
+    fe = generic_base()
+    m = CoSimModel(fe)
+    m.initialize({"initial_condition": "All_unstable_V1.0", "scheme": "hermite", "time_step": 2.5e-5},
+                 (0.011, 30 / 3.6, 51e3))
+    got = [m.contact_velocity]
+    for k in range(100):
+        m.do_step(k * 2.5e-5, 2.5e-5, 0.011, 30 / 3.6, 51e3)
+        got.append(m.contact_velocity)
+    lib = simulate(resolve("All_unstable_V1.0", fe), fe,
+                   settings=IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=2.5e-3))
+    assert np.array_equal(np.array(got), lib.ud)

@@ -173,7 +173,17 @@ def initial_state(ic: InitialCondition | str, base: ModalBase, params: ModelPara
         raise ValidationError([str(exc)], "initial condition") from None
 
 
-def case_table() -> list:
-    """The Table 3 cases as (name, kind code of the C core, epsilon, 'mode,mode') for the core."""
-    return [(c.name, _kernel.IC_KINDS[c.kind], float(c.epsilon), ",".join(map(str, c.modes)))
-            for c in CASES.values()]
+def case_table(base: ModalBase | None = None) -> list:
+    """The Table 3 cases as (name, kind code of the C core, epsilon, 'mode,mode') for the core; with
+    ``base``, its All_unstable_* cases are that base's own unstable modes where it lacks the paper's ten
+    (:func:`resolve`), so that the FMU built with it and the library's holder run them too."""
+    own = base is not None and not set(UNSTABLE_MODES) <= set(base.names)
+    rows = []
+    for c in CASES.values():
+        if own and c.name.startswith("All_unstable"):
+            try:
+                c = resolve(c.name, base)
+            except ValidationError:   # no unstable mode: the case names the paper's modes, refused at set-up
+                pass
+        rows.append((c.name, _kernel.IC_KINDS[c.kind], float(c.epsilon), ",".join(map(str, c.modes))))
+    return rows

@@ -37,7 +37,7 @@ def wheel_data(base: ModalBase | None = None) -> dict:
     return {"numbers": np.asarray(b.numbers, dtype=np.intc), "names": list(b.names),
             "f": b.frequency_hz, "zeta": b.damping_ratio, "m": b.modal_mass, "phi": b.phi,
             "pos": b.phi_table_positions, "table": b.phi_table,
-            "kalker": kalker_table(), "cases": case_table()}
+            "kalker": kalker_table(), "cases": case_table(base)}
 
 
 def new_wheel(base: ModalBase | None = None) -> _kernel.Wheel:
