@@ -140,3 +140,24 @@ def test_no_table_says_so(tmp_path):
              "--out", str(tmp_path / "b.csv"))
     assert r.returncode == 0, r.stderr
     assert "no phi@Y table" in r.stdout and "phi@" not in (tmp_path / "b.csv").read_text().split("mode,", 1)[1].split("\n")[0]
+
+
+def test_damping_per_mode_and_per_harmonic_reaches_the_base_file(tmp_path):
+    """Issue 27 item 5: --mode-damping n0=0.01,0L2=0.002: every n = 0 mode at 0.01 but 0L2 (a name wins over
+    a harmonic), the n = 1 and n = 2 modes at the family's 1e-4, the wheelset modes at their own 0.8; the file
+    says so; an unknown selector is exit 2 naming it and the names there are."""
+    out = tmp_path / "b.csv"
+    r = _run("--generic", "--harmonics", "0:2", "--fmax", "1500", "--element-size", "0.02",
+             "--mode-damping", "n0=0.01,0L2=0.002", "--out", str(out), "--json")
+    assert r.returncode == 0, r.stderr
+    modes = {m["name"]: m for m in json.loads(r.stdout)["modes"]}
+    from squeal_model.wheel import read_base_csv
+    base, _, _, _ = read_base_csv(out)
+    for i, name in enumerate(base.names):
+        want = 0.8 if name.startswith("WS") else 0.002 if name == "0L2" else \
+            0.01 if modes[name]["n"] == 0 else 1e-4
+        assert base.damping_ratio[i] == want, name
+    assert "per mode n0 0.01, 0L2 0.002" in out.read_text()
+    bad = _run("--generic", "--harmonics", "0:1", "--fmax", "600", "--element-size", "0.03", "--mode-damping", "9Z9=0.1")
+    assert bad.returncode == 2 and "damping of 9Z9: no such mode or harmonic" in bad.stderr
+    assert _run("--generic", "--mode-damping", "0L2").returncode == 2

@@ -60,6 +60,21 @@ def _damping(text):
     return tuple(v)
 
 
+def _mode_damping(text):
+    out = []
+    for item in text.split(","):
+        sel, eq, value = item.partition("=")
+        try:
+            xi = float(value)
+        except ValueError:
+            xi = math.nan
+        if not eq or not sel.strip() or not (math.isfinite(xi) and 0 <= xi < 10):
+            raise argparse.ArgumentTypeError(f"--mode-damping = {text!r}: SEL=XI pairs, SEL a mode name or nK, "
+                                             f"XI in [0, 10) (at {item!r})")
+        out.append((sel.strip(), xi))
+    return tuple(out)
+
+
 def add_cli(sub) -> None:
     sp = sub.add_parser("wheel", help="a wheel's modes and modal base from its cross-section (axisymmetric FE)")
     src = sp.add_mutually_exclusive_group(required=True)
@@ -84,6 +99,9 @@ def add_cli(sub) -> None:
                     default=0.0, metavar="RAD", help="contact angle beta [rad] (default 0: lateral = axial)")
     sp.add_argument("--damping", type=_damping, default=(1e-4, 1e-4, 1e-4), metavar="XI[,XI_R,XI_C]",
                     help="modal damping ratios of axial, radial, circumferential modes (default 1e-4, Table 2's)")
+    sp.add_argument("--mode-damping", dest="mode_damping", type=_mode_damping, default=(), metavar="SEL=XI[,...]",
+                    help="damping ratios per mode: SEL a mode name (0L2) or a harmonic (n0: every mode of nodal "
+                         "diameter 0); over --damping's families, a name over a harmonic")
     sp.add_argument("--no-wheelset-modes", dest="wheelset_modes", action="store_false",
                     help="leave out the three rigid 10 Hz wheelset modes of the shipped base")
     sp.add_argument("--tread-step", dest="tread_step", type=_float("--tread-step", 0.0, 0.1), default=0.005,
@@ -133,7 +151,7 @@ def cmd_wheel(args) -> None:
     if modes.n_modes == 0:   # a base of the wheelset modes alone has no wheel to squeal
         raise ValidationError([f"--fmax = {args.fmax!r} Hz: the wheel has no mode below it (its lowest is above); "
                                "the base would hold the wheelset modes only"], "wheel options")
-    damping = DampingModel(*args.damping)
+    damping = DampingModel(*args.damping, per_mode=args.mode_damping)
     positions = None
     if args.tread_step > 0:   # the step's grid and the tread's two edges: the table spans what the command accepts
         grid = tread_positions(profile, args.tread_step)

@@ -138,7 +138,14 @@ def wheel_base(modes, contact_angle: float = 0.0, damping: DampingModel = Dampin
     tab = phi_at(modes, y, contact_angle)[:, keep]
     names = [modes.names[k] for k in keep]
     freq = np.array(modes.frequency_hz[keep])
-    zeta = np.array([damping.ratio(modes.family[k]) for k in keep])
+    given = {sel for sel, _ in damping.per_mode}
+    unknown = sorted(sel for sel in given if sel not in modes.names
+                     and not (sel[:1] == "n" and sel[1:].isdigit() and int(sel[1:]) in set(modes.harmonic.tolist())))
+    if unknown:
+        raise ValidationError([f"damping of {', '.join(unknown)}: no such mode or harmonic in this wheel's modes "
+                               f"(names {', '.join(modes.names[:10])}{', ...' if modes.n_modes > 10 else ''}; harmonics "
+                               f"n0..n{int(modes.harmonic.max())})"], "damping")
+    zeta = np.array([damping.ratio(modes.family[k], modes.names[k], int(modes.harmonic[k])) for k in keep])
     mass = np.array(modes.modal_mass[keep])
     phis = np.array(ph0)
     if wheelset_modes:
@@ -161,7 +168,8 @@ def wheel_base(modes, contact_angle: float = 0.0, damping: DampingModel = Dampin
         "(cos member of each n >= 1 pair; the sin member has phi = 0 and is left out); phi@Y: at lateral "
         "position Y [m] from the rolling circle, + towards the flange",
         f"damping: axial {damping.axial:g}, radial {damping.radial:g}, circumferential {damping.circumferential:g} "
-        "(default 1e-4: Table 2's free damping)",
+        "(default 1e-4: Table 2's free damping)"
+        + ("; per mode " + ", ".join(f"{sel} {xi:g}" for sel, xi in damping.per_mode) if damping.per_mode else ""),
         "wheelset modes WS1-WS3: the shipped base's rigid 10 Hz modes" if wheelset_modes else
         "no rigid wheelset modes"])
     base = ModalBase(numbers=np.arange(1, len(names) + 1), names=[names[i] for i in order],

@@ -68,17 +68,27 @@ class FESettings(_Frozen):
 
 @dataclass(frozen=True)
 class DampingModel(_Frozen):
-    """Modal damping ratios [-] by family. Default 1e-4 for every family: the free damping of
-    the paper's Table 2 for its elastic modes (0L2 ... 0L8)."""
+    """Modal damping ratios [-] by family, and per mode. Default 1e-4 for every family: the free
+    damping of the paper's Table 2 for its elastic modes (0L2 ... 0L8). ``per_mode``: (selector,
+    ratio) pairs, a selector a mode name (``0L2``) or a harmonic (``n0``: every mode of nodal diameter
+    0, as the axle damps the n = 0 and n = 1 modes); a name wins over a harmonic, both over the family."""
     axial: float = 1e-4
     radial: float = 1e-4
     circumferential: float = 1e-4
+    per_mode: tuple = ()
 
-    def ratio(self, family: str) -> float:
+    def ratio(self, family: str, name: str | None = None, harmonic: int | None = None) -> float:
+        given = dict(self.per_mode)
+        if name is not None and name in given:
+            return float(given[name])
+        if harmonic is not None and f"n{int(harmonic)}" in given:
+            return float(given[f"n{int(harmonic)}"])
         return {"L": self.axial, "R": self.radial, "C": self.circumferential}.get(family, self.axial)
 
     def problems(self) -> list[str]:
         p: list[str] = []
         for k in ("axial", "radial", "circumferential"):
             check_range(p, f"damping {k}", getattr(self, k), 0.0, 10.0, hi_open=True)
+        for sel, xi in self.per_mode:
+            check_range(p, f"damping of {sel}", xi, 0.0, 10.0, hi_open=True)
         return p
