@@ -40,9 +40,11 @@ def _load_base(path):
     return load_base(path)
 
 
-def _params(args):
+def _params(args, base=None):
+    """The model parameters of the options, for the wheel of ``base`` (its file's geometry:
+    ModelParameters.for_base; None: the table's wheel)."""
     from .parameters import ModelParameters
-    p = ModelParameters()
+    p = ModelParameters() if base is None else ModelParameters.for_base(base)
     changes = {k: getattr(args, k) for k in ("speed", "angle_of_attack", "normal_load", "mu0", "kappa", "lam",
                                              "contact_position")
                if getattr(args, k, None) is not None}
@@ -66,7 +68,8 @@ def _add_model_options(sp):
 
 def cmd_stability(args):
     from .physics.stability import stability
-    res = stability(_load_base(args.base), _params(args))
+    base = _load_base(args.base)
+    res = stability(base, _params(args, base))
     if args.json:
         print(json.dumps(res.to_dict(), indent=1))
     else:
@@ -102,7 +105,8 @@ def cmd_run(args):
     if short:
         raise ValidationError(short, "run")
     from .physics.initial_conditions import resolve
-    base, params = _load_base(args.base), _params(args)
+    base = _load_base(args.base)
+    params = _params(args, base)
     modes = [m.strip() for m in args.modes.split(",") if m.strip()] if args.modes else None
     ic = resolve(args.case, base, params, epsilon=args.epsilon, kind=args.kind, modes=modes)
     res = simulate(ic, base, params, settings)

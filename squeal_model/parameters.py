@@ -264,6 +264,17 @@ class ModelParameters(_Validated):
                 + self.contact.problems(prefix + "contact.")
                 + self.operating.problems(prefix + "operating."))
 
+    @classmethod
+    def for_base(cls, base, **changes) -> "ModelParameters":
+        """The default parameters of the wheel that ``base`` (a ModalBase) describes: its file's
+        rolling radius as ``wheel_radius`` [m] (physics/geometry.py; a base without geometry, as the
+        shipped one, keeps the table's 0.43 m), then ``changes`` as in :meth:`replace`."""
+        geo = base.geometry.parameters()
+        p = cls()
+        if "wheel_radius" in geo:
+            p = p.replace(wheel_radius=geo["wheel_radius"])
+        return p.replace(**changes) if changes else p
+
     def replace(self, **changes) -> "ModelParameters":
         """Replace leaf fields by name, e.g. ``p.replace(speed=10.0, mu0=0.4)``."""
         groups = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}

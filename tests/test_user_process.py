@@ -105,7 +105,9 @@ def other_build(tmp_path_factory, base):
     from squeal_model.fmu.build import build_all
     phi = base.phi.copy()
     phi[base.index("0L2")] *= 1.1
-    other = dataclasses.replace(base, phi=phi)
+    table = base.phi_table.copy()   # the core takes phi from the table where the base has one
+    table[base.index("0L2")] *= 1.1
+    other = dataclasses.replace(base, phi=phi, phi_table=table)
     return build_all(tmp_path_factory.mktemp("other_build"), base=other, quiet=True, kinds=("fmi2", "python"))
 
 

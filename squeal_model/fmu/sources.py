@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 from dataclasses import replace
 from importlib import resources
 from pathlib import Path
@@ -109,6 +110,22 @@ const sq_model_ops *sq_fmu_ops(void);
 """
 
 
+def started(model: Model, base=None) -> Model:
+    """The variable table with the start values of the FMU built with ``base``: for the wheel, a
+    base whose file gives the wheel's geometry (physics/geometry.py) starts ``wheel_radius``,
+    ``wheel_mass`` and ``hub_radius`` at its values (the C core's start values and the
+    modelDescription's alike); a base without geometry keeps the table's."""
+    if model.c_prefix != WHEEL.c_prefix or base is None:
+        return model
+    from ..bases import load_base
+    base = load_base(base) if isinstance(base, (str, os.PathLike)) else base
+    geo = base.geometry.parameters()
+    if not geo:
+        return model
+    variables = tuple(replace(v, start=geo[v.name]) if v.name in geo else v for v in model.variables)
+    return replace(model, variables=variables)
+
+
 def declared(model: Model, base=None) -> Model:
     """The variable table as the FMU built with ``base`` declares it (modelDescription.xml and
     the pythonfmu slave's table): for the wheel, ``contact_position``'s min/max are the range of
@@ -120,6 +137,7 @@ def declared(model: Model, base=None) -> Model:
     from .cosim import wheel_data
     pos = wheel_data(base)["pos"]
     lo, hi = (0.0, 0.0) if pos is None else (float(pos[0]), float(pos[-1]))
+    model = started(model, base)
     variables = tuple(replace(v, min=lo, max=hi) if v.name == "contact_position" else v for v in model.variables)
     return replace(model, variables=variables)
 
@@ -140,7 +158,7 @@ def sources(model: Model, base=None) -> dict:
     keep = {f for files in WRAPPERS.values() for f in files} | {GLUE[model.c_prefix]}
     files.update({p.name: p.read_text() for p in sorted(native.iterdir())
                   if p.suffix == ".h" or (p.suffix == ".c" and p.name in keep)})
-    files[f"{model.c_prefix}_vars.h"] = c_header(model)
+    files[f"{model.c_prefix}_vars.h"] = c_header(started(model, base))
     files["table.json"] = table_json(declared(model, base))
     if model.c_prefix == WHEEL.c_prefix:
         files[DATA_C] = _data_c(base)

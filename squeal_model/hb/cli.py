@@ -18,7 +18,8 @@ __all__ = ["add_cli"]
 
 def _model(args):
     from ..cli import _load_base, _params
-    return _load_base(args.base), _params(args)
+    base = _load_base(args.base)
+    return base, _params(args, base)
 
 
 def _harmonics(h):

@@ -31,6 +31,7 @@ interpolation of :meth:`ModalBase.at_contact_position` (``sq_base_phi_at``).
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import math
 import os
@@ -161,6 +162,10 @@ class ModalBase:
             else:
                 p = _kernel.base_problems(self.numbers, self.names, self.frequency_hz, self.damping_ratio,
                                           self.modal_mass, self.phi, self.phi_table_positions, self.phi_table)
+        try:   # the wheel's geometry lines (physics/geometry.py)
+            self.geometry
+        except ValidationError as exc:
+            p += exc.problems
         if p:
             raise ValidationError(p, "modal base")
         return self
@@ -187,6 +192,18 @@ class ModalBase:
             return float(m.group(1)) if m else None
         except ValueError:
             return None
+
+    @property
+    def geometry(self):
+        """The wheel's geometry of the description's ``# key: value`` lines (physics/geometry.py):
+        rolling radius, mass, hub and bore radii, tread, profile; every field None for a base
+        without them (the shipped reconstruction: the variable table's wheel)."""
+        from .geometry import WheelGeometry
+        return WheelGeometry.from_description(self.description)
+
+    def with_geometry(self, geometry) -> "ModalBase":
+        """The base with its description's geometry lines replaced by ``geometry``'s."""
+        return dataclasses.replace(self, description=geometry.with_description(self.description))
 
     def phi_at(self, y: float, name: str = "contact_position") -> np.ndarray:
         """Phi_i(y) [m per unit modal coordinate] of every mode at lateral contact position y [m]

@@ -86,6 +86,13 @@ class RadiationParameters(_Validated):
     band_min_hz: float = NOMINAL_CENTRES_HZ[_kernel.RADIATION_BANDS_X[0] + 16]  # the core's monitor bands
     band_max_hz: float = NOMINAL_CENTRES_HZ[_kernel.RADIATION_BANDS_X[1] + 16]
 
+    @classmethod
+    def for_base(cls, base, **changes) -> "RadiationParameters":
+        """The radiation data of the wheel ``base`` (a ModalBase) describes: its file's
+        ``wheel_radius``, ``wheel_mass`` and ``hub_radius`` (physics/geometry.py; the table's for a
+        base without geometry, as the shipped one), then ``changes``."""
+        return cls(**{**base.geometry.parameters(), **changes})
+
     @property
     def area(self) -> float:
         """Radiating area S [m^2]."""

@@ -42,10 +42,15 @@ def wheel_data(base: ModalBase | None = None) -> dict:
 
 def new_wheel(base: ModalBase | None = None) -> _kernel.Wheel:
     """An instance of the core's wheel model carrying ``base`` (default: the shipped one) as its
-    built-in base; every variable at its start value."""
+    built-in base; every variable at its start value (the FMU's built with ``base``: its file's
+    geometry sets wheel_radius, wheel_mass and hub_radius)."""
     d = wheel_data(base)
-    return _kernel.Wheel(d["numbers"], d["names"], d["f"], d["zeta"], d["m"], d["phi"], d["kalker"], d["cases"],
-                         pos=d["pos"], table=d["table"])
+    w = _kernel.Wheel(d["numbers"], d["names"], d["f"], d["zeta"], d["m"], d["phi"], d["kalker"], d["cases"],
+                      pos=d["pos"], table=d["table"])
+    if base is not None:   # the start values of the FMU built with it (fmu/sources.started): its file's geometry
+        for name, value in base.geometry.parameters().items():
+            w.set(name, value)
+    return w
 
 
 def mode_token(base: ModalBase, i: int) -> str:

@@ -3,7 +3,8 @@
     python -m squeal_model curve [--radius M ...] [--speed KMH] [--cant MM] [--tangent M]
         [--transition M] [--length M] [--out DIR] [--json] [--master libcosim|ecos|fmpy]
         [--step S] [--scheme hermite|exponential|newmark] [--time-step S]
-        [--wheel-fmu FMU | --base CSV]
+        [--wheel-fmu FMU | --base CSV] [--wheelbase M] [--wheel-load N] [--wheel-radius M]
+        [--contact-distance M] [--conicity X] [--flangeway-clearance M] [--creep-ratio X] [--cg-height M]
 
 Every option is checked first (one message naming it, exit status 2); each radius writes its
 SSP archive ``DIR/curve_R<radius>.ssp``, runs it in the master, and writes a plot and a summary
@@ -11,7 +12,9 @@ row. The wheels' scheme defaults to hermite, the wheel FMU's; ``--time-step`` to
 default (curve.default_time_step: 2.5e-5 s hermite, 1e-5 s exponential, 1e-6 s newmark), as ``run``
 does. ``--wheel-fmu`` runs another wheel FMU (FMI 2.0 co-simulation with the wheel's inputs and
 outputs: one of ``build-fmu --base CSV --name NAME``), ``--base`` builds one from a modal base into
-``DIR`` first (named ``Wheel_<file stem>``); the bogie's parameters stay its defaults.
+``DIR`` first (named ``Wheel_<file stem>``). The bogie's parameters are options (the variable
+table's by default); its rolling radius is the wheel's: the ``--base`` file's (physics/geometry.py)
+or the ``--wheel-fmu``'s start value of ``wheel_radius``, unless ``--wheel-radius`` is given.
 """
 from __future__ import annotations
 
@@ -20,7 +23,7 @@ import sys
 from pathlib import Path
 
 from .curve import CURVE_SCHEME, _fmus, default_time_step, run_curve, step_problems
-from ..physics.curving import Route
+from ..physics.curving import BogieParameters, Route
 from .ssp_run import require_master
 from ..parameters import SCHEMES, ValidationError, check_range
 
@@ -52,6 +55,19 @@ def add_cli(sub):
                         "default: the shipped one)")
     g.add_argument("--base", metavar="CSV", default=None,
                    help="build the wheels' FMU with this modal base baked in (into --out) and run it")
+    bg = sp.add_argument_group("bogie (default: the variable table's, the paper's vehicle)")
+    bg.add_argument("--wheelbase", type=float, default=None, metavar="M",
+                    help=f"bogie wheelbase 2a [m] ({2 * BogieParameters().semi_wheelbase:g})")
+    bg.add_argument("--wheel-load", dest="static_wheel_load", type=float, default=None, metavar="N",
+                    help=f"static wheel load N0 [N] ({BogieParameters().static_wheel_load:g}; half the axle load)")
+    bg.add_argument("--wheel-radius", dest="wheel_radius", type=float, default=None, metavar="M",
+                    help=f"nominal rolling radius r0 [m] (the --base file's or the --wheel-fmu's wheel_radius; "
+                         f"else {BogieParameters().wheel_radius:g})")
+    for opt, field, unit in (("--contact-distance", "contact_distance", "m"), ("--conicity", "conicity", "-"),
+                             ("--flangeway-clearance", "flangeway_clearance", "m"),
+                             ("--creep-ratio", "creep_ratio", "-"), ("--cg-height", "cg_height", "m")):
+        bg.add_argument(opt, dest=field, type=float, default=None, metavar=unit.upper() if unit != "-" else "X",
+                        help=f"{field.replace('_', ' ')} [{unit}] ({getattr(BogieParameters(), field):g})")
     sp.add_argument("--squeal-level", dest="squeal_level", type=float, default=90.0, metavar="DBA",
                     help="radiated L_WA [dB(A) re 1 pW] above which an active wheel counts as squealing (90)")
     sp.set_defaults(func=_cmd)
@@ -100,6 +116,51 @@ def _wheel_fmu(args, out: Path):
     return build_all(out, base=args.base, quiet=True, kinds=("fmi2",), name=name)["fmi2"]
 
 
+BOGIE_OPTIONS = ("static_wheel_load", "wheel_radius", "contact_distance", "conicity", "flangeway_clearance",
+                 "creep_ratio", "cg_height")
+
+
+def _wheel_radius(args):
+    """The wheels' rolling radius [m] the bogie takes: --wheel-radius, else the --base file's
+    (physics/geometry.py), else the --wheel-fmu's start value of wheel_radius, else None."""
+    if args.wheel_radius is not None:
+        return args.wheel_radius
+    if args.base is not None:
+        from ..bases import load_base
+        return load_base(args.base).geometry.wheel_radius
+    if args.wheel_fmu is not None:
+        from fmpy import read_model_description
+        for v in read_model_description(str(args.wheel_fmu)).modelVariables:
+            if v.name == "wheel_radius" and v.start is not None:
+                return float(v.start)
+    return None
+
+
+def bogie_of(args) -> BogieParameters:
+    """The bogie of the options (the table's for every option not given); ValidationError naming
+    the options out of range."""
+    kw = {k: getattr(args, k) for k in BOGIE_OPTIONS if getattr(args, k, None) is not None}
+    if getattr(args, "wheelbase", None) is not None:
+        kw["semi_wheelbase"] = 0.5 * args.wheelbase
+    r0 = _wheel_radius(args)
+    if r0 is not None:
+        kw["wheel_radius"] = r0
+    bogie = BogieParameters(**kw)
+    p = bogie.problems("")
+    opt = {"semi_wheelbase": "--wheelbase", "static_wheel_load": "--wheel-load",
+           **{k: "--" + k.replace("_", "-") for k in BOGIE_OPTIONS if k != "static_wheel_load"}}
+    out = []
+    for line in p:
+        name = line.split(" ", 1)[0]
+        if name == "semi_wheelbase":
+            out.append(f"--wheelbase = {2 * bogie.semi_wheelbase!r} m: semi_wheelbase = {line.split(' = ', 1)[1]}")
+        else:
+            out.append(f"{opt.get(name, name)}: {line}")
+    if out:
+        raise ValidationError(out, "curve options")
+    return bogie
+
+
 def _options(args):
     """Check every option (one message each, naming it), then the route and bogie."""
     p = []
@@ -129,7 +190,13 @@ def _options(args):
         p.append(f"--transition = {args.transition!r} m is longer than the route after the tangent "
                  f"(--length - --tangent = {args.length - args.tangent!r} m); allowed range "
                  f"[0, {args.length - args.tangent!r}) m")
-    p += _wheel_problems(args)
+    wheel = _wheel_problems(args)
+    p += wheel
+    if not wheel:
+        try:
+            args.bogie = bogie_of(args)
+        except ValidationError as exc:
+            p += exc.problems
     if p:
         raise ValidationError(p, "curve options")
     require_master(args.master, "--master", "curve options")
@@ -143,6 +210,7 @@ def _options(args):
 
 def _cmd(args):
     routes = _options(args)
+    bogie = args.bogie
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     fmus = _fmus(out)
@@ -152,7 +220,7 @@ def _cmd(args):
     rows = []
     from tqdm.auto import tqdm
     for route in tqdm(routes, desc="curve", unit="radius", file=sys.stderr, disable=len(routes) < 2):
-        run = run_curve(route, speed=args.speed / 3.6, folder=out, master=args.master, step=args.step,
+        run = run_curve(route, bogie=bogie, speed=args.speed / 3.6, folder=out, master=args.master, step=args.step,
                         scheme=args.scheme, time_step=args.time_step, fmus=fmus)
         s = run.summary(args.squeal_level)
         run.plot(out / f"curve_R{route.radius:g}.png")

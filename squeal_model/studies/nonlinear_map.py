@@ -284,7 +284,6 @@ def cmd_nonlinear_map(args, parse_axis) -> None:
     speed = parse_axis("speed", args.speed or "1:30:50")
     fixed = {nm: float(getattr(args, nm)) for nm in ("mu0", "lam", "kappa", "normal_load")
              if getattr(args, nm, None) is not None}
-    params = ModelParameters().replace(**fixed).validate() if fixed else ModelParameters()
     scheme = args.scheme or "hermite"
     dt = dt or DEFAULT_DT[scheme]
     ratio = 5e-5 / dt
@@ -297,9 +296,11 @@ def cmd_nonlinear_map(args, parse_axis) -> None:
     if short:
         raise ValidationError(short, "map")
     base_csv = None
+    from ..bases import load_base
+    base = load_base(args.base)
     if args.base:   # a CSV file or fe-generic, as for every command that takes --base
-        from ..bases import load_base
-        base_csv = load_base(args.base).to_csv_text()
+        base_csv = base.to_csv_text()
+    params = ModelParameters.for_base(base, **fixed).validate()   # the base's wheel (its file's geometry)
     res = nonlinear_map(alpha, speed, args.initial_conditions or DEFAULT_INITIAL_CONDITIONS, params, settings,
                         base_csv, workers=jobs, scheduler=args.scheduler)
     emit(res, args.out, args.json, dpi=110, tight=True)

@@ -168,7 +168,7 @@ def cmd_orbit(args):
     base = load_base(args.base)
     changes = {k: getattr(args, k) for k in ("speed", "angle_of_attack", "normal_load", "mu0", "kappa", "lam")
                if getattr(args, k) is not None}
-    params = (ModelParameters().replace(**changes) if changes else ModelParameters()).validate()
+    params = ModelParameters.for_base(base, **changes).validate()   # the base's wheel (its file's geometry)
     if not (0.01 <= args.duration <= 100.0):
         raise ValidationError([f"duration = {args.duration!r} s is outside the allowed range [0.01, 100] s"], "orbit")
     scheme = getattr(args, "scheme", "newmark")

@@ -296,7 +296,7 @@ def cmd_map(args):
                                "two as MIN:MAX:N (default --alpha and --speed)"], "map")
     if args.contact_position is not None:
         fixed["contact_position"] = args.contact_position
-    params = ModelParameters().replace(**fixed) if fixed else ModelParameters()
+    params = ModelParameters.for_base(base, **fixed)   # the base's wheel (its file's geometry)
     (xn, xv), (yn, yv) = ranges.items()
     res = squeal_map(base, params, xv, yv, xn, yn)
     emit(res, args.out, args.json, dpi=120)

@@ -112,7 +112,7 @@ def _unstable_names(base) -> tuple:
     if all(n in base.names for n in UNSTABLE_MODES):
         return UNSTABLE_MODES
     from ..physics.stability import stability
-    st = stability(base, ModelParameters())
+    st = stability(base, ModelParameters.for_base(base))
     names = tuple(base.names[i] for i in np.flatnonzero(st.unstable))
     if not names:
         raise ValidationError(["modes = 'all_unstable': the modal base has no linearly unstable mode at the default "
@@ -129,11 +129,14 @@ def _mode_set(token: str, base) -> str:
 
 def _common(settings, friction, base_csv, radiation):
     settings.validate()
+    base = _base(base_csv)
+    if radiation is None:   # the base's own wheel (its file's geometry), else the table's
+        radiation = RadiationParameters.for_base(base)
     radiation.validate()
     bad = [k for k in (friction or {}) if k not in ("mu0", "kappa", "lam")]
     if bad:
         raise ValidationError([f"friction parameter {k!r} is unknown; allowed: mu0, kappa, lam" for k in bad], "study")
-    return settings, {"mu0": 0.3, "kappa": 0.05, "lam": 0.2, **(friction or {})}, _base(base_csv), radiation
+    return settings, {"mu0": 0.3, "kappa": 0.05, "lam": 0.2, **(friction or {})}, base, radiation
 
 
 def _make(specs, settings, friction, base_csv, radiation) -> Study:
@@ -153,7 +156,7 @@ def _make(specs, settings, friction, base_csv, radiation) -> Study:
 
 
 def study_of(runs, settings=IntegrationSettings(), friction=None, base_csv=None,
-             radiation=RadiationParameters()) -> Study:
+             radiation=None) -> Study:
     """A study of the given runs, each (kind, epsilon, modes, speed, angle_of_attack,
     normal_load) with modes a "+"-joined set ("" unless modal), validated like the others."""
     settings, fr, base, radiation = _common(settings, friction, base_csv, radiation)
@@ -164,7 +167,7 @@ def study_of(runs, settings=IntegrationSettings(), friction=None, base_csv=None,
 
 def grid_study(kinds=("velocity",), epsilons=(0.1,), modes=("all_unstable",), speeds=(30 / 3.6,),
                angles_of_attack=(0.011,), normal_loads=(51e3,), settings=IntegrationSettings(), friction=None,
-               base_csv=None, radiation=RadiationParameters()) -> Study:
+               base_csv=None, radiation=None) -> Study:
     """Cartesian product of the coordinates; the mode sets ("0L2", "0L4+0L7", "all_unstable")
     only multiply modal runs."""
     settings, fr, base, radiation = _common(settings, friction, base_csv, radiation)
@@ -179,7 +182,7 @@ def grid_study(kinds=("velocity",), epsilons=(0.1,), modes=("all_unstable",), sp
 def random_study(n_runs: int, seed: int = 0, kinds=("velocity",), epsilon_range=(0.01, 2.0), log_epsilon=False,
                  modes=("all_unstable",), speed_range=(30 / 3.6,), angle_of_attack_range=(0.011,),
                  normal_load_range=(51e3,), settings=IntegrationSettings(), friction=None, base_csv=None,
-                 radiation=RadiationParameters()) -> Study:
+                 radiation=None) -> Study:
     """``n_runs`` random runs (numpy default_rng(seed)); a range is (lo, hi) or (value,)."""
     p = []
     if not isinstance(n_runs, (int, np.integer)) or not 1 <= n_runs <= MAX_RUNS:
@@ -250,7 +253,7 @@ def execute_run_cycle(spec: RunSpec, config: dict):
     row.update(dataclasses.asdict(spec), duration=duration, settled=False)
     lc = None
     try:
-        params = ModelParameters().replace(speed=spec.speed, angle_of_attack=spec.angle_of_attack,
+        params = ModelParameters.for_base(base).replace(speed=spec.speed, angle_of_attack=spec.angle_of_attack,
                                            normal_load=spec.normal_load, **config["friction"])
         skey = (key, params)
         if skey not in _CACHE:

@@ -127,6 +127,7 @@ def wheel_base(modes, contact_angle: float = 0.0, damping: DampingModel = Dampin
     ``wheelset_modes`` the shipped base's three 10 Hz rigid-wheelset modes (WS1-WS3, xi = 0.8)
     are added, their phi the same at every position. ``base.at_contact_position(y)`` is the base
     at one contact position."""
+    from ..physics.geometry import WheelGeometry
     from ..physics.modal import ModalBase, default_base
 
     damping.validate()
@@ -171,7 +172,7 @@ def wheel_base(modes, contact_angle: float = 0.0, damping: DampingModel = Dampin
         "(default 1e-4: Table 2's free damping)"
         + ("; per mode " + ", ".join(f"{sel} {xi:g}" for sel, xi in damping.per_mode) if damping.per_mode else ""),
         "wheelset modes WS1-WS3: the shipped base's rigid 10 Hz modes" if wheelset_modes else
-        "no rigid wheelset modes"])
+        "no rigid wheelset modes"] + WheelGeometry.of_profile(prof, mat.density).to_lines())
     base = ModalBase(numbers=np.arange(1, len(names) + 1), names=[names[i] for i in order],
                      frequency_hz=freq[order], damping_ratio=zeta[order], modal_mass=mass[order], phi=phis[order],
                      description=desc, phi_table_positions=y, phi_table=tab[:, order].T)
