@@ -177,3 +177,54 @@ def test_curve_bogie_takes_the_wheels_radius(base920):
     args.wheelbase = 100.0
     with pytest.raises(ValidationError, match="--wheelbase = 100.0 m"):
         bogie_of(args)
+
+
+def _run(fmu, start, stop=0.02):
+    from fmpy import simulate_fmu
+    r = simulate_fmu(str(fmu), stop_time=stop, output_interval=1e-3, start_values=start,
+                     output=["contact_velocity", "wheel_radius", "wheel_mass", "hub_radius"])
+    return r
+
+
+@pytest.mark.parametrize("kind", ["fmi2", "fmi3", "python"])
+def test_a_modal_base_file_at_run_time_starts_the_geometry(fmus, base920, kind):
+    """The shipped FMUs given the base file at run time: the parameters the master left alone take
+    the file's values (read back after set-up), and the run equals the library's wheel carrying
+    that base, which sets them itself."""
+    from squeal_model.fmu.cosim import CoSimModel
+    b = ModalBase.from_csv(base920)
+    g = b.geometry
+    r = _run(fmus[kind], {"modal_base_file": str(base920), "initial_condition": "V_0.1"})
+    assert len(r) == 21
+    assert (r["wheel_radius"][-1], r["wheel_mass"][-1], r["hub_radius"][-1]) == (0.46, g.wheel_mass, g.hub_radius)
+    m = CoSimModel(b)
+    m.initialize({"initial_condition": "V_0.1"}, (0.011, 8.333333333333334, 51000.0))
+    want = [m.contact_velocity]
+    for k in range(20):
+        m.do_step(k * 1e-3, 1e-3, 0.011, 8.333333333333334, 51000.0)
+        want.append(m.contact_velocity)
+    assert np.array_equal(r["contact_velocity"], np.array(want))
+
+
+def test_what_the_master_sets_wins_over_the_file(fmus, base920, capfd):
+    r = _run(fmus["fmi2"], {"modal_base_file": str(base920), "wheel_radius": 0.43, "wheel_mass": 250.0})
+    assert len(r) == 21
+    assert (r["wheel_radius"][-1], r["wheel_mass"][-1]) == (0.43, 250.0)
+    assert r["hub_radius"][-1] == ModalBase.from_csv(base920).geometry.hub_radius   # not set: the file's
+    from squeal_model.fmu.cosim import CoSimModel
+    m = CoSimModel()
+    m.initialize({"modal_base_file": str(base920), "wheel_radius": 0.43}, (0.011, 8.333333333333334, 51000.0))
+    assert any("wheel_radius = 0.43 m as the master set it, not the '# wheel_radius_m: 0.46'" in t
+               for t in m.warnings), m.warnings
+
+
+def test_a_file_whose_geometry_is_out_of_range_is_refused_at_set_up(fmus, base920, tmp_path):
+    from fmpy import simulate_fmu
+    bad = tmp_path / "bad.csv"
+    bad.write_text("# wheel_mass_kg: 0.5\n" + "\n".join(ln for ln in base920.read_text().splitlines()
+                                                       if not ln.startswith("# wheel_mass_kg:")) + "\n")
+    with pytest.raises(Exception, match="initialize|Initialization|status"):
+        simulate_fmu(str(fmus["fmi2"]), stop_time=0.01, start_values={"modal_base_file": str(bad)})
+    from squeal_model.fmu.cosim import CoSimError, CoSimModel
+    with pytest.raises(CoSimError, match=r"wheel_mass_kg: wheel_mass = 0.5 kg is outside the allowed range"):
+        CoSimModel().initialize({"modal_base_file": str(bad)}, (0.011, 8.333333333333334, 51000.0))

@@ -318,6 +318,7 @@ static inline int sq_settable(sq_instance *c, const sq_var_info *v, const char *
         sq_error(c, "%s: %s is a fixed parameter; set it before leaving initialization mode", fn, v->name);
         return -1;
     }
+    if (c->ops->note_set) c->ops->note_set(c->model, (int)(v - c->ops->vars));
     return 0;
 }
 

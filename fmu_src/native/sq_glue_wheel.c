@@ -17,9 +17,11 @@ static int op_ser(void *m, unsigned char *b, size_t n) { return sq_wheel_seriali
 static int op_deser(void *m, const unsigned char *b, size_t n) { return sq_wheel_deserialize(m, b, n); }
 static double op_time(void *m) { return sq_wheel_time(m); }
 static void op_prepare_get(void *m, int vr) { sq_wheel_prepare_get(m, vr); }
+static void op_note_set(void *m, int vr) { sq_wheel_note_set(m, vr); }
 static int op_init_outputs(void *m, double t0) { return sq_wheel_init_outputs(m, t0); }
 
 static const sq_model_ops OPS = {SQ_FMU_IDENTIFIER, SQ_WHEEL_VARS, SQ_WHEEL_N_VARS, op_create, op_destroy,
-    op_vars, op_reset, op_init, op_step, op_size, op_ser, op_deser, op_time, op_init_outputs, op_prepare_get};
+    op_vars, op_reset, op_init, op_step, op_size, op_ser, op_deser, op_time, op_init_outputs, op_prepare_get,
+    op_note_set};
 
 const sq_model_ops *sq_fmu_ops(void) { return &OPS; }

@@ -173,6 +173,7 @@ cdef extern from "sq_wheel.h":
     void sq_wheel_free(sq_wheel *w)
     void *sq_wheel_vars_of(sq_wheel *w)
     void sq_wheel_prepare_get(sq_wheel *w, int vr)
+    void sq_wheel_note_set(sq_wheel *w, int vr)
     void sq_wheel_reset(sq_wheel *w)
     int sq_wheel_init(sq_wheel *w, double start_time)
     int sq_wheel_step(sq_wheel *w, double t, double h) nogil

@@ -228,6 +228,7 @@ cdef class Wheel:
     def set(self, str name, value):
         i = self._vr[name]
         cdef char *p = self._addr(name)
+        sq_wheel_note_set(self.w, i)   # as the FMI wrappers do: a modal_base_file's geometry leaves it alone
         t = SQ_WHEEL_VARS[i].type
         if t == 0:
             (<double *>p)[0] = float(value)

@@ -41,6 +41,9 @@ typedef struct {
                                                               set so far (SQ_STATUS_*; NULL: none) */
     void (*prepare_get)(void *model, int vr);   /* before variable vr is read: outputs evaluated on
                                                    demand brought up to date (NULL: none) */
+    void (*note_set)(void *model, int vr);      /* variable vr is being set by the master (NULL: not
+                                                   needed): the wheel lets a modal_base_file's geometry
+                                                   start the parameters the master left alone */
 } sq_model_ops;
 
 /* Byte-block header of every serialized state: checked field by field before any use. */

@@ -39,6 +39,7 @@ void sq_base_problem_(char *err, size_t errlen, int *count, const char *fmt, ...
 int sq_base_alloc(sq_base *b, int n)
 {
     memset(b, 0, sizeof *b);
+    for (int g = 0; g < SQ_BASE_N_GEO; ++g) b->geo[g] = NAN;   /* no geometry (the CSV reader sets the file's) */
     if (n < 1 || n > SQ_MAX_MODES) return -1;
     b->n = n;
     b->number = calloc((size_t)n, sizeof(int));

@@ -14,7 +14,10 @@
  * phi@Y columns (Y in m, strictly increasing, at least two); the checks: missing or unknown
  * columns, bad phi@Y headers, field counts, numbers, NaN and ranges, missing table values,
  * duplicate numbers and names, at most SQ_MAX_MODES modes, SQ_MAX_POSITIONS positions and
- * SQ_MAX_FILE_BYTES bytes, no NUL bytes; modes are sorted by frequency (stable).
+ * SQ_MAX_FILE_BYTES bytes, no NUL bytes; modes are sorted by frequency (stable). Comment lines
+ * '# wheel_radius_m: R', '# wheel_mass_kg: M', '# hub_radius_m: H' give the wheel's geometry
+ * (squeal_model/physics/geometry.py writes them; the first of each counts): geo[] below, NaN where
+ * absent; a value that is not a number is a problem naming the line.
  *
  * Initial conditions (docs/model.md §7), relative to the quasi-static point Q_st, with
  * u_dot0 = eps alpha V_x:
@@ -31,6 +34,7 @@
 #define SQ_MAX_FILE_BYTES (4 * 1024 * 1024)
 #define SQ_NAME_LEN 64
 #define SQ_MAX_POSITIONS 256
+#define SQ_BASE_N_GEO 3
 
 typedef struct {
     int n;
@@ -41,7 +45,13 @@ typedef struct {
     int n_pos;                      /* phi table: number of positions, 0 for none */
     double *pos;                    /* [m], strictly increasing */
     double *table;                  /* n x n_pos: table[i * n_pos + j] = Phi_i(pos[j]) [m per unit modal coordinate] */
+    double geo[SQ_BASE_N_GEO];      /* the file's wheel_radius [m], wheel_mass [kg], hub_radius [m]; NaN: not given */
 } sq_base;
+
+/* The geometry lines of a base file, in the order of sq_base.geo: their comment keys and the
+ * wheel parameters they set (sq_wheel.c: where the master has not set them). */
+extern const char *const SQ_BASE_GEO_KEYS[SQ_BASE_N_GEO];
+extern const char *const SQ_BASE_GEO_PARAMS[SQ_BASE_N_GEO];
 
 /* Problems are appended to err (one per line, at most errlen bytes); returns 0 or -1. */
 int sq_base_alloc(sq_base *b, int n);

@@ -24,6 +24,8 @@
 #define EXPECTED "mode,name,frequency_hz,damping_ratio,modal_mass_kg,phi"
 
 static const char *COLUMNS[6] = {"mode", "name", "frequency_hz", "damping_ratio", "modal_mass_kg", "phi"};
+const char *const SQ_BASE_GEO_KEYS[SQ_BASE_N_GEO] = {"wheel_radius_m", "wheel_mass_kg", "hub_radius_m"};
+const char *const SQ_BASE_GEO_PARAMS[SQ_BASE_N_GEO] = {"wheel_radius", "wheel_mass", "hub_radius"};
 
 static int utf8_valid(const unsigned char *s, size_t n)
 {
@@ -157,6 +159,30 @@ static void parse_header(char **fields, int nh, int *col, int *tcol, double *tpo
             line, strip(fields[tcol[0]]));
 }
 
+/* A '# key: value' comment line (without the '#'): a geometry key's number into geo (the first of each). */
+static void geometry_line(const char *line, double *geo, const char *source, int fileline, char *err, size_t errlen,
+                          int *count)
+{
+    for (int g = 0; g < SQ_BASE_N_GEO; ++g) {
+        size_t n = strlen(SQ_BASE_GEO_KEYS[g]);
+        if (strncmp(line, SQ_BASE_GEO_KEYS[g], n) != 0) continue;
+        const char *p = line + n;
+        while (*p == ' ' || *p == '\t') ++p;
+        if (*p != ':' || !isnan(geo[g])) return;
+        char cell[128];
+        snprintf(cell, sizeof cell, "%s", p + 1);
+        char *c = strip(cell);
+        double v;
+        if (parse_number(c, &v) || !isfinite(v)) {
+            add(err, errlen, count, "%s line %d: # %s: '%.60s' is not a number", source, fileline, SQ_BASE_GEO_KEYS[g],
+                c);
+            return;
+        }
+        geo[g] = v;
+        return;
+    }
+}
+
 int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *source, char *err, size_t errlen)
 {
     int count = 0;
@@ -178,6 +204,8 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
     if ((unsigned char)p[0] == 0xEF && (unsigned char)p[1] == 0xBB && (unsigned char)p[2] == 0xBF) p += 3;
     int col[6] = {-1, -1, -1, -1, -1, -1}, nh = 0, have_header = 0, nrows = 0, lineno = 1, too_many = 0;
     int fileline = 0, ntab = 0;
+    double geo[SQ_BASE_N_GEO];
+    for (int g = 0; g < SQ_BASE_N_GEO; ++g) geo[g] = NAN;
     while (p && *p) {
         char *nl = strpbrk(p, "\r\n");
         char *next = NULL;
@@ -185,7 +213,8 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
         char *line = strip(p);
         p = next;
         ++fileline;
-        if (!*line || *line == '#') continue;
+        if (*line == '#') { geometry_line(strip(line + 1), geo, source, fileline, err, errlen, &count); continue; }
+        if (!*line) continue;
         if (!have_header) {
             have_header = 1;
             nh = split(line, fields, MAX_FIELDS);
@@ -264,6 +293,7 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
         for (int j = 0; j < ntab; ++j) stab[(size_t)i * ntab + j] = tab[(size_t)rows[i].order * ntab + j];
     }
     free(rows); free(tab);
+    memcpy(b->geo, geo, sizeof geo);
     int rc = sq_base_finish_(b, err, errlen);
     if (!rc && ntab) {
         rc = sq_base_set_table(b, ntab, tpos, stab, err, errlen);

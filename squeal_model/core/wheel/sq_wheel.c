@@ -114,8 +114,14 @@ void sq_wheel_reset(sq_wheel *w)
     drop_run(w);
     w->init_key_valid = 0;
     sq_vars_set_defaults(SQ_WHEEL_VARS, SQ_WHEEL_N_VARS, &w->v);
+    memset(w->set_by_master, 0, sizeof w->set_by_master);
     w->failed = 0;
     w->err[0] = 0;
+}
+
+void sq_wheel_note_set(sq_wheel *w, int vr)
+{
+    if (vr >= 0 && vr < SQ_WHEEL_N_VARS) w->set_by_master[vr] = 1;
 }
 
 const char *sq_wheel_last_error(const sq_wheel *w) { return w->err; }
@@ -251,6 +257,39 @@ void sq_wheel_state_scalars_(sq_wheel *w)
     w->sc[SC_CV2] = (lc[0] + lc[1]) + (lc[2] + lc[3]);
 }
 
+/* A modal_base_file's geometry lines (sq_base.h) start the wheel parameters the master has not set
+ * (the values it reads back after set-up); one it set keeps its value, with a warning where the file
+ * says otherwise. Each value taken is checked as the parameter is. */
+static void apply_geometry(sq_wheel *w, const char *path, problems_t *P)
+{
+    for (int g = 0; g < SQ_BASE_N_GEO; ++g) {
+        double x = w->base.geo[g];
+        if (isnan(x)) continue;
+        int vr = -1;
+        for (int i = 0; i < SQ_WHEEL_N_VARS && vr < 0; ++i)
+            if (strcmp(info(i)->name, SQ_BASE_GEO_PARAMS[g]) == 0) vr = i;
+        if (vr < 0) continue;
+        const sq_var_info *vi = info(vr);
+        double *p = (double *)((char *)&w->v + vi->offset);
+        if (w->set_by_master[vr]) {
+            if (*p != x)
+                sq_wheel_say_(w, SQ_LOG_WARNING, "%s = %g %s as the master set it, not the '# %s: %g' of "
+                              "modal_base_file = '%s'", vi->name, *p, vi->unit, SQ_BASE_GEO_KEYS[g], x, path);
+            continue;
+        }
+        char msg[1024];
+        if (!sq_var_check(vi, x, "", msg, sizeof msg)) {
+            problem(P, "modal_base_file = '%s': # %s: %s", path, SQ_BASE_GEO_KEYS[g], msg);
+            continue;
+        }
+        *p = x;
+    }
+    sq_wheel_vars *v = &w->v;
+    if (v->hub_radius > v->wheel_radius)
+        problem(P, "modal_base_file = '%s': hub_radius = %g m is outside the allowed range [0, wheel_radius = %g m]",
+                path, v->hub_radius, v->wheel_radius);
+}
+
 int sq_wheel_init(sq_wheel *w, double start_time)
 {
     problems_t P;
@@ -297,6 +336,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
             problems_from_lines(&P, prefix, berr);
         } else {
             w->own_base = 1;
+            if (path[0]) apply_geometry(w, path, &P);
             char msg[1024];
             const sq_var_info *vi = info(SQ_WHEEL_VR_CONTACT_POSITION);
             double y = v->contact_position;

@@ -81,6 +81,10 @@ int sq_wheel_step(sq_wheel *w, double t, double h);
 int sq_wheel_init_outputs(sq_wheel *w, double start_time);
 /* Before reading variable vr from sq_wheel_vars_of: brings a lazily computed output up to date. */
 void sq_wheel_prepare_get(sq_wheel *w, int vr);
+/* The master sets variable vr (the FMI wrappers, before the write): a modal_base_file's geometry
+ * lines (sq_base.h) start wheel_radius, wheel_mass and hub_radius only where the master has not
+ * set them since instantiation or reset; where it has and the file says otherwise, a warning. */
+void sq_wheel_note_set(sq_wheel *w, int vr);
 size_t sq_wheel_state_size(sq_wheel *w);
 int sq_wheel_serialize(sq_wheel *w, unsigned char *buf, size_t size);
 int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size);

@@ -23,6 +23,7 @@ struct sq_wheel {
     /* run */
     sq_base base;
     int own_base;
+    unsigned char set_by_master[SQ_WHEEL_N_VARS];   /* sq_wheel_note_set since instantiation or reset */
     double *coef, *Q, *V, *q_ref, *unit, *mon_phi, *ring, *wz, *wa, *hann, *scratch, *power;
     double position;        /* contact position phi is at [m] */
     long long phi_moves;    /* moves of the contact point since set-up: phi's version */
