@@ -280,3 +280,27 @@ def test_a_table_position_off_the_mesh_is_an_error_naming_it():
     with pytest.raises(ValidationError, match=r"contact position 5 m: the mesh's nearest node \(\d+\) lies 4 m from it"):
         _beam_base(positions=(0.0, 5.0))
     assert list(_beam_base(positions=(0.0, 0.5)).position_offsets) == [0.0, 0.5]
+
+
+def test_a_contact_point_off_the_mesh_is_refused_and_nothing_written(tmp_path, capsys):
+    """A point 0.53 m from the nearest node was accepted (issue 27): beyond --contact-tolerance
+    (0.01 m) it is an error naming the distance and the node, exit 2, no file."""
+    out = tmp_path / "r.csv"
+    rc = main(["import-modes", str(write_uff(tmp_path / "r.uff")), "--uff", "--contact-point", "0.96,0.0125",
+               "--damping", "0.001", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 2 and "is 0.53 m from the mesh's nearest node" in err and "--contact-tolerance" in err, err
+    assert not out.exists() and "Traceback" not in err
+    rc = main(["import-modes", str(tmp_path / "r.uff"), "--uff", "--contact-point", "0.96,0.0125",
+               "--damping", "0.001", "--contact-tolerance", "0.6", "--out", str(out)])
+    assert rc == 0 and out.exists()
+
+
+def test_the_imported_base_records_the_rolling_radius_of_its_contact_node(tmp_path):
+    """The contact node's distance from the axis is the wheel's rolling radius (physics/geometry.py):
+    the ring's node at R = 0.43 m; a beam's node 0.01 m from its 'axis' records none."""
+    ring = to_modal_base(read_uff(write_uff(tmp_path / "r.uff")), contact_point=(RING_R, 0.0, RING_Z),
+                         damping=DampingModel(0.001))
+    assert ring.base.geometry.wheel_radius == pytest.approx(RING_R, abs=1e-12)
+    beam = _beam_base()
+    assert beam.base.geometry.wheel_radius is None and "no rolling radius recorded" in beam.base.description

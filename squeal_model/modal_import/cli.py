@@ -54,6 +54,7 @@ def _cmd(args):
                         lateral=_floats("--lateral", args.lateral, (3,)),
                         direction=None if args.direction is None else _floats("--direction", args.direction, (3,)),
                         contact_angle=args.contact_angle, positions=positions, damping=damping,
+                        contact_tolerance=args.contact_tolerance,
                         normalize=not args.keep_modal_mass, fmin=args.fmin, fmax=args.fmax)
     res.base.to_csv(args.out)
     summary = dict(res.summary(), source=ms.source, kind=ms.kind, out=args.out,
@@ -88,6 +89,8 @@ def add_cli(sub):
                      help="Nastran punch file of a SOL 103 run (DISPLACEMENT(PUNCH)), with the GRID cards of --bdf")
     where = sp.add_mutually_exclusive_group(required=True)
     where.add_argument("--contact-node", dest="contact_node", type=int, metavar="N", help="contact node number")
+    sp.add_argument("--contact-tolerance", dest="contact_tolerance", type=float, default=0.01, metavar="M",
+                    help="--contact-point: the farthest the mesh's nearest node may lie from it [m] (0.01)")
     where.add_argument("--contact-point", dest="contact_point", metavar="R,Z|X,Y,Z",
                        help="contact point [m]: R,Z is (R, 0, Z) with the wheel axis along z; the nearest node")
     sp.add_argument("--lateral", default="0,0,1", metavar="X,Y,Z",

@@ -215,7 +215,7 @@ def _radial(x, e_lat) -> np.ndarray | None:
 def to_modal_base(ms: ModeSet, contact_node: int | None = None, contact_point=None, lateral=(0.0, 0.0, 1.0),
                   direction=None, contact_angle: float | None = None, positions=None,
                   damping: DampingModel | None = None, normalize: bool = True, fmin: float | None = None,
-                  fmax: float | None = None) -> ImportResult:
+                  fmax: float | None = None, contact_tolerance: float = 0.01) -> ImportResult:
     """Reduce ``ms`` to a modal base at the contact point (equations in the module docstring).
 
     contact_node / contact_point (x, y, z) [m]: exactly one; lateral: e_lat (x, y, z);
@@ -247,7 +247,18 @@ def to_modal_base(ms: ModeSet, contact_node: int | None = None, contact_point=No
     if contact_node is not None:
         i0, dist = ms.node_index(contact_node), 0.0
     else:
+        if not (isinstance(contact_tolerance, (int, float)) and math.isfinite(contact_tolerance)
+                and 0.0 < contact_tolerance <= 1.0):
+            raise ValidationError([f"contact_tolerance = {contact_tolerance!r} m is outside the allowed range (0, 1] m"],
+                                  "modal import")
         i0, dist = ms.nearest_node(contact_point)
+        if dist > contact_tolerance:
+            x = ms.coordinates[i0]
+            raise ValidationError([f"contact point ({', '.join(f'{float(c):.6g}' for c in contact_point)}) m is "
+                                   f"{dist:.4g} m from the mesh's nearest node {int(ms.node_ids[i0])} at "
+                                   f"({x[0]:.6g}, {x[1]:.6g}, {x[2]:.6g}) m, more than the tolerance "
+                                   f"{contact_tolerance:g} m: the point is off the wheel (check its units and "
+                                   "axes), or give a larger contact_tolerance (--contact-tolerance)"], "modal import")
 
     def tangent(i):
         if direction is not None:
@@ -362,6 +373,16 @@ def to_modal_base(ms: ModeSet, contact_node: int | None = None, contact_point=No
                            if set(source) == {"model"} else "from the file where it carries one, else the model")]
     if contact_angle is not None:
         desc.append(f"contact_angle_rad: {float(contact_angle)!r}")
+    if x_c is not None:   # the rolling radius: the contact node's distance from the axis (physics/geometry.py)
+        from ..physics.geometry import WheelGeometry
+        from ..variables import WHEEL
+        r_c = float(np.linalg.norm(x_c - np.dot(x_c, e_lat) * e_lat))
+        var = WHEEL.var("wheel_radius")
+        if var.min <= r_c <= var.max:
+            desc += WheelGeometry(wheel_radius=r_c).to_lines()
+        else:
+            desc.append(f"the contact node is {r_c:.4g} m from the axis, outside the wheel_radius range "
+                        f"[{var.min:g}, {var.max:g}] m: no rolling radius recorded")
     desc += list(ms.notes)
     base = ModalBase(numbers=ms.numbers[order], names=names, frequency_hz=ms.frequency_hz[order],
                      damping_ratio=zeta[order], modal_mass=out_mass[order], phi=phi[order], description="\n".join(desc),
