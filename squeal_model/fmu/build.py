@@ -233,6 +233,8 @@ def build_all(dest=None, base=None, quiet: bool = False, kinds=FMU_KINDS, platfo
                                         wrappers)
             ident = model.identifier
             doc = {"documentation/variables.json": files["table.json"]}
+            if base is not None and model is not CURVING:   # the wheel it carries, as a file (geometry, provenance)
+                doc["documentation/modal_base.csv"] = base.to_csv_text()
             for kind in ("fmi2", "bogie"):
                 if kind in mine:
                     units = fmu_sources.compile_units(model, "fmi2")

@@ -361,9 +361,10 @@ def _model(base, params: RadiationParameters) -> ModalRadiation:
     return m
 
 
-def sound_power(result, window: float = 1.25, params: RadiationParameters = RadiationParameters(),
+def sound_power(result, window: float = 1.25, params: RadiationParameters | None = None,
                 method: str = "auto") -> SoundPower:
-    """Sound power of the final ``window`` [s] of a :class:`SimulationResult`.
+    """Sound power of the final ``window`` [s] of a :class:`SimulationResult`; ``params`` default:
+    the wheel of the run's base (``RadiationParameters.for_base``: its file's geometry, else the table's).
 
     method: "modal" (needs ``record_modes=True``), "transfer" (contact velocity only) or
     "auto" (modal when recorded, else transfer).
@@ -376,6 +377,9 @@ def sound_power(result, window: float = 1.25, params: RadiationParameters = Radi
         raise ValidationError(check, "radiation")
     dt = float(result.t[1] - result.t[0])
     n = min(len(result.t), max(8, int(round(window / dt))))
+    if params is None:
+        from .modal import default_base
+        params = RadiationParameters.for_base(result.base if result.base is not None else default_base())
     model = _model(result.base, params)
     if method == "modal" or (method == "auto" and result.modal_velocity is not None):
         if result.modal_velocity is None:
@@ -427,13 +431,16 @@ class SignalLevelEstimator:
 _ESTIMATORS: dict = {}
 
 
-def sound_power_level_from_signal(ud_samples, fs: float, base=None, params: RadiationParameters = RadiationParameters(),
+def sound_power_level_from_signal(ud_samples, fs: float, base=None, params: RadiationParameters | None = None,
                                   weighting: str = "A") -> float:
-    """L_WA [dB re 1 pW] (``weighting="Z"``: L_W) of a contact-velocity buffer [m/s] at fs [Hz].
+    """L_WA [dB re 1 pW] (``weighting="Z"``: L_W) of a contact-velocity buffer [m/s] at fs [Hz];
+    ``params`` default: the wheel of ``base`` (``RadiationParameters.for_base``).
 
     Estimators are cached by (buffer length, fs, base, params, weighting): repeated calls
     with the same length cost one FFT (about 20 us for 4000 samples).
     """
+    if params is None:
+        params = RadiationParameters() if base is None else RadiationParameters.for_base(base)
     n = int(np.shape(ud_samples)[0]) if np.ndim(ud_samples) == 1 else -1
     key = (n, float(fs), id(base), params, weighting)
     est = _ESTIMATORS.get(key)

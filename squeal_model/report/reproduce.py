@@ -64,11 +64,12 @@ def _default_dt(scheme: str) -> float:
 
 
 def run_case_fmu(fmu: str, name: str, duration: float = 2.0, comm_step: float = COMM_STEP,
-                 scheme: str = "newmark", dt: float | None = None) -> FmuRun:
+                 scheme: str = "newmark", dt: float | None = None, wheel=None) -> FmuRun:
     """Run one case through the FMU with fmpy (``FMU2Slave``: one doStep and one getReal of
     the four outputs per communication step; the FMU is unpacked once per process), with the
     FMU parameters ``scheme`` and ``time_step`` = ``dt`` (default: the scheme's, module doc)
-    set before initialization."""
+    set before initialization. ``wheel``: a user's wheel (wheel_cases.WheelReport) whose FMU this
+    is; ``name`` one of its cases."""
     dt = _default_dt(scheme) if dt is None else dt
     from fmpy import extract, read_model_description
 
@@ -85,7 +86,12 @@ def run_case_fmu(fmu: str, name: str, duration: float = 2.0, comm_step: float = 
                   instanceName=f"case_{name}")
     s.instantiate()
     try:
-        s.setString([vr["initial_condition"]], [name])
+        if wheel is None:
+            s.setString([vr["initial_condition"]], [name])
+        else:
+            from .wheel_cases import fmu_start_values
+            for k, v in fmu_start_values(wheel.cases[name], wheel.base).items():
+                (s.setReal if isinstance(v, float) else s.setString)([vr[k]], [v])
         s.setString([vr["scheme"]], [scheme])
         s.setReal([vr["time_step"]], [float(dt)])
         s.setupExperiment(startTime=0.0)
@@ -100,7 +106,7 @@ def run_case_fmu(fmu: str, name: str, duration: float = 2.0, comm_step: float = 
     finally:
         s.freeInstance()
     wall = time.perf_counter() - t0
-    base, params = default_base(), ModelParameters()
+    base, params = (default_base(), ModelParameters()) if wheel is None else (wheel.base, wheel.params)
     from ..physics.initial_conditions import static_equilibrium
     u_st = static_equilibrium(base, params)[1]
     return FmuRun(name=name, t=np.arange(n + 1) * comm_step, u=out[:, 1] - u_st, ud=out[:, 0], F=out[:, 2],
@@ -145,9 +151,9 @@ def _final_cycle(run, lc, up=8):
     return u[end - m:end], ud[end - m:end]
 
 
-def _worker(fmu, name, duration, scheme="newmark", dt=None):
+def _worker(fmu, name, duration, scheme="newmark", dt=None, wheel=None):
     """Run and analyse one case; returns the summary and decimated arrays for the figures."""
-    run = run_case_fmu(fmu, name, duration, scheme=scheme, dt=dt)
+    run = run_case_fmu(fmu, name, duration, scheme=scheme, dt=dt, wheel=wheel)
     lc = analyse(run)
     from ..physics.radiation import sound_power
     summary = lc.to_dict()
@@ -155,6 +161,9 @@ def _worker(fmu, name, duration, scheme="newmark", dt=None):
     summary.update({k: sp[k] for k in ("sound_power_level_db", "sound_power_level_dba", "third_octave_dba")})
     summary.update({"energy_balance_residual": run.energy_balance_residual, "fmu_wall_seconds": run.wall_seconds,
                     "duration": duration, "communication_step": COMM_STEP})
+    if wheel is not None:
+        ic = wheel.cases[name]
+        summary.update({"kind": ic.kind, "epsilon": ic.epsilon, "modes": list(ic.modes)})
     if (scheme, dt) != ("newmark", 1e-6):
         summary.update({"scheme": scheme, "time_step": dt})
     keep = lc.freq <= 7000.0
@@ -167,18 +176,20 @@ def _worker(fmu, name, duration, scheme="newmark", dt=None):
     return summary, arrays
 
 
-def _library_job(fn, name, scheme, dt, output_interval):
+def _library_job(fn, name, scheme, dt, output_interval, wheel=None):
     """One of the report's library runs, ``fn(name, output_interval=...)`` (report.py's
     projection_envelopes or library_spectra), with the FMU runs' scheme and step. report.py
     builds its IntegrationSettings itself: for a scheme or step other than the default, this
-    job (one at a time in a pool worker) gives it a factory that adds scheme and dt."""
+    job (one at a time in a pool worker) gives it a factory that adds scheme and dt. ``wheel``:
+    a user's wheel, ``name`` its case."""
+    kw = {} if wheel is None else {"wheel": wheel}
     if (scheme, dt) == ("newmark", 1e-6):
-        return fn(name, output_interval=output_interval)
+        return fn(name, output_interval=output_interval, **kw)
     from . import writer as rp
     from ..parameters import IntegrationSettings
     rp.IntegrationSettings = lambda **kw: IntegrationSettings(scheme=scheme, dt=dt, **kw)
     try:
-        return fn(name, output_interval=output_interval)
+        return fn(name, output_interval=output_interval, **kw)
     finally:
         rp.IntegrationSettings = IntegrationSettings
 
@@ -191,17 +202,27 @@ def _multiple(x: float, dt: float) -> float:
 
 def reproduce(out_dir="report", jobs=None, duration=2.0, cases=None, fmu=None, report=True, progress=True,
               orbits=True, fmu_kind: str = "native", scheme: str = "newmark", dt: float | None = None,
-              direct: bool = True) -> dict:
+              direct: bool = True, base=None) -> dict:
     """Build the FMUs if missing or stale (dist/ of a checkout, else the user cache), run the
     cases through the native FMU (``fmu_kind="python"``: the pythonfmu one) with ``scheme`` at
     the step ``dt`` (module doc) and write the report (with the shooting/Floquet section unless
-    ``orbits`` is False, and the harmonic-balance section unless ``direct`` is False)."""
+    ``orbits`` is False, and the harmonic-balance section unless ``direct`` is False).
+
+    ``base`` (a base file, ``fe-generic`` or a ModalBase): the report of that wheel instead, its
+    own stability table and cases (wheel_cases.py) through an FMU built with it into
+    ``out_dir/fmu`` (the paper's comparison, orbit and harmonic-balance sections are the paper's
+    wheel's and are left out)."""
     from ..fmu.build import build_all, default_fmu_path, is_stale
     from ..physics.stability import stability
-    all_cases = case_names()
+    wheel = None
+    if base is not None:
+        from .wheel_cases import wheel_report
+        wheel = wheel_report(base)
+    all_cases = case_names() if wheel is None else list(wheel.cases)
     cases = list(cases) if cases else all_cases
     bad = [c for c in cases if c not in all_cases]
-    problems = [f"case = {c!r} is not a Table 3 case; allowed: {', '.join(all_cases)}" for c in bad]
+    what = "a Table 3 case" if wheel is None else "a case of this wheel"
+    problems = [f"case = {c!r} is not {what}; allowed: {', '.join(all_cases)}" for c in bad]
     if not (isinstance(duration, (int, float)) and 0.05 <= duration <= 100):
         problems.append(f"duration = {duration!r} s is outside the allowed range [0.05, 100] s")
     if jobs is not None and not (isinstance(jobs, int) and 1 <= jobs <= 256):
@@ -221,6 +242,13 @@ def reproduce(out_dir="report", jobs=None, duration=2.0, cases=None, fmu=None, r
         raise ValidationError(problems, "reproduce options")
     jobs = jobs or os.cpu_count() or 1
     t_start = time.perf_counter()
+    if fmu is None and wheel is not None:   # the wheel's own FMU, its base baked in
+        from .wheel_cases import fmu_identifier
+        if progress:
+            print(f"building the wheel's FMU into {os.path.join(out_dir, 'fmu')} ...", file=sys.stderr)
+        named = {"name": fmu_identifier(wheel.name)} if fmu_kind == "native" else {}
+        fmu = build_all(os.path.join(out_dir, "fmu"), base=wheel.base, quiet=True, kinds=(kinds[fmu_kind],),
+                        **named)[kinds[fmu_kind]]
     if fmu is None:
         fmu = default_fmu_path(kinds[fmu_kind])
         if is_stale(fmu, kinds[fmu_kind]):
@@ -231,16 +259,18 @@ def reproduce(out_dir="report", jobs=None, duration=2.0, cases=None, fmu=None, r
     fmu = str(fmu)
     results, projections = {}, {}
     with ProcessPoolExecutor(max_workers=min(jobs, len(cases))) as pool:
-        futs = {pool.submit(_worker, fmu, c, duration, scheme, dt): c for c in cases}
+        futs = {pool.submit(_worker, fmu, c, duration, scheme, dt, wheel): c for c in cases}
         proj, spec, extra, hb_fut = {}, {}, None, None
         if report:  # the report's modal projections and orbit study: library runs, same pool
             from .writer import PROJECTION_CASES, SPECTRA_CASES, library_spectra, projection_envelopes
-            proj = {pool.submit(_library_job, projection_envelopes, c, scheme, dt, _multiple(2e-5, dt)): c
-                    for c in PROJECTION_CASES}
-            spec = {pool.submit(_library_job, library_spectra, c, scheme, dt, _multiple(2e-6, dt)): c
-                    for c in SPECTRA_CASES if c in cases}
-            extra = pool.submit(_extra_sections, scheme) if orbits else None
-            if direct:
+            pc, sc = (PROJECTION_CASES, SPECTRA_CASES) if wheel is None else (wheel.projection_cases,
+                                                                              wheel.spectra_cases)
+            proj = {pool.submit(_library_job, projection_envelopes, c, scheme, dt, _multiple(2e-5, dt), wheel): c
+                    for c in pc}
+            spec = {pool.submit(_library_job, library_spectra, c, scheme, dt, _multiple(2e-6, dt), wheel): c
+                    for c in sc if c in cases}
+            extra = pool.submit(_extra_sections, scheme) if orbits and wheel is None else None
+            if direct and wheel is None:
                 from ..hb.report import direct_rows
                 hb_fut = pool.submit(direct_rows)
         from tqdm.auto import tqdm
@@ -258,14 +288,18 @@ def reproduce(out_dir="report", jobs=None, duration=2.0, cases=None, fmu=None, r
                                    direct_markdown(hb_fut.result(), [results[c][0] for c in cases])))
     runs_seconds = time.perf_counter() - t_start
     summaries = [results[c][0] for c in cases]
-    st = stability(default_base(), ModelParameters())
+    st = stability(default_base(), ModelParameters()) if wheel is None else stability(wheel.base, wheel.params)
     summary = {"fmu": fmu, "fmu_kind": fmu_kind, "duration": duration, "communication_step": COMM_STEP, "jobs": jobs,
                "scheme": scheme, "time_step": dt,
                "runs_wall_seconds": runs_seconds, "cases": summaries, "stability": st.to_dict()}
+    if wheel is not None:
+        summary["base"] = {"source": wheel.source, "geometry": wheel.base.geometry.to_dict(),
+                           "unstable_modes": list(wheel.unstable), "wheel_radius": wheel.params.contact.wheel_radius}
     os.makedirs(out_dir, exist_ok=True)
     if report:
         from .writer import write_report
-        write_report(out_dir, summary, {c: results[c][1] for c in cases}, st, projections, extra_sections, spectra)
+        write_report(out_dir, summary, {c: results[c][1] for c in cases}, st, projections, extra_sections, spectra,
+                     wheel=wheel)
     summary["total_wall_seconds"] = time.perf_counter() - t_start
     with open(os.path.join(out_dir, "summary.json"), "w") as fh:
         json.dump(summary, fh, indent=1)
@@ -288,7 +322,7 @@ def _extra_sections(scheme="newmark"):
 def _cmd(args):
     cases = args.cases or None
     s = reproduce(args.out, args.jobs, args.duration, cases, orbits=not args.no_orbits, fmu_kind=args.fmu,
-                  scheme=args.scheme, dt=args.dt, direct=not args.no_direct)
+                  scheme=args.scheme, dt=args.dt, direct=not args.no_direct, base=args.base)
     w = max(len(c["case"]) for c in s["cases"])
     for c in s["cases"]:
         print(f"{c['case']:<{w}}  {c['regime']:<15} p-p {c['peak_to_peak_velocity']:.4f} m/s  "
@@ -302,7 +336,11 @@ def add_cli(sub):
     sp.add_argument("--out", default="report", help="output directory (default report/)")
     sp.add_argument("--jobs", type=int, default=None, help="parallel processes (default: all cores)")
     sp.add_argument("--duration", type=float, default=2.0, help="simulated time per case [s] (default 2)")
-    sp.add_argument("--cases", nargs="+", metavar="CASE", help="subset of cases (default: all 22)")
+    sp.add_argument("--cases", nargs="+", metavar="CASE", help="subset of cases (default: all 22, or all of the "
+                    "--base wheel's)")
+    sp.add_argument("--base", metavar="CSV", default=None,
+                    help="the report of this wheel (a modal base file or fe-generic): its own stability table and "
+                         "cases (its unstable modes), through an FMU built with it into OUT/fmu")
     sp.add_argument("--no-orbits", action="store_true", help="leave out the shooting/Floquet section (~7 s)")
     sp.add_argument("--no-direct", action="store_true", help="leave out the harmonic-balance section (HB of the periodic families and the torus, 3-6 s)")
     sp.add_argument("--fmu", choices=("native", "python"), default="native",

@@ -126,11 +126,11 @@ def _grid(n, ncols=4, w=3.2, h=1.9):
     return fig, axes.flat
 
 
-def _friction_figure(st):
+def _friction_figure(st, p=None):
     import matplotlib.pyplot as plt
     from ..physics.contact import creep_stiffness
     from ..physics.friction import friction_law
-    p = ModelParameters()
+    p = ModelParameters() if p is None else p
     op = p.operating
     f22 = creep_stiffness(p.contact, op.normal_load)
     s = np.linspace(-0.012, 0.035, 2000)
@@ -150,12 +150,20 @@ def _friction_figure(st):
     return fig
 
 
-def projection_envelopes(name, window=5e-3, output_interval=2e-5):
-    """(t [s], envelopes [m/s] of |q_dot_i Phi_i| of the unstable modes) of a library run."""
+def _case(name, wheel):
+    """(initial condition or case name, base, parameters, unstable modes) of a report's case."""
+    if wheel is None:
+        return name, default_base(), ModelParameters(), UNSTABLE_MODES
+    return wheel.cases[name], wheel.base, wheel.params, wheel.unstable
+
+
+def projection_envelopes(name, window=5e-3, output_interval=2e-5, wheel=None):
+    """(t [s], envelopes [m/s] of |q_dot_i Phi_i| of the unstable modes) of a library run (``wheel``:
+    a user's wheel, wheel_cases.WheelReport, and its case ``name``)."""
     from ..physics.integrate import simulate
-    base = default_base()
-    idx = [base.index(m) for m in UNSTABLE_MODES]
-    res = simulate(name, base, settings=IntegrationSettings(output_interval=output_interval, record_modes=True))
+    ic, base, params, unstable = _case(name, wheel)
+    idx = [base.index(m) for m in unstable]
+    res = simulate(ic, base, params, settings=IntegrationSettings(output_interval=output_interval, record_modes=True))
     proj = res.modal_projections[1:, idx]
     n = int(round(window / output_interval))
     env = np.abs(proj[: len(proj) // n * n]).reshape(-1, n, len(idx)).max(axis=1)
@@ -163,13 +171,14 @@ def projection_envelopes(name, window=5e-3, output_interval=2e-5):
     return te, env
 
 
-def library_spectra(name, output_interval=2e-6, f_max=7000.0):
+def library_spectra(name, output_interval=2e-6, f_max=7000.0, wheel=None):
     """(freq [Hz], |U_dot| [m/s], |F| [N]) of the final 1.25 s of a library run sampled every
     ``output_interval``: fine enough that the force harmonics do not alias (the FMU's 20 kHz
     samples fold the harmonics of the friction force above 10 kHz back into the band)."""
     from ..physics.analysis import spectrum
     from ..physics.integrate import simulate
-    res = simulate(name, default_base(), settings=IntegrationSettings(output_interval=output_interval))
+    ic, base, params, _ = _case(name, wheel)
+    res = simulate(ic, base, params, settings=IntegrationSettings(output_interval=output_interval))
     n = int(round(1.25 / output_interval))
     f, v = spectrum(res.ud[-n:], output_interval)
     _, F = spectrum(res.F[-n:], output_interval)
@@ -177,14 +186,14 @@ def library_spectra(name, output_interval=2e-6, f_max=7000.0):
     return f[keep], v[keep], F[keep]
 
 
-def _projections_figure(projections):
+def _projections_figure(projections, order=PROJECTION_CASES, unstable=UNSTABLE_MODES):
     import matplotlib.pyplot as plt
-    names = [n for n in PROJECTION_CASES if n in projections]
+    names = [n for n in order if n in projections]
     fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.4 * len(names)), sharex=True, squeeze=False)
     axes = axes[:, 0]
     for ax, name in zip(axes, names):
         te, env = projections[name]
-        for j, m in enumerate(UNSTABLE_MODES):
+        for j, m in enumerate(unstable):
             ax.semilogy(te, env[:, j], lw=1, label=m)
         ax.set_ylim(1e-7, 0.2)
         ax.set_ylabel(r"$|\dot q_i \Phi_i|$ [m/s]")
@@ -195,38 +204,62 @@ def _projections_figure(projections):
     return fig
 
 
-def write_report(out_dir, summary, arrays, st, projections=None, extra_sections=(), spectra=None):
-    """Write the figures, report.md and report.html into ``out_dir``."""
+def _wheel_intro(doc, wheel, summary):
+    g = wheel.base.geometry
+    geo = (f"rolling radius {wheel.params.contact.wheel_radius:g} m"
+           + (f", mass {g.wheel_mass:.1f} kg" if g.wheel_mass is not None else "")
+           + (f", radiating faces from r = {g.hub_radius:g} m" if g.hub_radius is not None else "")
+           + ("" if g.given else " (the base file gives no geometry: the variable table's wheel)"))
+    doc.p(f"The modal base is {wheel.source} ({wheel.base.n_modes} modes, {wheel.base.frequency_hz.min():.1f}-"
+          f"{wheel.base.frequency_hz.max():.1f} Hz; {geo}). Its cases are its own (squeal_model/report/"
+          f"wheel_cases.py): modal disturbances of its {len(wheel.unstable)} unstable modes "
+          f"({', '.join(wheel.unstable)}) one by one and all together, and Table 3's velocity and displacement "
+          "cases, at Table 1's operating point. The paper's findings, orbits and harmonic-balance sections are its "
+          "wheel's and are left out.")
+
+
+def write_report(out_dir, summary, arrays, st, projections=None, extra_sections=(), spectra=None, wheel=None):
+    """Write the figures, report.md and report.html into ``out_dir`` (``wheel``: the report of a
+    user's wheel, wheel_cases.WheelReport)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     cases = summary["cases"]
     names = [c["case"] for c in cases]
     doc = _Doc(out_dir)
-    doc.h(1, "Curve squeal: reproduction of Arango Montoya et al. (Appl. Sci. 2025) through the FMU")
+    doc.h(1, "Curve squeal: reproduction of Arango Montoya et al. (Appl. Sci. 2025) through the FMU" if wheel is None
+          else f"Curve squeal of the wheel {wheel.name} through its FMU (the model of Arango Montoya et al. 2025)")
     scheme, dt = summary.get("scheme", "newmark"), summary.get("time_step", 1e-6)
     doc.p(f"Every case ran through the {summary.get('fmu_kind', 'native')} FMU with fmpy: {summary['duration']:g} s "
           f"at a communication step of {summary['communication_step']:g} s, internal {scheme} step {dt:g} s, "
           f"{summary['jobs']} parallel "
-          f"processes, {summary['runs_wall_seconds']:.1f} s of wall time for the runs. The modal base is the "
-          "project's 37-mode reconstruction of the paper's wheel (not the paper's finite-element base).")
-    doc.h(2, "Comparison with the paper's findings")
-    rows = comparison_rows(cases)
-    doc.table(["finding", "paper", "this project", "difference", "relative"],
-              [(r[0], f"{_fmt(r[1], r[5])} {r[5]}", f"{_fmt(r[2], r[5])} {r[5]}" if r[2] is not None else "not found (settled cases only)",
-                "" if r[3] is None else f"{r[3]:+.4g} {r[5]}", "" if r[4] is None else f"{100 * r[4]:+.2f} %")
-               for r in rows])
-    phys = [c for c in cases if CASES[c["case"]].kind != "modal"]
+          f"processes, {summary['runs_wall_seconds']:.1f} s of wall time for the runs."
+          + (" The modal base is the project's 37-mode reconstruction of the paper's wheel (not the paper's "
+             "finite-element base)." if wheel is None else ""))
+    if wheel is not None:
+        _wheel_intro(doc, wheel, summary)
+    else:
+        doc.h(2, "Comparison with the paper's findings")
+        rows = comparison_rows(cases)
+        doc.table(["finding", "paper", "this project", "difference", "relative"],
+                  [(r[0], f"{_fmt(r[1], r[5])} {r[5]}", f"{_fmt(r[2], r[5])} {r[5]}" if r[2] is not None
+                    else "not found (settled cases only)",
+                    "" if r[3] is None else f"{r[3]:+.4g} {r[5]}", "" if r[4] is None else f"{100 * r[4]:+.2f} %")
+                   for r in rows])
+    kind = {c["case"]: (c["kind"] if "kind" in c else CASES[c["case"]].kind) for c in cases}
+    phys = [c for c in cases if kind[c["case"]] != "modal"]
     fams = sorted({(c["regime"], round(c["fundamentals_hz"][0]) if c["regime"] == "periodic" else 0) for c in phys})
     doc.p("Physically-derived initial conditions reach: " + "; ".join(
-        f"{r} {f} Hz" if f else r for r, f in fams) + " (paper: only the 385 Hz periodic cycle or the quasi-periodic one).")
-    doc.h(2, "Stability analysis (Table 2)")
-    doc.fig(st.plot().figure, "fig_stability.png", "Equivalent damping of all 37 modes against frequency; "
-            "the ten unstable modes (xi_eq < 0) in red")
+        f"{r} {f} Hz" if f else r for r, f in fams)
+        + (" (paper: only the 385 Hz periodic cycle or the quasi-periodic one)." if wheel is None else "."))
+    doc.h(2, "Stability analysis (Table 2)" if wheel is None else "Stability analysis of the wheel")
+    n_unst = int(np.count_nonzero(st.unstable))
+    doc.fig(st.plot().figure, "fig_stability.png", f"Equivalent damping of all {len(st.unstable)} modes against "
+            f"frequency; the {n_unst} unstable modes (xi_eq < 0) in red")
     doc.table(["mode", "name", "f [Hz]", "xi_eq", "growth rate [1/s]"],
               [(int(st.mode[i]), st.name[i], f"{st.frequency_hz[i]:.2f}", f"{st.damping_ratio[i]:.3e}",
                 f"{st.growth_rate[i]:.3f}") for i in np.flatnonzero(st.unstable)])
-    doc.fig(_friction_figure(st), "fig_friction.png", "Friction law with the initial creepages of the "
+    doc.fig(_friction_figure(st, None if wheel is None else wheel.params), "fig_friction.png", "Friction law with the initial creepages of the "
             "velocity cases (s0 = alpha (1 + eps))")
     doc.h(2, f"Final states of the {len(cases)} case{'s' if len(cases) != 1 else ''}")
     doc.table(["case", "regime", "fundamentals [Hz]", "p-p u_dot [m/s]", "settled", "energy residual",
@@ -257,13 +290,14 @@ def write_report(out_dir, summary, arrays, st, projections=None, extra_sections=
         ax.set_ylabel(r"$\dot u$ [m/s]", fontsize=7)
     fig.tight_layout()
     doc.fig(fig, "fig_phase.png", "Phase plots: history (grey) and final limit cycle (red)")
-    sel = [n for n in SPECTRA_CASES if n in arrays]
+    spectra_cases = SPECTRA_CASES if wheel is None else wheel.spectra_cases
+    sel = [n for n in spectra_cases if n in arrays]
     if sel:
         spectra = spectra or {}
         fig, axes = plt.subplots(len(sel), 2, figsize=(12, 2.3 * len(sel)), squeeze=False)
         for row, n in zip(axes, sel):
             c = cases[names.index(n)]
-            f, v, F = spectra[n] if n in spectra else library_spectra(n)
+            f, v, F = spectra[n] if n in spectra else library_spectra(n, wheel=wheel)
             row[0].semilogy(f, np.maximum(v, 1e-9), lw=0.6)
             row[1].semilogy(f, np.maximum(F, 1e-3), lw=0.6, color="C1")
             row[0].set_ylabel(r"$|\dot U|$ [m/s]")
@@ -285,7 +319,7 @@ def write_report(out_dir, summary, arrays, st, projections=None, extra_sections=
         if not isinstance(bands, dict) or c.get("sound_power_level_dba") is None:
             return None
         return None if any(v is None for v in bands.values()) else bands
-    shown = [c for c in cases if c["case"] in SPECTRA_CASES and _levels(c)]
+    shown = [c for c in cases if c["case"] in spectra_cases and _levels(c)]
     if all("third_octave_dba" in c for c in cases) and shown:
         fig, ax = plt.subplots(figsize=(9, 4))
         width = 0.8 / max(len(shown), 1)
@@ -302,8 +336,9 @@ def write_report(out_dir, summary, arrays, st, projections=None, extra_sections=
         ax.legend(fontsize=8)
         doc.fig(fig, "fig_sound_power.png", "Radiated sound power of the final cycles in thirds of an octave, "
                 "A-weighted (mode-wise radiation model of radiation.py, from the contact velocity)")
-    projections = projections or {n: projection_envelopes(n) for n in PROJECTION_CASES}
-    doc.fig(_projections_figure(projections), "fig_modal_projections.png", "Mode competition: modal projections "
+    order, unstable = (PROJECTION_CASES, UNSTABLE_MODES) if wheel is None else (wheel.projection_cases, wheel.unstable)
+    projections = projections or {n: projection_envelopes(n, wheel=wheel) for n in order}
+    doc.fig(_projections_figure(projections, order, unstable), "fig_modal_projections.png", "Mode competition: modal projections "
             "q_dot_i Phi_i of the unstable modes (library runs of the same kernel)")
     for title, text in extra_sections:
         doc.h(2, title)
