@@ -205,3 +205,44 @@ def test_both_directions_from_a_hopf_start_share_the_points_budget():
     br = continue_cycle(c, "angle_of_attack", 0.005, 0.02, direction=0, max_points=100, stability=False)
     assert len(br.values) <= 100
     assert br.values.max() >= 0.02 * (1 - 1e-3)   # the range end (the last arc step may pass it), not the budget's
+
+
+def test_a_branch_in_the_contact_position_is_the_hb_cycle_at_each_position():
+    """Continuation in contact_position moves phi along the base's table (issue 27): each branch
+    point equals the cycle solved directly at that position (no continuation), and the range is
+    the table's."""
+    start = hb_cycle("0L2", BASE, ModelParameters(), stability=False)
+    br = continue_cycle(start, "contact_position", -0.05, 0.03, max_points=40, stability=False)
+    assert "end of the base's phi table" in br.end
+    v = br.values
+    assert v.min() < -0.045 and v.max() > 0.025
+    for k in np.linspace(2, len(v) - 3, 4).astype(int):
+        c = br.cycles[k]
+        direct = hb_cycle("0L2", BASE, ModelParameters().replace(contact_position=float(v[k])), stability=False)
+        assert direct.peak_to_peak_velocity == pytest.approx(c.peak_to_peak_velocity, rel=1e-7)
+        assert direct.frequency_hz == pytest.approx(c.frequency_hz, rel=1e-9)
+    assert np.ptp(br.peak_to_peak) > 0   # the position matters
+    with pytest.raises(ValidationError, match=r"outside the modal base's phi table \[-0.05, 0.03\] m"):
+        continue_cycle(start, "contact_position", -0.2, 0.2)
+
+
+def test_bifurcation_checks_its_end_state_cases_against_the_base_before_the_work(tmp_path):
+    """A base without the paper's names: the end-state runs disturb its own modes (the cycle's mode and
+    its own unstable ones); a cycle that names a mode the base lacks stops at once, nothing written."""
+    import dataclasses
+
+    from squeal_model.hb.cli import end_state_cases
+    base = dataclasses.replace(BASE, names=[f"m{i + 1}" for i in range(BASE.n_modes)], phi_table=None,
+                               phi_table_positions=None)
+    f = tmp_path / "renamed.csv"
+    base.to_csv(f)
+    ics = end_state_cases(base, ModelParameters(), "m6")
+    assert [ic.name for ic in ics] == ["V_0.1", "m6", "All_unstable_V2.0"]
+    assert ics[1].modes == ("m6",)
+    assert ics[2].modes == tuple(f"m{BASE.index(m) + 1}" for m in
+                                 ("0L0", "0L2", "0L3", "0L4", "mode16", "0L5", "0L6", "mode26", "0L7", "0L8"))
+    out = tmp_path / "diagram"
+    proc = subprocess.run([sys.executable, "-m", "squeal_model", "bifurcation", "0L4", "--base", str(f), "--parameter",
+                           "speed", "--range", "5:10", "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "disturbs mode '0L4', which the base does not have" in proc.stderr
+    assert not out.exists()

@@ -193,3 +193,21 @@ def test_cli_writes_table_and_basin_map(tmp_path, capsys):
     bad = ap.parse_args(["sweep", "--out", str(tmp_path / "x.txt")])
     with pytest.raises(ValidationError, match="out"):
         bad.func(bad)
+
+
+def test_a_sweep_over_the_contact_position_is_the_librarys_run_at_each(tmp_path):
+    """``sweep --contact-position``: each row is the library's run with phi at that position (the
+    shipped base's table), and a position outside the table is refused before any run."""
+    st = grid_study(kinds=("velocity",), epsilons=(0.1,), contact_positions=(-0.04, 0.0, 0.02), settings=SHORT)
+    assert [r.contact_position for r in st.runs] == [-0.04, 0.0, 0.02]
+    assert st.run_id(st.runs[1]) == grid_study(kinds=("velocity",), epsilons=(0.1,), settings=SHORT).run_id(
+        grid_study(kinds=("velocity",), epsilons=(0.1,), settings=SHORT).runs[0])   # earlier studies' ids hold
+    table = run_study(st, tmp_path / "cp.csv", workers=1)
+    for r, y in zip(range(3), (-0.04, 0.0, 0.02)):
+        assert table["contact_position"][r] == y
+        res = simulate(InitialCondition("velocity", 0.1), default_base(),
+                       ModelParameters().replace(speed=30 / 3.6, contact_position=y), SHORT)
+        assert table["peak_to_peak_velocity"][r] == analyse(res).peak_to_peak_velocity
+    assert len(set(table["peak_to_peak_velocity"].tolist())) == 3
+    with pytest.raises(ValidationError, match=r"contact_position = 0.5 m is outside the range \[-0.05, 0.03\] m"):
+        grid_study(contact_positions=(0.5,))

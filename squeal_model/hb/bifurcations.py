@@ -31,7 +31,23 @@ __all__ = ["PARAMETERS", "hopf_crossing", "locate_hopf", "refine_crossing", "cou
 # parameter -> (ModelParameters field, unit, validated range)
 PARAMETERS = {"angle_of_attack": ("angle_of_attack", "rad", (-0.1, 0.1)), "speed": ("speed", "m/s", (0.0, 100.0)),
               "normal_load": ("normal_load", "N", (0.0, 1e6)), "mu0": ("mu0", "-", (0.0, 2.0)),
-              "lam": ("lam", "-", (0.0, 1.0))}
+              "lam": ("lam", "-", (0.0, 1.0)),
+              "contact_position": ("contact_position", "m", (-1.0, 1.0))}   # within the base's phi table
+
+
+def source_of(cycle: HBCycle):
+    """The base a cycle's balance is solved on: its source base with the phi table where it has
+    one (its ``base`` is that at its contact position), else its base."""
+    return cycle.source_base if cycle.source_base is not None else cycle.base
+
+
+def moving_systems(cycle: HBCycle, parameter: str):
+    """(base, reuse receptance?) of the balance along ``parameter``: the contact position moves phi,
+    so each value gets the source base's phi there and its own receptance; any other parameter
+    keeps the cycle's base and its receptance."""
+    if parameter == "contact_position":
+        return source_of(cycle), False
+    return cycle.base, True
 
 
 def params_at(params: ModelParameters, name: str, value: float) -> ModelParameters:
@@ -40,7 +56,7 @@ def params_at(params: ModelParameters, name: str, value: float) -> ModelParamete
 
 def value_of(params: ModelParameters, name: str) -> float:
     f = PARAMETERS[name][0]
-    for g in (params.operating, params.friction):
+    for g in (params.operating, params.friction, params.contact):
         if hasattr(g, f):
             return float(getattr(g, f))
     raise KeyError(name)
@@ -98,19 +114,23 @@ def locate_hopf(cycle: HBCycle, parameter: str, lo: float, hi: float, eps: float
     (x, omega, p) with the first harmonic's amplitude held at Im W_1 = eps sign [m/s] (tiny),
     p(eps) = p_H + O(eps^2) (Newton from ``cycle`` scaled down). Returns the bifurcation dict."""
     H = cycle.harmonics
-    base, params0 = cycle.base, cycle.params
+    params0 = cycle.params
+    base, reuse = moving_systems(cycle, parameter)
     sgn = (np.sign(cycle.W[0].imag) or 1.0) if sign is None else sign
     x0 = cycle.x * (eps / abs(cycle.W[0].imag))
     proto = _System(base, params0, H, cycle.samples)
     ys = np.concatenate([np.full(2 * H, eps), [cycle.omega], [hi - lo]])
 
+    def at(v):
+        return _System(base, params_at(params0, parameter, v), H, aft=proto.aft, rec=proto.rec if reuse else None)
+
     def fun(yt):
         y = yt * ys
-        sysm = _System(base, params_at(params0, parameter, y[-1]), H, aft=proto.aft, rec=proto.rec)
+        sysm = at(y[-1])
         r, J = sysm.fun(y[:-1])
         dp = 1e-6 * (hi - lo)
-        rp = _System(base, params_at(params0, parameter, y[-1] + dp), H, aft=proto.aft, rec=proto.rec).fun(y[:-1])[0]
-        rm = _System(base, params_at(params0, parameter, y[-1] - dp), H, aft=proto.aft, rec=proto.rec).fun(y[:-1])[0]
+        rp = at(y[-1] + dp).fun(y[:-1])[0]
+        rm = at(y[-1] - dp).fun(y[:-1])[0]
         Jf = np.hstack([J * ys[:-1], ((rp - rm) / (2 * dp) * ys[-1])[:, None]])
         row = np.zeros(len(yt))
         row[1] = 1.0
@@ -136,7 +156,7 @@ def refine_crossing(a: HBCycle, b: HBCycle, parameter: str, kind: int, rank: int
             s = ta / (ta - tb)
             p = pa + s * (pb - pa)
             W, om = a.W + s * (b.W - a.W), a.omega + s * (b.omega - a.omega)
-            c = solve_cycle(a.base, params_at(a.params, parameter, p), W, om, harmonics=a.harmonics,
+            c = solve_cycle(source_of(a), params_at(a.params, parameter, p), W, om, harmonics=a.harmonics,
                             samples=a.samples, name=a.name)
             safe_stability(c)
             if c.floquet is None:

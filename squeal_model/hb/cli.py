@@ -80,17 +80,45 @@ def _range(text):
     return lo, hi
 
 
-def end_states(base, params, parameter, values, cases=("V_0.1", "0L2", "All_unstable_V2.0"), duration=2.0):
+def end_state_cases(base, params, cycle: str) -> list:
+    """The initial conditions of the end-state runs for ``base``: V_0.1, the cycle's own mode (a
+    modal disturbance of it, where CYCLE names a mode of the base; else 0L2 where the base has it)
+    and All_unstable_V2.0 (the base's own unstable modes where it lacks the paper's ten),
+    resolved before any work (initial_conditions.resolve: an error names what the base lacks)."""
+    from ..physics.initial_conditions import CASES, resolve
+    names = ["V_0.1"]
+    if cycle in CASES:
+        names.append(cycle)
+    else:
+        try:
+            names.append(base.names[base.index(cycle)])
+        except (KeyError, ValueError, ValidationError):
+            if "0L2" in base.names:
+                names.append("0L2")
+    names.append("All_unstable_V2.0")
+    ics = [resolve(n, base, params) for n in dict.fromkeys(names)]
+    missing = [f"end-state case {ic.name!r} disturbs mode {m!r}, which the base does not have (its modes: "
+               f"{', '.join(base.names[:10])}{', ...' if base.n_modes > 10 else ''}); or give --no-runs"
+               for ic in ics for m in ic.modes if m not in base.names]
+    if missing:
+        raise ValidationError(missing, "bifurcation")
+    return ics
+
+
+def end_states(base, params, parameter, values, cases=None, duration=2.0):
     """(value, p-p [m/s], case) of short time integrations (exponential scheme, 1e-5 s) at
-    ``values`` of ``parameter`` from several Table 3 cases."""
+    ``values`` of ``parameter`` from the initial conditions ``cases`` (default: end_state_cases of
+    0L2)."""
     from .. import IntegrationSettings, analyse, simulate
     from .bifurcations import params_at as _params_at
+    cases = end_state_cases(base, params, "0L2") if cases is None else cases
     out = []
     for v in values:
         pr = _params_at(params, parameter, v)
-        for cs in cases:
-            res = simulate(cs, base, pr, IntegrationSettings(dt=1e-5, duration=duration, scheme="exponential"))
-            out.append((float(v), float(analyse(res, window=min(1.25, 0.5 * duration)).peak_to_peak_velocity), cs))
+        for ic in cases:
+            res = simulate(ic, base, pr, IntegrationSettings(dt=1e-5, duration=duration, scheme="exponential"))
+            out.append((float(v), float(analyse(res, window=min(1.25, 0.5 * duration)).peak_to_peak_velocity),
+                        ic.name if hasattr(ic, "name") else str(ic)))
     return out
 
 
@@ -127,6 +155,7 @@ def cmd_bifurcation(args):
     from .study import hb_cycle
     base, params = _model(args)
     lo, hi = _range(args.range)
+    ics = None if args.no_runs else end_state_cases(base, params, args.cycle)   # checked before the work
     try:
         if args.start == "hopf":
             from .continuation import cycle_from_hopf
@@ -148,7 +177,7 @@ def cmd_bifurcation(args):
         d["torus_points"] = [{"value": v, "peak_to_peak_velocity": a, "frequencies_hz": f} for v, a, f in torus]
     runs = []
     if not args.no_runs:
-        runs = end_states(base, params, args.parameter, np.linspace(lo, hi, 5)[1:-1] if hi > lo else [lo])
+        runs = end_states(base, params, args.parameter, np.linspace(lo, hi, 5)[1:-1] if hi > lo else [lo], ics)
         d["time_integration"] = [{"value": v, "peak_to_peak_velocity": a, "case": cs} for v, a, cs in runs]
     if args.out:
         import matplotlib

@@ -46,8 +46,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..parameters import ModelParameters, ValidationError, check_range
-from .bifurcations import (PARAMETERS, count_outside, hopf_crossing, locate_hopf, params_at, refine_crossing,
-                           safe_stability, test_function, value_of)
+from .bifurcations import (PARAMETERS, count_outside, hopf_crossing, locate_hopf, moving_systems, params_at,
+                           refine_crossing, safe_stability, source_of, test_function, value_of)
 from .newton import HBError, newton
 from .periodic import HBCycle, _System
 
@@ -128,6 +128,11 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
     if not p:
         for v in (lo, hi):
             p += [f"{parameter} = {v!r} at the range end: {q}" for q in params_at(cycle.params, parameter, v).problems()]
+    if not p and parameter == "contact_position":   # the positions the base's phi table covers
+        ylo, yhi = source_of(cycle).contact_position_range
+        if not ylo <= lo < hi <= yhi:
+            p.append(f"range {lo!r}:{hi!r} m of contact_position is outside the modal base's phi table [{ylo:g}, "
+                     f"{yhi:g}] m" + ("" if ylo < yhi else " (the base has no phi@Y table: position 0 only)"))
     v0 = value_of(cycle.params, parameter)
     if not p and not lo <= v0 <= hi:
         p.append(f"the start cycle's {parameter} = {v0!r} {unit} is outside the range [{lo!r}, {hi!r}]")
@@ -146,7 +151,8 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
         cyc = down.cycles[::-1] + up.cycles[1:]
         return _assemble(parameter, cyc, down, up, time.perf_counter() - t0)
     H = cycle.harmonics
-    base, params0 = cycle.base, cycle.params
+    params0 = cycle.params
+    base, reuse = moving_systems(cycle, parameter)
     op0 = params0.operating
     amp0 = max(float(np.linalg.norm(cycle.W)), 0.5 * abs(op0.angle_of_attack * op0.speed))   # a start at a Hopf point is tiny
     ys = np.concatenate([np.full(2 * H, amp0), [cycle.omega], [hi - lo]])
@@ -154,8 +160,13 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
 
     proto = _System(base, params0, H, cycle.samples)
 
+    table = base.contact_position_range if not reuse else None
+
     def sys_at(v):
-        return _System(base, params_at(params0, parameter, v), H, aft=proto.aft, rec=proto.rec)
+        if table is not None and not table[0] <= v <= table[1]:   # a predictor past the phi table's end
+            raise HBError(f"contact_position = {v:.6g} m is beyond the modal base's phi table [{table[0]:g}, "
+                          f"{table[1]:g}] m")
+        return _System(base, params_at(params0, parameter, v), H, aft=proto.aft, rec=proto.rec if reuse else None)
 
     def full(yt):
         y = yt * ys
@@ -201,7 +212,11 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
             except HBError:
                 ds *= 0.5
         if not ok:
-            end = f"step below ds_min = {ds_min:g} (corrector failed near {parameter} = {yt[-1] * ys[-1]:.6g} {unit})"
+            v_end = yt[-1] * ys[-1]
+            if table is not None and min(v_end - table[0], table[1] - v_end) <= 0.05 * (hi - lo):
+                end = f"range end {parameter} = {v_end:.6g} {unit} (the end of the base's phi table)"
+            else:
+                end = f"step below ds_min = {ds_min:g} (corrector failed near {parameter} = {v_end:.6g} {unit})"
             break
         y = y_new * ys
         sysm = sys_at(y[-1])
@@ -210,7 +225,8 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
         _, _, _, F0, Fk = sysm.balance(x, om)
         W = x[0::2] + 1j * x[1::2]
         c = HBCycle(omega=float(om), W=W, F0=F0, F=Fk, U0=sysm.rec.static * F0, harmonics=H, samples=cycle.samples,
-                    residual=float(nr), iterations=it, seconds=0.0, base=base, params=pr, name=cycle.name)
+                    residual=float(nr), iterations=it, seconds=0.0, base=sysm.base, params=pr, name=cycle.name,
+                    source_base=None if reuse else base)
         if stability:
             safe_stability(c)
         t_new = tangent(y_new, t)
@@ -328,8 +344,8 @@ def cycle_from_hopf(base, params: ModelParameters, mode, parameter: str, lo: flo
     x, omega = y[:-2], float(y[-2])
     _, _, _, F0, Fk = sysm.balance(x, omega)
     c = HBCycle(omega=omega, W=x[0::2] + 1j * x[1::2], F0=F0, F=Fk, U0=sysm.rec.static * F0, harmonics=harmonics,
-                samples=seed.samples, residual=0.0, iterations=0, seconds=0.0, base=base, params=pr,
-                name=f"{base.names[i]} (Hopf)")
+                samples=seed.samples, residual=0.0, iterations=0, seconds=0.0, base=sysm.base, params=pr,
+                name=f"{base.names[i]} (Hopf)", source_base=base if sysm.base is not base else None)
     c.hopf_value = ph
     return c
 

@@ -72,6 +72,8 @@ class HBCycle:
     floquet: np.ndarray | None = field(repr=False, default=None)
     floquet_max: float = float("nan")
     jacobian: np.ndarray | None = field(repr=False, default=None)
+    source_base: ModalBase | None = field(repr=False, default=None)   # the base with its phi table, when
+    #                                   ``base`` is it at the cycle's contact position (continuation in it)
 
     @property
     def frequency_hz(self) -> float:
@@ -164,6 +166,8 @@ class _System:
     """Residual and Jacobian of the condensed balance for H harmonics."""
 
     def __init__(self, base: ModalBase, params: ModelParameters, H: int, N: int | None = None, aft=None, rec=None):
+        if rec is None:   # phi at the contact position (a given receptance is of the base already there)
+            base = base.at_contact_position(params.contact.contact_position)
         self.base, self.params = base, params
         self.rec = Receptance(base) if rec is None else rec
         self.law = ContactForce(params)
@@ -216,6 +220,7 @@ def solve_cycle(base: ModalBase, params: ModelParameters, W0, omega0: float, *, 
     default 1e-6 alpha V_x): no cycle near the guess."""
     t0 = time.perf_counter()
     params.validate()
+    source = base
     base = base.at_contact_position(params.contact.contact_position)   # phi at the contact position
     p: list = []
     check_range(p, "harmonics", harmonics, 1, 1024)
@@ -250,7 +255,7 @@ def solve_cycle(base: ModalBase, params: ModelParameters, W0, omega0: float, *, 
     res = float(np.linalg.norm(r[:-1]) / np.linalg.norm(W))
     return HBCycle(omega=om, W=W, F0=F0, F=Fk, U0=sysm.rec.static * F0, harmonics=H, samples=sysm.aft.N,
                    residual=res, iterations=it, seconds=time.perf_counter() - t0, base=base, params=params,
-                   name=name, jacobian=J)
+                   name=name, jacobian=J, source_base=source if source is not base else None)
 
 
 def guess_from_mode(base: ModalBase, params: ModelParameters, mode):

@@ -93,13 +93,14 @@ def case(name: str) -> InitialCondition:
                                + ", ".join(CASES)], "initial condition") from None
 
 
-def resolve(spec: str, base: ModalBase, params: ModelParameters = ModelParameters(), epsilon: float | None = None,
+def resolve(spec: str, base: ModalBase, params: ModelParameters | None = None, epsilon: float | None = None,
             kind: str | None = None, modes=None) -> InitialCondition:
     """The initial condition ``spec`` names for ``base``: a Table 3 case or quasi_static (its
     All_unstable_* cases: this base's unstable modes at ``params`` where the base lacks the paper's
     ten), a mode of the base (its name or number: a modal disturbance of that mode, eps 0.1 or
     ``epsilon``), or ``custom`` (``kind``, ``epsilon``, ``modes``: names or numbers). An unknown name is
-    a ValidationError listing what is allowed."""
+    a ValidationError listing what is allowed. ``params`` default: ModelParameters.for_base(base)."""
+    params = ModelParameters.for_base(base) if params is None else params
     if spec == "custom":
         ic = InitialCondition(kind or "velocity", 0.1 if epsilon is None else float(epsilon),
                               tuple(modes or ()), "custom")

@@ -65,7 +65,8 @@ SWEEP_SCHEME = "exponential"  # the sweep command's default scheme
 @dataclass(frozen=True)
 class RunSpec:
     """One run: kind, epsilon [-], modes ("+"-joined names, "" unless modal), speed V_x
-    [m/s], angle_of_attack alpha [rad], normal_load N [N]; index: position in the study."""
+    [m/s], angle_of_attack alpha [rad], normal_load N [N], contact_position y [m] (in the base's
+    phi table; 0 without one); index: position in the study."""
     index: int
     kind: str
     epsilon: float
@@ -73,6 +74,7 @@ class RunSpec:
     speed: float
     angle_of_attack: float
     normal_load: float
+    contact_position: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -98,6 +100,8 @@ class Study:
         cfg["base_csv"] = hashlib.sha1((self.base_csv or "default").encode()).hexdigest()
         key = [spec.kind, repr(float(spec.epsilon)), spec.modes, repr(float(spec.speed)),
                repr(float(spec.angle_of_attack)), repr(float(spec.normal_load)), cfg]
+        if spec.contact_position != 0.0:   # absent at 0: the run ids of earlier studies hold
+            key.append(repr(float(spec.contact_position)))
         return hashlib.sha1(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
 
 
@@ -146,6 +150,14 @@ def _make(specs, settings, friction, base_csv, radiation) -> Study:
             p.append(f"kind = {s.kind!r} is not one of {', '.join(KINDS)}")
         check_range(p, "epsilon", s.epsilon, -100.0, 100.0)
         ops.add((s.speed, s.angle_of_attack, s.normal_load))
+    positions = sorted({s.contact_position for s in specs})
+    if positions != [0.0]:
+        base = _base(base_csv)
+        for y in positions:
+            try:
+                base.phi_at(y)
+            except ValidationError as exc:
+                p += exc.problems
     for v, a, n in ops:
         p += ModelParameters().replace(speed=v, angle_of_attack=a, normal_load=n, **friction).problems()
     if not specs or len(specs) > MAX_RUNS:
@@ -158,31 +170,34 @@ def _make(specs, settings, friction, base_csv, radiation) -> Study:
 def study_of(runs, settings=IntegrationSettings(), friction=None, base_csv=None,
              radiation=None) -> Study:
     """A study of the given runs, each (kind, epsilon, modes, speed, angle_of_attack,
-    normal_load) with modes a "+"-joined set ("" unless modal), validated like the others."""
+    normal_load[, contact_position]) with modes a "+"-joined set ("" unless modal), validated like
+    the others."""
     settings, fr, base, radiation = _common(settings, friction, base_csv, radiation)
-    specs = [RunSpec(j, kind, float(eps), _mode_set(m, base) if kind == "modal" else "", float(v), float(a), float(n))
-             for j, (kind, eps, m, v, a, n) in enumerate(runs)]
+    specs = [RunSpec(j, kind, float(eps), _mode_set(m, base) if kind == "modal" else "", float(v), float(a), float(n),
+                     float(r[0]) if r else 0.0)
+             for j, (kind, eps, m, v, a, n, *r) in enumerate(runs)]
     return _make(specs, settings, fr, base_csv, radiation)
 
 
 def grid_study(kinds=("velocity",), epsilons=(0.1,), modes=("all_unstable",), speeds=(30 / 3.6,),
                angles_of_attack=(0.011,), normal_loads=(51e3,), settings=IntegrationSettings(), friction=None,
-               base_csv=None, radiation=None) -> Study:
+               base_csv=None, radiation=None, contact_positions=(0.0,)) -> Study:
     """Cartesian product of the coordinates; the mode sets ("0L2", "0L4+0L7", "all_unstable")
-    only multiply modal runs."""
+    only multiply modal runs; ``contact_positions`` [m] need a base with a phi table (other than 0)."""
     settings, fr, base, radiation = _common(settings, friction, base_csv, radiation)
     sets = [_mode_set(m, base) for m in modes] if "modal" in kinds else [""]   # only modal runs use them
     specs = []
-    for kind, eps, v, a, n in itertools.product(kinds, epsilons, speeds, angles_of_attack, normal_loads):
+    for kind, eps, v, a, n, y in itertools.product(kinds, epsilons, speeds, angles_of_attack, normal_loads,
+                                                   contact_positions):
         for m in (sets if kind == "modal" else [""]):
-            specs.append(RunSpec(len(specs), kind, float(eps), m, float(v), float(a), float(n)))
+            specs.append(RunSpec(len(specs), kind, float(eps), m, float(v), float(a), float(n), float(y)))
     return _make(specs, settings, fr, base_csv, radiation)
 
 
 def random_study(n_runs: int, seed: int = 0, kinds=("velocity",), epsilon_range=(0.01, 2.0), log_epsilon=False,
                  modes=("all_unstable",), speed_range=(30 / 3.6,), angle_of_attack_range=(0.011,),
                  normal_load_range=(51e3,), settings=IntegrationSettings(), friction=None, base_csv=None,
-                 radiation=None) -> Study:
+                 radiation=None, contact_position_range=(0.0,)) -> Study:
     """``n_runs`` random runs (numpy default_rng(seed)); a range is (lo, hi) or (value,)."""
     p = []
     if not isinstance(n_runs, (int, np.integer)) or not 1 <= n_runs <= MAX_RUNS:
@@ -205,7 +220,8 @@ def random_study(n_runs: int, seed: int = 0, kinds=("velocity",), epsilon_range=
         else:
             eps = uni(epsilon_range)
         m = sets[rng.integers(len(sets))] if kind == "modal" else ""
-        specs.append(RunSpec(j, kind, eps, m, uni(speed_range), uni(angle_of_attack_range), uni(normal_load_range)))
+        specs.append(RunSpec(j, kind, eps, m, uni(speed_range), uni(angle_of_attack_range), uni(normal_load_range),
+                             uni(contact_position_range)))
     return _make(specs, settings, fr, base_csv, radiation)
 
 
@@ -254,7 +270,8 @@ def execute_run_cycle(spec: RunSpec, config: dict):
     lc = None
     try:
         params = ModelParameters.for_base(base).replace(speed=spec.speed, angle_of_attack=spec.angle_of_attack,
-                                           normal_load=spec.normal_load, **config["friction"])
+                                                        normal_load=spec.normal_load,
+                                                        contact_position=spec.contact_position, **config["friction"])
         skey = (key, params)
         if skey not in _CACHE:
             _CACHE[skey] = stability(base, params)
@@ -414,83 +431,4 @@ def _run_dask(todo, cfg, record, scheduler, client, fn):
             client.close()
 
 
-# -- command line ---------------------------------------------------------------------
-def add_cli(sub) -> None:
-    """Add the ``sweep`` subcommand to the CLI's subparsers."""
-    sp = sub.add_parser("sweep", help="initial-condition / operating-point study: table and basin map",
-                        description="Grid (default) or random (--random N) study. Numeric options take a list "
-                        "of grid values; with --random their min and max bound a uniform draw.")
-    a = sp.add_argument
-    a("--kind", nargs="+", default=["velocity"], choices=KINDS, help="disturbance kinds (default velocity)")
-    a("--modes", nargs="+", default=["all_unstable"],
-      help="mode sets of modal runs: names joined by '+', e.g. 0L2 0L4+0L7 all_unstable")
-    for opt, dest, default, txt in (("epsilon", "epsilon", 0.1, "disturbance ratios eps [-]"),
-                                    ("speed", "speed", 30 / 3.6, "rolling speeds V_x [m/s]"),
-                                    ("angle-of-attack", "angle_of_attack", 0.011, "angles of attack alpha [rad]"),
-                                    ("normal-load", "normal_load", 51e3, "normal loads N [N]")):
-        a(f"--{opt}", dest=dest, nargs="+", type=float, default=[default], help=f"{txt} (default {default:g})")
-    a("--random", type=int, metavar="N", help="N random runs instead of the grid")
-    a("--seed", type=int, default=0, help="random seed (default 0)")
-    a("--log-epsilon", action="store_true", help="draw epsilon log-uniformly (with --random)")
-    a("--scheme", choices=tuple(DEFAULT_DT), default=SWEEP_SCHEME,
-      help=f"time integration scheme (default {SWEEP_SCHEME}; see docs/exponential.md)")
-    for opt, dest, default, txt in (("duration", "duration", 2.0, "simulated time per run [s]"),
-                                    ("dt", "dt", None, "time step [s] (default: "
-                                     + ", ".join(f"{v:g} with {k}" for k, v in DEFAULT_DT.items()) + ")"),
-                                    ("output-interval", "output_interval", None, "recording interval [s] "
-                                     "(default 1e-5, or the smallest multiple of --dt above it)"),
-                                    ("mu0", "mu0", None, "static friction coefficient [-]"),
-                                    ("kappa", "kappa", None, "friction-law kappa [-]"),
-                                    ("lam", "lam", None, "falling ratio lambda [-]")):
-        a(f"--{opt}", dest=dest, type=float, default=default, help=txt + ("" if default is None else f" ({default:g})"))
-    a("--base", metavar="CSV", help="modal base CSV file (default: the shipped reconstruction)")
-    a("--out", default="sweep.csv", help="table: .csv (default sweep.csv) or .parquet (needs pyarrow)")
-    a("--figure", help="basin map PNG (default: <out>_basin.png)")
-    a("--no-figure", action="store_true", help="do not draw the basin map")
-    a("--workers", type=int, help="local worker processes (default: all cores)")
-    a("--scheduler", help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (default: local pool)")
-    a("--overwrite", action="store_true", help="discard an existing table instead of resuming it")
-    a("--quiet", action="store_true", help="no progress line")
-    sp.set_defaults(func=cmd_sweep)
-
-
-def cmd_sweep(args) -> None:
-    scheme = getattr(args, "scheme", SWEEP_SCHEME)
-    dt = DEFAULT_DT[scheme] if args.dt is None else args.dt
-    settings = IntegrationSettings(dt=dt, duration=args.duration, output_interval=args.output_interval,
-                                   scheme=scheme)
-    from ..physics.analysis import too_short
-    short = too_short(args.duration, settings.output_interval, "--duration", "--output-interval")
-    if short:
-        raise ValidationError(short, "sweep")
-    friction = {k: getattr(args, k) for k in ("mu0", "kappa", "lam") if getattr(args, k) is not None}
-    base_csv = None
-    if args.base:
-        from ..bases import load_base
-        base_csv = load_base(args.base).to_csv_text()
-    common = dict(kinds=args.kind, modes=args.modes, settings=settings, friction=friction, base_csv=base_csv)
-    if args.random is not None:
-        study = random_study(args.random, args.seed, epsilon_range=args.epsilon, log_epsilon=args.log_epsilon,
-                             speed_range=args.speed, angle_of_attack_range=args.angle_of_attack,
-                             normal_load_range=args.normal_load, **common)
-    else:
-        study = grid_study(epsilons=args.epsilon, speeds=args.speed, angles_of_attack=args.angle_of_attack,
-                           normal_loads=args.normal_load, **common)
-    if not (args.out.endswith(".csv") or args.out.endswith(".parquet")):
-        raise ValidationError([f"out = {args.out!r} must end in .csv or .parquet"], "output")
-    import signal
-
-    def on_term(signum, frame):
-        raise KeyboardInterrupt  # a killed job stops its workers too, and resumes later
-    previous = signal.signal(signal.SIGTERM, on_term)
-    try:
-        table = run_study(study, args.out, workers=args.workers, scheduler=args.scheduler, overwrite=args.overwrite,
-                          progress=None if args.quiet else ProgressPrinter())
-    finally:
-        signal.signal(signal.SIGTERM, previous)
-    print(f"wrote {args.out}: {len(table)} runs; families: "
-          + ", ".join(f"{k} {v}" for k, v in table.family_counts().items()))
-    if not args.no_figure:
-        fig_path = args.figure or os.path.splitext(args.out)[0] + "_basin.png"
-        if table.save_plot(fig_path):
-            print(f"wrote {fig_path}")
+from .sweep_cli import add_cli, cmd_sweep  # noqa: E402,F401 - the command (sweep_cli.py)

@@ -6,7 +6,7 @@ duration [s], status and message, the classification of the final cycle (regime,
 fundamentals_hz as ";"-joined values, f0_hz .. f2_hz, peak_to_peak_velocity [m/s], settled,
 mean_displacement [m], energy_residual [-]), the radiated sound power L_W [dB] and L_WA
 [dB(A)] with the one-third-octave L_WA of every band from 50 Hz to 10 kHz (lwa_<centre>),
-and wall_seconds.
+wall_seconds, and the run's contact_position y [m] (last: a column added after the others).
 
 Files: CSV with floats written as repr (exact round trip), or Parquet with pyarrow. While a
 study runs, rows are appended to a CSV journal as runs finish (the CSV table itself, or
@@ -29,14 +29,15 @@ from ..physics.radiation import NOMINAL_CENTRES_HZ
 
 __all__ = ["SweepTable", "TableFile", "read_table", "COLUMNS", "COLUMN_TYPES", "COORDS", "BANDS"]
 
-COORDS = ("kind", "epsilon", "modes", "speed", "angle_of_attack", "normal_load")
+COORDS = ("kind", "epsilon", "modes", "speed", "angle_of_attack", "normal_load", "contact_position")
 BANDS = [c for c in NOMINAL_CENTRES_HZ if 50 <= c <= 10000]
 _F, _S, _I, _B = float, str, int, bool
 COLUMNS = ([("run_id", _S), ("index", _I), ("kind", _S), ("epsilon", _F), ("modes", _S), ("speed", _F),
             ("angle_of_attack", _F), ("normal_load", _F), ("duration", _F), ("status", _S), ("message", _S),
             ("regime", _S), ("family", _S), ("fundamentals_hz", _S), ("f0_hz", _F), ("f1_hz", _F), ("f2_hz", _F),
             ("peak_to_peak_velocity", _F), ("settled", _B), ("mean_displacement", _F), ("energy_residual", _F),
-            ("lw_db", _F), ("lwa_dba", _F)] + [(f"lwa_{c:g}", _F) for c in BANDS] + [("wall_seconds", _F)])
+            ("lw_db", _F), ("lwa_dba", _F)] + [(f"lwa_{c:g}", _F) for c in BANDS] + [("wall_seconds", _F),
+                                                                                 ("contact_position", _F)])
 COLUMN_TYPES = dict(COLUMNS)
 HEADER = [c for c, _ in COLUMNS]
 
