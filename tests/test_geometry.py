@@ -228,3 +228,15 @@ def test_a_file_whose_geometry_is_out_of_range_is_refused_at_set_up(fmus, base92
     from squeal_model.fmu.cosim import CoSimError, CoSimModel
     with pytest.raises(CoSimError, match=r"wheel_mass_kg: wheel_mass = 0.5 kg is outside the allowed range"):
         CoSimModel().initialize({"modal_base_file": str(bad)}, (0.011, 8.333333333333334, 51000.0))
+
+
+def test_a_table3_case_the_runtime_base_lacks_says_how_to_get_its_own(base920):
+    """All_unstable_* of the built-in table names the paper's ten; on a modal_base_file without them the
+    set-up says so once and names the way to that base's own unstable modes (build-fmu --base)."""
+    from squeal_model.fmu.cosim import CoSimError, CoSimModel
+    with pytest.raises(CoSimError) as e:
+        CoSimModel().initialize({"modal_base_file": str(base920), "initial_condition": "All_unstable_V0.1"},
+                                (0.011, 8.333333333333334, 51000.0))
+    text = str(e.value)
+    assert "initial_condition = 'All_unstable_V0.1' disturbs modes of the built-in base that this modal base lacks"\
+        in text and "build-fmu --base" in text and text.count("\n  - ") == 1

@@ -168,6 +168,7 @@ static int resolve_ic(sq_wheel *w, int *kind, double *eps, int **sel, int *nsel,
     trim_copy(w->v.initial_condition, name, sizeof name);
     *sel = NULL; *nsel = 0;
     const char *mode_list = NULL;
+    int from_case = 0;   /* a Table 3 case of the built-in table (not custom) */
     if (strcmp(name, "custom") == 0) {
         const char *k = w->v.initial_kind;
         char kk[64];
@@ -192,6 +193,7 @@ static int resolve_ic(sq_wheel *w, int *kind, double *eps, int **sel, int *nsel,
         }
         *kind = c->kind; *eps = c->epsilon;
         mode_list = c->modes;
+        from_case = 1;
     }
     if (*kind != SQ_IC_MODAL) return 0;
     snprintf(modes, sizeof modes, "%s", mode_list ? mode_list : "");
@@ -200,6 +202,7 @@ static int resolve_ic(sq_wheel *w, int *kind, double *eps, int **sel, int *nsel,
     *sel = malloc(sizeof(int) * (size_t)cap);
     if (!*sel) { problem(p, "out of memory"); return -1; }
     int bad = 0;
+    char missing[1024] = "";
     for (char *tok = modes; tok; ) {
         char *comma = strchr(tok, ',');
         if (comma) *comma = 0;
@@ -208,13 +211,22 @@ static int resolve_ic(sq_wheel *w, int *kind, double *eps, int **sel, int *nsel,
         if (t[0]) {
             int idx = sq_base_index(&w->base, t);
             if (idx < 0) {
-                problem(p, "mode = '%.64s' is not in the modal base; allowed: mode numbers %d..%d or their names", t,
-                        w->base.number[0], w->base.number[w->base.n - 1]);
+                if (!from_case)
+                    problem(p, "mode = '%.64s' is not in the modal base; allowed: mode numbers %d..%d or their names",
+                            t, w->base.number[0], w->base.number[w->base.n - 1]);
+                else
+                    snprintf(missing + strlen(missing), sizeof missing - strlen(missing), "%s%.64s",
+                             missing[0] ? ", " : "", t);
                 bad = 1;
             } else (*sel)[(*nsel)++] = idx;
         }
         tok = comma ? comma + 1 : NULL;
     }
+    if (missing[0])   /* a case of the built-in base's table, on a modal_base_file without its modes */
+        problem(p, "initial_condition = '%.100s' disturbs modes of the built-in base that this modal base lacks (%s); "
+                "build the FMU with this base (build-fmu --base FILE: its All_unstable_* cases are that base's own "
+                "unstable modes), or give initial_condition = custom with initial_kind = modal and initial_modes",
+                name, missing);
     if (!bad && *nsel == 0) { problem(p, "initial_modes = '' is empty; a modal disturbance needs at least one mode"); bad = 1; }
     return bad ? -1 : 0;
 }
