@@ -176,7 +176,8 @@ def test_bad_execution_input():
 def test_cli_writes_table_and_basin_map(tmp_path, capsys):
     import matplotlib  # noqa: F401 - a declared dev dependency
     ap = argparse.ArgumentParser()
-    sweep.add_cli(ap.add_subparsers(dest="command"))
+    from squeal_model.studies import sweep_cli
+    sweep_cli.add_cli(ap.add_subparsers(dest="command"))
     out = tmp_path / "cli.csv"
     args = ap.parse_args(["sweep", "--kind", "velocity", "displacement", "--epsilon", "0.1", "0.5", "--duration",
                           "0.3", "--workers", "2", "--out", str(out)])

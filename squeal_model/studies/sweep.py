@@ -51,7 +51,7 @@ from .sweep_table import (BANDS, COLUMN_TYPES, COLUMNS, COORDS, SweepTable, Tabl
 
 __all__ = ["RunSpec", "Study", "SweepTable", "grid_study", "random_study", "run_study", "execute_run",
            "execute_run_cycle", "execute", "study_of",
-           "read_table", "add_cli", "COLUMNS", "family_label", "DEFAULT_DT", "SWEEP_SCHEME"]
+           "read_table", "COLUMNS", "family_label", "DEFAULT_DT", "SWEEP_SCHEME"]
 
 KINDS = ("velocity", "displacement", "modal")
 MAX_RUNS = 1_000_000
@@ -430,5 +430,3 @@ def _run_dask(todo, cfg, record, scheduler, client, fn):
         if own:
             client.close()
 
-
-from .sweep_cli import add_cli, cmd_sweep  # noqa: E402,F401 - the command (sweep_cli.py)
