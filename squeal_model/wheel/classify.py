@@ -1,50 +1,62 @@
 """Families, nodal circles and names of the wheel's modes (the paper's naming ``cFn``).
 
-family F, by the rim's dominant motion: the kinetic energy of the rim (the part of the
-section with r >= r_min + 0.8 (r_max - r_min)) split by component,
+family F, by the kinetic energy of the whole section split by component (``section_energies``):
+"L" when the axial motion W carries most of it, "R" the radial U, "C" the circumferential V.
+The whole section, not the rim alone: in the one-nodal-circle bending modes of a straight web
+(1L0 ... 1L2 of the generic wheel, 1.7-2.1 kHz) the heavy rim rocks and moves radially, and a
+rim-only split called them radial (1R0 ... 1R2), which pushed the true 0R2 (2324 Hz) to "1R2"'s
+place. Limitation: on a curved web some modes share their energy nearly evenly between radial
+and axial motion (measured up to 50/48 % on a 920 mm S-shaped web, tests/wheel920.py); their
+family is then the web's, not a robust property of the mode (``energies`` holds the shares).
 
-    T_c = x^T M_rim,c x,   c in {U (radial), W (axial), V (circumferential)},
-
-gives "L" (axial, W), "R" (radial, U) or "C" (circumferential, V) for the largest T_c.
-
-nodal circles c: the sign changes, along the section's mid-line from the bore to the rim
-(``Profile.midline``), of the displacement component that moves most along that line (W for
-the web's bending), ignoring points whose amplitude is below 10 % of the largest on the line
-(a small wiggle near a clamped bore is not a nodal circle).
+nodal circles c: the rank of the mode's frequency among those of its family and harmonic
+(``ranked_circles``), so that circles rise with frequency within a family, as for a plate, and a
+name is never met twice (the sign changes along the mid-line, ``count_sign_changes``, which a
+curved web's bend confuses, gave 2R2 / 2R3 for the first radial modes of a curved web, 0R5 below
+0R3 and suffixes _2, _3).
 
 name: c, F, n: ``0L2`` = no nodal circle, axial, 2 nodal diameters. Modes whose frequency is
 below 1e-3 of the harmonic's highest computed frequency are rigid-body modes, named
-``RB<n>.<k>`` (free bore only). A name met twice gets a suffix ``_2``, ``_3`` in frequency order.
+``RB<n>`` (free bore only; a name met twice, only theirs, gets a suffix ``_2``, ``_3``).
 """
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["RIM_FRACTION", "rim_energies", "count_sign_changes", "family_of", "unique_names"]
+__all__ = ["section_energies", "ranked_circles", "count_sign_changes", "family_of", "unique_names"]
 
-RIM_FRACTION = 0.8
 FAMILY_COMPONENT = {"R": 0, "L": 1, "C": 2}
 _THRESHOLD = 0.10
 
 
-def rim_energies(mats, profile, X) -> np.ndarray:
-    """(3, m) rim kinetic energies T_U, T_W, T_V of the mode shapes X (ndof, m) [J per (rad/s)^2 / 2]."""
-    from skfem import Basis, BilinearForm, ElementVector
+def section_energies(mats, X) -> np.ndarray:
+    """(3, m) kinetic energies T_U, T_W, T_V of the mode shapes X (ndof, m) over the whole section
+    [J per (rad/s)^2 / 2]: T_c = x^T M_c x, M_c the mass matrix of component c (radial U, axial
+    W, circumferential V)."""
+    from skfem import BilinearForm
 
-    mesh = mats.basis.mesh
-    r_rim = profile.r_min + RIM_FRACTION * (profile.r_max - profile.r_min)
-    centroids = mesh.p[:, mesh.t].mean(axis=1)
-    elems = np.flatnonzero(centroids[0] >= r_rim)
-    if len(elems) == 0:
-        elems = np.array([int(np.argmax(centroids[0]))])
-    basis = Basis(mesh, mats.basis.elem, intorder=4, elements=elems)
     out = np.zeros((3, X.shape[1]))
     for c in range(3):
         @BilinearForm
         def m_c(u, v, w, c=c):
             return mats.density * u[c] * v[c] * w.x[0]
-        Mc = m_c.assemble(basis)
-        out[c] = np.einsum("ij,ij->j", X, Mc @ X)
+        M = m_c.assemble(mats.basis)
+        out[c] = np.einsum("ij,ij->j", X, M @ X)
+    return out
+
+
+def ranked_circles(family, harmonic, frequency) -> np.ndarray:
+    """Nodal circles c of each mode: its rank in frequency among the modes of its family and
+    harmonic (0 for the lowest), so that within a family circles rise with frequency; rigid
+    modes get 0."""
+    out = np.zeros(len(family), dtype=int)
+    seen: dict = {}
+    for k in np.argsort(np.asarray(frequency), kind="stable"):
+        if family[k] == "rigid":
+            continue
+        key = (family[k], int(harmonic[k]))
+        out[k] = seen.get(key, 0)
+        seen[key] = out[k] + 1
     return out
 
 
@@ -57,7 +69,7 @@ def count_sign_changes(values: np.ndarray, threshold: float = _THRESHOLD) -> int
 
 
 def family_of(energies: np.ndarray) -> list[str]:
-    """"R", "L" or "C" per column of ``rim_energies``."""
+    """"R", "L" or "C" per column of ``section_energies`` (the largest of T_t, T_n, T_c)."""
     return ["RLC"[int(k)] for k in np.argmax(energies, axis=0)]
 
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .assembly import HarmonicMatrices, assemble
-from .classify import count_sign_changes, family_of, rim_energies, unique_names
+from .classify import family_of, ranked_circles, section_energies, unique_names
 from .profile import Profile
 from .settings import FESettings, WheelMaterial
 
@@ -65,7 +65,7 @@ class WheelModes:
     modal_mass: np.ndarray
     vectors: np.ndarray
     seconds: float = 0.0
-    rim_energy: np.ndarray = field(default=None, repr=False)
+    energies: np.ndarray = field(default=None, repr=False)   # (3, m) T_U, T_W, T_V (classify.section_energies)
 
     @property
     def n_modes(self) -> int:
@@ -184,7 +184,6 @@ def wheel_modes(profile: Profile, material: WheelMaterial = WheelMaterial(),
     ndof = mats.ndofs
     fixed = bore_dofs(mats, profile) if settings.bore == "clamped" else np.zeros(0, dtype=np.int64)
     free = np.setdiff1d(np.arange(ndof), fixed)
-    line = profile.midline(120)
     H, F, X = [], [], []
     with threadpool_limits(limits=1, user_api="blas"):
         k0 = 8
@@ -199,23 +198,15 @@ def wheel_modes(profile: Profile, material: WheelMaterial = WheelMaterial(),
     vecs = np.hstack(X) if X else np.zeros((ndof, 0))
     order = np.lexsort((harmonic, freq))
     harmonic, freq, vecs = harmonic[order], freq[order], vecs[:, order]
-    energies = rim_energies(mats, profile, vecs)
+    energies = section_energies(mats, vecs)
     fam = family_of(energies)
-    probe_modes = WheelModes(profile, material, settings, mats, harmonic, freq, np.zeros(len(freq), int),
-                             tuple(fam), tuple(str(k) for k in range(len(freq))), np.ones(len(freq)), vecs)
-    along = probe_modes.evaluate(line.T)                    # (3, npts, m)
-    # nodal circles on the component that moves most along the mid-line (the web's bending for
-    # axial modes, whatever the rim does)
-    along_comp = np.argmax(np.sqrt((along ** 2).mean(axis=1)), axis=0)
-    circles = np.array([count_sign_changes(along[along_comp[k], :, k]) for k in range(len(freq))], dtype=int)
     fmax_n = {n: freq[harmonic == n].max() for n in np.unique(harmonic)}
-    names = []
     for k in range(len(freq)):
         if freq[k] < 1e-3 * fmax_n[harmonic[k]]:
             fam[k] = "rigid"
-            names.append(f"RB{harmonic[k]}")
-        else:
-            names.append(f"{circles[k]}{fam[k]}{harmonic[k]}")
+    circles = ranked_circles(fam, harmonic, freq)
+    names = [f"RB{harmonic[k]}" if fam[k] == "rigid" else f"{circles[k]}{fam[k]}{harmonic[k]}"
+             for k in range(len(freq))]
     modal_mass = np.einsum("ij,ij->j", vecs, np.column_stack(
         [mats.mass(int(n)) @ vecs[:, k] for k, n in enumerate(harmonic)]) if len(freq) else vecs)
     return WheelModes(profile, material, settings, mats, harmonic, freq, circles, tuple(fam),
