@@ -184,3 +184,40 @@ def test_the_shipped_base_table_is_phi_at_zero_and_the_fe_wheels_shape_for_the_l
     assert np.array_equal(with_tread_table(b).phi_table, b.phi_table)   # the shipped file is the script's table
     rebuilt = with_tread_table(build_base()[0])
     assert np.allclose(rebuilt.phi_table, b.phi_table, rtol=1e-9, atol=0)
+
+
+def test_two_different_wheels_in_one_c_host(named, fmus, tmp_path):
+    """tests/c_host/two_wheels_host.c: the shipped wheel and the named FE wheel loaded side by side in one
+    C process (no Python), stepped in lock step: each gives the numbers of the same wheel alone in
+    native_host, bit for bit, and the two differ (each runs its own base)."""
+    from pathlib import Path
+
+    import fmpy
+    inc = str(Path(fmpy.__file__).parent / "c-code")
+    here = Path(__file__).parent / "c_host"
+    for exe in ("two_wheels_host", "native_host"):
+        subprocess.run(["gcc", "-O2", "-Wall", "-Wextra", "-Werror", "-o", str(tmp_path / exe), str(here / f"{exe}.c"),
+                        f"-I{inc}", "-ldl", "-lm"], check=True, capture_output=True, text=True)
+    out, _ = named
+    wheels = []
+    for fmu in (fmus["fmi2"], out["fmi2"]):
+        md = read_model_description(str(fmu))
+        ident = md.coSimulation.modelIdentifier
+        wheels.append((str(unpack(fmu) / "binaries" / "linux64" / f"{ident}.so"), md.guid))
+    vr = {v.name: v.valueReference for v in read_model_description(str(fmus["fmi2"])).modelVariables}
+    outs = ",".join(str(vr[n]) for n in ("contact_velocity", "contact_force"))
+    start = [f"s{vr['initial_condition']}=0L2"]
+    both = tmp_path / "both.txt"
+    proc = subprocess.run([str(tmp_path / "two_wheels_host"), *wheels[0], *wheels[1], "1e-4", "0.05", str(both),
+                           outs, *start], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    got = np.loadtxt(both)
+    assert got.shape == (501, 5)
+    for k, (binary, guid) in enumerate(wheels):
+        alone = tmp_path / f"alone{k}.txt"
+        proc = subprocess.run([str(tmp_path / "native_host"), binary, guid, "1e-4", "0.05", str(alone), "1", outs,
+                               *start], capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 0, proc.stderr
+        ref = np.loadtxt(alone)
+        assert np.array_equal(got[:, [0, 1 + 2 * k, 2 + 2 * k]], ref), k
+    assert not np.array_equal(got[:, 1], got[:, 3])
