@@ -50,7 +50,8 @@ def write_base_csv(base_or_modes, path, positions=None, *, contact_angle: float 
     else:
         ys = np.asarray(positions, float)
     if len(ys) == 1 or np.any(np.diff(ys) <= 0):
-        raise ValidationError([f"positions = {list(ys)!r} must be none, or at least two strictly increasing"],
+        raise ValidationError([f"positions = {[float(v) for v in ys]!r} m must be none, or at least two strictly "
+                               "increasing"],
                               "positions")
     table = np.vstack([base.phi_at(y, "position") for y in ys]) if len(ys) else np.zeros((0, base.n_modes))
     out = io.StringIO()
@@ -65,7 +66,7 @@ def write_base_csv(base_or_modes, path, positions=None, *, contact_angle: float 
     w = csv.writer(out, lineterminator="\n")
     labels = [position_label(y) for y in ys]
     if len(set(labels)) != len(labels):
-        raise ValidationError([f"positions {list(ys)!r} give duplicate columns {labels}"], "positions")
+        raise ValidationError([f"positions {[float(v) for v in ys]!r} m give duplicate columns {labels}"], "positions")
     w.writerow(list(_BASE_COLUMNS) + labels)
     for i in range(base.n_modes):
         w.writerow([int(base.numbers[i]), base.names[i], repr(float(base.frequency_hz[i])),

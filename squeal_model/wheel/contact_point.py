@@ -134,7 +134,8 @@ def wheel_base(modes, contact_angle: float = 0.0, damping: DampingModel = Dampin
     keep = [k for k in range(modes.n_modes) if modes.family[k] != "rigid"]
     y = tread_positions(modes.profile) if positions is None else np.asarray(positions, float)
     if len(y) < 2 or np.any(np.diff(y) <= 0):
-        raise ValidationError([f"positions = {list(y)!r} must be at least two, strictly increasing"], "positions")
+        raise ValidationError([f"positions = {[float(v) for v in y]!r} m must be at least two, strictly increasing"],
+                              "positions")
     ph0 = phi_at(modes, [0.0], contact_angle)[0][keep]
     tab = phi_at(modes, y, contact_angle)[:, keep]
     names = [modes.names[k] for k in keep]
