@@ -110,6 +110,8 @@ def _refused_before_meshing(tmp_path, monkeypatch, text, *options):
     ("r,z\n0.1,0\n0.43,-0.05\n0.43,0.05\n", (), "--bore clamped: the profile's bore is one point (vertex 1, "
                                                "r = 0.1 m)"),
     ("r,z\n100,-50\n430,-50\n430,50\n100,50\n", (), "is 430 m from the axis; allowed at most 5 m"),
+    (RECT, ("--tread-step", "0", "--contact-position", "0.01", "--out", "b.csv"), "with --tread-step 0: a base without a phi table is "
+                                                                 "valid at Y = 0 only"),
 ])
 def test_a_bad_profile_or_option_is_one_message_before_the_fe_solve(tmp_path, monkeypatch, text, options, needle):
     msg = _refused_before_meshing(tmp_path, monkeypatch, text, *options)

@@ -94,7 +94,8 @@ def add_cli(sub) -> None:
                     default=None, metavar="M", help="target element size [m] (default: 1/60 of the section)")
     sp.add_argument("--contact-position", dest="contact_position", type=_float("--contact-position", -1.0, 1.0),
                     default=0.0, metavar="M", help="lateral contact position Y [m] from the rolling circle, "
-                    "+ towards the flange (default 0)")
+                    "+ towards the flange, of the printed / JSON phi (default 0); the written base has phi over the "
+                    "tread (its table), the position is chosen where it is used (contact_position)")
     sp.add_argument("--contact-angle", dest="contact_angle", type=_float("--contact-angle", -0.5, 0.5),
                     default=0.0, metavar="RAD", help="contact angle beta [rad] (default 0: lateral = axial)")
     sp.add_argument("--damping", type=_damping, default=(1e-4, 1e-4, 1e-4), metavar="XI[,XI_R,XI_C]",
@@ -129,6 +130,10 @@ def cmd_wheel(args) -> None:
     p = []   # every option against the profile, before any meshing
     if not lo <= args.contact_position <= hi:
         p.append(f"--contact-position = {args.contact_position!r} m is outside the profile's tread [{lo:g}, {hi:g}] m")
+    elif args.contact_position != 0.0 and args.tread_step == 0 and args.out:
+        p.append(f"--contact-position = {args.contact_position!r} m with --tread-step 0: a base without a phi table is "
+                 "valid at Y = 0 only, so the file would not be at that position; keep the table (--tread-step) and "
+                 "choose the position where the base is used (contact_position), or leave --contact-position 0")
     step = args.tread_step
     if step > 0 and step < MIN_TREAD_STEP:
         p.append(f"--tread-step = {step!r} m is outside the allowed range [{MIN_TREAD_STEP:g}, 0.1] m, or 0 for no "
