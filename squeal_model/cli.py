@@ -16,7 +16,7 @@ __all__ = ["main", "COMMAND_MODULES"]
 
 #: The modules that add commands beyond stability, cases and run (each has add_cli(sub)).
 COMMAND_MODULES = ("report.reproduce", "fmu.build", "studies.curve_cli", "studies.squeal_map", "studies.orbit_study",
-                   "hb.cli", "studies.sweep_cli", "modal_import.cli", "wheel.cli")
+                   "hb.cli", "studies.sweep_cli", "modal_import.cli", "wheel.cli", "track.cli")
 
 
 class CliError(Exception):
