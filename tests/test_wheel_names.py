@@ -57,3 +57,42 @@ def test_names_are_unique_and_circles_rise_with_frequency_in_each_family(which, 
     # and 0R2 at 6.7 kHz)
     f = dict(zip(m.names, m.frequency_hz))
     assert f["0R2"] < f["0R3"] < f["0R4"] < 4000.0
+
+
+@pytest.mark.parametrize("which", ["generic", "curved"])
+def test_named_modes_are_calculix_3d_modes(which, request, tmp_path):
+    """The straight-web generic wheel and the 920 mm curved-web wheel against CalculiX: each one's
+    section mesh revolved into C3D15 wedges (tests/ccx_wheel.py), clamped at the bore. Every named
+    axisymmetric mode below the 3-D model's highest frequency has a 3-D mode within 3 % of its
+    frequency whose shape lies in the span of its cos / sin members with MAC >= 0.9, and no two names
+    take the same 3-D mode."""
+    import subprocess
+
+    from ccx_ring import read_frequencies, read_mode_shapes
+    from ccx_wheel import axisymmetric_fields, subspace_mac, write_wheel_inp
+    from squeal_model.wheel.mesh import mesh_profile
+    from tools import require
+    ccx = require("ccx")
+    m = request.getfixturevalue(which)
+    prof = m.profile
+    coords = write_wheel_inp(tmp_path / "wheel.inp", mesh_profile(prof, 0.04), 20, 2.1e11, 0.3, 7800.0, 28, prof.r_min)
+    subprocess.run([ccx, "-i", "wheel"], cwd=tmp_path, check=True, capture_output=True, timeout=900,
+                   env={"OMP_NUM_THREADS": "1", "PATH": "/usr/bin:/bin"})
+    f3 = read_frequencies(tmp_path / "wheel.dat")
+    ids = sorted(coords)
+    shapes = [np.array([s[i] for i in ids]) for s in read_mode_shapes(tmp_path / "wheel.frd")]
+    assert len(f3) == len(shapes) == 28
+    taken, named = set(), 0
+    for k in range(m.n_modes):
+        if m.frequency_hz[k] > 0.97 * f3[-1]:
+            continue
+        members = axisymmetric_fields(m, k, coords, ids)
+        near = [j for j in range(len(f3)) if abs(f3[j] / m.frequency_hz[k] - 1) < 0.03]
+        macs = {j: subspace_mac(shapes[j], members) for j in near}
+        j = max(macs, key=macs.get)
+        assert macs[j] >= 0.9, (m.names[k], m.frequency_hz[k], macs)
+        pair = {j} if m.harmonic[k] == 0 else {q for q in near if macs[q] >= 0.9}
+        assert not pair & taken, m.names[k]
+        taken |= pair
+        named += 1
+    assert named >= 12
