@@ -240,3 +240,15 @@ def test_a_table3_case_the_runtime_base_lacks_says_how_to_get_its_own(base920):
     text = str(e.value)
     assert "initial_condition = 'All_unstable_V0.1' disturbs modes of the built-in base that this modal base lacks"\
         in text and "build-fmu --base" in text and text.count("\n  - ") == 1
+
+
+def test_library_calls_without_parameters_take_the_bases_wheel(base920):
+    """stability and simulate (and squeal_map, hb_cycle, orbit) called with a base and no parameters use
+    ModelParameters.for_base(base): the file's rolling radius."""
+    from squeal_model import IntegrationSettings, simulate, stability
+    b = ModalBase.from_csv(base920)
+    own = ModelParameters.for_base(b)
+    assert stability(b).damping_ratio.tolist() == stability(b, own).damping_ratio.tolist()
+    st = IntegrationSettings(duration=0.02)   # V_-1.0 starts at zero creepage: in the creep zone f22 matters
+    assert np.array_equal(simulate("V_-1.0", b, settings=st).ud, simulate("V_-1.0", b, own, st).ud)
+    assert not np.array_equal(simulate("V_-1.0", b, settings=st).ud, simulate("V_-1.0", b, ModelParameters(), st).ud)

@@ -39,7 +39,7 @@ def cycle_from_run(res, harmonics: int = DEFAULT_HARMONICS, name: str = "") -> H
     return solve_cycle(res.base, res.params, W, om, harmonics=harmonics, name=name or res.name)
 
 
-def hb_cycle(what, base: ModalBase | None = None, params: ModelParameters = ModelParameters(), *,
+def hb_cycle(what, base: ModalBase | None = None, params: ModelParameters | None = None, *,
              harmonics: int = DEFAULT_HARMONICS, duration: float = 2.0, stability: bool = True,
              guess: str = "auto") -> HBCycle:
     """The periodic cycle near a mode (``guess`` "mode") or near a Table 3 case's final state
@@ -47,6 +47,7 @@ def hb_cycle(what, base: ModalBase | None = None, params: ModelParameters = Mode
     ``what`` names one that self-excites, else the case."""
     from .. import simulate
     base = default_base() if base is None else base
+    params = ModelParameters.for_base(base) if params is None else params   # the base file's wheel
     params.validate()
     if guess not in ("auto", "mode", "time"):
         raise ValidationError([f"guess = {guess!r} is not one of auto, mode, time"], "harmonic balance")

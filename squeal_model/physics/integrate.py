@@ -176,9 +176,10 @@ def _advance(wheel, start: int, nsteps: int, dt: float) -> int:
 
 
 def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
-             params: ModelParameters = ModelParameters(),
+             params: ModelParameters | None = None,
              settings: IntegrationSettings = IntegrationSettings(), contact_position=None) -> SimulationResult:
-    """Integrate one run at constant operating inputs from the quasi-static point plus ``ic``.
+    """Integrate one run at constant operating inputs from the quasi-static point plus ``ic``;
+    ``params`` default: ``ModelParameters.for_base(base)`` (the base file's wheel).
 
     ``contact_position`` [m]: None (``params.contact.contact_position``), a number, or a
     schedule (times [s], positions [m]): the contact point moves to positions[k] at times[k]
@@ -187,6 +188,8 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
     table. ``u`` is then relative to the quasi-static displacement at the current position.
     """
     base = default_base() if base is None else base
+    if params is None and isinstance(base, ModalBase):
+        params = ModelParameters.for_base(base)
     wrong = type_problems(ic=(ic, (InitialCondition, str)), base=(base, ModalBase), params=(params, ModelParameters),
                           settings=(settings, IntegrationSettings))
     if wrong:

@@ -102,12 +102,16 @@ class StabilityResult:
         return ax
 
 
-def stability(base: ModalBase, params: ModelParameters = ModelParameters(),
+def stability(base: ModalBase, params: ModelParameters | None = None,
               contact_position: float | None = None) -> StabilityResult:
     """Complex-eigenvalue analysis of ``base`` linearized at ``params.operating``, with phi at
     the lateral contact position [m] ``contact_position`` (default
-    ``params.contact.contact_position``; positions other than 0 need a phi table)."""
+    ``params.contact.contact_position``; positions other than 0 need a phi table). ``params``
+    default: ``ModelParameters.for_base(base)`` (the base file's wheel; the table's for the shipped
+    base)."""
     from scipy.linalg import eig  # here: the FMU never runs the stability analysis
+    if params is None and isinstance(base, ModalBase):
+        params = ModelParameters.for_base(base)
     wrong = type_problems(base=(base, ModalBase), params=(params, ModelParameters))
     if wrong:
         raise ValidationError(wrong, "stability arguments")

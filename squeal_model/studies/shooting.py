@@ -381,14 +381,15 @@ def guess_from_time(base: ModalBase, params: ModelParameters, ic, duration: floa
     return OrbitGuess(st.Q - st.q_ref, st.V.copy(), T, f"time integration of {res.name} ({duration:g} s)")
 
 
-def orbit(what, base: ModalBase | None = None, params: ModelParameters = ModelParameters(), guess: str = "auto",
+def orbit(what, base: ModalBase | None = None, params: ModelParameters | None = None, guess: str = "auto",
           duration: float = 2.0, dt: float = 1e-6, scheme: str = "newmark") -> PeriodicOrbit:
     """Periodic orbit from a mode (name or number: linear-mode guess) or a Table 3 case
     (time-integration guess). ``guess``: "auto" (mode if ``what`` names a self-exciting mode,
     else the case), "mode", "time"; ``duration`` [s] of the guess run, ``dt`` target step [s],
     ``scheme`` of the time integration whose discrete map is shot ("newmark", "exponential",
-    "hermite")."""
+    "hermite"); ``params`` default: ``ModelParameters.for_base(base)``."""
     base = default_base() if base is None else base
+    params = ModelParameters.for_base(base) if params is None and isinstance(base, ModalBase) else params
     if guess not in ("auto", "mode", "time"):
         raise ValidationError([f"guess = {guess!r} is not one of auto, mode, time"], "shooting")
     if scheme not in SCHEMES:

@@ -189,15 +189,18 @@ def _eig_stats(base: ModalBase, g: np.ndarray):
     return omg, xi, growth
 
 
-def squeal_map(base: ModalBase, params: ModelParameters = ModelParameters(), x=None, y=None,
+def squeal_map(base: ModalBase, params: ModelParameters | None = None, x=None, y=None,
                x_name: str = "angle_of_attack", y_name: str = "speed",
                contact_position: float | None = None) -> SquealMap:
     """Stability of ``base`` on the grid ``x`` (of ``x_name``) by ``y`` (of ``y_name``).
 
     Defaults: alpha 0.5..30 mrad (50 points) by V_x 1..30 m/s (50 points). The parameters
     not swept keep their values in ``params``; phi is the base's at the lateral contact
-    position ``contact_position`` [m] (default ``params.contact.contact_position``).
+    position ``contact_position`` [m] (default ``params.contact.contact_position``); ``params``
+    default: ``ModelParameters.for_base(base)``.
     """
+    if params is None and isinstance(base, ModalBase):
+        params = ModelParameters.for_base(base)
     t0 = time.perf_counter()
     x_name, y_name = _axis_name(x_name), _axis_name(y_name)
     if x_name == y_name:
