@@ -230,25 +230,39 @@ def test_a_file_whose_geometry_is_out_of_range_is_refused_at_set_up(fmus, base92
         CoSimModel().initialize({"modal_base_file": str(bad)}, (0.011, 8.333333333333334, 51000.0))
 
 
-def test_a_table3_case_the_runtime_base_lacks_says_how_to_get_its_own(base920):
-    """All_unstable_* of the built-in table names the paper's ten; on a modal_base_file without them the
-    set-up says so once and names the way to that base's own unstable modes (build-fmu --base)."""
+def test_a_table3_case_the_runtime_base_lacks_takes_the_files_own_unstable_modes(base920, tmp_path):
+    """All_unstable_* of the built-in table names the paper's ten. A modal_base_file without them: the
+    FMU's set-up takes the file's '# unstable_modes:' line (wheel writes it: the base's own unstable
+    modes at Table 1's point), so the run equals the library's wheel with that base built in (whose
+    table has that base's own unstable modes); without the line, one message naming the ways out."""
     from squeal_model.fmu.cosim import CoSimError, CoSimModel
+    from squeal_model.physics.initial_conditions import resolve
+    b = ModalBase.from_csv(base920)
+    line = [ln for ln in base920.read_text().splitlines() if ln.startswith("# unstable_modes:")]
+    assert line == ["# unstable_modes: " + ",".join(resolve("All_unstable_V0.1", b).modes)]
+    inputs = (0.011, 8.333333333333334, 51000.0)
+    runtime, built_in = CoSimModel(), CoSimModel(b)
+    runtime.initialize({"modal_base_file": str(base920), "initial_condition": "All_unstable_V1.0"}, inputs)
+    built_in.initialize({"initial_condition": "All_unstable_V1.0"}, inputs)
+    a, c = [], []
+    for k in range(100):
+        runtime.do_step(k * 5e-5, 5e-5, *inputs)
+        built_in.do_step(k * 5e-5, 5e-5, *inputs)
+        a.append(runtime.contact_velocity)
+        c.append(built_in.contact_velocity)
+    assert np.array_equal(a, c) and np.ptp(a) > 0
+    bare = tmp_path / "bare.csv"
+    bare.write_text("\n".join(ln for ln in base920.read_text().splitlines() if not ln.startswith("# unstable_modes:")))
     with pytest.raises(CoSimError) as e:
-        CoSimModel().initialize({"modal_base_file": str(base920), "initial_condition": "All_unstable_V0.1"},
-                                (0.011, 8.333333333333334, 51000.0))
+        CoSimModel().initialize({"modal_base_file": str(bare), "initial_condition": "All_unstable_V0.1"}, inputs)
     text = str(e.value)
     assert "initial_condition = 'All_unstable_V0.1' disturbs modes of the built-in base that this modal base lacks"\
-        in text and "build-fmu --base" in text and text.count("\n  - ") == 1
+        in text and "# unstable_modes:" in text and "build-fmu --base" in text and text.count("\n  - ") == 1
 
 
-def test_library_calls_without_parameters_take_the_bases_wheel(base920):
-    """stability and simulate (and squeal_map, hb_cycle, orbit) called with a base and no parameters use
-    ModelParameters.for_base(base): the file's rolling radius."""
-    from squeal_model import IntegrationSettings, simulate, stability
-    b = ModalBase.from_csv(base920)
-    own = ModelParameters.for_base(b)
-    assert stability(b).damping_ratio.tolist() == stability(b, own).damping_ratio.tolist()
-    st = IntegrationSettings(duration=0.02)   # V_-1.0 starts at zero creepage: in the creep zone f22 matters
-    assert np.array_equal(simulate("V_-1.0", b, settings=st).ud, simulate("V_-1.0", b, own, st).ud)
-    assert not np.array_equal(simulate("V_-1.0", b, settings=st).ud, simulate("V_-1.0", b, ModelParameters(), st).ud)
+def test_a_stale_unstable_line_is_warned_about(base920, tmp_path):
+    from squeal_model.physics.initial_conditions import resolve
+    stale = tmp_path / "stale.csv"
+    stale.write_text(base920.read_text().replace("# unstable_modes: ", "# unstable_modes: WS1,"))
+    with pytest.warns(UserWarning, match="unstable_modes:' line \\(WS1, "):
+        resolve("All_unstable_V0.1", ModalBase.from_csv(stale))

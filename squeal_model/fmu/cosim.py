@@ -39,6 +39,8 @@ class CoSimModel:
     def __init__(self, base: ModalBase | None = None):
         self._w = new_wheel(base)
         self._seen = 0
+        # the start values a reset returns to: those of the FMU built with ``base`` (its file's geometry)
+        self._start = {} if base is None else base.geometry.parameters()
 
     # -- variables ------------------------------------------------------------------------
     def __getattr__(self, name):
@@ -71,6 +73,8 @@ class CoSimModel:
     def initialize(self, params: dict, inputs: tuple, start_time: float = 0.0) -> None:
         """Set parameters and start inputs, then set up; raises CoSimError listing every problem."""
         self._w.reset()
+        for name, value in self._start.items():
+            self._w.set(name, value, master=False)
         for name, value in params.items():
             try:
                 self._w.set(name, value)

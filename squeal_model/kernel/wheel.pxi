@@ -225,10 +225,13 @@ cdef class Wheel:
             return bool((<int *>p)[0])
         return p.decode("utf-8", "replace")
 
-    def set(self, str name, value):
+    def set(self, str name, value, bint master=True):
+        """Set variable ``name``; ``master``: as the FMI wrappers' sets (a modal_base_file's geometry
+        then leaves it alone); False: a start value of the model (an FMU built with it has it compiled in)."""
         i = self._vr[name]
         cdef char *p = self._addr(name)
-        sq_wheel_note_set(self.w, i)   # as the FMI wrappers do: a modal_base_file's geometry leaves it alone
+        if master:
+            sq_wheel_note_set(self.w, i)
         t = SQ_WHEEL_VARS[i].type
         if t == 0:
             (<double *>p)[0] = float(value)

@@ -387,6 +387,8 @@ def to_modal_base(ms: ModeSet, contact_node: int | None = None, contact_point=No
     base = ModalBase(numbers=ms.numbers[order], names=names, frequency_hz=ms.frequency_hz[order],
                      damping_ratio=zeta[order], modal_mass=out_mass[order], phi=phi[order], description="\n".join(desc),
                      phi_table_positions=offsets, phi_table=None if table is None else table[order])
+    from ..physics.wheel_model import with_unstable_line
+    base = with_unstable_line(base)   # its own unstable modes: the FMU's All_unstable_* of a modal_base_file
     return ImportResult(base=base, contact_node=int(ms.node_ids[i0]), contact_distance=dist, direction=t0,
                         families=tuple(fams[m] for m in order), damping_source=tuple(source[m] for m in order),
                         mass_note=note, position_nodes=pos_nodes, position_offsets=offsets,

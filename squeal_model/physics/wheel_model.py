@@ -49,8 +49,24 @@ def new_wheel(base: ModalBase | None = None) -> _kernel.Wheel:
                       pos=d["pos"], table=d["table"])
     if base is not None:   # the start values of the FMU built with it (fmu/sources.started): its file's geometry
         for name, value in base.geometry.parameters().items():
-            w.set(name, value)
+            w.set(name, value, master=False)
     return w
+
+
+def unstable_line(base: ModalBase, params: ModelParameters | None = None) -> str:
+    """``unstable_modes: a,b,...``: the base's own unstable modes at ``params`` (default: its wheel at
+    Table 1's operating point, ``ModelParameters.for_base``), as a comment line of its CSV (without
+    ``#``): the FMU's set-up takes it for the All_unstable_* cases when a ``modal_base_file`` lacks the
+    paper's ten modes (core/wheel/sq_wheel.c). Empty list: no unstable mode."""
+    from .stability import stability
+    st = stability(base, ModelParameters.for_base(base) if params is None else params)
+    return "unstable_modes: " + ",".join(mode_token(base, i) for i in range(base.n_modes) if st.unstable[i])
+
+
+def with_unstable_line(base: ModalBase) -> ModalBase:
+    """``base`` with its description's ``unstable_modes:`` line (re)computed (``unstable_line``)."""
+    keep = [ln for ln in base.description.splitlines() if not ln.strip().startswith("unstable_modes")]
+    return dataclasses.replace(base, description="\n".join(keep + [unstable_line(base)]))
 
 
 def mode_token(base: ModalBase, i: int) -> str:

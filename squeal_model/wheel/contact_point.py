@@ -177,4 +177,5 @@ def wheel_base(modes, contact_angle: float = 0.0, damping: DampingModel = Dampin
     base = ModalBase(numbers=np.arange(1, len(names) + 1), names=[names[i] for i in order],
                      frequency_hz=freq[order], damping_ratio=zeta[order], modal_mass=mass[order], phi=phis[order],
                      description=desc, phi_table_positions=y, phi_table=tab[:, order].T)
-    return WheelBase(base, contact_angle, source, modes)
+    from ..physics.wheel_model import with_unstable_line
+    return WheelBase(with_unstable_line(base), contact_angle, source, modes)   # the FMU's All_unstable_* of it

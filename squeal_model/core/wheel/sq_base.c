@@ -57,6 +57,7 @@ void sq_base_free(sq_base *b)
     free(b->f);
     free(b->pos);
     free(b->table);
+    free(b->unstable);
     memset(b, 0, sizeof *b);
 }
 

@@ -17,7 +17,9 @@
  * SQ_MAX_FILE_BYTES bytes, no NUL bytes; modes are sorted by frequency (stable). Comment lines
  * '# wheel_radius_m: R', '# wheel_mass_kg: M', '# hub_radius_m: H' give the wheel's geometry
  * (squeal_model/physics/geometry.py writes them; the first of each counts): geo[] below, NaN where
- * absent; a value that is not a number is a problem naming the line.
+ * absent; a value that is not a number is a problem naming the line. A line '# unstable_modes: a,b,...'
+ * (the base's own unstable modes, names or numbers) is kept as text: set-up takes it for the
+ * All_unstable_* cases of the built-in table when the base lacks their modes (sq_wheel.c).
  *
  * Initial conditions (docs/model.md §7), relative to the quasi-static point Q_st, with
  * u_dot0 = eps alpha V_x:
@@ -46,6 +48,8 @@ typedef struct {
     double *pos;                    /* [m], strictly increasing */
     double *table;                  /* n x n_pos: table[i * n_pos + j] = Phi_i(pos[j]) [m per unit modal coordinate] */
     double geo[SQ_BASE_N_GEO];      /* the file's wheel_radius [m], wheel_mass [kg], hub_radius [m]; NaN: not given */
+    char *unstable;                 /* the file's '# unstable_modes: a,b,...' (its own unstable modes at Table 1's
+                                       operating point, written by wheel and import-modes); NULL: none */
 } sq_base;
 
 /* The geometry lines of a base file, in the order of sq_base.geo: their comment keys and the

@@ -206,6 +206,8 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
     int fileline = 0, ntab = 0;
     double geo[SQ_BASE_N_GEO];
     for (int g = 0; g < SQ_BASE_N_GEO; ++g) geo[g] = NAN;
+    char unstable[4096] = "";   /* the '# unstable_modes:' line's text */
+    int have_unstable = 0;
     while (p && *p) {
         char *nl = strpbrk(p, "\r\n");
         char *next = NULL;
@@ -213,7 +215,19 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
         char *line = strip(p);
         p = next;
         ++fileline;
-        if (*line == '#') { geometry_line(strip(line + 1), geo, source, fileline, err, errlen, &count); continue; }
+        if (*line == '#') {
+            char *c = strip(line + 1);
+            if (!have_unstable && strncmp(c, "unstable_modes", 14) == 0) {   /* the first such line */
+                char *v = c + 14;
+                while (*v == ' ' || *v == '\t') ++v;
+                if (*v == ':') {
+                    snprintf(unstable, sizeof unstable, "%s", strip(v + 1));
+                    have_unstable = 1;
+                }
+            }
+            geometry_line(c, geo, source, fileline, err, errlen, &count);
+            continue;
+        }
         if (!*line) continue;
         if (!have_header) {
             have_header = 1;
@@ -294,6 +308,11 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
     }
     free(rows); free(tab);
     memcpy(b->geo, geo, sizeof geo);
+    if (have_unstable && unstable[0]) {
+        size_t n = strlen(unstable);
+        b->unstable = malloc(n + 1);
+        if (b->unstable) memcpy(b->unstable, unstable, n + 1);
+    }
     int rc = sq_base_finish_(b, err, errlen);
     if (!rc && ntab) {
         rc = sq_base_set_table(b, ntab, tpos, stab, err, errlen);

@@ -162,6 +162,22 @@ void sq_wheel_check_inputs_(const sq_wheel *w, double alpha, double speed, doubl
 }
 
 /* The initial condition: kind, epsilon and selected modes; problems appended. */
+/* 1 when every name of the comma-separated list is a mode of the base. */
+static int all_in_base(const sq_wheel *w, const char *list)
+{
+    char modes[SQ_STRING_CAPACITY];
+    snprintf(modes, sizeof modes, "%s", list ? list : "");
+    for (char *tok = modes; tok; ) {
+        char *comma = strchr(tok, ',');
+        if (comma) *comma = 0;
+        char t[SQ_NAME_LEN + 64];
+        trim_copy(tok, t, sizeof t);
+        if (t[0] && sq_base_index(&w->base, t) < 0) return 0;
+        tok = comma ? comma + 1 : NULL;
+    }
+    return 1;
+}
+
 static int resolve_ic(sq_wheel *w, int *kind, double *eps, int **sel, int *nsel, problems_t *p)
 {
     char name[256], modes[SQ_STRING_CAPACITY];
@@ -196,6 +212,8 @@ static int resolve_ic(sq_wheel *w, int *kind, double *eps, int **sel, int *nsel,
         from_case = 1;
     }
     if (*kind != SQ_IC_MODAL) return 0;
+    if (from_case && w->base.unstable && strncmp(name, "All_unstable", 12) == 0 && !all_in_base(w, mode_list))
+        mode_list = w->base.unstable;   /* the base file's own unstable modes (its '# unstable_modes:' line) */
     snprintf(modes, sizeof modes, "%s", mode_list ? mode_list : "");
     int cap = 1;
     for (const char *c = modes; *c; ++c) cap += *c == ',';
@@ -224,9 +242,10 @@ static int resolve_ic(sq_wheel *w, int *kind, double *eps, int **sel, int *nsel,
     }
     if (missing[0])   /* a case of the built-in base's table, on a modal_base_file without its modes */
         problem(p, "initial_condition = '%.100s' disturbs modes of the built-in base that this modal base lacks (%s); "
-                "build the FMU with this base (build-fmu --base FILE: its All_unstable_* cases are that base's own "
-                "unstable modes), or give initial_condition = custom with initial_kind = modal and initial_modes",
-                name, missing);
+                "give the base file its own unstable modes (a line '# unstable_modes: a,b,...', as wheel and "
+                "import-modes write it), build the FMU with this base (build-fmu --base FILE: its All_unstable_* "
+                "cases are that base's own unstable modes), or give initial_condition = custom with initial_kind = "
+                "modal and initial_modes", name, missing);
     if (!bad && *nsel == 0) { problem(p, "initial_modes = '' is empty; a modal disturbance needs at least one mode"); bad = 1; }
     return bad ? -1 : 0;
 }
