@@ -260,9 +260,10 @@ def test_a_table3_case_the_runtime_base_lacks_takes_the_files_own_unstable_modes
         in text and "# unstable_modes:" in text and "build-fmu --base" in text and text.count("\n  - ") == 1
 
 
-def test_a_stale_unstable_line_is_warned_about(base920, tmp_path):
-    from squeal_model.physics.initial_conditions import resolve
-    stale = tmp_path / "stale.csv"
-    stale.write_text(base920.read_text().replace("# unstable_modes: ", "# unstable_modes: WS1,"))
-    with pytest.warns(UserWarning, match="unstable_modes:' line \\(WS1, "):
-        resolve("All_unstable_V0.1", ModalBase.from_csv(stale))
+def test_a_subset_of_the_base_drops_its_unstable_line(base920):
+    """The line is the whole base's unstable modes; a subset (ModalBase.select) has other ones, and an
+    FMU reading the subset's file must not disturb modes it lacks: the subset carries no line."""
+    b = ModalBase.from_csv(base920)
+    assert "unstable_modes:" in b.description
+    sub = b.select(["0L2", "0L3"])
+    assert "unstable_modes" not in sub.description and "wheel_radius_m" in sub.description

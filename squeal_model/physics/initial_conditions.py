@@ -113,8 +113,6 @@ def resolve(spec: str, base: ModalBase, params: ModelParameters | None = None, e
             from .stability import stability
             st = stability(base, params)
             own = tuple(base.names[i] for i in range(base.n_modes) if st.unstable[i])
-            if params == ModelParameters.for_base(base):   # the line is of Table 1's operating point
-                _check_unstable_line(base, own, params)
             if not own:
                 raise ValidationError([f"case = {spec!r}: this base has no unstable mode at the operating point, "
                                        "so there is nothing to disturb"], "initial condition")
@@ -131,27 +129,6 @@ def resolve(spec: str, base: ModalBase, params: ModelParameters | None = None, e
                                f"{base.numbers[-1]})"], "initial condition") from None
     return InitialCondition("modal", 0.1 if epsilon is None else float(epsilon), (base.names[i],),
                             base.names[i]).validate()
-
-
-def _check_unstable_line(base: ModalBase, own: tuple, params: ModelParameters) -> None:
-    """Warn when the base file's ``unstable_modes:`` line (what an FMU reading the file disturbs in
-    All_unstable_*) is not this base's unstable modes at ``params`` (a file edited by hand, or
-    another operating point)."""
-    import re
-    m = re.search(r"^\s*unstable_modes\s*:\s*(.*)$", base.description, re.MULTILINE)
-    if not m:
-        return
-    listed = []
-    for tok in (t.strip() for t in m.group(1).split(",") if t.strip()):
-        try:
-            listed.append(base.names[base.index(tok)])
-        except (KeyError, ValueError, ValidationError):
-            listed.append(tok)
-    if tuple(listed) != tuple(own):
-        import warnings
-        warnings.warn(f"the base's '# unstable_modes:' line ({', '.join(listed) or 'none'}), which an FMU reading the "
-                      f"file disturbs in All_unstable_*, differs from its unstable modes here ({', '.join(own) or 'none'})",
-                      stacklevel=3)
 
 
 def static_equilibrium(base: ModalBase, params: ModelParameters):

@@ -292,10 +292,12 @@ class ModalBase:
     def select(self, modes) -> "ModalBase":
         """A base with only the given modes (names or numbers)."""
         idx = sorted({self.index(m) for m in modes})
+        # a subset's unstable modes are not the whole base's: its '# unstable_modes:' line is dropped
+        desc = "\n".join(ln for ln in self.description.splitlines() if not ln.strip().startswith("unstable_modes"))
         return ModalBase(numbers=self.numbers[idx], names=[self.names[i] for i in idx],
                          frequency_hz=self.frequency_hz[idx], damping_ratio=self.damping_ratio[idx],
                          modal_mass=self.modal_mass[idx], phi=self.phi[idx],
-                         description=self.description, phi_table_positions=self.phi_table_positions,
+                         description=desc, phi_table_positions=self.phi_table_positions,
                          phi_table=None if self.phi_table is None else self.phi_table[idx],
                          contact_position=self.contact_position)
 
