@@ -1,6 +1,7 @@
-/* Private to the wheel model's sources (sq_wheel.c: messages and set-up; sq_wheel_monitor.c: the
- * outputs and the monitor; sq_wheel_run.c: steps and state; sq_wheel_lib.c: the library's hooks;
- * calls lib -> run -> set-up -> monitor, no circle): the instance record and the helpers they
+/* Private to the wheel model's sources (sq_wheel.c: life cycle and set-up; sq_wheel_setup.c:
+ * messages, problem lists, the initial condition, a modal_base_file's geometry; sq_wheel_monitor.c:
+ * the outputs and the monitor; sq_wheel_run.c: steps and state; sq_wheel_lib.c: the library's hooks;
+ * calls lib -> run -> set-up -> monitor -> setup's pieces, no circle): the instance record and the helpers they
  * share. Not part of the core's interface. */
 #ifndef SQ_WHEEL_IMPL_H
 #define SQ_WHEEL_IMPL_H
@@ -71,6 +72,13 @@ static inline double sq_wheel_time_(const sq_wheel *w)
     return w->start_time + (w->sc[SC_STEP] - (double)w->n_rem) * w->dt + w->t_extra;
 }
 
+/* sq_wheel_setup.c: messages, problem lists, the initial condition, a modal_base_file's geometry */
+typedef struct { char text[ERR_LEN]; int count; } problems_t;
+void sq_wheel_problem_(problems_t *p, const char *fmt, ...);
+void sq_wheel_problems_from_lines_(problems_t *p, const char *prefix, const char *lines);
+char *sq_wheel_trim_copy_(const char *s, char *out, size_t n);
+int sq_wheel_resolve_ic_(sq_wheel *w, int *kind, double *eps, int **sel, int *nsel, problems_t *p);
+void sq_wheel_apply_geometry_(sq_wheel *w, const char *path, problems_t *P);
 void sq_wheel_say_(sq_wheel *w, int level, const char *fmt, ...);
 int sq_wheel_fail_(sq_wheel *w, int status, const char *fmt, ...);
 void sq_wheel_check_inputs_(const sq_wheel *w, double alpha, double speed, double load, void *problems, char *joined,
