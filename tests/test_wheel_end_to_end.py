@@ -59,6 +59,7 @@ def test_the_fmu_starts_at_the_wheels_geometry(flow):
 def test_the_curve_ran_that_wheel_on_a_bogie_of_its_radius(flow):
     s = json.loads((flow / "my_curve" / "summary.json").read_text())[0]
     assert s["radius_m"] == 150.0 and (flow / "my_curve" / "curve_R150.png").exists()
+    assert s["bogie"]["wheel_radius"] == 0.46 and s["wheel_fmu"].endswith("MyWheel.fmu")
     with zipfile.ZipFile(flow / "my_curve" / "curve_R150.ssp") as z:
         assert "resources/MyWheel.fmu" in z.namelist()
         ssd = z.read("SystemStructure.ssd").decode()

@@ -18,6 +18,7 @@ or the ``--wheel-fmu``'s start value of ``wheel_radius``, unless ``--wheel-radiu
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 from pathlib import Path
@@ -223,6 +224,7 @@ def _cmd(args):
         run = run_curve(route, bogie=bogie, speed=args.speed / 3.6, folder=out, master=args.master, step=args.step,
                         scheme=args.scheme, time_step=args.time_step, fmus=fmus)
         s = run.summary(args.squeal_level)
+        s.update(bogie=dataclasses.asdict(bogie), wheel_fmu=str(fmus[0]))   # what ran, in summary.json
         run.plot(out / f"curve_R{route.radius:g}.png")
         rows.append(s)
     keys = ("radius_m", "speed_kmh", "squeal", "onset_position_m", "curve_start_m", "squeal_frequency_hz",
