@@ -9,7 +9,7 @@ run on (with its library hooks: recording, balance, state setters, the loop as a
 ``Kernel`` is the bare step loop (``sq_step.h``) on the caller's arrays, for the tests' reference.
 """
 from libc.stdlib cimport malloc, free, calloc
-from libc.string cimport memcpy, strncpy, strlen
+from libc.string cimport memcpy, memset, strncpy, strlen
 from cpython.bytes cimport PyBytes_FromStringAndSize
 
 include "kernel/decl.pxi"

@@ -68,10 +68,13 @@ def _data_c(base=None) -> str:
     """sq_fmu_data.c: the wheel FMU's data (built-in base, Kalker's table, cases) as arrays."""
     from .cosim import wheel_data
     d = wheel_data(base)
-    kal = [tuple(d["kalker"][cs]) for cs in (0, 1)]  # (g, nu, c22) of both cases
+    kal = [tuple(d["kalker"][cs]) for cs in (0, 1)]  # (g, nu, c22, c11, c23) of both cases
     ng = ", ".join(str(len(kal[cs][0])) for cs in (0, 1))
     g = ", ".join("{" + _c_doubles(kal[cs][0]) + "}" for cs in (0, 1))
-    c22 = ", ".join("{" + ", ".join("{" + _c_doubles(row) + "}" for row in kal[cs][2]) + "}" for cs in (0, 1))
+
+    def coef(k):   # one coefficient's table of both cases, as the C initializer of sq_kalker's field
+        return ", ".join("{" + ", ".join("{" + _c_doubles(row) + "}" for row in kal[cs][k]) + "}" for cs in (0, 1))
+    c22, c11, c23 = coef(2), coef(3), coef(4)
     if d["pos"] is None:   # the base's table of phi over the contact position, if it has one
         table_c, table_ref = "", "0, NULL, NULL"
     else:
@@ -88,7 +91,7 @@ static const double F[] = {{{_c_doubles(d["f"])}}};
 static const double ZETA[] = {{{_c_doubles(d["zeta"])}}};
 static const double M[] = {{{_c_doubles(d["m"])}}};
 static const double PHI[] = {{{_c_doubles(d["phi"])}}};
-static const sq_kalker KALKER = {{{{{ng}}}, {{{g}}}, {{{_c_doubles(kal[0][1])}}}, {{{c22}}}}};
+static const sq_kalker KALKER = {{{{{ng}}}, {{{g}}}, {{{_c_doubles(kal[0][1])}}}, {{{c22}}}, {{{c11}}}, {{{c23}}}}};
 static const sq_case CASES[] = {{
     {cases}
 }};

@@ -76,6 +76,8 @@ cdef extern from "sq_contact.h":
         double g[2][32]
         double nu[3]
         double c22[2][32][3]
+        double c11[2][32][3]
+        double c23[2][32][3]
     int sq_creep_stiffness(const sq_kalker *t, double wheel_radius, double rail_radius,
                            double youngs_modulus, double poisson_ratio, double normal_load,
                            double *f22, double *a, double *b, double *c22)

@@ -126,16 +126,21 @@ def phi_at(const double[::1] pos, const double[:, ::1] table, double y, str name
 
 
 cdef sq_kalker _kalker_struct(table):
-    """table: {case index: (g array, nus (3,), c22 (ng, 3))}."""
+    """table: {case index: (g array, nus (3,), c22 (ng, 3)[, c11, c23 (ng, 3)])}."""
     cdef sq_kalker t
+    memset(&t, 0, sizeof(t))
     cdef int cs, i, j
     for cs in range(2):
-        gs, nus, c22 = table[cs]
+        gs, nus, c22 = table[cs][:3]
+        more = table[cs][3:]
         t.ng[cs] = len(gs)
         for i in range(len(gs)):
             t.g[cs][i] = gs[i]
             for j in range(3):
                 t.c22[cs][i][j] = c22[i][j]
+                if more:
+                    t.c11[cs][i][j] = more[0][i][j]
+                    t.c23[cs][i][j] = more[1][i][j]
         for j in range(3):
             t.nu[j] = nus[j]
     return t
@@ -283,6 +288,32 @@ def radiation_share(const int[::1] kind, const int[::1] nd, const double[::1] g,
 
 cdef extern from "sq_contact.h":
     int sq_kalker_c22(const sq_kalker *t, double a_over_b, double nu, double *c22)
+
+
+cdef extern from "sq_contact.h":
+    int sq_kalker_coefficients(const sq_kalker *t, double a_over_b, double nu, double *c)
+
+cdef extern from "sq_creep.h":
+    int sq_creep_forces(double f11, double f22, double f23, double xi, double eta, double phi, double normal_load,
+                        double mu0, double kappa, double lam, double *fx, double *fy)
+
+
+def kalker_coefficients(table, double a_over_b, double nu):
+    """(C11, C22, C23) [-] of the core; None outside the table."""
+    cdef sq_kalker t = _kalker_struct(table)
+    cdef double c[3]
+    if sq_kalker_coefficients(&t, a_over_b, nu, c) != 0:
+        return None
+    return c[0], c[1], c[2]
+
+
+def creep_forces(double f11, double f22, double f23, double xi, double eta, double phi, double normal_load,
+                 double mu0, double kappa, double lam):
+    """(Fx, Fy) [N] of the core's combined law (sq_creep.h); None for bad input."""
+    cdef double fx, fy
+    if sq_creep_forces(f11, f22, f23, xi, eta, phi, normal_load, mu0, kappa, lam, &fx, &fy) != 0:
+        return None
+    return fx, fy
 
 
 def kalker_c22(table, double a_over_b, double nu):

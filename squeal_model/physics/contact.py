@@ -70,7 +70,7 @@ def _hertz_kalker(contact: ContactParameters, normal_load: float):
 
 @lru_cache(maxsize=1)
 def kalker_table():
-    """Kalker's Table E.3 (C22) as {0: a <= b, 1: a > b} -> (g, nu (3,), C22 (len(g), 3))."""
+    """Kalker's Table E.3 as {0: a <= b, 1: a > b} -> (g, nu (3,), C22, C11, C23 (len(g), 3) each)."""
     text = resources.files("squeal_model").joinpath("data/kalker_table_E3.csv").read_text()
     rows = [r for r in csv.DictReader(line for line in text.splitlines() if not line.startswith("#"))]
     table = {}
@@ -78,10 +78,11 @@ def kalker_table():
         sel = [r for r in rows if r["case"] == case]
         gs = sorted({float(r["g"]) for r in sel})
         nus = sorted({float(r["nu"]) for r in sel})
-        c22 = np.empty((len(gs), len(nus)))
+        cols = {c: np.empty((len(gs), len(nus))) for c in ("C22", "C11", "C23")}
         for r in sel:
-            c22[gs.index(float(r["g"])), nus.index(float(r["nu"]))] = float(r["C22"])
-        table[index] = (tuple(gs), tuple(nus), tuple(map(tuple, c22)))
+            for c, arr in cols.items():
+                arr[gs.index(float(r["g"])), nus.index(float(r["nu"]))] = float(r[c])
+        table[index] = (tuple(gs), tuple(nus)) + tuple(tuple(map(tuple, cols[c])) for c in ("C22", "C11", "C23"))
     return table
 
 

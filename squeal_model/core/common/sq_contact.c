@@ -100,13 +100,11 @@ static double interp(double x, const double *xp, const double *fp, int n, int st
     return slope * (x - xp[j]) + fp[j * stride];
 }
 
-int sq_kalker_c22(const sq_kalker *t, double a_over_b, double nu, double *c22)
+/* One coefficient of the table col (c22, c11 or c23 of t): linear in g, the parabola of 1/C in nu. */
+static double kalker_interp(const sq_kalker *t, const double (*col)[SQ_KALKER_MAX_G][3], int cs, double g, double nu)
 {
-    if (!(a_over_b >= 0.1 && a_over_b <= 10.0) || !(nu >= 0.0 && nu <= 0.5)) return -1;
-    int cs = a_over_b <= 1.0 ? 0 : 1;
-    double g = cs == 0 ? a_over_b : 1.0 / a_over_b;
     double inv[3];
-    for (int j = 0; j < 3; ++j) inv[j] = 1.0 / interp(g, t->g[cs], &t->c22[cs][0][j], t->ng[cs], 3);
+    for (int j = 0; j < 3; ++j) inv[j] = 1.0 / interp(g, t->g[cs], &col[cs][0][j], t->ng[cs], 3);
     double total = 0.0;
     for (int j = 0; j < 3; ++j) {
         double w = 1.0;
@@ -114,7 +112,26 @@ int sq_kalker_c22(const sq_kalker *t, double a_over_b, double nu, double *c22)
             if (k != j) w *= (nu - t->nu[k]) / (t->nu[j] - t->nu[k]);
         total += w * inv[j];
     }
-    *c22 = 1.0 / total;
+    return 1.0 / total;
+}
+
+int sq_kalker_c22(const sq_kalker *t, double a_over_b, double nu, double *c22)
+{
+    if (!(a_over_b >= 0.1 && a_over_b <= 10.0) || !(nu >= 0.0 && nu <= 0.5)) return -1;
+    int cs = a_over_b <= 1.0 ? 0 : 1;
+    double g = cs == 0 ? a_over_b : 1.0 / a_over_b;
+    *c22 = kalker_interp(t, t->c22, cs, g, nu);
+    return 0;
+}
+
+int sq_kalker_coefficients(const sq_kalker *t, double a_over_b, double nu, double c[3])
+{
+    if (!(a_over_b >= 0.1 && a_over_b <= 10.0) || !(nu >= 0.0 && nu <= 0.5)) return -1;
+    int cs = a_over_b <= 1.0 ? 0 : 1;
+    double g = cs == 0 ? a_over_b : 1.0 / a_over_b;
+    c[0] = kalker_interp(t, t->c11, cs, g, nu);
+    c[1] = kalker_interp(t, t->c22, cs, g, nu);
+    c[2] = kalker_interp(t, t->c23, cs, g, nu);
     return 0;
 }
 

@@ -22,12 +22,16 @@
 
 #define SQ_KALKER_MAX_G 32
 
-/* Kalker's Table E.3, C22 only: case 0 is a <= b (g = a/b), case 1 is a > b (g = b/a). */
+/* Kalker's Table E.3: case 0 is a <= b (g = a/b), case 1 is a > b (g = b/a); C22 (the lateral
+ * law's), then C11 and C23 (the combined law's, sq_creep.h; zero where a table gives C22 only, as
+ * the wheel FMU's, which uses the lateral law). */
 typedef struct {
     int ng[2];
     double g[2][SQ_KALKER_MAX_G];
     double nu[3];
     double c22[2][SQ_KALKER_MAX_G][3];
+    double c11[2][SQ_KALKER_MAX_G][3];
+    double c23[2][SQ_KALKER_MAX_G][3];
 } sq_kalker;
 
 /* (E(m)/(1-m) - K(m)) / m and (K(m) - E(m)) / m, 0 <= m < 1. */
@@ -39,6 +43,8 @@ int sq_hertz_semi_axes(double wheel_radius, double rail_radius, double youngs_mo
 
 /* C22 [-]; returns 0, or -1 when a/b is outside [0.1, 10] or nu outside [0, 0.5]. */
 int sq_kalker_c22(const sq_kalker *t, double a_over_b, double nu, double *c22);
+/* C11, C22, C23 [-] into c[3] (the same interpolation as C22's); 0 or -1 as sq_kalker_c22. */
+int sq_kalker_coefficients(const sq_kalker *t, double a_over_b, double nu, double c[3]);
 
 /* f22 [N] (and a, b, C22 when the pointers are not NULL); returns 0 or -1. */
 int sq_creep_stiffness(const sq_kalker *t, double wheel_radius, double rail_radius,
