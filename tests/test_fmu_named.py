@@ -10,7 +10,7 @@ from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave
 from fmpy.validation import validate_fmu
 
-from fmu_helpers import unpack
+from fmu_helpers import initialized_slave, unpack
 from squeal_model.bases import load_base
 from squeal_model.fmu.build import build_all, name_problems
 from squeal_model.fmu.cosim import CoSimModel
@@ -42,17 +42,7 @@ def test_a_named_wheel_fmu_has_its_own_identifier_guid_and_declared_range(named,
 
 
 def _slave(fmu, name, **start):
-    md = read_model_description(str(fmu))
-    s = FMU2Slave(guid=md.guid, unzipDirectory=str(unpack(fmu)), modelIdentifier=md.coSimulation.modelIdentifier,
-                  instanceName=name)
-    s.instantiate()
-    vr = {v.name: v.valueReference for v in md.modelVariables}
-    for k, x in start.items():
-        (s.setString if isinstance(x, str) else s.setReal)([vr[k]], [x])
-    s.setupExperiment(startTime=0.0)
-    s.enterInitializationMode()
-    s.exitInitializationMode()
-    return s, vr
+    return initialized_slave(unpack(fmu), read_model_description(str(fmu)), start, name)
 
 
 def test_two_different_wheels_in_one_process_each_run_their_own_base(named, fmus):

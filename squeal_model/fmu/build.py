@@ -157,6 +157,13 @@ def file_names(name: str | None = None) -> dict:
     return {**FILE_NAMES, "fmi2": f"{name}.fmu", "fmi3": f"{name}_fmi3.fmu"}
 
 
+def wheel_identifier(stem: str) -> str:
+    """A wheel FMU's own model identifier for a base named ``stem``: ``Wheel_<stem>`` in identifier
+    characters (``curve --base`` and ``reproduce --base`` build theirs with it)."""
+    import re
+    return "Wheel_" + re.sub(r"[^A-Za-z0-9_]", "_", stem)[:56]
+
+
 def name_problems(name, kinds=FMU_KINDS) -> list:
     """The problems of a wheel FMU's own model identifier ``name`` (None: the default)."""
     import re

@@ -31,7 +31,7 @@ import math
 import re
 from dataclasses import dataclass, fields
 
-from ..parameters import ValidationError
+from ..parameters import ValidationError, check_range
 from ..variables import WHEEL
 
 __all__ = ["WheelGeometry", "GEOMETRY_KEYS", "PARAMETER_OF"]
@@ -110,12 +110,12 @@ class WheelGeometry:
 
     def problems(self) -> list[str]:
         p = []
-        for name in ("wheel_radius", "wheel_mass", "hub_radius"):
+        key = {name: k for k, name in GEOMETRY_KEYS.items()}
+        for name in PARAMETER_OF:
             v = getattr(self, name)
             var = WHEEL.var(name)
-            if v is not None and not (math.isfinite(v) and var.min <= v <= var.max):
-                p.append(f"# {name}_{'kg' if name == 'wheel_mass' else 'm'}: {name} = {v!r} {var.unit} is outside the "
-                         f"allowed range [{var.min:g}, {var.max:g}] {var.unit}")
+            if v is not None:
+                check_range(p, f"# {key[name]}: {name}", v, var.min, var.max, unit=var.unit)
         if not p and None not in (self.wheel_radius, self.hub_radius) and self.hub_radius > self.wheel_radius:
             p.append(f"# hub_radius_m: hub_radius = {self.hub_radius!r} m is above wheel_radius = "
                      f"{self.wheel_radius!r} m")
@@ -153,9 +153,10 @@ class WheelGeometry:
 
     def with_description(self, text: str) -> str:
         """``text`` (a base's description) with its geometry lines replaced by this geometry's."""
-        keep = [ln for ln in text.splitlines()
-                if not (re.match(r"^\s*([A-Za-z_0-9]+)\s*:", ln) and re.match(r"^\s*([A-Za-z_0-9]+)", ln).group(1)
-                        in GEOMETRY_KEYS)]
+        def key(ln):
+            m = re.match(r"^\s*([A-Za-z_0-9]+)\s*:", ln)
+            return m.group(1) if m else None
+        keep = [ln for ln in text.splitlines() if key(ln) not in GEOMETRY_KEYS]
         return "\n".join(keep + self.to_lines())
 
     def to_dict(self) -> dict:

@@ -112,7 +112,7 @@ def resolve(spec: str, base: ModalBase, params: ModelParameters | None = None, e
         if ic.name.startswith("All_unstable") and not set(ic.modes) <= set(base.names):
             from .stability import stability
             st = stability(base, params)
-            own = tuple(base.names[i] for i in range(base.n_modes) if st.unstable[i])
+            own = tuple(st.unstable_modes)
             if not own:
                 raise ValidationError([f"case = {spec!r}: this base has no unstable mode at the operating point, "
                                        "so there is nothing to disturb"], "initial condition")

@@ -243,10 +243,10 @@ def reproduce(out_dir="report", jobs=None, duration=2.0, cases=None, fmu=None, r
     jobs = jobs or os.cpu_count() or 1
     t_start = time.perf_counter()
     if fmu is None and wheel is not None:   # the wheel's own FMU, its base baked in
-        from .wheel_cases import fmu_identifier
+        from ..fmu.build import wheel_identifier
         if progress:
             print(f"building the wheel's FMU into {os.path.join(out_dir, 'fmu')} ...", file=sys.stderr)
-        named = {"name": fmu_identifier(wheel.name)} if fmu_kind == "native" else {}
+        named = {"name": wheel_identifier(wheel.name)} if fmu_kind == "native" else {}
         fmu = build_all(os.path.join(out_dir, "fmu"), base=wheel.base, quiet=True, kinds=(kinds[fmu_kind],),
                         **named)[kinds[fmu_kind]]
     if fmu is None:

@@ -15,7 +15,6 @@ All_unstable_* above, and its geometry as start values); a case Table 3 does not
 """
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 from ..parameters import ModelParameters, ValidationError
@@ -54,7 +53,7 @@ def wheel_report(spec) -> WheelReport:
     name = "wheel" if isinstance(spec, ModalBase) else Path(str(spec)).stem
     params = ModelParameters.for_base(base)
     st = stability(base, params)
-    unstable = tuple(base.names[i] for i in range(base.n_modes) if st.unstable[i])
+    unstable = tuple(st.unstable_modes)
     if not unstable:
         raise ValidationError([f"base = {source!r}: no mode is unstable at the operating point (Table 1's), so no "
                                "case would squeal; the stability table: python -m squeal_model stability --base"],
@@ -70,11 +69,6 @@ def wheel_report(spec) -> WheelReport:
         if ic.kind in ("velocity", "displacement"):
             cases[n] = ic
     return WheelReport(base, name, params, unstable, cases, source)
-
-
-def fmu_identifier(name: str) -> str:
-    """The model identifier of a report's wheel FMU: ``Wheel_<name>`` in identifier characters."""
-    return "Wheel_" + re.sub(r"[^A-Za-z0-9_]", "_", name)[:56]
 
 
 def fmu_start_values(ic: InitialCondition, base) -> dict:

@@ -111,9 +111,8 @@ def _wheel_fmu(args, out: Path):
         return Path(args.wheel_fmu)
     if args.base is None:
         return None
-    import re
-    from ..fmu.build import build_all
-    name = "Wheel_" + re.sub(r"[^A-Za-z0-9_]", "_", Path(args.base).stem)[:56]
+    from ..fmu.build import build_all, wheel_identifier
+    name = wheel_identifier(Path(args.base).stem)
     return build_all(out, base=args.base, quiet=True, kinds=("fmi2",), name=name)["fmi2"]
 
 

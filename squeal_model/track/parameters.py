@@ -17,10 +17,9 @@ same supports: torsion and the contact's lateral offset are not modelled).
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import asdict, dataclass, fields
 
-from ..parameters import ValidationError
+from ..parameters import ValidationError, check_range
 
 __all__ = ["Rail", "Pad", "Sleeper", "Ballast", "Track", "load_track", "track_from_dict"]
 
@@ -42,10 +41,8 @@ def _problems(obj, prefix):
         if v is None and f.name == "lateral_stiffness":
             continue
         unit, lo, hi, lo_open = _RANGES[f.name]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
-                or not ((lo < v) if lo_open else (lo <= v)) or v > hi:
-            p.append(f"{prefix}{f.name} = {v!r} {unit} is outside the allowed range "
-                     f"{'(' if lo_open else '['}{lo:g}, {hi:g}] {unit}")
+        # a JSON true / false is not a number (float() would take it)
+        check_range(p, prefix + f.name, repr(v) if isinstance(v, bool) else v, lo, hi, lo_open=lo_open, unit=unit)
     return p
 
 

@@ -75,26 +75,42 @@ char *sq_wheel_trim_copy_(const char *s, char *out, size_t n)
     return out;
 }
 
-/* The initial condition: kind, epsilon and selected modes; problems appended. */
-/* 1 when every name of the comma-separated list is a mode of the base. */
-static int all_in_base(const sq_wheel *w, const char *list)
+/* The modes of the comma-separated list (names or numbers) into sel (NULL: count only); each name the
+ * base lacks appended to missing (NULL: not kept) and, with p, one problem naming it. Returns how many
+ * it lacks. */
+static int select_modes(const sq_wheel *w, const char *list, int *sel, int *nsel, problems_t *p, char *missing,
+                        size_t mlen)
 {
     char modes[SQ_STRING_CAPACITY];
     snprintf(modes, sizeof modes, "%s", list ? list : "");
+    int lacking = 0;
     for (char *tok = modes; tok; ) {
         char *comma = strchr(tok, ',');
         if (comma) *comma = 0;
         char t[SQ_NAME_LEN + 64];
         trim_copy(tok, t, sizeof t);
-        if (t[0] && sq_base_index(&w->base, t) < 0) return 0;
+        if (t[0]) {
+            int idx = sq_base_index(&w->base, t);
+            if (idx >= 0) {
+                if (sel) sel[(*nsel)++] = idx;
+            } else {
+                ++lacking;
+                if (p)
+                    problem(p, "mode = '%.64s' is not in the modal base; allowed: mode numbers %d..%d or their names",
+                            t, w->base.number[0], w->base.number[w->base.n - 1]);
+                if (missing)
+                    snprintf(missing + strlen(missing), mlen - strlen(missing), "%s%.64s", missing[0] ? ", " : "", t);
+            }
+        }
         tok = comma ? comma + 1 : NULL;
     }
-    return 1;
+    return lacking;
 }
 
+/* The initial condition: kind, epsilon and selected modes; problems appended. */
 int sq_wheel_resolve_ic_(sq_wheel *w, int *kind, double *eps, int **sel, int *nsel, problems_t *p)
 {
-    char name[256], modes[SQ_STRING_CAPACITY];
+    char name[256];
     trim_copy(w->v.initial_condition, name, sizeof name);
     *sel = NULL; *nsel = 0;
     const char *mode_list = NULL;
@@ -126,35 +142,17 @@ int sq_wheel_resolve_ic_(sq_wheel *w, int *kind, double *eps, int **sel, int *ns
         from_case = 1;
     }
     if (*kind != SQ_IC_MODAL) return 0;
-    if (from_case && w->base.unstable && strncmp(name, "All_unstable", 12) == 0 && !all_in_base(w, mode_list))
+    if (from_case && w->base.unstable && strncmp(name, "All_unstable", 12) == 0
+        && select_modes(w, mode_list, NULL, NULL, NULL, NULL, 0) > 0)
         mode_list = w->base.unstable;   /* the base file's own unstable modes (its '# unstable_modes:' line) */
-    snprintf(modes, sizeof modes, "%s", mode_list ? mode_list : "");
     int cap = 1;
-    for (const char *c = modes; *c; ++c) cap += *c == ',';
+    for (const char *c = mode_list ? mode_list : ""; *c; ++c) cap += *c == ',';
     *sel = malloc(sizeof(int) * (size_t)cap);
     if (!*sel) { problem(p, "out of memory"); return -1; }
-    int bad = 0;
     char missing[1024] = "";
-    for (char *tok = modes; tok; ) {
-        char *comma = strchr(tok, ',');
-        if (comma) *comma = 0;
-        char t[SQ_NAME_LEN + 64];
-        trim_copy(tok, t, sizeof t);
-        if (t[0]) {
-            int idx = sq_base_index(&w->base, t);
-            if (idx < 0) {
-                if (!from_case)
-                    problem(p, "mode = '%.64s' is not in the modal base; allowed: mode numbers %d..%d or their names",
-                            t, w->base.number[0], w->base.number[w->base.n - 1]);
-                else
-                    snprintf(missing + strlen(missing), sizeof missing - strlen(missing), "%s%.64s",
-                             missing[0] ? ", " : "", t);
-                bad = 1;
-            } else (*sel)[(*nsel)++] = idx;
-        }
-        tok = comma ? comma + 1 : NULL;
-    }
-    if (missing[0])   /* a case of the built-in base's table, on a modal_base_file without its modes */
+    /* a custom list: one problem per mode it lacks; a case of the built-in table: one naming them all */
+    int bad = select_modes(w, mode_list, *sel, nsel, from_case ? NULL : p, missing, sizeof missing) > 0;
+    if (from_case && missing[0])   /* a case of the built-in table, on a modal_base_file without its modes */
         problem(p, "initial_condition = '%.100s' disturbs modes of the built-in base that this modal base lacks (%s); "
                 "give the base file its own unstable modes (a line '# unstable_modes: a,b,...', as wheel and "
                 "import-modes write it), build the FMU with this base (build-fmu --base FILE: its All_unstable_* "
