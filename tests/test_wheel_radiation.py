@@ -94,3 +94,110 @@ def test_bad_velocity_shape_is_refused():
     p = panels_of_polygon(r, z, size=1.0, closed=False)
     with pytest.raises(ValueError, match="one per panel"):
         radiation(p, 100.0, 0, np.ones(3))
+
+
+# -- the base's radiation_area_m2 column: reader, radiation model, FMU monitor --------------------
+
+from squeal_model import ModalBase, ValidationError, default_base, simulate   # noqa: E402
+from squeal_model.physics.radiation import (ModalRadiation, RadiationParameters, a_weighting_db,  # noqa: E402
+                                            sound_power_level_from_signal)
+
+
+def _one_mode(area):
+    return ModalBase(numbers=[1], names=["0L3"], frequency_hz=[1000.0], damping_ratio=[1e-4], modal_mass=[2.0],
+                     phi=[0.05], radiation_area=None if area is None else [area])
+
+
+def test_a_mode_with_its_own_radiation_radiates_rho_c_a():
+    """One mode with A = 3e-3 m^2, contact velocity V cos(2 pi f_i t): q_dot = u_dot / Phi, so
+    W = rho0 c0 A <q_dot^2> = rho0 c0 A V^2 / (2 Phi^2), whatever the formula would say."""
+    A, V, phi, fs, n = 3e-3, 0.02, 0.05, 100_000.0, 4000
+    ud = V * np.cos(2 * np.pi * 1000.0 * np.arange(n) / fs)
+    w = RHO * C * A * V ** 2 / (2 * phi ** 2)
+    got = sound_power_level_from_signal(ud, fs, base=_one_mode(A), weighting="Z")
+    assert got == pytest.approx(10 * math.log10(w / 1e-12), abs=0.01)
+    lwa = sound_power_level_from_signal(ud, fs, base=_one_mode(A))
+    assert lwa - got == pytest.approx(float(a_weighting_db(1000.0)), abs=0.01)
+    sp = ModalRadiation(_one_mode(A)).from_contact_velocity(ud, 1 / fs)
+    assert sp.level_db == pytest.approx(got, abs=0.01)
+    # the formula's level is another one: the column is what counts
+    assert abs(sound_power_level_from_signal(ud, fs, base=_one_mode(None), weighting="Z") - got) > 1.0
+
+
+def test_the_column_reads_back_and_bad_values_are_named():
+    base = _one_mode(3e-3)
+    back = ModalBase.from_csv_text(base.to_csv_text())
+    assert np.array_equal(back.radiation_area, base.radiation_area)
+    assert ModalBase.from_csv_text(_one_mode(None).to_csv_text()).radiation_area is None
+    head = "mode,name,frequency_hz,damping_ratio,modal_mass_kg,phi,radiation_area_m2\n"
+    for cell, msg in (("-1", r"radiation_area_m2 = -1 is outside the allowed range \[0, 1e6\] m\^2"),
+                      ("abc", "radiation_area_m2 = 'abc' is not a number")):
+        with pytest.raises(ValidationError, match=msg):
+            ModalBase.from_csv_text(head + f"1,0L3,1000,1e-4,2,0.05,{cell}\n")
+    with pytest.raises(ValidationError, match="radiation_area of mode 0L3"):
+        _one_mode(float("nan")).validate()
+
+
+def test_the_fmu_monitor_takes_the_column(fmus, tmp_path):
+    """The default base with a radiation_area 10 x its formula level at f_i for every mode: the
+    FMU's sound_power_level of the 0L2 cycle rises by 10 dB (the monitor's weights scale line by
+    line), and agrees with the library's estimate of the same base."""
+    from fmpy import simulate_fmu
+    from fmu_helpers import fmu_settings
+    base = default_base()
+    params = RadiationParameters.for_base(base)
+    model = ModalRadiation(base, params)
+    sig = np.array([model.sigma([f])[0, i] for i, f in enumerate(base.frequency_hz)])
+    area = 10.0 * params.area * sig * model.g
+    import dataclasses
+    own = dataclasses.replace(base, radiation_area=area)
+    path = tmp_path / "own_radiation.csv"
+    own.to_csv(path)
+    levels = {}
+    for label, start in (("table", {}), ("own", {"modal_base_file": str(path)})):
+        r = simulate_fmu(str(fmus["fmi2"]), start_values={"initial_condition": "0L2", **start}, stop_time=0.6,
+                         output_interval=1e-3, output=["sound_power_level"])
+        assert len(r) == 601
+        levels[label] = float(r["sound_power_level"][-1])
+    assert levels["own"] - levels["table"] == pytest.approx(10.0, abs=1e-6)
+    dt = fmu_settings().dt
+    lib = simulate("0L2", own, settings=fmu_settings(duration=0.6, output_interval=dt))
+    ref = sound_power_level_from_signal(lib.ud[-int(round(0.05 / dt)):], 1.0 / dt, base=lib.base, weighting="Z")
+    assert levels["own"] == pytest.approx(ref, abs=0.2)
+
+
+@pytest.fixture(scope="module")
+def generic_modes():
+    from squeal_model.wheel.generic import generic_profile
+    from squeal_model.wheel.modes import wheel_modes
+    return wheel_modes(generic_profile())
+
+
+def test_wheel_modes_radiate_as_the_field_finds(generic_modes):
+    """The generic wheel's modes by the BEM: torsion (0C0, circumferential only) radiates nothing; the
+    efficiencies converge with the panel size; above 1.5 kHz the axial modes radiate with
+    sigma ~ 1 (0.7-1.7: Thompson and Jones's finding for wheels, JSV 2002), the low ones far less."""
+    from squeal_model.wheel.radiation import mode_radiation
+    names = ["0L1", "0L2", "0C0", "0L4", "1L2", "0R3", "0L6"]
+    r = mode_radiation(generic_modes, which=names)
+    fine = mode_radiation(generic_modes, which=names, max_panel=0.01)
+    sig = dict(zip(r.names, r.efficiency))
+    assert r.radiation_area[names.index("0C0")] < 1e-12 * r.radiation_area.max()
+    for nm in ("0L1", "0L2", "0L4", "1L2", "0R3", "0L6"):
+        k = names.index(nm)
+        assert fine.efficiency[k] == pytest.approx(r.efficiency[k], rel=0.03)
+    for nm in ("0L4", "1L2", "0L6"):
+        assert 0.7 < sig[nm] < 1.7
+    assert sig["0L1"] < 0.1 and sig["0L2"] < 0.3
+
+
+def test_wheel_command_writes_the_column(tmp_path):
+    from squeal_model.cli import main
+    out = tmp_path / "b.csv"
+    main(["wheel", "--generic", "--fmax", "2000", "--harmonics", "0:4", "--out", str(out)])
+    b = ModalBase.from_csv(out)
+    assert b.radiation_area is not None and np.all(b.radiation_area >= 0)
+    assert "radiation_area_m2:" in b.description
+    main(["wheel", "--generic", "--fmax", "2000", "--harmonics", "0:4", "--radiation", "formula",
+          "--out", str(out)])
+    assert ModalBase.from_csv(out).radiation_area is None

@@ -101,6 +101,7 @@ cdef extern from "sq_base.h":
         double *table
         double *phi_normal
         double *normal_table
+        double *radiation_area
     int sq_base_from_csv_file(sq_base *b, const char *path, char *err, size_t errlen)
     int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *source, char *err, size_t errlen)
     int sq_base_set_table(sq_base *b, int n_pos, const double *pos, const double *table, char *err, size_t errlen)
@@ -141,12 +142,14 @@ cdef extern from "sq_monitor.h":
         int band_x_lo, band_x_hi
     int SQ_RADIATION_BAND_X_LO, SQ_RADIATION_BAND_X_HI
     int sq_radiation_weights(int nm, const char *const *names, const double *freq_hz, const double *zeta,
-                             const double *mass, const double *phi, const sq_radiation_params *rp, int n, double fs,
-                             double *wz, double *wa)
+                             const double *mass, const double *phi, const double *area,
+                             const sq_radiation_params *rp, int n, double fs, double *wz, double *wa)
     double sq_peak_frequency(const double *power, int nl, double df, double f_min)
     double sq_a_weighting_db(double f) nogil
     double sq_radiation_efficiency(int kind, int nd, double f, double c0, double radius) nogil
     double sq_radiation_surface_share(int kind, double mass, double phi, double wheel_mass)
+    double sq_radiation_mode_share(int kind, int nd, double freq_hz, double mass, double phi, double area,
+                                   const sq_radiation_params *rp)
     double sq_radiation_share(int nm, const int *kind, const int *nd, const double *g, const double *freq_hz,
                               const double *zeta, const double *mass, const double *phi,
                               const sq_radiation_params *rp, double f, double *num) nogil

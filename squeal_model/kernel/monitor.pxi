@@ -19,7 +19,8 @@ cdef dict _base_dict(sq_base *b):
          "names": [(<bytes>b.name[i]).decode("utf-8", "replace") for i in range(n)],
          "frequency_hz": _copy(b.f, n), "damping_ratio": _copy(b.zeta, n), "modal_mass": _copy(b.m, n),
          "phi": _copy(b.phi, n), "phi_table_positions": None, "phi_table": None,
-         "phi_normal": _copy(b.phi_normal, n) if b.phi_normal != NULL else None, "phi_normal_table": None}
+         "phi_normal": _copy(b.phi_normal, n) if b.phi_normal != NULL else None, "phi_normal_table": None,
+         "radiation_area": _copy(b.radiation_area, n) if b.radiation_area != NULL else None}
     if npos >= 2:
         d["phi_table_positions"] = _copy(b.pos, npos)
         d["phi_table"] = _copy(b.table, <size_t>n * npos).reshape(n, npos)
@@ -240,8 +241,9 @@ cdef sq_radiation_params _rp(tuple constants):
 
 
 def radiation_weights(names, const double[::1] f, const double[::1] zeta, const double[::1] m, const double[::1] phi,
-                      int n, double fs, tuple constants):
-    """(wz, wa) line weights of the monitor's sound power (sq_monitor.h); constants as in _rp."""
+                      int n, double fs, tuple constants, area=None):
+    """(wz, wa) line weights of the monitor's sound power (sq_monitor.h); constants as in _rp; area: the
+    base's radiation_area per mode (None: none)."""
     import numpy as np
     cdef int nm = f.shape[0]
     enc = [s.encode() for s in names]
@@ -249,9 +251,17 @@ def radiation_weights(names, const double[::1] f, const double[::1] zeta, const 
     wz, wa = np.zeros(n // 2 + 1), np.zeros(n // 2 + 1)
     cdef double[::1] a = wz, b = wa
     cdef sq_radiation_params rp = _rp(constants)
+    cdef const double[::1] ar
+    cdef const double *ap = NULL
+    if area is not None:
+        ar = np.ascontiguousarray(area, dtype=float)
+        if ar.shape[0] != nm:
+            free(cn)
+            raise ValueError("area needs one value per mode")
+        ap = &ar[0]
     for i in range(nm):
         cn[i] = enc[i]
-    rc = sq_radiation_weights(nm, cn, &f[0], &zeta[0], &m[0], &phi[0], &rp, n, fs, &a[0], &b[0])
+    rc = sq_radiation_weights(nm, cn, &f[0], &zeta[0], &m[0], &phi[0], ap, &rp, n, fs, &a[0], &b[0])
     free(cn)
     if rc != 0:
         raise ValueError("bad radiation weights input")
@@ -282,6 +292,12 @@ def radiation_efficiency(const double[::1] f, int kind, int nd, double c0, doubl
 
 def surface_share(int kind, double mass, double phi, double wheel_mass):
     return sq_radiation_surface_share(kind, mass, phi, wheel_mass)
+
+
+def mode_share(int kind, int nd, double freq_hz, double mass, double phi, double area, tuple constants):
+    """The monitor's g_i (sq_radiation_mode_share): from the base's radiation_area (area >= 0) or the default."""
+    cdef sq_radiation_params rp = _rp(constants)
+    return sq_radiation_mode_share(kind, nd, freq_hz, mass, phi, area, &rp)
 
 
 def radiation_share(const int[::1] kind, const int[::1] nd, const double[::1] g, const double[::1] fr,

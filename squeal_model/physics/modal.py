@@ -24,6 +24,11 @@ CSV format (UTF-8, comma separated, ``#`` comment lines allowed, one header row)
                     contact's (physics/mode_coupling.py). The wheel's time step and the FMUs use phi only.
 - ``phi_normal@Y``  optional, with ``phi_normal``: the normal shape at the phi@Y positions (all of
                     them, in their order), interpolated the same way
+- ``radiation_area_m2`` optional: A_i = W_i / (rho0 c0 <q_dot_i^2>), the mode's sound power per
+                    mean-square modal velocity at its own frequency [m^2 per unit modal coordinate^2],
+                    from the wheel's own shape (wheel/radiation.py: the FE mode on the section's
+                    boundary, by the axisymmetric BEM); the radiation model's and the FMU monitor's
+                    (physics/radiation.py) in place of the family formula's level at f_i
 
 Comment lines ``# source: ...`` and ``# contact_angle_rad: ...`` record provenance and the
 contact angle [rad] the tangential direction was taken at. With unit modal mass (mass
@@ -77,6 +82,8 @@ class ModalBase:
                     coordinate] (None: the base has the lateral component only)
     phi_normal_table: optional normal shapes at the phi table's positions, (n_modes, n_positions)
                     [m per unit modal coordinate] (None: phi_normal holds at y = 0 only)
+    radiation_area: optional A_i, each mode's sound power per mean-square modal velocity over
+                    rho0 c0, at its frequency [m^2 per unit modal coordinate^2] (None: the formula's)
     """
     numbers: np.ndarray
     names: tuple
@@ -90,6 +97,7 @@ class ModalBase:
     contact_position: float = 0.0
     phi_normal: np.ndarray | None = None
     phi_normal_table: np.ndarray | None = None
+    radiation_area: np.ndarray | None = None
 
     def __post_init__(self):
         for name in ("numbers", "frequency_hz", "damping_ratio", "modal_mass", "phi"):
@@ -97,10 +105,11 @@ class ModalBase:
             arr.setflags(write=False)
             object.__setattr__(self, name, arr)
         object.__setattr__(self, "names", tuple(str(n) for n in self.names))
-        if self.phi_normal is not None:
-            arr = np.array(self.phi_normal, dtype=float).reshape(-1)
-            arr.setflags(write=False)
-            object.__setattr__(self, "phi_normal", arr)
+        for name in ("phi_normal", "radiation_area"):
+            if getattr(self, name) is not None:
+                arr = np.array(getattr(self, name), dtype=float).reshape(-1)
+                arr.setflags(write=False)
+                object.__setattr__(self, name, arr)
         if self.phi_normal_table is not None:
             arr = np.array(self.phi_normal_table, dtype=float)
             if arr.ndim == 1 and len(self.numbers) == 1:
@@ -174,7 +183,7 @@ class ModalBase:
         n = len(self.numbers)
         if n > MAX_MODES:
             p.append(f"the modal base has {n} modes; at most {MAX_MODES} are allowed")
-        for name in ("names", "frequency_hz", "damping_ratio", "modal_mass", "phi", "phi_normal"):
+        for name in ("names", "frequency_hz", "damping_ratio", "modal_mass", "phi", "phi_normal", "radiation_area"):
             if getattr(self, name) is not None and len(getattr(self, name)) != n:
                 p.append(f"{name} has {len(getattr(self, name))} entries, numbers has {n}")
         if self.phi_normal_table is not None:
@@ -190,6 +199,12 @@ class ModalBase:
             p.append(f"phi_normal of mode {self.names[bad] if bad < len(self.names) else bad} = "
                      f"{float(self.phi_normal[bad])!r} is outside the allowed range [-1e3, 1e3] m per unit modal "
                      "coordinate")
+        if self.radiation_area is not None and len(self.radiation_area) == n:
+            bad = np.flatnonzero(~(np.isfinite(self.radiation_area) & (self.radiation_area >= 0)
+                                   & (self.radiation_area <= 1e6)))
+            if len(bad):
+                p.append(f"radiation_area of mode {self.names[bad[0]]} = {float(self.radiation_area[bad[0]])!r} m^2 is "
+                         "outside the allowed range [0, 1e6] m^2 per unit modal coordinate^2")
         if not p:
             if np.any(np.abs(self.numbers) > 2_000_000_000):
                 p.append("mode numbers must be integers of at most 2e9 in magnitude")
@@ -279,7 +294,7 @@ class ModalBase:
                                     "contact_position")
         return ModalBase(numbers=self.numbers, names=self.names, frequency_hz=self.frequency_hz,
                          damping_ratio=self.damping_ratio, modal_mass=self.modal_mass, phi=phi, description=desc,
-                         contact_position=float(y), phi_normal=normal)
+                         contact_position=float(y), phi_normal=normal, radiation_area=self.radiation_area)
 
     # -- CSV ----------------------------------------------------------------------------
     @classmethod
@@ -318,13 +333,16 @@ class ModalBase:
         w = csv.writer(out, lineterminator="\n")
         pos = [] if self.phi_table is None else list(self.phi_table_positions)
         normal = self.phi_normal is not None
+        area = self.radiation_area is not None
         ntab = self.phi_normal_table is not None
-        w.writerow(list(COLUMNS) + ["phi_normal"] * normal + [f"phi@{float(y)!r}" for y in pos]
+        w.writerow(list(COLUMNS) + ["phi_normal"] * normal + ["radiation_area_m2"] * area
+                   + [f"phi@{float(y)!r}" for y in pos]
                    + [f"phi_normal@{float(y)!r}" for y in (pos if ntab else ())])
         for i in range(self.n_modes):
             w.writerow([int(self.numbers[i]), self.names[i], repr(float(self.frequency_hz[i])),
                         repr(float(self.damping_ratio[i])), repr(float(self.modal_mass[i])),
                         repr(float(self.phi[i]))] + ([repr(float(self.phi_normal[i]))] if normal else [])
+                       + ([repr(float(self.radiation_area[i]))] if area else [])
                        + [repr(float(x)) for x in (self.phi_table[i] if pos else ())]
                        + [repr(float(x)) for x in (self.phi_normal_table[i] if ntab else ())])
         return out.getvalue()
@@ -346,7 +364,8 @@ class ModalBase:
                          phi_table=None if self.phi_table is None else self.phi_table[idx],
                          contact_position=self.contact_position,
                          phi_normal=None if self.phi_normal is None else self.phi_normal[idx],
-                         phi_normal_table=None if self.phi_normal_table is None else self.phi_normal_table[idx])
+                         phi_normal_table=None if self.phi_normal_table is None else self.phi_normal_table[idx],
+                         radiation_area=None if self.radiation_area is None else self.radiation_area[idx])
 
     def __repr__(self):
         tab = "" if self.phi_table is None else \

@@ -24,6 +24,13 @@ ch. 5; Thompson & Jones 2002), for a mode with n nodal diameters:
     p = 2n + 4 for axial (L) and rigid modes (dipole, quadrupole, ... at low frequency),
     p = 2n + 2 for radial (R) and circumferential (C) modes.
 
+A base with its own radiation (the ``radiation_area_m2`` column that ``wheel`` writes: each mode's
+power at its own frequency from its FE shape by the axisymmetric BEM, wheel/radiation.py) sets
+
+    g_i = A_i / (S sigma_i(f_i)),   so that  rho0 c0 S sigma_i(f) g_i = rho0 c0 A_i sigma_i(f) / sigma_i(f_i):
+
+the mode's own level at f_i, the formula's shape around it (the core's sq_radiation_mode_share).
+
 From the contact velocity alone: the wheel is driven by the contact force only, so in
 steady state each line of the contact velocity spectrum V(f) splits exactly into modes,
 
@@ -246,7 +253,8 @@ class ModalRadiation:
     """Per-mode radiation data of a modal base: g_i, sigma_i(f) and the contact transfer R(f).
 
     ``surface_mean_square``: optional g_i = <psi_i^2> per mode [m^2 per unit modal
-    coordinate^2], e.g. from the FE model; by default m_i / M_w (Phi_i^2 for rigid modes).
+    coordinate^2]; by default, for a base with a ``radiation_area`` (its own shapes' radiation,
+    wheel/radiation.py), g_i = A_i / (S sigma_i(f_i)), else m_i / M_w (Phi_i^2 for rigid modes).
     """
 
     def __init__(self, base, params: RadiationParameters = RadiationParameters(), surface_mean_square=None):
@@ -255,9 +263,12 @@ class ModalRadiation:
         self.families = [mode_family(nm) for nm in base.names]
         self._kind = np.array([FAMILIES.index(k) for k, _ in self.families], dtype=np.int32)
         self._nd = np.array([n for _, n in self.families], dtype=np.int32)
-        if surface_mean_square is None:
-            g = np.array([_kernel.surface_share(int(k), float(m), float(ph), float(params.wheel_mass))
-                          for k, m, ph in zip(self._kind, base.modal_mass, base.phi)])
+        if surface_mean_square is None:   # the base's own radiation where it has it (the core's choice)
+            area = base.radiation_area if base.radiation_area is not None else np.full(base.n_modes, -1.0)
+            g = np.array([_kernel.mode_share(int(k), int(nd), float(f), float(m), float(ph), float(a),
+                                             params.constants)
+                          for k, nd, f, m, ph, a in zip(self._kind, self._nd, base.frequency_hz, base.modal_mass,
+                                                        base.phi, area)])
         else:
             g = np.asarray(surface_mean_square, dtype=float)
             if g.shape != (base.n_modes,) or not np.all(np.isfinite(g) & (g >= 0)):
@@ -412,7 +423,8 @@ class SignalLevelEstimator:
         b = self.model.base
         wz, wa = _kernel.radiation_weights(list(b.names), np.ascontiguousarray(b.frequency_hz),
                                            np.ascontiguousarray(b.damping_ratio), np.ascontiguousarray(b.modal_mass),
-                                           np.ascontiguousarray(b.phi), self.n, self.fs, params.constants)
+                                           np.ascontiguousarray(b.phi), self.n, self.fs, params.constants,
+                                           b.radiation_area)
         # the core's monitor weights undo its 50 us block mean (1/sinc^2); a buffer of samples has none
         box = np.sinc(np.fft.rfftfreq(self.n, 1.0 / self.fs) / self.fs) ** 2
         self.window = np.hanning(self.n)

@@ -74,11 +74,13 @@ def write_base_csv(base_or_modes, path, positions=None, *, contact_angle: float 
     ntab = base.phi_normal_table is not None and len(ys) and base.has_phi_table and \
         np.array_equal(ys, base.phi_table_positions)
     nlabels = ["phi_normal" + lbl[3:] for lbl in labels] if ntab else []
-    w.writerow(list(_BASE_COLUMNS) + ["phi_normal"] * normal + labels + nlabels)
+    area = base.radiation_area is not None
+    w.writerow(list(_BASE_COLUMNS) + ["phi_normal"] * normal + ["radiation_area_m2"] * area + labels + nlabels)
     for i in range(base.n_modes):
         w.writerow([int(base.numbers[i]), base.names[i], repr(float(base.frequency_hz[i])),
                     repr(float(base.damping_ratio[i])), repr(float(base.modal_mass[i])), repr(float(base.phi[i]))]
-                   + ([repr(float(base.phi_normal[i]))] if normal else []) + [repr(float(v)) for v in table[:, i]]
+                   + ([repr(float(base.phi_normal[i]))] if normal else [])
+                   + ([repr(float(base.radiation_area[i]))] if area else []) + [repr(float(v)) for v in table[:, i]]
                    + ([repr(float(v)) for v in base.phi_normal_table[i]] if ntab else []))
     with open(path, "w", encoding="utf-8") as fh:
         fh.write(out.getvalue())

@@ -110,6 +110,11 @@ def add_cli(sub) -> None:
                     f"{MIN_TREAD_STEP:g}, at most {MAX_TREAD_POSITIONS} positions; the tread's edges are always in "
                     "the table, a tread narrower than the step has its edges and 0; 0: no table)")
     sp.add_argument("--units", choices=tuple(UNITS), default="m", help="unit of the profile's r, z (default m)")
+    sp.add_argument("--radiation", choices=("bem", "formula"), default="bem",
+                    help="each mode's sound radiation in the written base: bem (default), the FE shape on the "
+                    "section's boundary by the axisymmetric boundary-element method at the mode's frequency (the "
+                    "radiation_area_m2 column, ~0.2 s per mode), or formula (no column: the radiation model's "
+                    "family formula with this wheel's radii)")
     sp.add_argument("--out", metavar="base.csv", help="write the modal base (with phi@Y columns)")
     sp.add_argument("--json", action="store_true", help="print the modes as JSON")
     sp.add_argument("--plot", metavar="FILE.png", help="draw the mode shapes on the cross-section")
@@ -164,7 +169,11 @@ def cmd_wheel(args) -> None:
     table_at = positions
     # the file's phi column is at the nominal contact point (Y = 0, the agreed format; phi@Y
     # carries the others); the JSON's phi is the FE shape at --contact-position
-    wb = wheel_base(modes, args.contact_angle, damping, args.wheelset_modes, positions=table_at)
+    rad = None
+    if args.radiation == "bem" and (args.out or args.json):
+        from .radiation import mode_radiation
+        rad = mode_radiation(modes)
+    wb = wheel_base(modes, args.contact_angle, damping, args.wheelset_modes, positions=table_at, radiation=rad)
     if args.out:
         write_base_csv(wb, args.out, positions=None if args.tread_step > 0 else [])
     if args.plot:
@@ -177,6 +186,8 @@ def cmd_wheel(args) -> None:
         for m in d["modes"]:
             m["phi"] = float(phi.get(m["name"], 0.0))
         d.update({"contact_position_m": args.contact_position, "contact_angle_rad": args.contact_angle})
+        if rad is not None:
+            d["radiation"] = rad.to_dict()
         if args.out:
             d["out"] = args.out
         print(json.dumps(d, indent=1))
@@ -187,6 +198,8 @@ def cmd_wheel(args) -> None:
         if args.out:
             where = (f"phi at {len(positions)} tread positions, {positions[0]:.6g} to {positions[-1]:.6g} m"
                      if positions is not None else "phi at the nominal contact point only, no phi@Y table")
-            print(f"wrote {args.out} ({wb.base.n_modes} modes, {where})")
+            print(f"wrote {args.out} ({wb.base.n_modes} modes, {where}"
+                  + (f"; radiation by BEM for {len(rad.names)} modes in {rad.seconds:.1f} s)" if rad is not None
+                     else "; radiation by the family formula)"))
         if args.plot:
             print(f"wrote {args.plot}")

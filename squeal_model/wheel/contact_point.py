@@ -137,15 +137,29 @@ class WheelBase:
         return fig
 
 
+def _rigid_area(ws, modes) -> np.ndarray:
+    """A_i = S sigma_i(f_i) g_i of the rigid wheelset modes by the radiation model with this wheel's
+    geometry (physics/radiation.py: g_i = Phi_i^2, the formula's sigma), the level they have without
+    a column."""
+    from ..physics.geometry import WheelGeometry
+    from ..physics.radiation import ModalRadiation, RadiationParameters
+    geo = WheelGeometry.of_profile(modes.profile, modes.material.density)
+    params = RadiationParameters(**geo.parameters())
+    model = ModalRadiation(ws, params)
+    return np.array([params.area * model.sigma([f])[0, i] * model.g[i] for i, f in enumerate(ws.frequency_hz)])
+
+
 def wheel_base(modes, contact_angle: float = 0.0, damping: DampingModel = DampingModel(),
-               wheelset_modes: bool = True, positions=None) -> WheelBase:
+               wheelset_modes: bool = True, positions=None, radiation=None) -> WheelBase:
     """The ModalBase of ``modes`` at contact angle [rad]: phi at the nominal contact point
     (Y = 0) and tabulated at ``positions`` [m] (default every 5 mm across the tread).
 
     Rigid-body modes (free bore, 0 Hz) are left out (a ModalBase needs f > 0). With
     ``wheelset_modes`` the shipped base's three 10 Hz rigid-wheelset modes (WS1-WS3, xi = 0.8)
-    are added, their phi the same at every position. ``base.at_contact_position(y)`` is the base
-    at one contact position."""
+    are added, their phi the same at every position. ``radiation`` (wheel/radiation.ModeRadiation of
+    these modes) gives the base's ``radiation_area_m2`` column: the BEM's A_i for the elastic modes,
+    and for the rigid wheelset modes the radiation model's own value at f_i (they have no FE shape).
+    ``base.at_contact_position(y)`` is the base at one contact position."""
     from ..physics.geometry import WheelGeometry
     from ..physics.modal import ModalBase, default_base
 
@@ -171,6 +185,13 @@ def wheel_base(modes, contact_angle: float = 0.0, damping: DampingModel = Dampin
     zeta = np.array([damping.ratio(modes.family[k], modes.names[k], int(modes.harmonic[k])) for k in keep])
     mass = np.array(modes.modal_mass[keep])
     phis = np.array(ph0)
+    area = None
+    if radiation is not None:
+        own = dict(zip(radiation.names, radiation.radiation_area))
+        missing = [nm for nm in names if nm not in own]
+        if missing:
+            raise ValidationError([f"radiation has no value for mode(s) {', '.join(missing[:8])}"], "radiation")
+        area = np.array([own[nm] for nm in names])
     if wheelset_modes:
         ws = default_base().select(["WS1", "WS2", "WS3"])
         names = list(ws.names) + names
@@ -181,6 +202,8 @@ def wheel_base(modes, contact_angle: float = 0.0, damping: DampingModel = Dampin
         pn0 = np.concatenate([np.zeros(3), pn0])
         ntab = np.hstack([np.zeros((len(y), 3)), ntab])
         tab = np.hstack([np.tile(ws.phi, (len(y), 1)), tab])
+        if area is not None:
+            area = np.concatenate([_rigid_area(ws, modes), area])
     order = np.argsort(freq, kind="stable")
     prof, mat = modes.profile, modes.material
     source = (f"squeal_model.wheel FE base of {prof.name}: E {mat.youngs_modulus:g} Pa, nu {mat.poisson_ratio:g}, "
@@ -197,10 +220,13 @@ def wheel_base(modes, contact_angle: float = 0.0, damping: DampingModel = Dampin
         "(default 1e-4: Table 2's free damping)"
         + ("; per mode " + ", ".join(f"{sel} {xi:g}" for sel, xi in damping.per_mode) if damping.per_mode else ""),
         "wheelset modes WS1-WS3: the shipped base's rigid 10 Hz modes" if wheelset_modes else
-        "no rigid wheelset modes"] + WheelGeometry.of_profile(prof, mat.density).to_lines())
+        "no rigid wheelset modes"]
+        + (["radiation_area_m2: each mode's sound power per mean-square modal velocity over rho0 c0, at its own "
+            "frequency [m^2 per unit modal coordinate^2], from its FE shape by the axisymmetric BEM "
+            "(wheel/radiation.py, c0 = 343 m/s); the wheelset modes' by the family formula"] if area is not None else []) + WheelGeometry.of_profile(prof, mat.density).to_lines())
     base = ModalBase(numbers=np.arange(1, len(names) + 1), names=[names[i] for i in order],
                      frequency_hz=freq[order], damping_ratio=zeta[order], modal_mass=mass[order], phi=phis[order],
                      description=desc, phi_table_positions=y, phi_table=tab[:, order].T, phi_normal=pn0[order],
-                     phi_normal_table=ntab[:, order].T)
+                     phi_normal_table=ntab[:, order].T, radiation_area=None if area is None else area[order])
     from ..physics.wheel_model import with_unstable_line
     return WheelBase(with_unstable_line(base), contact_angle, source, modes)   # the FMU's All_unstable_* of it

@@ -60,6 +60,7 @@ void sq_base_free(sq_base *b)
     free(b->unstable);
     free(b->phi_normal);
     free(b->normal_table);
+    free(b->radiation_area);
     memset(b, 0, sizeof *b);
 }
 

@@ -12,7 +12,9 @@
  * CSV (modal.py's format; sq_base_csv.c): UTF-8, '#' comment lines, one header row with the
  * columns mode,name,frequency_hz,damping_ratio,modal_mass_kg,phi (any order) and optional
  * phi@Y columns (Y in m, strictly increasing, at least two) and an optional phi_normal column (the
- * normal component at y = 0, kept in phi_normal; the time step does not use it); the checks: missing or unknown
+ * normal component at y = 0, kept in phi_normal; the time step does not use it) and an optional
+ * radiation_area_m2 column (each mode's radiation from its own shape, kept in radiation_area; the
+ * monitor's); the checks: missing or unknown
  * columns, bad phi@Y headers, field counts, numbers, NaN and ranges, missing table values,
  * duplicate numbers and names, at most SQ_MAX_MODES modes, SQ_MAX_POSITIONS positions and
  * SQ_MAX_FILE_BYTES bytes, no NUL bytes; modes are sorted by frequency (stable). Comment lines
@@ -53,6 +55,9 @@ typedef struct {
                                        NULL: none. The wheel's time step uses the tangential phi only. */
     double *normal_table;           /* the optional phi_normal@Y columns at the phi table's positions: n x n_pos,
                                        as table; NULL: none */
+    double *radiation_area;         /* the optional 'radiation_area_m2' column: A_i = W_i / (rho0 c0 <q_dot_i^2>) at the
+                                       mode's frequency [m^2 per unit modal coordinate^2], from the wheel's own shape
+                                       (wheel/radiation.py); the monitor's share of mode i (sq_monitor.h); NULL: none */
     double geo[SQ_BASE_N_GEO];      /* the file's wheel_radius [m], wheel_mass [kg], hub_radius [m]; NaN: not given */
     char *unstable;                 /* the file's '# unstable_modes: a,b,...' (its own unstable modes at Table 1's
                                        operating point, written by wheel and import-modes); NULL: none */

@@ -1,7 +1,7 @@
 /* The modal-base CSV reader, the one implementation (the library's ModalBase.from_csv calls it
  * through the kernel; the FMU's modal_base_file reads with it). Format and checks in sq_base.h:
  *
- *     mode,name,frequency_hz,damping_ratio,modal_mass_kg,phi[,phi_normal][,phi@Y_1,...,phi@Y_k]
+ *     mode,name,frequency_hz,damping_ratio,modal_mass_kg,phi[,phi_normal][,radiation_area_m2][,phi@Y_1,...,phi@Y_k]
  *
  * one row per mode; phi@Y columns (k >= 2, Y in m, strictly increasing from left to right)
  * give phi at lateral contact position Y; phi_normal is the shape along the contact normal at y = 0. Problems name the file, the row (data rows counted
@@ -72,7 +72,12 @@ static int parse_number(const char *cell, double *out)
     return 0;
 }
 
-typedef struct { int number; char name[SQ_NAME_LEN]; double f, z, m, phi, phin; int order; } row_t;
+/* The optional per-mode columns, by name, with their allowed ranges. */
+static const struct { const char *name; double lo, hi; const char *range; } OPTIONAL_COLS[] = {
+    {"phi_normal", -1e3, 1e3, "[-1e3, 1e3]"}, {"radiation_area_m2", 0.0, 1e6, "[0, 1e6] m^2"}};
+#define N_OPT 2
+
+typedef struct { int number; char name[SQ_NAME_LEN]; double f, z, m, phi, opt[N_OPT]; int order; } row_t;
 
 static int cmp_rows(const void *a, const void *b)
 {
@@ -101,7 +106,7 @@ typedef struct { int n; int col[SQ_MAX_POSITIONS]; double pos[SQ_MAX_POSITIONS];
 typedef char col_name[48];
 
 static void parse_header(char **fields, int nh, int *col, int *tcol, double *tpos, col_name *tname, int *ntab,
-                         int *ncol, normal_cols *nt, const char *source, int line, char *err, size_t errlen, int *count)
+                         int *ocol, normal_cols *nt, const char *source, int line, char *err, size_t errlen, int *count)
 {
     char missing[256] = "", extra[512] = "";
     char v[40], u[40];
@@ -111,7 +116,8 @@ static void parse_header(char **fields, int nh, int *col, int *tcol, double *tpo
         int known = 0;
         for (int c = 0; c < 6; ++c)
             if (strcmp(h, COLUMNS[c]) == 0) { if (col[c] < 0) col[c] = i; known = 1; }
-        if (strcmp(h, "phi_normal") == 0) { if (*ncol < 0) *ncol = i; known = 1; }
+        for (int o = 0; o < N_OPT; ++o)
+            if (strcmp(h, OPTIONAL_COLS[o].name) == 0) { if (ocol[o] < 0) ocol[o] = i; known = 1; }
         double yn = 0.0;
         int tn = known ? 0 : table_header(h, "phi_normal@", &yn);
         if (tn < 0) {
@@ -154,7 +160,7 @@ static void parse_header(char **fields, int nh, int *col, int *tcol, double *tpo
                      COLUMNS[c]);
     if (missing[0]) add(err, errlen, count, "%s: missing column(s) %s; expected " EXPECTED, source, missing);
     if (extra[0])
-        add(err, errlen, count, "%s: unknown column(s) %s; expected " EXPECTED " and optional phi@Y and phi_normal columns", source,
+        add(err, errlen, count, "%s: unknown column(s) %s; expected " EXPECTED " and optional phi_normal, radiation_area_m2, phi@Y and phi_normal@Y columns", source,
             extra);
     if (*ntab == 1)
         add(err, errlen, count, "%s line %d: one phi@Y column (%s); a phi table needs at least two positions", source,
@@ -165,7 +171,7 @@ static void parse_header(char **fields, int nh, int *col, int *tcol, double *tpo
         if (!same)
             add(err, errlen, count, "%s line %d: the %d phi_normal@Y columns are not at the %d phi@Y positions, in "
                 "their order; the normal table needs the phi table's positions", source, line, nt->n, *ntab);
-        if (*ncol < 0)
+        if (ocol[0] < 0)
             add(err, errlen, count, "%s line %d: phi_normal@Y columns without a phi_normal column", source, line);
     }
 }
@@ -214,7 +220,7 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
     char *p = buf;
     if ((unsigned char)p[0] == 0xEF && (unsigned char)p[1] == 0xBB && (unsigned char)p[2] == 0xBF) p += 3;
     int col[6] = {-1, -1, -1, -1, -1, -1}, nh = 0, have_header = 0, nrows = 0, lineno = 1, too_many = 0;
-    int fileline = 0, ntab = 0, ncol = -1;
+    int fileline = 0, ntab = 0, ocol[N_OPT] = {-1, -1};
     normal_cols *nt = calloc(1, sizeof(normal_cols));
     double *ntb = NULL;   /* the normal table's values, rows in file order */
     if (!nt) {
@@ -250,7 +256,7 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
         if (!have_header) {
             have_header = 1;
             nh = split(line, fields, MAX_FIELDS);
-            parse_header(fields, nh, col, tcol, tpos, tname, &ntab, &ncol, nt, source, fileline, err, errlen, &count);
+            parse_header(fields, nh, col, tcol, tpos, tname, &ntab, ocol, nt, source, fileline, err, errlen, &count);
             if (count) break;
             if (ntab) {
                 tab = malloc(sizeof(double) * (size_t)ntab * (SQ_MAX_MODES + 1));
@@ -305,16 +311,18 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
                     "[-1e3, 1e3]", source, fileline, lineno, nt->col[j] + 1, cell);
             ntb[(size_t)nrows * nt->n + j] = v;
         }
-        r->phin = 0.0;
-        if (ncol >= 0) {
-            char *cell = strip(fields[ncol]);
+        for (int o = 0; o < N_OPT; ++o) {
+            r->opt[o] = 0.0;
+            if (ocol[o] < 0) continue;
+            char *cell = strip(fields[ocol[o]]);
             double v = NAN;
             if (parse_number(cell, &v))
-                add(err, errlen, &count, "%s row %d: phi_normal = '%.60s' is not a number", source, lineno, cell);
-            else if (!(isfinite(v) && fabs(v) <= 1e3))
-                add(err, errlen, &count, "%s row %d: phi_normal = %.60s is outside the allowed range [-1e3, 1e3]",
-                    source, lineno, cell);
-            r->phin = v;
+                add(err, errlen, &count, "%s row %d: %s = '%.60s' is not a number", source, lineno,
+                    OPTIONAL_COLS[o].name, cell);
+            else if (!(isfinite(v) && v >= OPTIONAL_COLS[o].lo && v <= OPTIONAL_COLS[o].hi))
+                add(err, errlen, &count, "%s row %d: %s = %.60s is outside the allowed range %s", source, lineno,
+                    OPTIONAL_COLS[o].name, cell, OPTIONAL_COLS[o].range);
+            r->opt[o] = v;
         }
         r->number = (int)vals[0];
         r->f = vals[2]; r->z = vals[3]; r->m = vals[4]; r->phi = vals[5];
@@ -342,14 +350,16 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
         add(err, errlen, &count, "%s: out of memory", source);
         return -1;
     }
-    if (ncol >= 0 && !(b->phi_normal = malloc(sizeof(double) * (size_t)nrows))) {
+    if ((ocol[0] >= 0 && !(b->phi_normal = malloc(sizeof(double) * (size_t)nrows)))
+        || (ocol[1] >= 0 && !(b->radiation_area = malloc(sizeof(double) * (size_t)nrows)))) {
         sq_base_free(b);
         free(rows); free(tab); free(tpos); free(stab); free(snt); free(nt); free(ntb);
         add(err, errlen, &count, "%s: out of memory", source);
         return -1;
     }
     for (int i = 0; i < nrows; ++i) {
-        if (b->phi_normal) b->phi_normal[i] = rows[i].phin;
+        if (b->phi_normal) b->phi_normal[i] = rows[i].opt[0];
+        if (b->radiation_area) b->radiation_area[i] = rows[i].opt[1];
         b->number[i] = rows[i].number;
         memcpy(b->name[i], rows[i].name, SQ_NAME_LEN);
         b->f[i] = rows[i].f; b->zeta[i] = rows[i].z; b->m[i] = rows[i].m; b->phi[i] = rows[i].phi;

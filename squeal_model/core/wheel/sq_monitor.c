@@ -94,6 +94,14 @@ double sq_radiation_surface_share(int kind, double mass, double phi, double whee
     return kind == 3 ? phi * phi : mass / wheel_mass;
 }
 
+double sq_radiation_mode_share(int kind, int nd, double freq_hz, double mass, double phi, double area,
+                               const sq_radiation_params *rp)
+{
+    if (!(area >= 0.0)) return sq_radiation_surface_share(kind, mass, phi, rp->wheel_mass);
+    const double s = sq_radiation_efficiency(kind, nd, freq_hz, rp->c0, rp->radius);
+    return s > 0.0 && rp->area > 0.0 ? area / (rp->area * s) : 0.0;
+}
+
 /* The modes' terms at f that do not depend on phi: with w = 2 pi f, dr = m_i (w_i^2 - w^2),
  * di = 2 zeta_i m_i w_i w, den = dr^2 + di^2, the receptance H_i = i w phi_i / (dr + i di) is
  * phi_i (a_i + i b_i), a_i = w di / den, b_i = w dr / den, and sigma_i |H_i|^2 = phi_i^2 c_i,
@@ -208,15 +216,16 @@ int sq_radiation_line_table(int nm, const char *const *names, const double *freq
 }
 
 int sq_radiation_weights(int nm, const char *const *names, const double *freq_hz, const double *zeta,
-                         const double *mass, const double *phi, const sq_radiation_params *rp, int n, double fs,
-                         double *wz, double *wa)
+                         const double *mass, const double *phi, const double *area, const sq_radiation_params *rp,
+                         int n, double fs, double *wz, double *wa)
 {
-    return sq_radiation_weights_table(nm, names, freq_hz, zeta, mass, phi, rp, n, fs, NULL, wz, wa);
+    return sq_radiation_weights_table(nm, names, freq_hz, zeta, mass, phi, area, rp, n, fs, NULL, wz, wa);
 }
 
 int sq_radiation_weights_table(int nm, const char *const *names, const double *freq_hz, const double *zeta,
-                               const double *mass, const double *phi, const sq_radiation_params *rp, int n, double fs,
-                               const double *table, double *wz, double *wa)
+                               const double *mass, const double *phi, const double *area,
+                               const sq_radiation_params *rp, int n, double fs, const double *table, double *wz,
+                               double *wa)
 {
     if (nm < 1 || nm > SQ_RADIATION_MAX_MODES || n < 2 || !(fs > 0.0)) return -1;
     int kind[SQ_RADIATION_MAX_MODES], nd[SQ_RADIATION_MAX_MODES];
@@ -225,7 +234,7 @@ int sq_radiation_weights_table(int nm, const char *const *names, const double *f
     for (int i = 0; i < nm; ++i) {
         sq_mode_family(names ? names[i] : NULL, &kind[i], &nd[i]);
         p[i] = phi[i] * phi[i];
-        gp[i] = sq_radiation_surface_share(kind[i], mass[i], phi[i], rp->wheel_mass) * p[i];
+        gp[i] = sq_radiation_mode_share(kind[i], nd[i], freq_hz[i], mass[i], phi[i], area ? area[i] : -1.0, rp) * p[i];
     }
     double band_lo, band_hi;
     bands(rp, &band_lo, &band_hi);

@@ -49,8 +49,8 @@ double sq_peak_frequency(const double *power, int nl, double df, double f_min);
 /* Weights wz (L_W) and wa (L_WA) of the n/2 + 1 lines of an n-sample window at fs [Hz], for a
  * base of nm modes (names may be NULL: all axial, n = 0). Returns 0, or -1 for bad input. */
 int sq_radiation_weights(int nm, const char *const *names, const double *freq_hz, const double *zeta,
-                         const double *mass, const double *phi, const sq_radiation_params *rp, int n, double fs,
-                         double *wz, double *wa);
+                         const double *mass, const double *phi, const double *area, const sq_radiation_params *rp,
+                         int n, double fs, double *wz, double *wa);
 
 /* The part of those weights that does not depend on phi, for a base whose contact point moves
  * (1 + (n/2 + 1)(3 nm + 2) doubles): sum_j w_j^2, then per line k 10^(A(f_k)/10), the block mean's
@@ -62,8 +62,9 @@ int sq_radiation_line_table(int nm, const char *const *names, const double *freq
 
 /* sq_radiation_weights with such a table (NULL: computed on the way), the same numbers. */
 int sq_radiation_weights_table(int nm, const char *const *names, const double *freq_hz, const double *zeta,
-                               const double *mass, const double *phi, const sq_radiation_params *rp, int n, double fs,
-                               const double *table, double *wz, double *wa);
+                               const double *mass, const double *phi, const double *area,
+                               const sq_radiation_params *rp, int n, double fs, const double *table, double *wz,
+                               double *wa);
 
 /* A-weighting A(f) of IEC 61672-1 [dB] (-inf at 0 Hz). */
 double sq_a_weighting_db(double f);
@@ -73,6 +74,14 @@ double sq_radiation_efficiency(int kind, int nd, double f, double c0, double rad
 
 /* g_i = <psi_i^2>: m_i / M_w, Phi_i^2 for a rigid wheelset mode. */
 double sq_radiation_surface_share(int kind, double mass, double phi, double wheel_mass);
+
+/* The g_i the monitor uses: with the base's radiation_area A_i >= 0 [m^2 per unit modal coordinate^2]
+ * (the mode's own radiation at its frequency f_i, wheel/radiation.py), g_i = A_i / (S sigma_i(f_i)), so
+ * that rho0 c0 S sigma_i(f) g_i is rho0 c0 A_i at f_i and keeps the formula's shape sigma_i(f) / sigma_i(f_i)
+ * around it (0 where sigma_i(f_i) = 0); without one (area < 0 or NaN), sq_radiation_surface_share. The
+ * area arrays of the functions above are such A_i per mode (NULL: none). */
+double sq_radiation_mode_share(int kind, int nd, double freq_hz, double mass, double phi, double area,
+                               const sq_radiation_params *rp);
 
 /* At f [Hz]: num[i] = sigma_i g_i |H_i|^2 per mode; returns |Y|^2 (so the share of mode i per
  * unit mean-square contact velocity is rho0 c0 S num[i] / |Y|^2). */

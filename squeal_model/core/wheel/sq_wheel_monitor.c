@@ -51,8 +51,8 @@ static void radiation_weights(sq_wheel *w, const double *phi)
             w->rad_table = NULL;
         }
     }
-    sq_radiation_weights_table(n, names, w->base.f, w->base.zeta, w->base.m, phi, &rp, (int)w->ring_len, fs,
-                               w->rad_table, w->wz, w->wa);
+    sq_radiation_weights_table(n, names, w->base.f, w->base.zeta, w->base.m, phi, w->base.radiation_area, &rp,
+                               (int)w->ring_len, fs, w->rad_table, w->wz, w->wa);
 }
 
 /* -- monitor ------------------------------------------------------------------------------- */
