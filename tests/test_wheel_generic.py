@@ -32,6 +32,8 @@ def test_shipped_base_is_a_fresh_computation():
                                atol=1e-9)
     np.testing.assert_allclose(fresh.phi_normal_table * sign(fresh)[:, None],
                                shipped.phi_normal_table * sign(shipped)[:, None], rtol=1e-6, atol=1e-9)
+    # each mode's own radiation (a power: no sign); the BEM's arithmetic on shapes equal to 1e-6
+    np.testing.assert_allclose(fresh.radiation_area, shipped.radiation_area, rtol=1e-6, atol=1e-15)
 
 
 @pytest.mark.parametrize("name", list(TABLE2))

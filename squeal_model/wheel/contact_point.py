@@ -215,7 +215,7 @@ def wheel_base(modes, contact_angle: float = 0.0, damping: DampingModel = Dampin
         "phi: tangential mode shape at the contact point [m per unit modal coordinate], mass-normalized "
         "(cos member of each n >= 1 pair; the sin member has phi = 0 and is left out); phi@Y: at lateral "
         "position Y [m] from the rolling circle, + towards the flange; phi_normal: along the contact normal "
-        "(out of the wheel) at Y = 0, 0 for the wheelset modes",
+        "(out of the wheel) at Y = 0, phi_normal@Y at the phi@Y positions, 0 for the wheelset modes",
         f"damping: axial {damping.axial:g}, radial {damping.radial:g}, circumferential {damping.circumferential:g} "
         "(default 1e-4: Table 2's free damping)"
         + ("; per mode " + ", ".join(f"{sel} {xi:g}" for sel, xi in damping.per_mode) if damping.per_mode else ""),

@@ -5,7 +5,8 @@ shipped generic section (``generic.generic_profile``), steel (E 210 GPa, nu 0.3,
 kg/m^3), clamped bore, harmonics 0..10, modes up to 7 kHz, contact at the nominal rolling
 circle (Y = 0) with beta = 0 (phi = the axial mode shape W), phi tabulated every 5 mm over
 the tread, damping 1e-4 for every FE mode (Table 2's free damping), and the shipped base's
-three rigid 10 Hz wheelset modes WS1-WS3 (xi = 0.8). Regenerate it with
+three rigid 10 Hz wheelset modes WS1-WS3 (xi = 0.8), and each mode's own radiation (the
+``radiation_area_m2`` column, wheel/radiation.py, as ``wheel`` writes it). Regenerate it with
 ``python -m squeal_model.wheel.make_data`` (tests/test_wheel_generic.py checks that the
 shipped file equals a fresh computation).
 """
@@ -20,12 +21,14 @@ FE_GENERIC_FILE = "fe_generic_base.csv"
 
 
 def build_generic_base(**wheel_base_kw):
-    """Compute the generic wheel's WheelBase from scratch (about 5 s)."""
+    """Compute the generic wheel's WheelBase from scratch (about 10 s, half of it the BEM)."""
     from .contact_point import wheel_base
     from .generic import generic_profile
     from .modes import wheel_modes
+    from .radiation import mode_radiation
     from .settings import FESettings
     modes = wheel_modes(generic_profile(), settings=FESettings(max_harmonic=10, fmax=7000.0))
+    wheel_base_kw.setdefault("radiation", mode_radiation(modes))
     return wheel_base(modes, **wheel_base_kw)
 
 
