@@ -12,6 +12,9 @@ What lives here, one module per concern (each states its equations):
 - ``contact_point`` phi at the tread point in the contact's tangential direction, the phi(Y)
                     table, ``wheel_base`` -> ``WheelBase`` (a ModalBase plus the table)
 - ``base_csv``      ``write_base_csv`` / ``read_base_csv``: the modal-base CSV with ``phi@Y`` columns
+- ``bem``           the axisymmetric boundary-element method of sound radiation, per harmonic
+- ``radiation``     each mode's radiation from its own shape at its frequency (the base's
+                    ``radiation_area_m2`` column) -> ``ModeRadiation`` (arrays, ``.plot()``)
 - ``settings``      WheelMaterial, FESettings, DampingModel (frozen dataclasses, validate())
 - ``generic``       the shipped generic wheel section and its tuning script
 - ``generic_base``  the generic wheel's precomputed FE base (``--base fe-generic``)
@@ -19,7 +22,8 @@ What lives here, one module per concern (each states its equations):
 
 Imports: numpy at import time; scikit-fem, gmsh, scipy.sparse.linalg and matplotlib only inside
 the functions that need them (``import squeal_model`` never imports this package). Within
-squeal_model it may import ``parameters`` and ``modal`` (the ModalBase); nothing outside
+squeal_model it may import ``parameters``, ``modal`` (the ModalBase), ``geometry`` and ``radiation``
+(the radiation model, for the rigid wheelset modes' level); nothing outside
 ``cli.py``, ``bases.py`` and ``fmu_build`` imports it (no import circles).
 """
 from .base_csv import read_base_csv, write_base_csv

@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.special import ellipe, ellipkm1
@@ -114,13 +115,20 @@ def panels_of_polygon(r, z, size: float, closed: bool = True) -> Panels:
     return Panels(*(np.concatenate(v) for v in out))
 
 
-def _theta_rule(k: float, n: int, rmax: float):
-    """Gauss-Legendre on [0, pi] fine enough for e^{-ikR} cos n theta with R <= 2 rmax (the
-    total phase k 2 rmax + n pi, at least ~3 points per radian of it)."""
-    m = int(24 + math.ceil(0.5 * (2 * k * rmax + n * math.pi)))
+@lru_cache(maxsize=256)
+def _theta_rule(m: int):
+    """Gauss-Legendre on [0, pi], m points."""
     x, w = np.polynomial.legendre.leggauss(m)
-    th = 0.5 * math.pi * (x + 1.0)
-    return th, 0.5 * math.pi * w
+    return 0.5 * math.pi * (x + 1.0), 0.5 * math.pi * w
+
+
+def _theta_points(k: float, n: int, r: float) -> int:
+    """Points for e^{-ikR} cos n theta seen from a collocation point at radius r: over theta, R runs
+    from rho to sqrt(A), a range of at most 4 r r' / (r + r') <= 2 r, so the phase is at most
+    2 k r + n pi; 16 points and 0.4 per radian of it, rounded up to a multiple of 8 (twice as many
+    change a wheel mode's efficiency by under 1e-5)."""
+    m = 16 + math.ceil(0.4 * (2 * k * r + n * math.pi))
+    return int(8 * math.ceil(m / 8))
 
 
 def _kernels(r, z, rq, zq, nrq, nzq, k, n, th, wth, own):
@@ -209,9 +217,8 @@ def _rows(p: Panels, xr, xz, k, n, self_panels):
     N = len(p)
     Gm = np.zeros((len(xr), N), complex)
     Hm = np.zeros((len(xr), N), complex)
-    rmax = float(max(p.r0.max(), p.r1.max(), np.max(xr)))
-    th, wth = _theta_rule(k, n, rmax)
     for i, (a, b) in enumerate(zip(xr, xz)):
+        th, wth = _theta_rule(_theta_points(k, n, float(a)))
         rq, zq, nrq, nzq, wq, jq = _panel_points(p, a, b, self_panels[i])
         G, H = _kernels(a, b, rq, zq, nrq, nzq, k, n, th, wth, jq == self_panels[i])
         Gm[i] = np.bincount(jq, weights=(G * wq).real, minlength=N) + 1j * np.bincount(jq, weights=(G * wq).imag,
