@@ -164,6 +164,13 @@ WHEEL_VARIABLES = (
                             "contact force; the co-simulation default), exponential (exact modal step, first-order "
                             "hold) or newmark (average acceleration, the paper's scheme)",
        ("newmark", "exponential", "hermite")),
+    # inputs of the combined creep law (after the others: the earlier value references stay)
+    _r("longitudinal_creepage", "input", 0.0, "1", -0.1, 0.1,
+       "Longitudinal creepage xi of the contact [-], held as the vehicle model gives it; with spin_creepage it "
+       "enters the lateral force through the combined Shen-Hedrick-Elkins law (Kalker's C11; 0: the lateral law)"),
+    _r("spin_creepage", "input", 0.0, "1/m", -5.0, 5.0,
+       "Spin creepage phi of the contact [1/m], held as the vehicle model gives it (Kalker's C23 in the lateral "
+       "force; 0 with longitudinal_creepage 0: the lateral law, the paper's numbers)"),
 )
 
 WHEEL = Model(

@@ -180,6 +180,7 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
     double *Q = L->Q, *V = L->V, *sc = L->sc, *rec = L->rec, *recm = L->recm;
     const long long rec_every = L->rec_every, rec_cap = L->rec_cap;
     const double Ga = L->Ga, Gb = L->Gb, h = L->h, mu0 = L->mu0, kappa = L->kappa, lam = L->lam;
+    const sq_creep_in *ci = &L->ci;
     /* the scalars of the step equation (module doc), summed from the coefficient rows by sq_loop_pack */
     const double S = L->hs[0], Gda = L->hs[1], Gdb = L->hs[2], La = L->hs[3], Lda = L->hs[4], Lb = L->hs[5],
                  Ldb = L->hs[6];
@@ -198,7 +199,8 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
     long long k;
     if (hist == 0) {   /* dF/dt of the state now (after a reset or new contact inputs) */
         double dmu = 0.0;
-        if (contact) sq_friction(s0 + w * inv_v, kf, mu0, kappa, lam, &dmu);
+        if (contact && !ci->on) sq_friction(s0 + w * inv_v, kf, mu0, kappa, lam, &dmu);
+        else if (contact) { double d2; int sat; sq_law_d(s0 + w * inv_v, kf, mu0, kappa, lam, ci, &dmu, &d2, &sat, 1); }
         Fd = contact ? -load * dmu * inv_v * (S * F - dot2(n, lk, Q, lc_, V)) : 0.0;
         hist = 1;
     }
@@ -214,7 +216,7 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
             const double Fg = hist >= 2 ? F + h * (1.5 * Fd - 0.5 * Fdp) : F + h * Fd;
             const double Fdg = hist >= 2 ? 2.0 * Fd - Fdp : Fd;
             wn = sq_solve_hermite(c0, Gb, Gdb, P, S - Lb, Ldb, c0 + Gb * Fg + Gdb * Fdg, s0, inv_v, load, kf,
-                                  mu0, kappa, lam, &Fn, &Fdn, &it);
+                                  mu0, kappa, lam, ci, &Fn, &Fdn, &it);
             if (it < 0) { status = SQ_NOCONVERGE; break; }
             newton += it;
             if (it > maxit) maxit = it;

@@ -15,6 +15,7 @@
 #include <math.h>
 
 #include "sq_detmath.h"
+#include "sq_loop.h"   /* sq_creep_in */
 
 /* Shen-Hedrick-Elkins law with falling friction: returns mu, writes dmu/ds and d2mu/ds2.
  * creep_d2 = 0 (sq_friction2): d2mu is written only in the saturated zone (x >= 3, where
@@ -71,6 +72,69 @@ static inline double sq_friction2(double s, double kf, double mu0, double kappa,
     return sq_friction_d(s, kf, mu0, kappa, lam, dmu, d2mu, saturated, 0);
 }
 
+/* The combined law (sq_creep.h) as a function of the lateral creepage s at the held xi and spin,
+ * F_y = -N mu_y(s), with its first two derivatives in s (the step's Newton needs them):
+ *     p = kf s + by,  q = sqrt(ax^2 + p^2),  r = sqrt(xi^2 + s^2),  m = mu_sat(r),  u = q / m,
+ *     G = m g(u),  g(u) = u - u^2/3 + u^3/27 (u < 3), 1 (u >= 3),  mu_y = G p / q,
+ *     m' = mu_sat'(r) s / r,  m'' = mu_sat''(r) (s/r)^2 + mu_sat'(r) xi^2 / r^3,
+ *     q' = kf p / q,  q'' = kf^2 ax^2 / q^3,  u' = (q' - u m') / m,
+ *     u'' = (q'' - 2 u' m' - u m'') / m,  G' = m' g + m g' u',  G'' = m'' g + 2 m' g' u' + m (g'' u'^2 + g' u''),
+ *     c = p / q,  c' = kf ax^2 / q^3,  c'' = -3 kf^2 ax^2 p / q^5,
+ *     mu_y' = G' c + G c',  mu_y'' = G'' c + 2 G' c' + G c''.
+ * With ax = by = 0 and xi = 0 it is sq_friction_d's function (which that case calls). *saturated:
+ * u >= 3. */
+static inline double sq_friction_combined(double s, double kf, double mu0, double kappa, double lam,
+                                          const sq_creep_in *ci, double *dmu, double *d2mu, int *saturated)
+{
+    const double xi = ci->xi, ax = ci->ax;
+    const double p = kf * s + ci->by;
+    const double q = sqrt(ax * ax + p * p);
+    const double r = sqrt(xi * xi + s * s);
+    double m = mu0, m1 = 0.0, m2 = 0.0;
+    if (r > 0.0) {
+        const double inv_r = 1.0 / r, kr = kappa * inv_r;
+        const double ex = sq_exp(-kr);
+        m = mu0 - (mu0 * lam) * ex;
+        const double ms1 = (ex > 0.0) ? (-mu0 * lam) * (kr * inv_r) * ex : 0.0;   /* mu_sat'(r) */
+        const double ms2 = ms1 * (kr - 2.0) * inv_r;                               /* mu_sat''(r) */
+        const double sr = s * inv_r;
+        m1 = ms1 * sr;
+        m2 = ms2 * sr * sr + ms1 * xi * xi * inv_r * inv_r * inv_r;
+    }
+    if (q == 0.0) {   /* ax = 0 and p = 0: the kink of the lateral law at its zero */
+        *dmu = kf; *d2mu = 0.0; *saturated = 0;
+        return 0.0;
+    }
+    const double inv_q = 1.0 / q, inv_m = 1.0 / m;
+    const double u = q * inv_m;
+    const double q1 = kf * p * inv_q, q2 = kf * kf * ax * ax * inv_q * inv_q * inv_q;
+    const double u1 = (q1 - u * m1) * inv_m;
+    const double u2 = (q2 - 2.0 * u1 * m1 - u * m2) * inv_m;
+    double g, g1, g2;
+    if (u >= 3.0) { g = 1.0; g1 = 0.0; g2 = 0.0; *saturated = 1; }
+    else {
+        const double t = 1.0 - u * (1.0 / 3.0);
+        g = u * (t + (u * u) * (1.0 / 27.0));
+        g1 = t * t;
+        g2 = -(2.0 / 3.0) * t;
+        *saturated = 0;
+    }
+    const double G = m * g, G1 = m1 * g + m * g1 * u1, G2 = m2 * g + 2.0 * m1 * g1 * u1 + m * (g2 * u1 * u1 + g1 * u2);
+    const double c = p * inv_q, c1 = kf * ax * ax * inv_q * inv_q * inv_q, c2 = -3.0 * kf * c1 * p * inv_q * inv_q;
+    *dmu = G1 * c + G * c1;
+    *d2mu = G2 * c + 2.0 * G1 * c1 + G * c2;
+    return G * c;
+}
+
+/* The law of a step: the lateral law (ci NULL or off: the same bits as before), else the combined one. */
+static inline __attribute__((always_inline)) double
+sq_law_d(double s, double kf, double mu0, double kappa, double lam, const sq_creep_in *ci, double *dmu,
+         double *d2mu, int *saturated, const int creep_d2)
+{
+    if (!ci || !ci->on) return sq_friction_d(s, kf, mu0, kappa, lam, dmu, d2mu, saturated, creep_d2);
+    return sq_friction_combined(s, kf, mu0, kappa, lam, ci, dmu, d2mu, saturated);
+}
+
 static inline double sq_friction3(double s, double kf, double mu0, double kappa, double lam,
                                   double *dmu, double *d2mu)
 {
@@ -85,14 +149,15 @@ static inline double sq_friction(double s, double kf, double mu0, double kappa, 
     return sq_friction2(s, kf, mu0, kappa, lam, dmu, &d2, &sat);
 }
 
-/* Solve r(w) = w - c0 - G F(w) = 0 with F(w) = -N mu(s0 + w inv_v); returns w, writes F.
+/* Solve r(w) = w - c0 - G F(w) = 0 with F(w) = -N mu(s0 + w inv_v); returns w, writes F (mu: the
+ * law of ci, sq_law_d; |mu| <= mu0 holds for both, so the bracket stands).
  * Converged when the Newton step is below tol, or, in the saturated zone where the second
  * derivative is known, when the quadratic estimate of the error left after the step,
  * |r''| step^2 / (2 r'), is below tol (one friction evaluation then suffices). mu is C2 at
  * the end of the creep zone (f'(3) = f''(3) = 0), so the estimate holds across it. */
 static inline double sq_solve(double c0, double G, double guess, double s0, double inv_v,
                               double load, double kf, double mu0, double kappa, double lam,
-                              double *F_out, int *iters)
+                              const sq_creep_in *ci, double *F_out, int *iters)
 {
     double gn = G * load;
     double lo = c0 - fabs(gn) * mu0, hi = c0 + fabs(gn) * mu0;
@@ -103,7 +168,7 @@ static inline double sq_solve(double c0, double G, double guess, double s0, doub
     for (it = 1; it <= 200; ++it) {
         double dmu, d2mu;
         int sat;
-        double mu = sq_friction2(s0 + w * inv_v, kf, mu0, kappa, lam, &dmu, &d2mu, &sat);
+        double mu = sq_law_d(s0 + w * inv_v, kf, mu0, kappa, lam, ci, &dmu, &d2mu, &sat, 0);
         double r = w - c0 + gn * mu;
         if (r > 0.0) hi = w; else if (r < 0.0) lo = w; else { *F_out = -load * mu; *iters = it; return w; }
         double dr = 1.0 + gn * dmu * inv_v;
@@ -141,7 +206,7 @@ static inline double sq_solve(double c0, double G, double guess, double s0, doub
  * it does not converge in 200 iterations. */
 static inline double sq_solve_hermite(double c0, double Gb, double Gdb, double P, double SL, double Ldb, double guess,
                                       double s0, double inv_v, double load, double kf, double mu0, double kappa,
-                                      double lam, double *F_out, double *g_out, int *iters)
+                                      double lam, const sq_creep_in *ci, double *F_out, double *g_out, int *iters)
 {
     /* Bracket: |F| <= N mu0 and |D| <= N kf |inv_v| (the creep slope at s = 0 bounds |dmu/ds|),
      * so |g| <= Dmax (|P| + |SL| N mu0) / (1 + D Ldb), and 1 + D Ldb >= 1/2 for the modal bases
@@ -157,7 +222,7 @@ static inline double sq_solve_hermite(double c0, double Gb, double Gdb, double P
     for (int it = 1; it <= 200; ++it) {
         double dmu, d2mu;
         int sat;
-        double mu = sq_friction_d(s0 + w * inv_v, kf, mu0, kappa, lam, &dmu, &d2mu, &sat, 1);
+        double mu = sq_law_d(s0 + w * inv_v, kf, mu0, kappa, lam, ci, &dmu, &d2mu, &sat, 1);
         double F = -load * mu, D = dmu * nliv, dD = d2mu * nliv2;
         /* with den = 1 + D Ldb: rd = r den and drd = r' den^2 are polynomials in the law's values
          * (g = D pf / den, g' = (dD pf + D^2 SL - g dD Ldb) / den, and den - D Ldb = 1), so Newton's

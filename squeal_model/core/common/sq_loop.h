@@ -8,6 +8,11 @@
 
 #define SQ_COEF_ROWS 21
 
+/* The longitudinal creepage and spin a step holds (the wheel's inputs longitudinal_creepage [-] and
+ * spin_creepage [1/m]), normalized by the load: xi, ax = (f11 / N) xi, by = (f23 / N) phi; on = 0 when
+ * both are 0 (the lateral law, bit for bit; sq_law.h). */
+typedef struct { double xi, ax, by; int on; } sq_creep_in;
+
 enum { SC_W, SC_F, SC_WPREV, SC_CV2, SC_WT, SC_DT, SC_WC, SC_DC, SC_STEP, SC_RECIDX,
        SC_BCOUNT, SC_BSUM, SC_BSQ, SC_RPOS, SC_RFILLED, SC_STATUS, SC_NEWTON, SC_MAXIT,
        SC_FAILSTEP, SC_U, SC_RSUM, SC_FPREV, SC_FPREV2, SC_FD, SC_HIST, SC_LEN };
@@ -29,6 +34,7 @@ typedef struct {
     double Ga, Gb, h;
     int scheme;
     double mu0, kappa, lam;
+    sq_creep_in ci; /* the longitudinal creepage and spin the steps hold (sq_law.h; on = 0: the lateral law) */
     double *Q, *V, *sc;
     long long rec_every, rec_cap;
     double *rec, *recm;

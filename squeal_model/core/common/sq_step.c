@@ -90,16 +90,24 @@ void sq_loop_move_contact(sq_loop *L, double *coef, const double *unit, const do
     L->sc[SC_W] = w;
     L->sc[SC_WPREV] = w;
     L->sc[SC_U] = sq_dot(n, phi, L->Q);
-    L->sc[SC_F] = sq_force(w, s0, inv_v, load, f22, L->mu0, L->kappa, L->lam, &mu);
+    L->sc[SC_F] = sq_force_ci(w, s0, inv_v, load, f22, L->mu0, L->kappa, L->lam, &L->ci, &mu);
     L->sc[SC_HIST] = 0.0;   /* the force moved: the Hermite scheme recomputes its rate (sq_hermite.c) */
 }
 
 double sq_force(double w, double s0, double inv_v, double load, double f22, double mu0,
                 double kappa, double lam, double *mu)
 {
+    return sq_force_ci(w, s0, inv_v, load, f22, mu0, kappa, lam, NULL, mu);
+}
+
+double sq_force_ci(double w, double s0, double inv_v, double load, double f22, double mu0,
+                   double kappa, double lam, const sq_creep_in *ci, double *mu)
+{
     if (!(load > 0.0)) { *mu = 0.0; return 0.0; }
-    double dmu;
-    *mu = sq_friction(s0 + w * inv_v, f22 / load, mu0, kappa, lam, &dmu);
+    double dmu, d2mu;
+    int sat;
+    if (!ci || !ci->on) *mu = sq_friction(s0 + w * inv_v, f22 / load, mu0, kappa, lam, &dmu);
+    else *mu = sq_law_d(s0 + w * inv_v, f22 / load, mu0, kappa, lam, ci, &dmu, &d2mu, &sat, 0);
     return -load * *mu;
 }
 
@@ -122,6 +130,7 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
     const long long blk_len = L->blk_len;
     const long long rec_every = L->rec_every, rec_cap = L->rec_cap;
     const double Ga = L->Ga, Gb = L->Gb, h = L->h, mu0 = L->mu0, kappa = L->kappa, lam = L->lam;
+    const sq_creep_in *ci = &L->ci;
     double w = sc[SC_W], F = sc[SC_F], wprev = sc[SC_WPREV], cv2 = sc[SC_CV2];
     double Wt = sc[SC_WT], Dt = sc[SC_DT], Wc = sc[SC_WC], Dc = sc[SC_DC];
     long long step = (long long)sc[SC_STEP], recidx = (long long)sc[SC_RECIDX];
@@ -153,7 +162,7 @@ advance_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
             int it;
             const double guess = same_b ? 2.0 * w - wprev
                 : c0 + Gb * (step >= 2 ? 3.0 * (F - Fp) + Fpp : step == 1 ? 2.0 * F - Fp : F);
-            wn = sq_solve(c0, Gb, guess, s0, inv_v, load, kf, mu0, kappa, lam, &Fn, &it);
+            wn = sq_solve(c0, Gb, guess, s0, inv_v, load, kf, mu0, kappa, lam, ci, &Fn, &it);
             if (it < 0) { status = SQ_NOCONVERGE; break; }
             newton += it;
             if (it > maxit) maxit = it;

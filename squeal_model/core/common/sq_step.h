@@ -73,9 +73,12 @@ void sq_loop_move_contact(sq_loop *L, double *coef, const double *unit, const do
 long long sq_advance(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
                      double f22, double fref);
 
-/* Friction force F [N] at contact velocity w and the contact inputs; writes mu. */
+/* Friction force F [N] at contact velocity w and the contact inputs (the lateral law); writes mu. */
 double sq_force(double w, double s0, double inv_v, double load, double f22, double mu0,
                 double kappa, double lam, double *mu);
+/* The same with the held longitudinal creepage and spin ci (NULL or off: sq_force's bits). */
+double sq_force_ci(double w, double s0, double inv_v, double load, double f22, double mu0,
+                   double kappa, double lam, const sq_creep_in *ci, double *mu);
 
 /* The SIMD path for this process: SQ_SIMD_AVX2 where the CPU has AVX2 and the core was built for
  * x86-64 by GCC, SQ_SIMD_PORTABLE otherwise or when the environment variable SQUEAL_SIMD is

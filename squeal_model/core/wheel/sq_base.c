@@ -261,8 +261,17 @@ double sq_static_point(int n, const double *phi, const double *k, double f_st, d
 double sq_static_equilibrium(int n, const double *phi, const double *k, double alpha, double f22, double load,
                              double mu0, double kappa, double lam, double *q_st, double *f_st, double *mu_st)
 {
-    double dmu;
-    *mu_st = sq_friction(alpha, f22 / load, mu0, kappa, lam, &dmu);
+    return sq_static_equilibrium_ci(n, phi, k, alpha, f22, load, mu0, kappa, lam, NULL, q_st, f_st, mu_st);
+}
+
+double sq_static_equilibrium_ci(int n, const double *phi, const double *k, double alpha, double f22, double load,
+                                double mu0, double kappa, double lam, const sq_creep_in *ci, double *q_st,
+                                double *f_st, double *mu_st)
+{
+    double dmu, d2mu;
+    int sat;
+    if (!ci || !ci->on) *mu_st = sq_friction(alpha, f22 / load, mu0, kappa, lam, &dmu);
+    else *mu_st = sq_law_d(alpha, f22 / load, mu0, kappa, lam, ci, &dmu, &d2mu, &sat, 0);
     *f_st = -load * *mu_st;
     return sq_static_point(n, phi, k, *f_st, q_st);
 }

@@ -35,6 +35,8 @@
 #define SQ_BASE_H
 #include <stddef.h>
 
+#include "sq_loop.h"   /* sq_creep_in */
+
 #define SQ_MAX_MODES 2000
 #define SQ_MAX_FILE_BYTES (4 * 1024 * 1024)
 #define SQ_NAME_LEN 64
@@ -100,6 +102,10 @@ double sq_static_point(int n, const double *phi, const double *k, double f_st, d
  * mu_st, returns U_st [m]. The wheel model's set-up and the library's static_equilibrium. */
 double sq_static_equilibrium(int n, const double *phi, const double *k, double alpha, double f22, double load,
                              double mu0, double kappa, double lam, double *q_st, double *f_st, double *mu_st);
+/* The same with the held longitudinal creepage and spin ci (sq_law.h; NULL or off: the lateral law's bits). */
+double sq_static_equilibrium_ci(int n, const double *phi, const double *k, double alpha, double f22, double load,
+                                double mu0, double kappa, double lam, const sq_creep_in *ci, double *q_st,
+                                double *f_st, double *mu_st);
 
 enum { SQ_IC_QUASI_STATIC = 0, SQ_IC_VELOCITY = 1, SQ_IC_DISPLACEMENT = 2, SQ_IC_MODAL = 3 };
 

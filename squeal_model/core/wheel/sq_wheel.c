@@ -108,6 +108,43 @@ void sq_wheel_check_inputs_(const sq_wheel *w, double alpha, double speed, doubl
 }
 
 
+void sq_wheel_check_creep_(const sq_wheel *w, double xi, double spin, void *problems, char *joined, size_t jlen)
+{
+    problems_t *p = problems;
+    const double vals[2] = {xi, spin};
+    const int vrs[2] = {SQ_WHEEL_VR_LONGITUDINAL_CREEPAGE, SQ_WHEEL_VR_SPIN_CREEPAGE};
+    (void)w;
+    if (joined) joined[0] = 0;
+    for (int i = 0; i < 2; ++i) {
+        char msg[512];
+        if (!sq_var_check(info(vrs[i]), vals[i], "input ", msg, sizeof msg)) {
+            if (p) problem(p, "%s", msg);
+            if (joined) snprintf(joined + strlen(joined), jlen - strlen(joined), "%s%s", joined[0] ? "; " : "", msg);
+        }
+    }
+}
+
+/* L.ci of the held creepages at the held contact inputs (n_eff, f22): ax = kf (C11/C22) xi,
+ * by = kf sqrt(a b) (C23/C22) phi, sqrt(a b) = sqrt(a b)_ref (N / N_ref)^(1/3) (the Hertz semi-axes
+ * go as N^(1/3)); off for xi = phi = 0, a non-finite pair (not yet held) or no load. */
+static void creep_of(sq_wheel *w)
+{
+    const double xi = w->creep_in[0], sp = w->creep_in[1];
+    sq_creep_in *ci = &w->L.ci;
+    ci->on = isfinite(xi) && isfinite(sp) && (xi != 0.0 || sp != 0.0) && w->n_eff > 0.0;
+    if (!ci->on) { ci->xi = ci->ax = ci->by = 0.0; return; }
+    const double kf = w->f22 / w->n_eff;
+    ci->xi = xi;
+    ci->ax = kf * w->k11_ratio * xi;
+    ci->by = kf * w->k23_ref * sq_cbrt(w->n_eff / w->n_ref) * sp;
+}
+
+void sq_wheel_hold_creep_(sq_wheel *w, double xi, double spin)
+{
+    w->creep_in[0] = xi; w->creep_in[1] = spin;
+    creep_of(w);
+}
+
 static unsigned long long layout_hash(const sq_wheel *w)
 {
     unsigned long long h = SQ_FNV_OFFSET;
@@ -129,6 +166,7 @@ void sq_wheel_hold_inputs_(sq_wheel *w, double alpha, double speed, double load)
 {
     w->last_in[0] = alpha; w->last_in[1] = speed; w->last_in[2] = load;
     sq_contact_inputs(alpha, speed, load, w->v_min, w->f22_ref, w->n_ref, &w->s0, &w->inv_v, &w->n_eff, &w->f22);
+    creep_of(w);   /* the creepages' normalization follows the load */
 }
 
 /* The loop scalars of the modal state now in Q, V: w = Phi V (= w_prev), F(w) at the held
@@ -139,7 +177,7 @@ void sq_wheel_state_scalars_(sq_wheel *w)
     double wv = sq_dot(n, w->base.phi, w->V), mu;
     w->sc[SC_W] = wv;
     w->sc[SC_WPREV] = wv;
-    w->sc[SC_F] = sq_force(wv, w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &mu);
+    w->sc[SC_F] = sq_force_ci(wv, w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &w->L.ci, &mu);
     double lc[4] = {0, 0, 0, 0};
     for (int i = 0; i < n; ++i) lc[i & 3] += w->base.c[i] * (w->V[i] * w->V[i]);
     w->sc[SC_CV2] = (lc[0] + lc[1]) + (lc[2] + lc[3]);
@@ -173,6 +211,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
                 v->wheel_radius);
     double alpha = v->angle_of_attack, speed = v->rolling_speed, load = v->normal_load;
     sq_wheel_check_inputs_(w, alpha, speed, load, &P, NULL, 0);
+    sq_wheel_check_creep_(w, v->longitudinal_creepage, v->spin_creepage, &P, NULL, 0);
     if (!P.count) {   /* the base */
         char berr[ERR_LEN] = "";
         char path[SQ_STRING_CAPACITY];
@@ -225,6 +264,12 @@ int sq_wheel_init(sq_wheel *w, double start_time)
                                op_load, &w->f22_ref, &a, &b, &c22))
             problem(&P, "the Hertz ellipse of wheel_radius = %g m and rail_radius = %g m has a/b outside Kalker's "
                     "Table E.3 range [0.1, 10]", v->wheel_radius, v->rail_radius);
+        else {   /* the combined law's C11 and C23 on the same ellipse (sq_creep.h) */
+            double cc[3] = {0.0, c22, 0.0};
+            sq_kalker_coefficients(w->data->kalker, a / b, v->poisson_ratio, cc);
+            w->k11_ratio = cc[1] > 0.0 ? cc[0] / cc[1] : 0.0;
+            w->k23_ref = cc[1] > 0.0 ? sqrt(a * b) * cc[2] / cc[1] : 0.0;
+        }
     }
     int n = w->base.n;
     if (!P.count) {
@@ -272,8 +317,12 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     /* quasi-static point and reference of the energy balance */
     w->n_ref = op_load;
     double mu_st, f_st;
-    w->u_ref = sq_static_equilibrium(n, w->base.phi, w->base.k, op_alpha, w->f22_ref, op_load, w->mu0, w->kappa,
-                                     w->lam, w->q_ref, &f_st, &mu_st);
+    /* the creepage inputs held from the start: their L.ci at the reference load for the quasi-static point */
+    w->creep_in[0] = v->longitudinal_creepage; w->creep_in[1] = v->spin_creepage;
+    w->n_eff = op_load; w->f22 = w->f22_ref;
+    creep_of(w);
+    w->u_ref = sq_static_equilibrium_ci(n, w->base.phi, w->base.k, op_alpha, w->f22_ref, op_load, w->mu0, w->kappa,
+                                        w->lam, &w->L.ci, w->q_ref, &f_st, &mu_st);
     w->f_ref = f_st;
     w->round_off = sq_energy_floor(n, w->base.k, w->q_ref);
     /* initial state */
@@ -289,7 +338,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
         for (int i = 0; i < n; ++i) w->Q[i] += w->q_ref[i];
     } else {   /* quasi-static at the actual inputs (wheel lift, a speed below min_speed or backwards), and the
                   disturbance of the initial condition at those inputs: u_dot0 = eps alpha V_x, eps Q_st */
-        double mu, f0 = sq_force(0.0, w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &mu);
+        double mu, f0 = sq_force_ci(0.0, w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &w->L.ci, &mu);
         for (int i = 0; i < n; ++i) { w->Q[i] = w->base.phi[i] * f0 / w->base.k[i]; w->V[i] = 0.0; }
         if (kind != SQ_IC_QUASI_STATIC) {
             char e2[1024] = "", a[40], s[40], l[40];
@@ -324,6 +373,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     sq_loop_pack(&w->L);
     sq_hann((int)w->ring_len, w->hann);
     w->checked_in[0] = w->checked_in[1] = w->checked_in[2] = NAN;
+    w->checked_creep[0] = w->checked_creep[1] = NAN;
     w->have_last = 1;
     w->start_time = start_time;
     w->threshold = v->squeal_threshold;

@@ -44,6 +44,10 @@ struct sq_wheel {
     int lifted, slow;
     double last_in[3];      /* inputs the force was last evaluated at (sample and hold) */
     double checked_in[3];   /* inputs last validated (NaN at the start: the first step checks) */
+    double creep_in[2];     /* longitudinal_creepage, spin_creepage held (sample and hold; L.ci of them) */
+    double checked_creep[2];/* the same last validated */
+    double k11_ratio, k23_ref;   /* C11 / C22 and sqrt(a b) C23 / C22 [m] at n_ref: f11 = kf N C11/C22, f23 =
+                                    kf N sqrt(a b) C23 / C22 with sqrt(a b) ~ N^(1/3) (sq_wheel_hold_creep_) */
     int have_last;
     /* The plan of the last communication step size (a cache, not state: a function of h_comm, dt
      * and phi): n_comm steps of dt, then one of h_rem (0: none) with the loop Lrem, whose
@@ -89,6 +93,10 @@ int sq_wheel_check_position_(const sq_wheel *w, double y, char *msg, size_t len)
 void sq_wheel_set_outputs_(sq_wheel *w);
 void sq_wheel_state_scalars_(sq_wheel *w);
 void sq_wheel_hold_inputs_(sq_wheel *w, double alpha, double speed, double load);
+/* Hold longitudinal creepage xi [-] and spin phi [1/m]: creep_in and the loop's L.ci at the held load. */
+void sq_wheel_hold_creep_(sq_wheel *w, double xi, double spin);
+/* The range checks of the two creepage inputs, as sq_wheel_check_inputs_. */
+void sq_wheel_check_creep_(const sq_wheel *w, double xi, double spin, void *problems, char *joined, size_t jlen);
 void sq_wheel_monitor_resolve_(sq_wheel *w);
 
 #endif

@@ -120,8 +120,23 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
     if (!(alpha == w->last_in[0] && speed == w->last_in[1] && load == w->last_in[2])) {
         sq_wheel_hold_inputs_(w, alpha, speed, load);
         double mu;   /* sample and hold: the force at t_n follows the new inputs */
-        w->sc[SC_F] = sq_force(w->sc[SC_W], w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &mu);
+        w->sc[SC_F] = sq_force_ci(w->sc[SC_W], w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &w->L.ci,
+                                  &mu);
         w->sc[SC_HIST] = 0.0;   /* the force jumped: the Hermite scheme recomputes its rate (sq_hermite.c) */
+    }
+    const double xi = v->longitudinal_creepage, sp = v->spin_creepage;
+    if (!(xi == w->checked_creep[0] && sp == w->checked_creep[1])) {
+        char joined[1024];
+        sq_wheel_check_creep_(w, xi, sp, NULL, joined, sizeof joined);
+        if (joined[0]) return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "at t = %.9g s: %s", t, joined);
+        w->checked_creep[0] = xi; w->checked_creep[1] = sp;
+    }
+    if (!(xi == w->creep_in[0] && sp == w->creep_in[1])) {   /* held like the other inputs: the force follows */
+        double mu;
+        sq_wheel_hold_creep_(w, xi, sp);
+        w->sc[SC_F] = sq_force_ci(w->sc[SC_W], w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &w->L.ci,
+                                  &mu);
+        w->sc[SC_HIST] = 0.0;
     }
     double y = v->contact_position;
     if (!(y == w->position)) {   /* the contact point moved (held over the step like the other inputs) */
@@ -174,7 +189,7 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
 typedef struct {
     double sc[SC_LEN];
     double outputs[11];
-    double last_in[3], checked_in[3];
+    double last_in[3], checked_in[3], creep_in[2], checked_creep[2];
     double next_update, energy0, t_extra, position;
     long long n_rem;
     int lifted, slow, squeal_active, failed;
@@ -216,6 +231,8 @@ int sq_wheel_serialize(sq_wheel *w, unsigned char *buf, size_t size)
     for (int k = 0; k < 10; ++k) s.outputs[k] = *outputs_of(&w->v, k);
     memcpy(s.last_in, w->last_in, sizeof s.last_in);
     memcpy(s.checked_in, w->checked_in, sizeof s.checked_in);
+    memcpy(s.creep_in, w->creep_in, sizeof s.creep_in);
+    memcpy(s.checked_creep, w->checked_creep, sizeof s.checked_creep);
     s.next_update = w->next_update; s.energy0 = w->energy0; s.t_extra = w->t_extra; s.n_rem = w->n_rem; s.mon_phase = w->mon_phase;
     s.position = w->position;
     s.lifted = w->lifted; s.slow = w->slow; s.squeal_active = w->v.squeal_active; s.failed = w->failed;
@@ -311,6 +328,9 @@ int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size)
     for (int k = 0; k < 10; ++k) *outputs_of(&w->v, k) = s.outputs[k];
     memcpy(w->checked_in, s.checked_in, sizeof s.checked_in);
     w->v.angle_of_attack = s.last_in[0]; w->v.rolling_speed = s.last_in[1]; w->v.normal_load = s.last_in[2];
+    memcpy(w->checked_creep, s.checked_creep, sizeof s.checked_creep);
+    memcpy(w->creep_in, s.creep_in, sizeof s.creep_in);
+    w->v.longitudinal_creepage = s.creep_in[0]; w->v.spin_creepage = s.creep_in[1];
     w->next_update = s.next_update; w->energy0 = s.energy0; w->t_extra = s.t_extra; w->n_rem = s.n_rem; w->mon_phase = s.mon_phase;
     w->lifted = s.lifted; w->slow = s.slow; w->v.squeal_active = s.squeal_active; w->failed = s.failed;
     size_t n = (size_t)w->base.n, r = (size_t)w->ring_len;
