@@ -162,6 +162,8 @@ class OperatingPoint(_Validated):
     speed:           rolling speed V_x [m/s] (0, 100]
     angle_of_attack: angle of attack alpha [rad] [-0.1, 0.1]
     normal_load:     normal load N per wheel [N] (0, 1e6]
+    longitudinal_creepage: xi [-] [-0.1, 0.1], held (the combined law, physics/creep.py; 0: the lateral law)
+    spin_creepage:   phi [1/m] [-5, 5], held (the same)
 
     (The FMU's inputs also take V_x <= 0, N <= 0 and |alpha| up to 0.2 rad, rolling backwards,
     wheel lift and large transients; the library's runs start from the quasi-static point plus
@@ -171,6 +173,13 @@ class OperatingPoint(_Validated):
     speed: float = from_table(WHEEL, "rolling_speed", lo=0.0, lo_open=True)
     angle_of_attack: float = from_table(WHEEL, "angle_of_attack", lo=-0.1, hi=0.1)
     normal_load: float = from_table(WHEEL, "normal_load", lo=0.0, lo_open=True)
+    longitudinal_creepage: float = from_table(WHEEL, "longitudinal_creepage")
+    spin_creepage: float = from_table(WHEEL, "spin_creepage")
+
+    @property
+    def has_creepages(self) -> bool:
+        """True when a longitudinal creepage or a spin is held (the combined law)."""
+        return self.longitudinal_creepage != 0.0 or self.spin_creepage != 0.0
 
     def problems(self, prefix=""):
         return table_problems(self, prefix)

@@ -27,18 +27,36 @@ def naive_dmu(s, f22, N, h=1e-9, **kw):
     return (naive_mu(s + h, f22, N, **kw) - naive_mu(s - h, f22, N, **kw)) / (2 * h)
 
 
-def naive_newmark(m, c, k, phi, q0, v0, alpha, V, N, f22, dt, n_steps, mu0=0.3, kappa=0.05, lam=0.2):
-    """Return (u_dot history, u history) of the relative motion, n_steps + 1 samples."""
+def naive_mu_combined(eta, xi, phi, f11, f22, f23, N, mu0=0.3, kappa=0.05, lam=0.2):
+    """-F_y / N of the combined Shen-Hedrick-Elkins law, from its formulas: Kalker's linear forces
+    F'x = -f11 xi, F'y = -f22 eta - f23 phi, saturated by the cubic with mu_sat of r = |(xi, eta)|."""
+    px, py = -f11 * xi, -f22 * eta - f23 * phi
+    fp = math.hypot(px, py)
+    if fp == 0.0:
+        return 0.0
+    r = math.hypot(xi, eta)
+    mu_sat = mu0 * (1 - lam * math.exp(-kappa / r)) if r > 0 else mu0
+    u = fp / (mu_sat * N)
+    F = mu_sat * N * (u - u ** 2 / 3 + u ** 3 / 27) if u < 3 else mu_sat * N
+    return -(F * py / fp) / N
+
+
+def naive_newmark(m, c, k, phi, q0, v0, alpha, V, N, f22, dt, n_steps, mu0=0.3, kappa=0.05, lam=0.2, law=None):
+    """Return (u_dot history, u history) of the relative motion, n_steps + 1 samples; ``law``: mu(s)
+    (default the lateral law of f22, N, mu0, kappa, lam)."""
     M, C, K = np.diag(m), np.diag(c), np.diag(k)
-    mu_st = naive_mu(alpha, f22, N, mu0, kappa, lam)
+    if law is None:
+        def law(s):
+            return naive_mu(s, f22, N, mu0, kappa, lam)
+    mu_st = law(alpha)
 
     def force(v):
         s = alpha + float(phi @ v) / V
-        return -phi * N * (naive_mu(s, f22, N, mu0, kappa, lam) - mu_st)
+        return -phi * N * (law(s) - mu_st)
 
     def dforce_dv(v):
         s = alpha + float(phi @ v) / V
-        d = (naive_mu(s + 1e-10, f22, N, mu0, kappa, lam) - naive_mu(s - 1e-10, f22, N, mu0, kappa, lam)) / 2e-10
+        d = (law(s + 1e-10) - law(s - 1e-10)) / 2e-10
         return -np.outer(phi, phi) * N * d / V
 
     q, v = np.array(q0, float), np.array(v0, float)

@@ -15,6 +15,11 @@ cdef extern from "sq_var.h":
 cdef extern from "sq_law.h":
     double sq_friction(double s, double kf, double mu0, double kappa, double lam, double *dmu) nogil
     double sq_friction3(double s, double kf, double mu0, double kappa, double lam, double *dmu, double *d2mu) nogil
+    ctypedef struct sq_creep_in:
+        double xi, ax, by
+        int on
+    double sq_law_d(double s, double kf, double mu0, double kappa, double lam, const sq_creep_in *ci, double *dmu,
+                    double *d2mu, int *saturated, int creep_d2) nogil
 
 cdef extern from "sq_energy.h":
     double sq_energy(int n, const double *m, const double *k, const double *Q, const double *V, const double *q_ref)

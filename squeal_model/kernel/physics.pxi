@@ -49,6 +49,22 @@ def friction_many2(const double[::1] s, double kf, double mu0, double kappa, dou
             mu[i] = sq_friction3(s[i], kf, mu0, kappa, lam, &dmu[i], &d2mu[i])
 
 
+def law_many(const double[::1] s, double kf, double mu0, double kappa, double lam, double xi, double ax, double by,
+             double[::1] mu, double[::1] dmu, double[::1] d2mu):
+    """mu[i], dmu[i], d2mu[i] of the step's law at s[i] (sq_law_d): the lateral law for xi = ax = by = 0,
+    else the combined law at the held longitudinal creepage xi and ax = (f11 / N) xi, by = (f23 / N) phi."""
+    cdef Py_ssize_t i, n = s.shape[0]
+    cdef sq_creep_in ci
+    cdef int sat
+    ci.xi, ci.ax, ci.by = xi, ax, by
+    ci.on = 1 if (xi != 0.0 or by != 0.0 or ax != 0.0) else 0
+    if mu.shape[0] != n or dmu.shape[0] != n or d2mu.shape[0] != n:
+        raise ValueError("law_many: arrays of different lengths")
+    with nogil:
+        for i in range(n):
+            mu[i] = sq_law_d(s[i], kf, mu0, kappa, lam, &ci, &dmu[i], &d2mu[i], &sat, 1)
+
+
 def static_point(const double[::1] phi, const double[::1] k, double f_st):
     """(Q_st, U_st) of the friction force f_st [N] (sq_static_point, the wheel model's)."""
     import numpy as np

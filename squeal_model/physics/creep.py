@@ -8,8 +8,14 @@ core's combined Shen-Hedrick-Elkins law (core/common/sq_creep.h; this module is 
     (Fx, Fy) = (F / F') (F'x, F'y)
 
 xi [-] longitudinal creepage, eta [-] lateral creepage, phi [1/m] spin creepage, N [N]; forces in
-N. With xi = phi = 0 it is the model's lateral law, F_y = -N mu(eta), to the last bit. Not yet in
-the wheel's dynamics, which use the lateral law (issue 28): this is the law those will use.
+N. With xi = phi = 0 it is the model's lateral law, F_y = -N mu(eta), to the last bit.
+
+In the wheel's dynamics (the core's step, every scheme; the library's OperatingPoint and the
+wheel FMU's inputs ``longitudinal_creepage`` and ``spin_creepage``) the law enters as the lateral
+force F_y = -N mu_y(eta) at the held xi and phi, with mu_y and its derivatives in eta from the
+core's sq_law_d (:func:`lateral_law`): the contact's one dynamic direction stays lateral, and the
+held creepages change its level and slope (the longitudinal force is not applied: the modal
+base has no circumferential shape at the contact).
 """
 from __future__ import annotations
 
@@ -19,7 +25,7 @@ from .. import _kernel
 from ..parameters import ContactParameters, FrictionParameters, ValidationError
 from .contact import contact_patch, kalker_table
 
-__all__ = ["creep_coefficients", "creep_forces"]
+__all__ = ["creep_coefficients", "creep_forces", "lateral_law"]
 
 
 def creep_coefficients(contact: ContactParameters = ContactParameters(), normal_load: float = 51e3) -> tuple:
@@ -54,3 +60,23 @@ def creep_forces(xi: float, eta: float, phi: float = 0.0, contact: ContactParame
     if out is None:   # mu0 = 0: no friction, no force
         return 0.0, 0.0
     return out
+
+
+def lateral_law(eta, xi: float = 0.0, phi: float = 0.0, contact: ContactParameters = ContactParameters(),
+                normal_load: float = 51e3, friction: FrictionParameters = FrictionParameters()):
+    """(mu_y, dmu_y/deta, d2mu_y/deta2) [-] at lateral creepage(s) ``eta`` [-] with the longitudinal
+    creepage ``xi`` [-] and spin ``phi`` [1/m] held: F_y = -N mu_y, the core's step law (sq_law_d;
+    for xi = phi = 0 the lateral law and its derivatives). Scalars or arrays of eta."""
+    import numpy as np
+    f11, f22, f23 = creep_coefficients(contact, normal_load)
+    n = float(normal_load)
+    arr = np.asarray(eta, dtype=float)
+    flat = np.ascontiguousarray(arr.reshape(-1))
+    out = [np.empty_like(flat) for _ in range(3)]
+    on = xi != 0.0 or phi != 0.0
+    _kernel.law_many(flat, f22 / n, float(friction.mu0), float(friction.kappa), float(friction.lam),
+                     float(xi) if on else 0.0, f11 / n * float(xi) if on else 0.0, f23 / n * float(phi) if on else 0.0,
+                     *out)
+    if arr.ndim == 0:
+        return tuple(float(o[0]) for o in out)
+    return tuple(o.reshape(arr.shape) for o in out)

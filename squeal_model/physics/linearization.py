@@ -38,6 +38,11 @@ __all__ = ["coupling", "linearized_damping", "state_matrix", "energy_from_vector
 def coupling(params) -> tuple[float, float, float]:
     """(g = (N / V_x) dmu/ds at s = alpha [N s/m], mu_st [-], dmu/ds [-]) of one operating point."""
     op = params.operating
+    if op.has_creepages:   # the combined law at the held longitudinal creepage and spin (physics/creep.py)
+        from .creep import lateral_law
+        mu_st, dmu, _ = lateral_law(op.angle_of_attack, op.longitudinal_creepage, op.spin_creepage, params.contact,
+                                    op.normal_load, params.friction)
+        return op.normal_load / op.speed * dmu, mu_st, dmu
     f22 = creep_stiffness(params.contact, op.normal_load)
     mu_st, dmu = friction_law(op.angle_of_attack, f22, op.normal_load, params.friction)
     return op.normal_load / op.speed * dmu, mu_st, dmu

@@ -1,0 +1,110 @@
+"""The combined creep law in the wheel's dynamics (issue 28 item 3): the lateral force at a held
+longitudinal creepage xi and spin phi, F_y = -N mu_y(eta), in the core's step (sq_law_d), the
+library (OperatingPoint.longitudinal_creepage / spin_creepage) and the wheel FMU's inputs.
+
+Checked against: the core's separate closed form of the law (sq_creep_forces, physics/creep.py),
+its derivatives by central differences, the law written from its formulas in tests/naive.py, a
+textbook Newmark integration with that law (tests/naive.py), and the lateral law for xi = phi = 0
+(bit for bit; the paper's numbers: bench/fingerprint.py)."""
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from naive import naive_mu_combined, naive_newmark
+from squeal_model import (IntegrationSettings, InitialCondition, ModelParameters, ValidationError, creep_stiffness,
+                          default_base, initial_state, simulate, stability)
+from squeal_model.physics.creep import creep_coefficients, creep_forces, lateral_law
+from squeal_model.physics.friction import friction_law
+
+P = ModelParameters()
+N = P.operating.normal_load
+CASES = [(0.002, 0.011, 0.0), (-0.004, 0.003, 0.0), (0.001, -0.02, 0.3), (0.0, 0.002, 0.8), (0.0005, 1e-4, -2.0),
+         (0.01, 0.05, 1.0)]
+
+
+def _with(xi=0.0, phi=0.0, **op):
+    return dataclasses.replace(P, operating=dataclasses.replace(P.operating, longitudinal_creepage=xi,
+                                                                spin_creepage=phi, **op))
+
+
+@pytest.mark.parametrize("xi,eta,phi", CASES)
+def test_step_law_is_the_combined_law(xi, eta, phi):
+    mu, dmu, d2mu = lateral_law(eta, xi, phi, P.contact, N, P.friction)
+    fx, fy = creep_forces(xi, eta, phi, P.contact, N, P.friction)
+    assert -fy / N == pytest.approx(mu, rel=1e-12, abs=1e-15)
+    f11, f22, f23 = creep_coefficients(P.contact, N)
+    assert naive_mu_combined(eta, xi, phi, f11, f22, f23, N) == pytest.approx(mu, rel=1e-12, abs=1e-15)
+    h = 1e-7 * max(abs(eta), 1e-4)
+    m = [lateral_law(eta + d, xi, phi, P.contact, N, P.friction)[0] for d in (-h, h)]
+    d = [lateral_law(eta + e, xi, phi, P.contact, N, P.friction)[1] for e in (-h, h)]
+    assert dmu == pytest.approx((m[1] - m[0]) / (2 * h), rel=1e-5, abs=1e-8)
+    assert d2mu == pytest.approx((d[1] - d[0]) / (2 * h), rel=1e-4, abs=1e-4 * abs(dmu) / max(abs(eta), 1e-4))
+
+
+def test_without_creepages_it_is_the_lateral_law_bit_for_bit():
+    s = np.linspace(-0.03, 0.03, 601)
+    f22 = creep_stiffness(P.contact, N)
+    a = lateral_law(s, 0.0, 0.0, P.contact, N, P.friction)
+    b = friction_law(s, f22, N, P.friction, second=True)
+    for x, y in zip(a, b):
+        assert np.array_equal(x, y)
+    r0 = simulate("V_0.1", default_base(), P, IntegrationSettings(duration=0.01))
+    r1 = simulate("V_0.1", default_base(), _with(0.0, 0.0), IntegrationSettings(duration=0.01))
+    assert np.array_equal(r0.ud, r1.ud)
+
+
+@pytest.mark.parametrize("xi,phi", [(0.002, 0.0), (0.0005, 0.6)])
+def test_the_core_step_is_newmark_with_the_combined_law(xi, phi):
+    """The library's Newmark run (the core's step, its scalar Newton on the combined law) against the
+    textbook Newmark with the full Newton on the law written from its formulas."""
+    base = default_base().select(["WS1", "0L0", "0L2", "0L3", "0L7"])
+    params = _with(xi, phi)
+    op = params.operating
+    dt, n = 1e-6, 3000
+    ic = InitialCondition("velocity", -1.5, (), "reversal")   # through the creep zone and back
+    res = simulate(ic, base, params, IntegrationSettings(scheme="newmark", dt=dt, duration=n * dt, output_interval=dt))
+    q0, v0 = initial_state(ic, base, params)
+    f11, f22, f23 = creep_coefficients(params.contact, op.normal_load)
+    ud, _ = naive_newmark(base.modal_mass, base.damping, base.stiffness, base.phi, q0, v0, op.angle_of_attack,
+                          op.speed, op.normal_load, f22, dt, n,
+                          law=lambda s: naive_mu_combined(s, xi, phi, f11, f22, f23, op.normal_load))
+    s = op.angle_of_attack + ud / op.speed
+    assert s.min() < 0 < s.max()
+    assert np.max(np.abs(res.ud - ud)) <= 1e-9 * np.max(np.abs(ud))
+    # the quasi-static point is the combined law's: F_st = -N mu_y(alpha)
+    assert res.F_static == pytest.approx(-op.normal_load * lateral_law(op.angle_of_attack, xi, phi, params.contact,
+                                                                        op.normal_load, params.friction)[0], rel=1e-12)
+
+
+def test_longitudinal_creepage_changes_the_slope_and_the_squeal():
+    """Saturated, the force is mu_sat(r) N along Kalker's linear direction (f11 xi, f22 eta):
+    mu_y = mu_sat(r) p / q, p = (f22/N) eta, q = |((f11/N) xi, p)|, r = |(xi, eta)|, so held xi adds
+    mu_sat (f22/N) (f11 xi / N)^2 / q^3 to the falling slope mu_sat'(r) (eta / r) p / q and turns the
+    paper's point stable: the 0L2 cycle dies out where the stability says no mode grows; without xi
+    it squeals (Table 1)."""
+    base = default_base()
+    s0, s1 = stability(base, P), stability(base, _with(0.002))
+    assert len(s0.unstable_modes) > 0 and len(s1.unstable_modes) == 0
+    alpha, xi = P.operating.angle_of_attack, 0.002
+    mu, dmu, _ = lateral_law(alpha, xi, 0.0, P.contact, N, P.friction)
+    f11, f22, _ = creep_coefficients(P.contact, N)
+    r, p = math.hypot(xi, alpha), f22 / N * alpha
+    q = math.hypot(f11 / N * xi, p)
+    musat, dmusat = friction_law(r, f22, N, P.friction)        # saturated at r: mu = mu_sat(r), mu' = mu_sat'(r)
+    assert f22 * r / N >= 3 * musat                              # (the saturated zone)
+    expected = dmusat * alpha / r * p / q + musat * (f22 / N) * (f11 / N * xi) ** 2 / q ** 3
+    assert mu == pytest.approx(musat * p / q, rel=1e-12)
+    assert dmu == pytest.approx(expected, rel=1e-10) and dmu > 0
+    quiet = simulate("0L2", base, _with(0.002), IntegrationSettings(duration=0.5))
+    loud = simulate("0L2", base, P, IntegrationSettings(duration=0.5))
+    tail = int(0.1 / (quiet.t[1] - quiet.t[0]))
+    assert np.sqrt(np.mean(quiet.ud[-tail:] ** 2)) < 1e-3 * np.sqrt(np.mean(loud.ud[-tail:] ** 2))
+
+
+def test_bad_creepages_are_named():
+    with pytest.raises(ValidationError, match="longitudinal_creepage = 0.5 is outside the allowed range"):
+        _with(0.5).validate()
+    with pytest.raises(ValidationError, match="spin_creepage = -9.0 1/m is outside the allowed range"):
+        _with(0.0, -9.0).validate()
