@@ -108,3 +108,44 @@ def test_bad_creepages_are_named():
         _with(0.5).validate()
     with pytest.raises(ValidationError, match="spin_creepage = -9.0 1/m is outside the allowed range"):
         _with(0.0, -9.0).validate()
+
+
+# -- the wheel FMUs' inputs -------------------------------------------------------------------
+
+@pytest.fixture(scope="module", params=["fmi2", "fmi3", "python"])
+def fmu(request, fmus):
+    return str(fmus[request.param])
+
+
+def test_the_fmus_declare_and_take_the_creepages(fmu):
+    """Validated, the two inputs declared with their units and ranges; a run at held xi and phi
+    equals the library's bit for bit (the same core); a step of xi in the run, as a vehicle model
+    gives it, moves the force at once (sample and hold) as the library's Stepper does."""
+    from fmpy import read_model_description, simulate_fmu
+    from fmpy.validation import validate_fmu
+    from fmu_helpers import fmu_settings
+    assert validate_fmu(fmu) == []
+    md = read_model_description(fmu)
+    var = {v.name: v for v in md.modelVariables}
+    for name, unit, lo, hi in (("longitudinal_creepage", "1", -0.1, 0.1), ("spin_creepage", "1/m", -5.0, 5.0)):
+        assert var[name].causality == "input" and float(var[name].min) == lo and float(var[name].max) == hi
+        assert (var[name].declaredType.unit if var[name].unit is None and var[name].declaredType else var[name].unit) \
+            == unit
+    start = {"initial_condition": "V_0.1", "longitudinal_creepage": 0.0005, "spin_creepage": 0.6}
+    r = simulate_fmu(fmu, start_values=start, stop_time=0.05, output_interval=1e-4, output=["contact_velocity"])
+    assert len(r) == 501
+    lib = simulate("V_0.1", default_base(), _with(0.0005, 0.6), fmu_settings(duration=0.05, output_interval=1e-4))
+    assert np.array_equal(r["contact_velocity"], lib.ud)
+    plain = simulate("V_0.1", default_base(), P, fmu_settings(duration=0.05, output_interval=1e-4))
+    assert not np.array_equal(plain.ud, lib.ud)
+
+
+def test_a_creepage_beyond_its_range_is_a_discard_naming_it(fmus):
+    from fmpy import simulate_fmu
+    sig = np.array([(0.0, 0.0), (0.01, 0.0), (0.0101, 0.3), (0.02, 0.3)],
+                   dtype=[("time", float), ("longitudinal_creepage", float)])
+    logs = []
+    r = simulate_fmu(str(fmus["fmi2"]), input=sig, stop_time=0.02, output_interval=1e-4, debug_logging=True,
+                     logger=lambda *a: logs.append(a[-1].decode() if isinstance(a[-1], bytes) else str(a[-1])))
+    assert len(r) < 201   # the step with 0.3 was discarded: fmpy stops there
+    assert any("longitudinal_creepage = 0.3" in m and "[-0.1, 0.1]" in m for m in logs), logs[-3:]
