@@ -140,12 +140,14 @@ def test_the_fmus_declare_and_take_the_creepages(fmu):
     assert not np.array_equal(plain.ud, lib.ud)
 
 
-def test_a_creepage_beyond_its_range_is_a_discard_naming_it(fmus):
+def test_a_creepage_beyond_its_range_is_a_discard_naming_it(fmus, capfd):
+    """fmpy's own printout is read (fmu_helpers.fmpy_messages): a custom logger= would stay in fmpy's
+    process-wide proxy after its callback is freed."""
     from fmpy import simulate_fmu
+    from fmu_helpers import fmpy_messages
     sig = np.array([(0.0, 0.0), (0.01, 0.0), (0.0101, 0.3), (0.02, 0.3)],
                    dtype=[("time", float), ("longitudinal_creepage", float)])
-    logs = []
-    r = simulate_fmu(str(fmus["fmi2"]), input=sig, stop_time=0.02, output_interval=1e-4, debug_logging=True,
-                     logger=lambda *a: logs.append(a[-1].decode() if isinstance(a[-1], bytes) else str(a[-1])))
+    r = simulate_fmu(str(fmus["fmi2"]), input=sig, stop_time=0.02, output_interval=1e-4)
     assert len(r) < 201   # the step with 0.3 was discarded: fmpy stops there
-    assert any("longitudinal_creepage = 0.3" in m and "[-0.1, 0.1]" in m for m in logs), logs[-3:]
+    msgs = fmpy_messages(capfd.readouterr().out)
+    assert any("longitudinal_creepage = 0.3" in m and "[-0.1, 0.1]" in m for _, m in msgs), msgs

@@ -15,7 +15,8 @@
  * this law: it is closed-form and cheap (one square root more than the lateral law), it keeps the
  * paper's law and numbers where the new creepages are 0, and its small-creepage limit is Kalker's;
  * Polach's method or FASTSIM with a local falling law are the candidates where spin dominates.
- * Not yet in the wheel's dynamics: the wheel model uses the lateral law (issue 28).
+ * In the wheel's dynamics as sq_law.h's sq_law_d: the lateral force at the held xi and phi (the same law,
+ * with its derivatives in eta for the step's Newton solve).
  */
 #ifndef SQ_CREEP_H
 #define SQ_CREEP_H
