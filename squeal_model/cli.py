@@ -46,7 +46,7 @@ def _params(args, base=None):
     from .parameters import ModelParameters
     p = ModelParameters() if base is None else ModelParameters.for_base(base)
     changes = {k: getattr(args, k) for k in ("speed", "angle_of_attack", "normal_load", "mu0", "kappa", "lam",
-                                             "contact_position")
+                                             "contact_position", "longitudinal_creepage", "spin_creepage")
                if getattr(args, k, None) is not None}
     p = p.replace(**changes) if changes else p
     return p.validate()
@@ -64,6 +64,10 @@ def _add_model_options(sp):
     sp.add_argument("--lam", type=float, help="falling ratio lambda [-] (default 0.2)")
     sp.add_argument("--contact-position", dest="contact_position", type=float, metavar="M",
                     help="lateral contact position [m] in the base's phi@Y table (default 0)")
+    sp.add_argument("--longitudinal-creepage", dest="longitudinal_creepage", type=float, metavar="XI",
+                    help="held longitudinal creepage xi [-] in [-0.1, 0.1] (default 0): the combined creep law")
+    sp.add_argument("--spin-creepage", dest="spin_creepage", type=float, metavar="PHI",
+                    help="held spin creepage phi [1/m] in [-5, 5] (default 0): the combined creep law")
 
 
 def cmd_stability(args):

@@ -151,3 +151,33 @@ def test_a_creepage_beyond_its_range_is_a_discard_naming_it(fmus, capfd):
     assert len(r) < 201   # the step with 0.3 was discarded: fmpy stops there
     msgs = fmpy_messages(capfd.readouterr().out)
     assert any("longitudinal_creepage = 0.3" in m and "[-0.1, 0.1]" in m for _, m in msgs), msgs
+
+
+def test_hb_cycle_with_spin_is_the_time_integrations():
+    """Held spin 0.6 1/m moves where the creep zone ends, so the 0L2 cycle grows; its harmonic-balance
+    cycle (hb, the law through physics/creep.law_at) and the 2 s Newmark run (the core's step) agree as
+    they do on the paper's cycle (tests/test_hb.py: 3e-3 and 0.2 Hz)."""
+    from squeal_model import analyse
+    from squeal_model.hb.study import hb_cycle
+    base = default_base()
+    params = _with(0.0, 0.6)
+    c = hb_cycle("0L2", base, params)
+    lc = analyse(simulate("0L2", base, params))
+    paper = hb_cycle("0L2", base, P)
+    assert lc.regime == "periodic"
+    assert abs(c.peak_to_peak_velocity / lc.peak_to_peak_velocity - 1) < 3e-3
+    assert abs(c.frequency_hz - lc.fundamentals_hz[0]) < 0.2
+    assert c.peak_to_peak_velocity > 1.1 * paper.peak_to_peak_velocity
+
+
+def test_the_commands_take_the_creepages(capsys):
+    import json
+    from squeal_model.cli import main
+    assert main(["stability", "--longitudinal-creepage", "0.002", "--json"]) in (0, None)
+    d = json.loads(capsys.readouterr().out)
+    ref = _with(0.002)
+    mu, dmu, _ = lateral_law(ref.operating.angle_of_attack, 0.002, 0.0, ref.contact, N, ref.friction)
+    assert d["mu_static"] == pytest.approx(mu, rel=1e-12) and d["dmu_ds"] == pytest.approx(dmu, rel=1e-12)
+    assert not any(m["unstable"] for m in d["modes"])
+    assert main(["stability", "--spin-creepage", "9"]) == 2
+    assert "spin_creepage = 9.0 1/m is outside the allowed range" in capsys.readouterr().err

@@ -27,7 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import ModelParameters, creep_stiffness, friction_law
+from .. import ModelParameters, creep_stiffness
+from ..physics.creep import law_at
 
 __all__ = ["ContactForce", "default_samples"]
 
@@ -45,12 +46,11 @@ class ContactForce:
         self.params = params
         self.alpha, self.speed, self.load = op.angle_of_attack, op.speed, op.normal_load
         self.f22 = creep_stiffness(params.contact, op.normal_load)
-        self.mu_st, self.dmu_st = friction_law(self.alpha, self.f22, self.load, params.friction)
+        self.mu_st, self.dmu_st = law_at(self.alpha, params)   # the held creepages' law (physics/creep.py)
 
     def __call__(self, w):
         """(F [N], dF/dw [N s/m]) at contact velocities w [m/s]."""
-        mu, dmu = friction_law(self.alpha + np.asarray(w, float) / self.speed, self.f22, self.load,
-                               self.params.friction)
+        mu, dmu = law_at(self.alpha + np.asarray(w, float) / self.speed, self.params)
         return -self.load * (mu - self.mu_st), -self.load / self.speed * dmu
 
     @property

@@ -25,7 +25,7 @@ from .. import _kernel
 from ..parameters import ContactParameters, FrictionParameters, ValidationError
 from .contact import contact_patch, kalker_table
 
-__all__ = ["creep_coefficients", "creep_forces", "lateral_law"]
+__all__ = ["creep_coefficients", "creep_forces", "lateral_law", "law_at"]
 
 
 def creep_coefficients(contact: ContactParameters = ContactParameters(), normal_load: float = 51e3) -> tuple:
@@ -80,3 +80,19 @@ def lateral_law(eta, xi: float = 0.0, phi: float = 0.0, contact: ContactParamete
     if arr.ndim == 0:
         return tuple(float(o[0]) for o in out)
     return tuple(o.reshape(arr.shape) for o in out)
+
+
+def law_at(s, params, normal_load: float | None = None, second: bool = False):
+    """(mu, dmu/ds[, d2mu/ds2]) of the step's law at lateral creepage(s) ``s`` [-] for ModelParameters
+    ``params``: the combined law at the operating point's held longitudinal creepage and spin
+    (:func:`lateral_law`), or the lateral law (physics/friction.friction_law, the same bits) when both
+    are 0; at ``normal_load`` [N] (default the operating point's). The one place the analyses
+    (stability, hb, the maps, shooting, mode coupling) take the law from."""
+    op = params.operating
+    n = op.normal_load if normal_load is None else float(normal_load)
+    if op.has_creepages:
+        out = lateral_law(s, op.longitudinal_creepage, op.spin_creepage, params.contact, n, params.friction)
+        return out if second else out[:2]
+    from .contact import creep_stiffness
+    from .friction import friction_law
+    return friction_law(s, creep_stiffness(params.contact, n), n, params.friction, second=second)

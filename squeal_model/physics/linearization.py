@@ -28,8 +28,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .contact import creep_stiffness
-from .friction import friction_law
+from .creep import law_at
 
 __all__ = ["coupling", "linearized_damping", "state_matrix", "energy_from_vectors", "energy_rank_one",
            "pair_modes"]
@@ -38,13 +37,7 @@ __all__ = ["coupling", "linearized_damping", "state_matrix", "energy_from_vector
 def coupling(params) -> tuple[float, float, float]:
     """(g = (N / V_x) dmu/ds at s = alpha [N s/m], mu_st [-], dmu/ds [-]) of one operating point."""
     op = params.operating
-    if op.has_creepages:   # the combined law at the held longitudinal creepage and spin (physics/creep.py)
-        from .creep import lateral_law
-        mu_st, dmu, _ = lateral_law(op.angle_of_attack, op.longitudinal_creepage, op.spin_creepage, params.contact,
-                                    op.normal_load, params.friction)
-        return op.normal_load / op.speed * dmu, mu_st, dmu
-    f22 = creep_stiffness(params.contact, op.normal_load)
-    mu_st, dmu = friction_law(op.angle_of_attack, f22, op.normal_load, params.friction)
+    mu_st, dmu = law_at(op.angle_of_attack, params)   # the held creepages' combined law, or the lateral law
     return op.normal_load / op.speed * dmu, mu_st, dmu
 
 

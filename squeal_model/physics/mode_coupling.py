@@ -38,8 +38,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..parameters import ModelParameters, ValidationError, type_problems
-from .contact import creep_stiffness, normal_contact
-from .friction import friction_law
+from .contact import normal_contact
+from .creep import law_at
 from .modal import ModalBase
 
 __all__ = ["CoupledStabilityResult", "at_position", "contact_directions", "coupled_matrices", "coupled_stability",
@@ -84,11 +84,9 @@ def contact_directions(base: ModalBase, contact_angle: float | None = None):
 def _operating(params: ModelParameters):
     op = params.operating
     n0 = op.normal_load
-    f22 = creep_stiffness(params.contact, n0)
-    mu_st, dmu = friction_law(op.angle_of_attack, f22, n0, params.friction)
+    mu_st, dmu = law_at(op.angle_of_attack, params)
     step = 1e-4 * n0
-    force = [nn * friction_law(op.angle_of_attack, creep_stiffness(params.contact, nn), nn, params.friction)[0]
-             for nn in (n0 - step, n0 + step)]
+    force = [nn * law_at(op.angle_of_attack, params, normal_load=nn)[0] for nn in (n0 - step, n0 + step)]
     h = (force[1] - force[0]) / (2 * step)
     return n0 / op.speed * dmu, h, float(mu_st), float(dmu)
 

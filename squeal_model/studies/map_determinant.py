@@ -33,8 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..physics.contact import creep_stiffness
-from ..physics.friction import friction_law
+from ..physics.creep import law_at
 from ..physics.integrate import step_coefficients
 from ..physics.modal import ModalBase
 from ..parameters import ModelParameters
@@ -84,12 +83,11 @@ def discrete_liouville(base: ModalBase, params: ModelParameters, ud: np.ndarray,
     states ``Q``, ``V`` (n x modes) at those steps."""
     op = params.operating
     m, c, k, phi = base.modal_mass, base.damping, base.stiffness, base.phi
-    f22 = creep_stiffness(params.contact, op.normal_load)
     s = op.angle_of_attack + np.asarray(ud) / op.speed
     if scheme == "hermite":
         if F is None or Q is None or V is None:
             raise ValueError("the Hermite hold's determinant needs F, Q and V along the orbit")
-        _, dmu, d2mu = friction_law(s, f22, op.normal_load, params.friction, second=True)
+        _, dmu, d2mu = law_at(s, params, second=True)
         D = -op.normal_load / op.speed * dmu
         dD = -op.normal_load / op.speed ** 2 * d2mu
         S = float(np.sum(phi ** 2 / m))
@@ -99,7 +97,7 @@ def discrete_liouville(base: ModalBase, params: ModelParameters, ud: np.ndarray,
         num = (1 + D * p1) * (1 + alpha * p2 - D * r2) - D * p2 * (alpha * p1 - D * r1)
         den = (1 - D * s1) * (1 - alpha * s2 + D * t2) - D * s2 * (alpha * s1 - D * t1)
         return float(len(ud) * log_det + np.sum(np.log(np.abs(num)) - np.log(np.abs(den))))
-    _, dmu = friction_law(s, f22, op.normal_load, params.friction)
+    _, dmu = law_at(s, params)
     dF = -op.normal_load / op.speed * dmu
     if scheme == "newmark":  # closed form
         a, b = h * c / (2 * m), h * h * k / (4 * m)

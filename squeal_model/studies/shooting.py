@@ -45,8 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..physics.analysis import analyse
-from ..physics.contact import creep_stiffness
-from ..physics.friction import friction_law
+from ..physics.creep import law_at
 from .map_determinant import discrete_liouville, map_determinant_terms
 from ..physics.initial_conditions import CASES, static_equilibrium
 from ..physics.integrate import SimulationError, Stepper, simulate
@@ -312,13 +311,12 @@ def periodic_orbit(base: ModalBase, params: ModelParameters, guess: OrbitGuess, 
 def _describing_amplitude(base: ModalBase, params: ModelParameters, i: int):
     """(W [m/s], <mu> - mu_st [-]) of the one-mode describing function of mode i, or None."""
     op = params.operating
-    f22 = creep_stiffness(params.contact, op.normal_load)
     th = np.linspace(0, 2 * np.pi, 512, endpoint=False)
-    mu_st, _ = friction_law(op.angle_of_attack, f22, op.normal_load, params.friction)
+    mu_st, _ = law_at(op.angle_of_attack, params)
     lhs = np.pi * base.damping[i] / base.phi[i] ** 2
 
     def bal(W):
-        mu, _ = friction_law(op.angle_of_attack + W * np.sin(th) / op.speed, f22, op.normal_load, params.friction)
+        mu, _ = law_at(op.angle_of_attack + W * np.sin(th) / op.speed, params)
         return -op.normal_load * np.mean(mu * np.sin(th)) * 2 * np.pi / W - lhs, np.mean(mu) - mu_st
 
     Ws = np.geomspace(1e-4, 5.0, 400) * abs(op.angle_of_attack * op.speed)

@@ -33,7 +33,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..physics.contact import creep_stiffness
-from ..physics.friction import friction_law, saturation_creepage
+from ..physics.creep import law_at
+from ..physics.friction import saturation_creepage
 from ..physics.linearization import coupling as _coupling
 from ..physics.linearization import energy_rank_one, pair_modes, state_matrix
 from ..physics.modal import ModalBase
@@ -240,7 +241,7 @@ def squeal_map(base: ModalBase, params: ModelParameters | None = None, x=None, y
     op = params.operating
     f22 = creep_stiffness(params.contact, op.normal_load)
     s_sat = saturation_creepage(f22, op.normal_load, params.friction)
-    slope = lambda s: friction_law(s, f22, op.normal_load, params.friction)[1]  # noqa: E731
+    slope = lambda s: law_at(s, params)[1]  # noqa: E731
     s_peak = s_sat if slope(s_sat) >= 0 else brentq(slope, 1e-6 * s_sat, s_sat, xtol=1e-15)
     return SquealMap(
         x_name=x_name, x=x, y_name=y_name, y=y, unstable=any_u.reshape(shape),
