@@ -181,3 +181,19 @@ def test_the_commands_take_the_creepages(capsys):
     assert not any(m["unstable"] for m in d["modes"])
     assert main(["stability", "--spin-creepage", "9"]) == 2
     assert "spin_creepage = 9.0 1/m is outside the allowed range" in capsys.readouterr().err
+
+
+def test_the_map_takes_the_creepages_as_axes():
+    """map over (alpha, xi): each point is the stability at that point's held creepage, and the onset
+    angle of attack rises with xi (the saturated slope gains mu_sat (f22/N)(f11 xi/N)^2/q^3)."""
+    from squeal_model.studies.squeal_map import squeal_map
+    base = default_base()
+    alpha = np.linspace(0.001, 0.03, 30)
+    xi = np.array([0.0, 0.001, 0.002, 0.004])
+    m = squeal_map(base, P, alpha, xi, "angle_of_attack", "longitudinal_creepage")
+    for j, x in enumerate(xi):
+        for i in (4, 14, 25):
+            st = stability(base, _with(float(x), angle_of_attack=float(alpha[i])))
+            assert bool(m.unstable[j, i]) == (len(st.unstable_modes) > 0)
+    onset = [alpha[np.argmax(m.unstable[j])] for j in range(len(xi))]
+    assert all(a < b for a, b in zip(onset, onset[1:]))

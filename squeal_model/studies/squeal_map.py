@@ -45,7 +45,8 @@ __all__ = ["SquealMap", "squeal_map", "coupling", "AXES", "add_cli"]
 
 #: Sweepable parameters: name -> (unit, aliases).
 AXES = {"angle_of_attack": ("rad", ("alpha",)), "speed": ("m/s", ()), "normal_load": ("N", ("load",)),
-        "mu0": ("-", ()), "kappa": ("-", ()), "lam": ("-", ("lambda",))}
+        "mu0": ("-", ()), "kappa": ("-", ()), "lam": ("-", ("lambda",)),
+        "longitudinal_creepage": ("-", ("xi",)), "spin_creepage": ("1/m", ("phi",))}
 MAX_POINTS = 250_000
 
 
@@ -344,6 +345,10 @@ def add_cli(sub) -> None:
     sp.add_argument("--lam", metavar="MIN:MAX:N", help="falling ratio lambda [-] (default 0.2)")
     sp.add_argument("--kappa", metavar="MIN:MAX:N", help="friction-law parameter kappa [-] (default 0.05)")
     sp.add_argument("--normal-load", dest="normal_load", metavar="MIN:MAX:N", help="normal load [N] (default 51000)")
+    sp.add_argument("--longitudinal-creepage", dest="longitudinal_creepage", metavar="MIN:MAX:N",
+                    help="held longitudinal creepage xi [-] (default 0: the lateral law; the combined law otherwise)")
+    sp.add_argument("--spin-creepage", dest="spin_creepage", metavar="MIN:MAX:N",
+                    help="held spin creepage phi [1/m] (default 0)")
     sp.add_argument("--base", metavar="CSV", help="modal base CSV file (default: the shipped reconstruction)")
     sp.add_argument("--contact-position", dest="contact_position", metavar="M",
                     help="lateral contact position [m] in the base's phi@Y table (default 0); with --normal-contact "
