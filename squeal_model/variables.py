@@ -214,6 +214,11 @@ CURVING_VARIABLES = (
     _r("exit_transition_length", "parameter", -1.0, "m", -1.0, 1e4, "Exit clothoid [m]; -1: no exit, the curve "
                                                                    "goes on"),
     _r("exit_tangent_length", "parameter", 0.0, "m", 0.0, 1e5, "Tangent after the exit transition [m]"),
+    # outputs for the wheels' combined creep law (after the others: the earlier value references stay)
+    _r("longitudinal_creepage_inner", _OUT, 0.0, "1", desc="Longitudinal creepage xi of the inner leading wheel "
+       "[-]: -(lambda y1 / r0 - b0 k), y1 the leading axle's lateral shift"),
+    _r("longitudinal_creepage_outer", _OUT, 0.0, "1", desc="Longitudinal creepage xi of the outer leading wheel "
+       "[-]: lambda y1 / r0 - b0 k"),
 )
 
 CURVING = Model(

@@ -26,6 +26,17 @@ def angle_of_attack(k, bogie):
     return a * k + s, s - a * k
 
 
+def longitudinal_creepage(k, bogie):
+    """xi_outer of the leading axle, eq. (6): the axle's lateral shift y1 from the yaw balance in free
+    curving (below the flange-contact curvature k_f), the clearance y0 above it."""
+    a, b0, lam = bogie.semi_wheelbase, 0.5 * bogie.contact_distance, bogie.conicity
+    y0, r0, kap = bogie.flangeway_clearance, bogie.wheel_radius, bogie.creep_ratio
+    k = np.asarray(k, dtype=float)
+    k_f = lam * b0 * y0 / (r0 * (b0 * b0 + kap * a * a)) if lam > 0 else 0.0
+    y1 = np.where(k > k_f, y0, r0 * (b0 * b0 + kap * a * a) * k / (lam * b0) if lam > 0 else 0.0)
+    return lam * y1 / r0 - b0 * k
+
+
 def load_transfer(k, h, speed, bogie):
     """(Delta_N [N], a_nc [m/s^2]) at curvature k [1/m], cant h [m] and speed [m/s], eq. (4)."""
     cd = bogie.contact_distance
@@ -35,12 +46,13 @@ def load_transfer(k, h, speed, bogie):
 
 
 def naive_curving_outputs(x, speed, route, bogie) -> dict:
-    """alpha, V_x, N_inner, N_outer, curvature, cant, lateral_acceleration, alpha_trailing at x."""
+    """alpha, V_x, N_inner, N_outer, curvature, cant, lateral_acceleration, alpha_trailing, xi_inner, xi_outer at x."""
     x = np.asarray(x, dtype=float)
     u = _shape(x, route)
     k, h = u / route.radius, u * route.cant
     alpha, alpha_t = angle_of_attack(k, bogie)
     dn, a_nc = load_transfer(k, h, speed, bogie)
     n0 = bogie.static_wheel_load
+    xi_o = longitudinal_creepage(k, bogie)
     return dict(alpha=alpha, V_x=np.full(np.shape(k), speed), N_inner=n0 - dn, N_outer=n0 + dn, curvature=k,
-                cant=h, lateral_acceleration=a_nc, alpha_trailing=alpha_t)
+                cant=h, lateral_acceleration=a_nc, alpha_trailing=alpha_t, xi_inner=-xi_o, xi_outer=xi_o)

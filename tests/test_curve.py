@@ -165,3 +165,34 @@ def test_a_wheel_input_out_of_range_is_an_error_whatever_the_master(curve_fmus, 
     for m in masters:
         with pytest.raises(ValidationError, match=expect[m]):
             run_curve(tight, folder=tmp_path / m, fmus=curve_fmus, master=m)
+
+
+def test_the_bogie_hands_its_longitudinal_creepages_to_the_wheels(curve_fmus, tmp_path):
+    """With creepages the archive connects the bogie's longitudinal_creepage_inner/outer to the
+    wheels' longitudinal_creepage: at every communication point of the last second each wheel's force
+    is the combined law's at its lateral creepage s, the bogie's xi and its load, F = -N mu_y(s; xi)
+    (without the connection the lateral law's, xi = 0), and the two differ."""
+    from squeal_model import ModelParameters
+    from squeal_model.physics.creep import lateral_law
+    from squeal_model.studies.curve import CREEPAGES, write_curve_ssp
+    from squeal_model.studies.ssp_run import run_ssp
+    route = Route(tangent_length=5.0, transition_length=5.0, curve_length=30.0, radius=1100.0)
+    p = ModelParameters()
+    forces = {}
+    for on in (False, True):
+        arch = write_curve_ssp(tmp_path / f"c{int(on)}.ssp", route, BogieParameters(), 30 / 3.6, *curve_fmus,
+                               step=1e-3, stop=4.0, creepages=on)
+        with zipfile.ZipFile(arch) as z:
+            ssd = z.read("SystemStructure.ssd").decode()
+        assert ("longitudinal_creepage_inner" in ssd) == on
+        res = run_ssp(arch, "fmpy", {"bogie": ("normal_load_inner", "normal_load_outer") + tuple(CREEPAGES.values()),
+                                     **{w: ("contact_force", "creepage") for w in WHEELS}})
+        for w, load in (("inner_wheel", "normal_load_inner"), ("outer_wheel", "normal_load_outer")):
+            for k in range(-1000, 0, 97):
+                n, s = float(res[("bogie", load)][k]), float(res[(w, "creepage")][k])
+                xi = float(res[("bogie", CREEPAGES[w])][k]) if on else 0.0
+                assert abs(xi) > 1e-4 or not on
+                mu = lateral_law(s, xi, 0.0, p.contact, n, p.friction)[0]
+                assert float(res[(w, "contact_force")][k]) == pytest.approx(-n * mu, rel=1e-9)
+        forces[on] = float(res[("inner_wheel", "contact_force")][-1])
+    assert abs(forces[True] / forces[False] - 1) > 1e-3

@@ -71,6 +71,27 @@ def test_regimes_and_rigid_bogie_geometry():
     assert constant_curve(1.0 / (0.011 - y0 / a), 10.0).alpha == pytest.approx(0.011, rel=1e-12)
 
 
+def test_longitudinal_creepage_balances_the_yaw_moment_in_free_curving():
+    """Free curving (no flange contact): the longitudinal creep couple of each axle, 2 f11 xi b0,
+    balances the yaw moment of its lateral creep forces, 2 f22 (a k) a, so xi_outer = kappa a^2 k / b0
+    (kappa = f22 / f11), the axle shifted out by y1 = r0 (xi + b0 k) / lambda; in flange contact the
+    shift is the clearance, xi_outer = lambda y0 / r0 - b0 k; inner = -outer."""
+    a, b0, lam = BOGIE.semi_wheelbase, 0.5 * BOGIE.contact_distance, BOGIE.conicity
+    y0, r0, kap = BOGIE.flangeway_clearance, BOGIE.wheel_radius, BOGIE.creep_ratio
+    for R in (3000.0, 2000.0, 1100.0):    # above BOGIE.flange_contact_radius (1048 m)
+        c = constant_curve(R, 10.0)
+        f22, f11 = kap, 1.0   # the ratio is what the balance needs
+        assert 2 * f11 * c.xi_outer * b0 == pytest.approx(2 * f22 * (a / R) * a, rel=1e-12)
+        assert c.xi_inner == -c.xi_outer
+    for R in (300.0, 150.0, 100.0):
+        c = constant_curve(R, 10.0)
+        assert c.xi_outer == pytest.approx(lam * y0 / r0 - b0 / R, rel=1e-12)
+    assert constant_curve(1e5, 10.0).xi_outer == pytest.approx(kap * a * a / (b0 * 1e5), rel=1e-12)
+    k_f = lam * b0 * y0 / (r0 * (b0 * b0 + kap * a * a))     # continuous where flange contact starts
+    lo, hi = constant_curve(1 / (k_f * (1 - 1e-9)), 10.0), constant_curve(1 / (k_f * (1 + 1e-9)), 10.0)
+    assert lo.xi_outer == pytest.approx(hi.xi_outer, rel=1e-7)
+
+
 def test_load_transfer_symmetry_and_balanced_cant():
     x = np.linspace(0.0, ROUTE.length, 2001)
     for V in (5.0, 10.0, 20.0):
@@ -199,7 +220,7 @@ class CParams(ctypes.Structure):
 class COutputs(ctypes.Structure):
     _fields_ = [(n, ctypes.c_double) for n in (
         "alpha", "v_x", "n_inner", "n_outer", "curvature", "cant", "lateral_acceleration",
-        "alpha_trailing")]
+        "alpha_trailing", "xi_inner", "xi_outer")]
 
 
 @pytest.fixture(scope="module")
@@ -249,7 +270,7 @@ def test_the_core_matches_the_slow_reference(libbogie):
         routes.append(Route(tangent_length=10.0, transition_length=0.0, curve_length=50.0, radius=R))
     names = [("alpha", "alpha"), ("V_x", "v_x"), ("N_inner", "n_inner"), ("N_outer", "n_outer"),
              ("curvature", "curvature"), ("cant", "cant"), ("lateral_acceleration", "lateral_acceleration"),
-             ("alpha_trailing", "alpha_trailing")]
+             ("alpha_trailing", "alpha_trailing"), ("xi_inner", "xi_inner"), ("xi_outer", "xi_outer")]
     out = COutputs()
     n = 0
     for bogie in bogies:

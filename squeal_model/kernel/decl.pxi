@@ -33,7 +33,7 @@ cdef extern from "sq_bogie.h":
         double static_wheel_load, cg_height, tangent_length, transition_length, curve_length, radius, cant
         double exit_transition_length, exit_tangent_length
     ctypedef struct sq_bogie_outputs:
-        double alpha, v_x, n_inner, n_outer, curvature, cant, lateral_acceleration, alpha_trailing
+        double alpha, v_x, n_inner, n_outer, curvature, cant, lateral_acceleration, alpha_trailing, xi_inner, xi_outer
     int sq_bogie_eval(const sq_bogie_params *p, double x, double speed, sq_bogie_outputs *out) nogil
     double SQ_BOGIE_GRAVITY
 

@@ -112,7 +112,7 @@ BOGIE_PARAMS = ("semi_wheelbase", "contact_distance", "wheel_radius", "conicity"
                 "creep_ratio", "static_wheel_load", "cg_height", "tangent_length", "transition_length",
                 "curve_length", "radius", "cant", "exit_transition_length", "exit_tangent_length")
 BOGIE_OUTPUTS = ("alpha", "V_x", "N_inner", "N_outer", "curvature", "cant", "lateral_acceleration",
-                 "alpha_trailing")
+                 "alpha_trailing", "xi_inner", "xi_outer")
 
 
 def bogie_eval(dict params, const double[::1] x, double speed, double[:, ::1] out):
@@ -130,8 +130,8 @@ def bogie_eval(dict params, const double[::1] x, double speed, double[:, ::1] ou
     cdef sq_bogie_outputs o
     cdef Py_ssize_t i, n = x.shape[0]
     cdef int st, first = 0
-    if out.shape[0] != 8 or out.shape[1] != n:
-        raise ValueError("bogie_eval: out must be (8, len(x))")
+    if out.shape[0] != 10 or out.shape[1] != n:
+        raise ValueError("bogie_eval: out must be (10, len(x))")
     with nogil:
         for i in range(n):
             st = sq_bogie_eval(&p, x[i], speed, &o)
@@ -139,7 +139,7 @@ def bogie_eval(dict params, const double[::1] x, double speed, double[:, ::1] ou
                 first = st
             out[0, i] = o.alpha; out[1, i] = o.v_x; out[2, i] = o.n_inner; out[3, i] = o.n_outer
             out[4, i] = o.curvature; out[5, i] = o.cant; out[6, i] = o.lateral_acceleration
-            out[7, i] = o.alpha_trailing
+            out[7, i] = o.alpha_trailing; out[8, i] = o.xi_inner; out[9, i] = o.xi_outer
     return first
 
 

@@ -24,6 +24,13 @@ kappa = f22 / f11; the classic free / flange-contact / diagonal positions of a r
     well (diagonal position), alpha = a/R + y0/a: the classic rigid-bogie geometry, leading
     angle of attack about a/R plus the clearance term (Heumann's geometric construction; the
     "B/(2R) + clearance" angle of attack of ASME JRC2012, proceedings-abstract 266912).
+  Longitudinal creepage of the leading wheels (rolling radii r0 +- lambda y1 against the rails'
+  path lengths 1 +- b0 k, first order; y1 the leading axle's outward lateral shift):
+    y1 = r0 (b0^2 + kappa a^2) k / (lambda b0) (s = 0),   y1 = y0 (s > 0)
+    xi_outer = lambda y1 / r0 - b0 k,   xi_inner = -xi_outer                                   (6)
+  free curving: xi_outer = kappa a^2 k / b0, the longitudinal creep couple 2 f11 xi b0 of each
+  axle balancing the lateral forces' yaw moment 2 f22 (a k) a; in flange contact the axle's shift
+  is the clearance y0. The wheels' combined creep law takes them (the curve's SSP connects them).
   Simplifications, stated plainly: alpha does not depend on V (the lateral force of cant
   deficiency, carried mostly by the flange, changes alpha by O(m a_nc / (4 f22)) <~ 1 mrad and
   is neglected); linear creep, no creep saturation, no suspension yaw flexibility (infinite
@@ -195,6 +202,8 @@ class CurvingOutputs:
     cant: np.ndarray                  # h [m]
     lateral_acceleration: np.ndarray  # a_nc, uncompensated, in the track plane [m/s^2]
     alpha_trailing: np.ndarray        # angle of attack of the trailing axle [rad]
+    xi_inner: np.ndarray              # longitudinal creepage of the inner leading wheel [-], eq. (6)
+    xi_outer: np.ndarray              # longitudinal creepage of the outer leading wheel [-], eq. (6)
 
 
 def transition_start(route: Route) -> float:
@@ -244,7 +253,7 @@ def _evaluate(x, speed: float, params: dict) -> CurvingOutputs:
     """The core's sq_bogie_eval at the positions x (validated parameters, speed and x)."""
     xa = np.asarray(x, dtype=float)
     flat = np.ascontiguousarray(xa.reshape(-1))
-    out = np.empty((8, flat.size))
+    out = np.empty((len(_kernel.BOGIE_OUTPUTS), flat.size))
     status = _kernel.bogie_eval(params, flat, speed, out)
     if status:  # the Python checks above run first; this is the core's own guard
         raise ValidationError([f"the core refused the bogie and route (status {status}): {params}"], "curving")
@@ -266,7 +275,7 @@ def cant(x, route: Route) -> np.ndarray:
 
 
 def curving_outputs(x, speed: float, route: Route, bogie: Optional[BogieParameters] = None) -> CurvingOutputs:
-    """alpha, V_x, N_inner, N_outer (and k, h, a_nc, alpha_trailing) at positions x [m]."""
+    """alpha, V_x, N_inner, N_outer (and k, h, a_nc, alpha_trailing, xi_inner, xi_outer) at positions x [m]."""
     bogie = (bogie or BogieParameters()).validate()
     route.validate()
     speed = _check_speed(speed)

@@ -5,6 +5,18 @@
         normal_load_inner               ──►  inner_wheel.normal_load
         normal_load_outer               ──►  outer_wheel.normal_load
 
+With ``creepages`` (``curve --creepages``) the bogie's longitudinal creepages go to the wheels too:
+
+        longitudinal_creepage_inner     ──►  inner_wheel.longitudinal_creepage
+        longitudinal_creepage_outer     ──►  outer_wheel.longitudinal_creepage
+
+(the combined creep law; curving.py eq. (6)). Off by default: the bogie's creepage is the linear
+tread-contact estimate lambda y1 / r0 - b0 k, and in flange contact (R below ~500 m for the default
+bogie) the outer wheel's rolling radius is its profile's at the flange root, not r0 + lambda y0, so
+the estimate is the weakest where it matters most; and a held xi of ~0.003 makes the 11 mrad point
+stable (docs/mode_coupling.md). With it on, the curve says what the combined law makes of that
+estimate.
+
 Both wheels are the squeal model (the same FMU, two instances) at their own normal load; the
 outer wheel's flange contact is not modelled (the model's contact is the tread's lateral creep).
 The system is written as one ``.ssp`` archive (ssp.py: SystemStructure.ssd with the FMUs under
@@ -43,6 +55,7 @@ FLATNESS_MRAD = 5.70  # friction peak of the default law: no mode is unstable be
 CURVE_SCHEME = WHEEL.var("scheme").start
 BOGIE_OUTPUTS = ("angle_of_attack", "rolling_speed", "normal_load_inner", "normal_load_outer")
 WHEEL_INPUTS = ("angle_of_attack", "rolling_speed", "normal_load")
+CREEPAGES = {"inner_wheel": "longitudinal_creepage_inner", "outer_wheel": "longitudinal_creepage_outer"}
 
 
 def default_time_step(scheme: str) -> float:
@@ -66,28 +79,31 @@ def _wheel_parameters(scheme: str, time_step: float, wheel: dict | None = None) 
 
 def curve_system(route: Route, bogie: BogieParameters, speed: float, wheel_fmu, bogie_fmu, step: float, stop: float,
                  scheme: str = CURVE_SCHEME, time_step: float | None = None, wheel: dict | None = None,
-                 name: str = "CurveNegotiation") -> SystemStructure:
+                 name: str = "CurveNegotiation", creepages: bool = False) -> SystemStructure:
     """The curve negotiation as an SSP system: the bogie's outputs connected to both wheels' inputs,
     the bogie's route and speed and the wheels' ``scheme``, ``time_step`` [s] (default: the
     scheme's), quasi-static start and ``wheel`` (further wheel parameters, FMU variable names) as
     parameter values, the experiment from 0 to ``stop`` [s] at the communication ``step`` [s]."""
     time_step = default_time_step(scheme) if time_step is None else time_step
-    comps = [Component("bogie", bogie_fmu, tuple(Connector(n, "output") for n in BOGIE_OUTPUTS),
+    outs = BOGIE_OUTPUTS + (tuple(CREEPAGES.values()) if creepages else ())
+    ins = WHEEL_INPUTS + (("longitudinal_creepage",) if creepages else ())
+    comps = [Component("bogie", bogie_fmu, tuple(Connector(n, "output") for n in outs),
                        _bogie_parameters(route, bogie, speed))]
-    comps += [Component(w, wheel_fmu, tuple(Connector(n, "input") for n in WHEEL_INPUTS),
+    comps += [Component(w, wheel_fmu, tuple(Connector(n, "input") for n in ins),
                         _wheel_parameters(scheme, time_step, wheel)) for w in WHEELS]
     conns = tuple(("bogie", a, w, b) for w in WHEELS
                   for a, b in (("angle_of_attack", "angle_of_attack"), ("rolling_speed", "rolling_speed"),
-                               (LOADS[w], "normal_load")))
+                               (LOADS[w], "normal_load"))
+                  + (((CREEPAGES[w], "longitudinal_creepage"),) if creepages else ()))
     return SystemStructure(name, tuple(comps), conns, Experiment(0.0, stop, step))
 
 
 def write_curve_ssp(path, route: Route, bogie: BogieParameters, speed: float, wheel_fmu, bogie_fmu, step: float,
                     stop: float, scheme: str = CURVE_SCHEME, time_step: float | None = None,
-                    wheel: dict | None = None) -> Path:
+                    wheel: dict | None = None, creepages: bool = False) -> Path:
     """Write the curve negotiation as the SSP archive ``path`` (``<name>.ssp``, see curve_system)."""
     return write_ssp(path, curve_system(route, bogie, speed, wheel_fmu, bogie_fmu, step, stop, scheme, time_step,
-                                        wheel))
+                                        wheel, creepages=creepages))
 
 
 @dataclass(eq=False)
@@ -224,13 +240,14 @@ def _fmus(folder=None):
     return paths["fmi2"], paths["bogie"]
 
 
-def _check_wheel_inputs(res, master: str) -> None:
+def _check_wheel_inputs(res, master: str, creepages: bool = False) -> None:
     """The inputs the bogie gave the wheels stayed in the wheel FMU's ranges. libcosim and the fmpy
     master stop with an error when a wheel refuses one; ecos steps on with that wheel's outputs
     frozen, so a run would otherwise read as a valid result: an error naming the input and where."""
     p = []
     for src, var in [("angle_of_attack", "angle_of_attack"), ("rolling_speed", "rolling_speed")] + \
-            [(LOADS[w], "normal_load") for w in WHEELS]:   # the connections of write_curve_ssp
+            [(LOADS[w], "normal_load") for w in WHEELS] + \
+            ([(CREEPAGES[w], "longitudinal_creepage") for w in WHEELS] if creepages else []):   # write_curve_ssp's
         v, x = WHEEL.var(var), np.asarray(res[("bogie", src)], float)
         bad = np.flatnonzero(~((x >= v.min) & (x <= v.max)))
         if len(bad):
@@ -245,11 +262,12 @@ def _check_wheel_inputs(res, master: str) -> None:
 def run_curve(route: Route = Route(tangent_length=20.0, transition_length=10.0, curve_length=60.0),
               bogie: BogieParameters = BogieParameters(), speed: float = 30.0 / 3.6, folder=None,
               master: str = "libcosim", step: float = 1e-3, scheme: str = CURVE_SCHEME, time_step: float | None = None,
-              fmus=None, wheel: dict | None = None, name: str | None = None) -> CurveRun:
+              fmus=None, wheel: dict | None = None, name: str | None = None, creepages: bool = False) -> CurveRun:
     """Write the curve negotiation as ``folder/<name>.ssp`` (default name ``curve_R<radius>``) and
     run that archive in ``master`` (one of ssp_run.MASTERS: libcosim, ecos, fmpy). ``time_step``
     [s]: the wheels' internal step, default the scheme's (:func:`default_time_step`); ``wheel``:
-    further wheel parameters (FMU variable names) for both wheels."""
+    further wheel parameters (FMU variable names) for both wheels; ``creepages``: the bogie's
+    longitudinal creepages connected to the wheels (module docstring)."""
     from .ssp_run import MASTERS, run_ssp
     from .sweep import DEFAULT_DT
     time_step = DEFAULT_DT.get(scheme) if time_step is None else time_step  # None: a bad scheme, reported below
@@ -262,9 +280,10 @@ def run_curve(route: Route = Route(tangent_length=20.0, transition_length=10.0, 
     stop = route.length / speed
     n = int(math.floor(stop / step + 1e-9))
     archive = write_curve_ssp(folder / f"{name or f'curve_R{route.radius:g}'}.ssp", route, bogie, speed, wheel_fmu,
-                              bogie_fmu, step, n * step, scheme, time_step, wheel)
-    res = run_ssp(archive, master, {"bogie": RECORD_BOGIE, **{w: RECORD_WHEEL + RECORD_BOOL for w in WHEELS}})
-    _check_wheel_inputs(res, master)
-    return CurveRun(route=route, speed=speed, time=res.time, bogie={k: res[("bogie", k)] for k in RECORD_BOGIE},
+                              bogie_fmu, step, n * step, scheme, time_step, wheel, creepages=creepages)
+    record = RECORD_BOGIE + (tuple(CREEPAGES.values()) if creepages else ())
+    res = run_ssp(archive, master, {"bogie": record, **{w: RECORD_WHEEL + RECORD_BOOL for w in WHEELS}})
+    _check_wheel_inputs(res, master, creepages)
+    return CurveRun(route=route, speed=speed, time=res.time, bogie={k: res[("bogie", k)] for k in record},
                     wheels={w: {k: res[(w, k)] for k in RECORD_WHEEL + RECORD_BOOL} for w in WHEELS},
                     master=master, folder=folder, archive=archive, scheme=scheme, time_step=time_step, step=step)

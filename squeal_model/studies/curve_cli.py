@@ -44,6 +44,9 @@ def add_cli(sub):
     sp.add_argument("--master", choices=("libcosim", "ecos", "fmpy"), default="libcosim",
                     help="co-simulation master that runs the .ssp archive (libcosim)")
     sp.add_argument("--step", type=float, default=1e-3, metavar="S", help="communication step [s] (1e-3)")
+    sp.add_argument("--creepages", action="store_true",
+                    help="connect the bogie's longitudinal creepages to the wheels (the combined creep law; a "
+                         "linear tread-contact estimate, weakest in flange contact: studies/curve.py)")
     sp.add_argument("--scheme", choices=SCHEMES, default=CURVE_SCHEME,
                     help=f"the wheels' integration scheme ({CURVE_SCHEME})")
     sp.add_argument("--time-step", dest="time_step", type=float, default=None, metavar="S",
@@ -221,9 +224,9 @@ def _cmd(args):
     from tqdm.auto import tqdm
     for route in tqdm(routes, desc="curve", unit="radius", file=sys.stderr, disable=len(routes) < 2):
         run = run_curve(route, bogie=bogie, speed=args.speed / 3.6, folder=out, master=args.master, step=args.step,
-                        scheme=args.scheme, time_step=args.time_step, fmus=fmus)
+                        scheme=args.scheme, time_step=args.time_step, fmus=fmus, creepages=args.creepages)
         s = run.summary(args.squeal_level)
-        s.update(bogie=dataclasses.asdict(bogie), wheel_fmu=str(fmus[0]))   # what ran, in summary.json
+        s.update(bogie=dataclasses.asdict(bogie), wheel_fmu=str(fmus[0]), creepages=bool(args.creepages))
         run.plot(out / f"curve_R{route.radius:g}.png")
         rows.append(s)
     keys = ("radius_m", "speed_kmh", "squeal", "onset_position_m", "curve_start_m", "squeal_frequency_hz",

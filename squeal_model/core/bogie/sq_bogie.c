@@ -64,6 +64,7 @@ int sq_bogie_eval(const sq_bogie_params *p, double x, double speed, sq_bogie_out
     if (status != SQ_BOGIE_OK) {
         out->alpha = out->v_x = out->n_inner = out->n_outer = NAN;
         out->curvature = out->cant = out->lateral_acceleration = out->alpha_trailing = NAN;
+        out->xi_inner = out->xi_outer = NAN;
         return status;
     }
     /* route shape u(x) in [0, 1] */
@@ -87,6 +88,10 @@ int sq_bogie_eval(const sq_bogie_params *p, double x, double speed, sq_bogie_out
     double m_share = 2.0 * p->static_wheel_load / SQ_BOGIE_GRAVITY;
     double dn = m_share * a_nc * p->cg_height / cd;
 
+    /* the leading axle's lateral shift and its wheels' longitudinal creepage */
+    double y1 = (s > 0.0 || !(lam > 0.0)) ? (k > 0.0 ? y0 : 0.0) : r0 * (b0 * b0 + kap * a * a) * k / (lam * b0);
+    out->xi_outer = lam * y1 / r0 - b0 * k;
+    out->xi_inner = -out->xi_outer;
     out->alpha = a * k + s;
     out->alpha_trailing = s - a * k;
     out->v_x = speed;

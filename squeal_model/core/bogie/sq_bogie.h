@@ -14,6 +14,12 @@
  *     alpha = a k + s  (leading),   alpha_trailing = s - a k
  *   free curving (s = 0, alpha = a/R) below flange contact, leading flange contact in between,
  *   diagonal position (both flanges, alpha = a/R + y0/a) in tight curves.
+ * Longitudinal creepage of the leading wheels (rolling radius r0 +- lambda y1 against the rails'
+ * path lengths 1 +- b0 k, to first order; y1 the leading axle's lateral shift, outwards):
+ *     y1 = r0 (b0^2 + kappa a^2) k / (lambda b0)  (s = 0: the yaw balance of the creep couples,
+ *          2 f11 xi b0 per axle against the lateral forces' 2 f22 (a k) a),   y1 = y0  (s > 0),
+ *     xi_outer = lambda y1 / r0 - b0 k,   xi_inner = -xi_outer
+ *   (free curving: xi_outer = kappa a^2 k / b0; continuous at k_f, where y1 = y0).
  * Normal loads per wheel of the axle (mass share m = 2 N0 / g, g = 9.81 m/s^2):
  *     a_nc    = V^2 k - g h / gauge_c
  *     Delta_N = m a_nc h_cg / gauge_c,   N_outer = N0 + Delta_N,   N_inner = N0 - Delta_N.
@@ -54,6 +60,8 @@ typedef struct {
     double cant;                    /* h [m] */
     double lateral_acceleration;    /* a_nc [m/s^2] */
     double alpha_trailing;          /* angle of attack of the trailing axle [rad] */
+    double xi_inner;                /* longitudinal creepage of the inner leading wheel [-] */
+    double xi_outer;                /* longitudinal creepage of the outer leading wheel [-] */
 } sq_bogie_outputs;
 
 /* The defaults: the variable table's start values (BogieParameters() and Route()). */

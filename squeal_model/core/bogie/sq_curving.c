@@ -99,6 +99,8 @@ static int evaluate(sq_curving *m, double t)
     v->track_cant = o.cant;
     v->lateral_acceleration = o.lateral_acceleration;
     v->angle_of_attack_trailing = o.alpha_trailing;
+    v->longitudinal_creepage_inner = o.xi_inner;
+    v->longitudinal_creepage_outer = o.xi_outer;
     return rc;
 }
 
