@@ -197,3 +197,33 @@ def test_the_map_takes_the_creepages_as_axes():
             assert bool(m.unstable[j, i]) == (len(st.unstable_modes) > 0)
     onset = [alpha[np.argmax(m.unstable[j])] for j in range(len(xi))]
     assert all(a < b for a, b in zip(onset, onset[1:]))
+
+
+def test_a_saved_state_carries_the_held_creepages(fmus):
+    """Saved with xi and phi held, a state restored into an instance whose inputs were set otherwise
+    goes on as the original run: the held creepages are state (sample and hold)."""
+    from fmpy import read_model_description
+    from fmu_helpers import initialized_slave, unpack
+    fmu = fmus["fmi2"]
+    d = unpack(fmu)
+    md = read_model_description(str(fmu))
+    s, vr = initialized_slave(d, md, {"initial_condition": "V_0.1"})
+    s.setReal([vr["longitudinal_creepage"], vr["spin_creepage"]], [0.0005, 0.6])
+    for k in range(50):
+        s.doStep(currentCommunicationPoint=k * 1e-4, communicationStepSize=1e-4)
+    state = s.getFMUstate()
+    ref = []
+    for k in range(50, 100):
+        s.doStep(currentCommunicationPoint=k * 1e-4, communicationStepSize=1e-4)
+        ref.append(s.getReal([vr["contact_velocity"]])[0])
+    s.setReal([vr["longitudinal_creepage"], vr["spin_creepage"]], [0.0, 0.0])   # the state's win
+    s.setFMUstate(state)
+    got = []
+    for k in range(50, 100):
+        s.doStep(currentCommunicationPoint=k * 1e-4, communicationStepSize=1e-4)
+        got.append(s.getReal([vr["contact_velocity"]])[0])
+    assert got == ref
+    assert s.getReal([vr["longitudinal_creepage"]])[0] == 0.0005
+    s.freeFMUstate(state)
+    s.terminate()
+    s.freeInstance()

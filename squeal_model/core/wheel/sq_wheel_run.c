@@ -189,11 +189,12 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
 typedef struct {
     double sc[SC_LEN];
     double outputs[11];
-    double last_in[3], checked_in[3], creep_in[2], checked_creep[2];
+    double last_in[3], checked_in[3];
     double next_update, energy0, t_extra, position;
     long long n_rem;
     int lifted, slow, squeal_active, failed;
     double mon_phase;
+    double creep_in[2], checked_creep[2];   /* the held creepage inputs (last: the earlier fields keep their offsets) */
 } scalars_t;
 
 static size_t payload_size(const sq_wheel *w)
