@@ -1,9 +1,9 @@
-/* The combined creep law with falling friction (equations in sq_creep.h). */
+/* The combined creep law with falling friction (equations in sq_creep.h): the forces of sq_law.h's
+ * sq_friction_combined_x, the law the wheel's step evaluates (one implementation). */
 #include "sq_creep.h"
 
 #include <math.h>
 
-#include "sq_detmath.h"
 #include "sq_law.h"
 
 int sq_creep_forces(double f11, double f22, double f23, double xi, double eta, double phi, double normal_load,
@@ -21,15 +21,14 @@ int sq_creep_forces(double f11, double f22, double f23, double xi, double eta, d
         *fy = -normal_load * sq_friction(eta, f22 / normal_load, mu0, kappa, lam, &dmu);
         return 0;
     }
-    const double px = -f11 * xi, py = -f22 * eta - f23 * phi;
-    const double fp = sqrt(px * px + py * py);
-    if (fp == 0.0) return 0;
-    const double r = sqrt(xi * xi + eta * eta);
-    const double musat = r > 0.0 ? mu0 - (mu0 * lam) * sq_exp(-kappa / r) : mu0;
-    const double cap = musat * normal_load;
-    const double u = fp / cap;
-    const double f = u < 3.0 ? cap * (u - u * u / 3.0 + u * u * u / 27.0) : cap;
-    *fx = f / fp * px;
-    *fy = f / fp * py;
+    if (f11 * xi == 0.0 && f22 * eta + f23 * phi == 0.0) return 0;   /* no Kalker force: none */
+    /* the step's law (sq_law.h, sq_friction_combined_x), normalized by the load: one implementation */
+    const double inv_n = 1.0 / normal_load;
+    const sq_creep_in ci = {xi, f11 * inv_n * xi, f23 * inv_n * phi, 1};
+    double dmu, d2mu, mu_x;
+    int sat;
+    const double mu_y = sq_friction_combined_x(eta, f22 * inv_n, mu0, kappa, lam, &ci, &dmu, &d2mu, &sat, &mu_x);
+    *fx = -normal_load * mu_x;
+    *fy = -normal_load * mu_y;
     return 0;
 }

@@ -82,9 +82,11 @@ static inline double sq_friction2(double s, double kf, double mu0, double kappa,
  *     c = p / q,  c' = kf ax^2 / q^3,  c'' = -3 kf^2 ax^2 p / q^5,
  *     mu_y' = G' c + G c',  mu_y'' = G'' c + 2 G' c' + G c''.
  * With ax = by = 0 and xi = 0 it is sq_friction_d's function (which that case calls). *saturated:
- * u >= 3. */
-static inline double sq_friction_combined(double s, double kf, double mu0, double kappa, double lam,
-                                          const sq_creep_in *ci, double *dmu, double *d2mu, int *saturated)
+ * u >= 3. mu_x (NULL: not wanted) gets the longitudinal one, F_x = -N mu_x, mu_x = G ax / q (sq_creep.c's
+ * F_x: the same law, one implementation). */
+static inline double sq_friction_combined_x(double s, double kf, double mu0, double kappa, double lam,
+                                            const sq_creep_in *ci, double *dmu, double *d2mu, int *saturated,
+                                            double *mu_x)
 {
     const double xi = ci->xi, ax = ci->ax;
     const double p = kf * s + ci->by;
@@ -103,6 +105,7 @@ static inline double sq_friction_combined(double s, double kf, double mu0, doubl
     }
     if (q == 0.0) {   /* ax = 0 and p = 0: the kink of the lateral law at its zero */
         *dmu = kf; *d2mu = 0.0; *saturated = 0;
+        if (mu_x) *mu_x = 0.0;
         return 0.0;
     }
     const double inv_q = 1.0 / q, inv_m = 1.0 / m;
@@ -123,7 +126,14 @@ static inline double sq_friction_combined(double s, double kf, double mu0, doubl
     const double c = p * inv_q, c1 = kf * ax * ax * inv_q * inv_q * inv_q, c2 = -3.0 * kf * c1 * p * inv_q * inv_q;
     *dmu = G1 * c + G * c1;
     *d2mu = G2 * c + 2.0 * G1 * c1 + G * c2;
+    if (mu_x) *mu_x = G * ax * inv_q;
     return G * c;
+}
+
+static inline double sq_friction_combined(double s, double kf, double mu0, double kappa, double lam,
+                                          const sq_creep_in *ci, double *dmu, double *d2mu, int *saturated)
+{
+    return sq_friction_combined_x(s, kf, mu0, kappa, lam, ci, dmu, d2mu, saturated, (double *)0);
 }
 
 /* The law of a step: the lateral law (ci NULL or off: the same bits as before), else the combined one. */
