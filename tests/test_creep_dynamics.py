@@ -227,3 +227,21 @@ def test_a_saved_state_carries_the_held_creepages(fmus):
     s.freeFMUstate(state)
     s.terminate()
     s.freeInstance()
+
+
+def test_the_sweep_holds_the_creepages_for_every_run(tmp_path):
+    """sweep --longitudinal-creepage: every run holds it (the 0L2-rich velocity start dies out at
+    xi = 0.002 where it squeals without); a creepage of 0 is no parameter at all: the run ids of a
+    study without creepages hold."""
+    import pandas as pd
+    from squeal_model.cli import main
+    from squeal_model.studies.sweep import grid_study
+    common = ["sweep", "--kind", "velocity", "--epsilon", "0.1", "--duration", "0.3", "--no-figure", "--quiet"]
+    assert main(common + ["--out", str(tmp_path / "xi.csv"), "--longitudinal-creepage", "0.002"]) in (0, None)
+    assert main(common + ["--out", str(tmp_path / "plain.csv")]) in (0, None)
+    xi, plain = pd.read_csv(tmp_path / "xi.csv"), pd.read_csv(tmp_path / "plain.csv")
+    assert xi["peak_to_peak_velocity"][0] < 1e-2 * plain["peak_to_peak_velocity"][0]
+    a = grid_study(kinds=("velocity",), epsilons=(0.1,))
+    b = grid_study(kinds=("velocity",), epsilons=(0.1,), friction={"longitudinal_creepage": 0.0, "spin_creepage": 0.0})
+    assert a.run_id(a.runs[0]) == b.run_id(b.runs[0])
+    assert xi["run_id"][0] != plain["run_id"][0]

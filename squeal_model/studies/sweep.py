@@ -79,7 +79,8 @@ class RunSpec:
 
 @dataclass(frozen=True)
 class Study:
-    """Runs plus what is common to them: integration settings, friction parameters,
+    """Runs plus what is common to them: integration settings, friction parameters (mu0, kappa,
+    lam and, where held, longitudinal_creepage [-] and spin_creepage [1/m]: the combined law),
     modal base CSV text (None: the shipped default base), radiation parameters."""
     runs: tuple
     settings: IntegrationSettings = IntegrationSettings()
@@ -137,10 +138,16 @@ def _common(settings, friction, base_csv, radiation):
     if radiation is None:   # the base's own wheel (its file's geometry), else the table's
         radiation = RadiationParameters.for_base(base)
     radiation.validate()
-    bad = [k for k in (friction or {}) if k not in ("mu0", "kappa", "lam")]
+    allowed = ("mu0", "kappa", "lam", "longitudinal_creepage", "spin_creepage")
+    bad = [k for k in (friction or {}) if k not in allowed]
     if bad:
-        raise ValidationError([f"friction parameter {k!r} is unknown; allowed: mu0, kappa, lam" for k in bad], "study")
-    return settings, {"mu0": 0.3, "kappa": 0.05, "lam": 0.2, **(friction or {})}, base, radiation
+        raise ValidationError([f"friction parameter {k!r} is unknown; allowed: {', '.join(allowed)}" for k in bad],
+                              "study")
+    # the held creepages (the combined law) are the law's parameters of every run; at 0 they are left
+    # out, so the run ids (and resumed tables) of studies without them hold
+    given = {k: v for k, v in (friction or {}).items()
+             if not (k in ("longitudinal_creepage", "spin_creepage") and v == 0.0)}
+    return settings, {"mu0": 0.3, "kappa": 0.05, "lam": 0.2, **given}, base, radiation
 
 
 def _make(specs, settings, friction, base_csv, radiation) -> Study:

@@ -44,7 +44,11 @@ def add_cli(sub) -> None:
                                      "(default 1e-5, or the smallest multiple of --dt above it)"),
                                     ("mu0", "mu0", None, "static friction coefficient [-]"),
                                     ("kappa", "kappa", None, "friction-law kappa [-]"),
-                                    ("lam", "lam", None, "falling ratio lambda [-]")):
+                                    ("lam", "lam", None, "falling ratio lambda [-]"),
+                                    ("longitudinal-creepage", "longitudinal_creepage", None,
+                                     "held longitudinal creepage xi [-] of every run (the combined creep law)"),
+                                    ("spin-creepage", "spin_creepage", None,
+                                     "held spin creepage phi [1/m] of every run")):
         a(f"--{opt}", dest=dest, type=float, default=default, help=txt + ("" if default is None else f" ({default:g})"))
     a("--base", metavar="CSV", help="modal base CSV file (default: the shipped reconstruction)")
     a("--out", default="sweep.csv", help="table: .csv (default sweep.csv) or .parquet (needs pyarrow)")
@@ -66,7 +70,8 @@ def cmd_sweep(args) -> None:
     short = too_short(args.duration, settings.output_interval, "--duration", "--output-interval")
     if short:
         raise ValidationError(short, "sweep")
-    friction = {k: getattr(args, k) for k in ("mu0", "kappa", "lam") if getattr(args, k) is not None}
+    friction = {k: getattr(args, k) for k in ("mu0", "kappa", "lam", "longitudinal_creepage", "spin_creepage")
+                if getattr(args, k) is not None}
     base_csv = None
     if args.base:
         from ..bases import load_base
