@@ -245,3 +245,20 @@ def test_the_sweep_holds_the_creepages_for_every_run(tmp_path):
     b = grid_study(kinds=("velocity",), epsilons=(0.1,), friction={"longitudinal_creepage": 0.0, "spin_creepage": 0.0})
     assert a.run_id(a.runs[0]) == b.run_id(b.runs[0])
     assert xi["run_id"][0] != plain["run_id"][0]
+
+
+def test_the_nonlinear_map_holds_the_creepage(capsys):
+    """map --nonlinear --longitudinal-creepage: every run holds it (it was dropped once: the runs of a
+    nonlinear map are rebuilt from the friction values); a range is refused, naming the option."""
+    import json
+    from squeal_model.cli import main
+    grid = ["map", "--nonlinear", "--alpha", "0.008:0.011:2", "--speed", "8:9:2", "--duration", "0.3",
+            "--initial-conditions", "V_0.1", "--jobs", "1", "--json"]
+    main(grid)
+    plain = json.loads(capsys.readouterr().out)
+    main(grid + ["--longitudinal-creepage", "0.002"])
+    held = json.loads(capsys.readouterr().out)
+    assert max(max(r) for r in np.array(plain["peak_to_peak_velocity"], dtype=float).reshape(2, 2, -1).max(axis=2)) > 0.05
+    assert np.nanmax(np.array(held["peak_to_peak_velocity"], dtype=float)) < 1e-2
+    assert main(grid + ["--longitudinal-creepage", "0:0.002:2"]) == 2
+    assert "--longitudinal-creepage = '0:0.002:2': with --nonlinear only --alpha and --speed" in capsys.readouterr().err

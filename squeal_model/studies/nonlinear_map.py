@@ -205,7 +205,9 @@ def nonlinear_map(alpha, speed, initial_conditions=DEFAULT_INITIAL_CONDITIONS, p
     settings = settings or IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=1.0, output_interval=5e-5)
     op, fr = params.operating, params.friction
     runs = [(c.kind, c.epsilon, "+".join(c.modes), vj, ai, op.normal_load) for ai in a for vj in v for c in cases]
-    study = study_of(runs, settings, dict(mu0=fr.mu0, kappa=fr.kappa, lam=fr.lam), base_csv)
+    law = dict(mu0=fr.mu0, kappa=fr.kappa, lam=fr.lam, longitudinal_creepage=op.longitudinal_creepage,
+               spin_creepage=op.spin_creepage)   # the held creepages of every run (0: none, the ids hold)
+    study = study_of(runs, settings, law, base_csv)
     shape = (len(a), len(v), len(cases))
     out = {"regime": np.full(shape, "failed", dtype=object), "family": np.full(shape, "failed", dtype=object),
            "pp": np.full(shape, math.nan), "dom": np.full(shape, math.nan), "lwa": np.full(shape, math.nan),
@@ -268,7 +270,8 @@ def cmd_nonlinear_map(args, parse_axis) -> None:
     """``map --nonlinear``: ``parse_axis(option, text)`` is the map command's MIN:MAX:N parser."""
     from .sweep import DEFAULT_DT
     p = []
-    for nm in ("mu0", "lam", "kappa", "normal_load"):
+    held = ("mu0", "lam", "kappa", "normal_load", "longitudinal_creepage", "spin_creepage")
+    for nm in held:
         text = getattr(args, nm, None)
         if text is not None and ":" in text:
             p.append(f"--{nm.replace('_', '-')} = {text!r}: with --nonlinear only --alpha and --speed are swept; "
@@ -282,8 +285,7 @@ def cmd_nonlinear_map(args, parse_axis) -> None:
         raise ValidationError(p, "map")
     alpha = parse_axis("alpha", args.angle_of_attack or "0.0005:0.03:50")
     speed = parse_axis("speed", args.speed or "1:30:50")
-    fixed = {nm: float(getattr(args, nm)) for nm in ("mu0", "lam", "kappa", "normal_load")
-             if getattr(args, nm, None) is not None}
+    fixed = {nm: float(getattr(args, nm)) for nm in held if getattr(args, nm, None) is not None}
     scheme = args.scheme or "hermite"
     dt = dt or DEFAULT_DT[scheme]
     ratio = 5e-5 / dt
