@@ -171,6 +171,10 @@ WHEEL_VARIABLES = (
     _r("spin_creepage", "input", 0.0, "1/m", -5.0, 5.0,
        "Spin creepage phi of the contact [1/m], held as the vehicle model gives it (Kalker's C23 in the lateral "
        "force; 0 with longitudinal_creepage 0: the lateral law, the paper's numbers)"),
+    _r("contact_force_longitudinal", "output", 0.0, "N",
+       desc="Longitudinal creep force F_x = -N mu_x of the combined law at the held creepages and the lateral "
+            "creepage [N]; 0 without them. For the vehicle model: not applied to the wheel's modes (the modal "
+            "base has no circumferential shape at the contact)"),
 )
 
 WHEEL = Model(

@@ -262,3 +262,21 @@ def test_the_nonlinear_map_holds_the_creepage(capsys):
     assert np.nanmax(np.array(held["peak_to_peak_velocity"], dtype=float)) < 1e-2
     assert main(grid + ["--longitudinal-creepage", "0:0.002:2"]) == 2
     assert "--longitudinal-creepage = '0:0.002:2': with --nonlinear only --alpha and --speed" in capsys.readouterr().err
+
+
+def test_the_fmu_gives_the_longitudinal_force(fmus):
+    """contact_force_longitudinal is the combined law's F_x at the held xi, phi and the wheel's own
+    creepage and load at every output point (against creep_forces); 0 without creepages."""
+    from fmpy import simulate_fmu
+    out = ["contact_force", "contact_force_longitudinal", "creepage"]
+    r = simulate_fmu(str(fmus["fmi2"]), start_values={"initial_condition": "V_0.1", "longitudinal_creepage": 0.001,
+                                                       "spin_creepage": 0.4},
+                     stop_time=0.02, output_interval=1e-3, output=out)
+    for k in range(0, len(r), 4):
+        fx, fy = creep_forces(0.001, float(r["creepage"][k]), 0.4, P.contact, N, P.friction)
+        assert float(r["contact_force_longitudinal"][k]) == pytest.approx(fx, rel=1e-9)
+        assert float(r["contact_force"][k]) == pytest.approx(fy, rel=1e-9)
+    assert abs(float(r["contact_force_longitudinal"][-1])) > 100.0
+    r0 = simulate_fmu(str(fmus["fmi2"]), start_values={"initial_condition": "V_0.1"}, stop_time=0.005,
+                      output_interval=1e-3, output=out)
+    assert np.all(r0["contact_force_longitudinal"] == 0.0)

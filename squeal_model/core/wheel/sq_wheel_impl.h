@@ -93,6 +93,8 @@ int sq_wheel_check_position_(const sq_wheel *w, double y, char *msg, size_t len)
 void sq_wheel_set_outputs_(sq_wheel *w);
 void sq_wheel_state_scalars_(sq_wheel *w);
 void sq_wheel_hold_inputs_(sq_wheel *w, double alpha, double speed, double load);
+/* The output contact_force_longitudinal of the state (sq_wheel_monitor.c). */
+void sq_wheel_longitudinal_force_(sq_wheel *w);
 /* Hold longitudinal creepage xi [-] and spin phi [1/m]: creep_in and the loop's L.ci at the held load. */
 void sq_wheel_hold_creep_(sq_wheel *w, double xi, double spin);
 /* The range checks of the two creepage inputs, as sq_wheel_check_inputs_. */

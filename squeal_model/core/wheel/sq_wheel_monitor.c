@@ -13,6 +13,7 @@
 
 #include "sq_detmath.h"
 #include "sq_energy.h"
+#include "sq_law.h"
 #include "sq_monitor.h"
 
 #ifndef M_PI
@@ -139,6 +140,20 @@ void sq_wheel_prepare_get(sq_wheel *w, int vr)
         sq_wheel_monitor_resolve_(w);
 }
 
+/* contact_force_longitudinal: F_x = -N mu_x of the combined law at the held creepages and the
+ * creepage of the state (sq_law.h, sq_friction_combined_x); 0 with the lateral law or no load. */
+void sq_wheel_longitudinal_force_(sq_wheel *w)
+{
+    sq_wheel_vars *v = &w->v;
+    v->contact_force_longitudinal = 0.0;
+    if (!w->L.ci.on || !(w->n_eff > 0.0)) return;
+    double dmu, d2mu, mu_x;
+    int sat;
+    sq_friction_combined_x(w->s0 + w->sc[SC_W] * w->inv_v, w->f22 / w->n_eff, w->mu0, w->kappa, w->lam, &w->L.ci,
+                           &dmu, &d2mu, &sat, &mu_x);
+    v->contact_force_longitudinal = -w->n_eff * mu_x;
+}
+
 void sq_wheel_set_outputs_(sq_wheel *w)
 {
     sq_wheel_vars *v = &w->v;
@@ -148,6 +163,7 @@ void sq_wheel_set_outputs_(sq_wheel *w)
     v->contact_displacement = w->sc[SC_STEP] != 0.0 ? w->sc[SC_U] : sq_dot(w->base.n, w->base.phi, w->Q);
     v->creepage = w->s0 + wv * w->inv_v;
     v->friction_coefficient = w->n_eff > 0.0 ? -F / w->n_eff : 0.0;
+    sq_wheel_longitudinal_force_(w);
     long long filled = (long long)w->sc[SC_RFILLED];
     long long count = filled < w->ring_len ? filled : w->ring_len;
     double rms = count ? sqrt(fmax(w->sc[SC_RSUM], 0.0) / (double)count) : fabs(wv);

@@ -339,5 +339,6 @@ int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size)
     memcpy(w->V, p, sizeof(double) * n); p += sizeof(double) * n;
     memcpy(w->ring, p, sizeof(double) * 2 * r);
     sq_wheel_hold_inputs_(w, s.last_in[0], s.last_in[1], s.last_in[2]);
+    sq_wheel_longitudinal_force_(w);   /* not among the saved outputs: of the restored state */
     return SQ_STATUS_OK;
 }
