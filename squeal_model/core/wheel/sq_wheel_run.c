@@ -117,19 +117,20 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
         w->lifted = lifted; w->slow = slow;
         w->checked_in[0] = alpha; w->checked_in[1] = speed; w->checked_in[2] = load;
     }
-    if (!(alpha == w->last_in[0] && speed == w->last_in[1] && load == w->last_in[2])) {
-        sq_wheel_hold_inputs_(w, alpha, speed, load);
-        double mu;   /* sample and hold: the force at t_n follows the new inputs */
-        w->sc[SC_F] = sq_force_ci(w->sc[SC_W], w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &w->L.ci,
-                                  &mu);
-        w->sc[SC_HIST] = 0.0;   /* the force jumped: the Hermite scheme recomputes its rate (sq_hermite.c) */
-    }
+    /* the creepage inputs checked before anything is held: a discard leaves the state as it was */
     const double xi = v->longitudinal_creepage, sp = v->spin_creepage;
     if (!(xi == w->checked_creep[0] && sp == w->checked_creep[1])) {
         char joined[1024];
         sq_wheel_check_creep_(w, xi, sp, NULL, joined, sizeof joined);
         if (joined[0]) return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "at t = %.9g s: %s", t, joined);
         w->checked_creep[0] = xi; w->checked_creep[1] = sp;
+    }
+    if (!(alpha == w->last_in[0] && speed == w->last_in[1] && load == w->last_in[2])) {
+        sq_wheel_hold_inputs_(w, alpha, speed, load);
+        double mu;   /* sample and hold: the force at t_n follows the new inputs */
+        w->sc[SC_F] = sq_force_ci(w->sc[SC_W], w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &w->L.ci,
+                                  &mu);
+        w->sc[SC_HIST] = 0.0;   /* the force jumped: the Hermite scheme recomputes its rate (sq_hermite.c) */
     }
     if (!(xi == w->creep_in[0] && sp == w->creep_in[1])) {   /* held like the other inputs: the force follows */
         double mu;
