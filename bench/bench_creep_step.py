@@ -4,7 +4,8 @@ against the lateral law's, in this process, per scheme; writes bench/results_cre
     python bench/bench_creep_step.py [--out bench/results_creep_step.md]
 
 Target (issue 28, speed): the step with the combined law at most 1.5x the lateral law's step for
-the same base in the FMU's default scheme (hermite). The shipped base (37 modes) from the 0L2
+the same base in the FMU's default scheme (hermite); eight wheel FMUs with it at least 8x real time
+in a minimal fmpy loop at 1 ms (the loop of bench_speed.py). The shipped base (37 modes) from the 0L2
 case, 0.5 s of simulated time per run, best of 3; the cases hold xi = 1e-4 and phi = 0.3 1/m
 (small enough that the 0L2 cycle still squeals, so both runs cross the same creep and saturated
 zones); Newton iterations per step beside the times.
@@ -59,6 +60,19 @@ def main(argv=None) -> int:
                      f"{out['lateral'][1]:.3f} | {out['combined'][1]:.3f} | {out['lateral'][2]:.4f} / "
                      f"{out['combined'][2]:.4f} |")
     lines += ["", f"Default scheme (hermite): {worst:.2f}x, target 1.5x: {'met' if worst <= 1.5 else 'NOT met'}."]
+    # eight wheel FMUs with the held creepages in a minimal fmpy loop at 1 ms (bench_speed.py's loop)
+    import tempfile
+    from bench_speed import _fmpy_vehicle
+    from squeal_model.fmu.build import build_all
+    fmu = str(build_all(tempfile.mkdtemp(prefix="bench_creep_fmu_"), quiet=True)["fmi2"])
+    rt = {name: max(_fmpy_vehicle(fmu, p) for _ in range(3))
+          for name, p in (("lateral law", {}), ("held creepages", {"longitudinal_creepage": 1e-4,
+                                                                   "spin_creepage": 0.3}))}
+    lines += ["", "## Eight wheel FMUs in a minimal fmpy loop, 1 ms communication, 2 s of 0L2 (best of 3)", "",
+              "| wheels | real-time factor |", "|---|---|"]
+    lines += [f"| {k} | {v:.1f}x |" for k, v in rt.items()]
+    lines += ["", f"Target: at least 8x real time with the held creepages: "
+              f"{'met' if rt['held creepages'] >= 8 else 'NOT met'}."]
     Path(args.out).write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
