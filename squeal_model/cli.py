@@ -82,12 +82,17 @@ def cmd_stability(args):
         return _track_stability(args, base)
     if args.normal_contact or args.contact_angle is not None:
         return _coupled_stability(args, base)
-    res = stability(base, _params(args, base))
+    params = _params(args, base)
+    res = stability(base, params)
     if args.json:
         print(json.dumps(res.to_dict(), indent=1))
     else:
+        op = params.operating
+        law = (f" (the combined law at the held xi = {op.longitudinal_creepage:g}, phi = {op.spin_creepage:g} 1/m)"
+               if op.has_creepages else "")
         print(res.table())
-        print(f"\nmu_st = {res.mu_static:.5f}, dmu/ds = {res.dmu_ds:.4f}; unstable: {', '.join(res.unstable_modes) or 'none'}")
+        print(f"\nmu_st = {res.mu_static:.5f}, dmu/ds = {res.dmu_ds:.4f}{law}; unstable: "
+              f"{', '.join(res.unstable_modes) or 'none'}")
 
 
 def _track_stability(args, base):
