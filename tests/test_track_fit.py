@@ -77,3 +77,30 @@ def test_track_cli_fit(capsys):
     assert fit["passive"] and fit["stable"] and fit["max_error_db"] <= 1.0 and fit["n_states"] == len(fit["a"])
     assert main(["track", "--preset", "uic60_slab", "--fit"]) == 0
     assert "states" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", ["uic60_medium_pad", "uic54_stiff_pad"])
+def test_dc_free_states_have_no_mobility_at_dc_and_stay_passive(name):
+    """RailStates.dc_free: Y(0) = 0 (a rail under a steady force does not move steadily), one state
+    more, stable, Re Y >= 0 to 200 kHz; against fresh receptances of the track its error in the band
+    is the fit's own plus at most the correction's size there (0.25 dB, 2.5 degrees at a 2 Hz corner:
+    Y(0) w_c / (w |Y|)); the correction itself is Y(0) w_c / (s + w_c)."""
+    from squeal_model.track.fit import DC_CORNER_HZ, rail_states
+    f = np.geomspace(150.0, 10000.0, 397)    # fresh frequencies, between the fitted ones
+    r = receptance(preset(name), f)
+    for direction in ("lateral", "vertical"):
+        for position in ("mid_span", "above_sleeper"):
+            rs = rail_states(name, direction, position)
+            z = rs.dc_free(reference=(f, r.point[direction][position]))
+            assert z.n_states == rs.n_states + 1 and z.stable and z.passive
+            assert abs(z.dc_mobility) <= 1e-12 * abs(rs.dc_mobility) + 1e-20
+            band = (f >= 200) & (f <= 8000)
+            own = rs.mobility(f[band]) / (2j * np.pi * f[band] * r.point[direction][position][band])
+            assert z.max_error_db <= np.abs(20 * np.log10(np.abs(own))).max() + 0.25
+            assert z.max_error_deg <= np.abs(np.angle(own, deg=True)).max() + 2.5
+            g = np.array([150.0, 1000.0, 7000.0])
+            wc = 2 * np.pi * DC_CORNER_HZ
+            np.testing.assert_allclose(z.mobility(g), rs.mobility(g) - rs.dc_mobility * wc / (2j * np.pi * g + wc),
+                                       rtol=1e-9)
+            grid = np.geomspace(1e-3, 2e5, 1500)
+            assert np.all(z.mobility(grid).real >= -1e-12 * abs(rs.d))
