@@ -89,6 +89,8 @@ def test_the_report_is_that_wheels(flow):
     md = (flow / "my_report" / "report.md").read_text()
     assert "Curve squeal of the wheel my_base" in md and "Comparison with the paper's findings" not in md
     assert ", ".join(own) in md
+    # the README's wheel command wrote each mode's own radiation, and the report says it used it
+    assert base.radiation_area is not None and "each mode's own radiation" in md
 
 
 def test_a_report_case_through_the_wheels_fmu_is_the_librarys_run(flow):

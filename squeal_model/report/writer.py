@@ -215,7 +215,12 @@ def _wheel_intro(doc, wheel, summary):
           f"wheel_cases.py): modal disturbances of its {len(wheel.unstable)} unstable modes "
           f"({', '.join(wheel.unstable)}) one by one and all together, and Table 3's velocity and displacement "
           "cases, at Table 1's operating point. The paper's findings, orbits and harmonic-balance sections are its "
-          "wheel's and are left out.")
+          "wheel's and are left out. "
+          + ("Its sound power is that of each mode's own radiation (the base's radiation_area_m2 column: the FE "
+             "shape on the section's boundary by the axisymmetric boundary-element method, docs/sweep_and_radiation.md)."
+             if wheel.base.radiation_area is not None else
+             "Its sound power is the radiation model's family formula with this wheel's radii (the base has no "
+             "radiation_area_m2 column)."))
 
 
 def write_report(out_dir, summary, arrays, st, projections=None, extra_sections=(), spectra=None, wheel=None):
