@@ -73,10 +73,8 @@ def lateral_law(eta, xi: float = 0.0, phi: float = 0.0, contact: ContactParamete
     arr = np.asarray(eta, dtype=float)
     flat = np.ascontiguousarray(arr.reshape(-1))
     out = [np.empty_like(flat) for _ in range(3)]
-    on = xi != 0.0 or phi != 0.0
     _kernel.law_many(flat, f22 / n, float(friction.mu0), float(friction.kappa), float(friction.lam),
-                     float(xi) if on else 0.0, f11 / n * float(xi) if on else 0.0, f23 / n * float(phi) if on else 0.0,
-                     *out)
+                     float(xi), f11 / n * float(xi), f23 / n * float(phi), *out)   # the kernel: the lateral law at 0, 0
     if arr.ndim == 0:
         return tuple(float(o[0]) for o in out)
     return tuple(o.reshape(arr.shape) for o in out)

@@ -91,14 +91,18 @@ def _chief_points(modes, count: int = 8) -> np.ndarray:
     return c[:, pick]
 
 
-def _boundary_velocity(modes, panels, k: int) -> np.ndarray:
+def _bore(panels, prof) -> np.ndarray:
+    """The panels on the bore (normal -e_r at r_min), which the axle fills."""
+    return (np.abs(panels.nr + 1.0) < 1e-9) & (panels.r <= prof.r_min * (1 + 1e-9))
+
+
+def _boundary_velocity(modes, panels, k: int, bore) -> np.ndarray:
     """v_n per panel midpoint for mode k (0 on the bore)."""
     prof = modes.profile
     inward = 1e-7 * max(prof.r_max, 1.0)
     pts = np.vstack([panels.r - inward * panels.nr, panels.z - inward * panels.nz])
     U, W, _ = modes.evaluate(pts, k)[:, :, 0]
     v = U * panels.nr + W * panels.nz
-    bore = (np.abs(panels.nr + 1.0) < 1e-9) & (panels.r <= prof.r_min * (1 + 1e-9))
     v[bore] = 0.0
     return v
 
@@ -119,11 +123,11 @@ def mode_radiation(modes, which=None, max_panel: float = 0.02, air_density: floa
         f = float(modes.frequency_hz[k])
         size = min(max_panel, sound_speed / (6.0 * f))
         panels = panels_of_polygon(prof.r, prof.z, size)
-        v = _boundary_velocity(modes, panels, k)
+        bore = _bore(panels, prof)
+        v = _boundary_velocity(modes, panels, k, bore)
         res = radiation(panels, f, int(modes.harmonic[k]), v, chief=pts, air_density=air_density,
                         sound_speed=sound_speed)
-        wet = ~((np.abs(panels.nr + 1.0) < 1e-9) & (panels.r <= prof.r_min * (1 + 1e-9)))
-        S = float(2 * math.pi * np.sum((panels.r * panels.h)[wet]))
+        S = float(2 * math.pi * np.sum((panels.r * panels.h)[~bore]))
         msq = res.mean_square_velocity * panels.area / S          # over the wetted surface
         sig.append(res.power_w / (air_density * sound_speed * S * msq) if msq > 0 else 0.0)
         # <q_dot^2> = 1/2 for the unit amplitude

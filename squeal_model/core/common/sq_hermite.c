@@ -199,8 +199,9 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
     long long k;
     if (hist == 0) {   /* dF/dt of the state now (after a reset or new contact inputs) */
         double dmu = 0.0;
-        if (contact && !ci->on) sq_friction(s0 + w * inv_v, kf, mu0, kappa, lam, &dmu);
-        else if (contact) { double d2; int sat; sq_law_d(s0 + w * inv_v, kf, mu0, kappa, lam, ci, &dmu, &d2, &sat, 1); }
+        double d2mu;
+        int sat;
+        if (contact) sq_law_d(s0 + w * inv_v, kf, mu0, kappa, lam, ci, &dmu, &d2mu, &sat, 0);
         Fd = contact ? -load * dmu * inv_v * (S * F - dot2(n, lk, Q, lc_, V)) : 0.0;
         hist = 1;
     }

@@ -106,8 +106,7 @@ double sq_force_ci(double w, double s0, double inv_v, double load, double f22, d
     if (!(load > 0.0)) { *mu = 0.0; return 0.0; }
     double dmu, d2mu;
     int sat;
-    if (!ci || !ci->on) *mu = sq_friction(s0 + w * inv_v, f22 / load, mu0, kappa, lam, &dmu);
-    else *mu = sq_law_d(s0 + w * inv_v, f22 / load, mu0, kappa, lam, ci, &dmu, &d2mu, &sat, 0);
+    *mu = sq_law_d(s0 + w * inv_v, f22 / load, mu0, kappa, lam, ci, &dmu, &d2mu, &sat, 0);
     return -load * *mu;
 }
 

@@ -270,8 +270,7 @@ double sq_static_equilibrium_ci(int n, const double *phi, const double *k, doubl
 {
     double dmu, d2mu;
     int sat;
-    if (!ci || !ci->on) *mu_st = sq_friction(alpha, f22 / load, mu0, kappa, lam, &dmu);
-    else *mu_st = sq_law_d(alpha, f22 / load, mu0, kappa, lam, ci, &dmu, &d2mu, &sat, 0);
+    *mu_st = sq_law_d(alpha, f22 / load, mu0, kappa, lam, ci, &dmu, &d2mu, &sat, 0);
     *f_st = -load * *mu_st;
     return sq_static_point(n, phi, k, *f_st, q_st);
 }

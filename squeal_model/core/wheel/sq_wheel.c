@@ -90,15 +90,13 @@ double sq_wheel_static_displacement(const sq_wheel *w) { return w->u_ref; }
 
 static const sq_var_info *info(int vr) { return &SQ_WHEEL_VARS[vr]; }
 
-void sq_wheel_check_inputs_(const sq_wheel *w, double alpha, double speed, double load, void *problems,
-                  char *joined, size_t jlen)
+/* The range checks of n inputs (variable references vrs, values vals): each problem into problems
+ * (when not NULL) and joined by "; " into joined (when not NULL; empty: none). */
+static void check_inputs(const int *vrs, const double *vals, int n, void *problems, char *joined, size_t jlen)
 {
     problems_t *p = problems;
-    const double vals[3] = {alpha, speed, load};
-    const int vrs[3] = {SQ_WHEEL_VR_ANGLE_OF_ATTACK, SQ_WHEEL_VR_ROLLING_SPEED, SQ_WHEEL_VR_NORMAL_LOAD};
-    (void)w;
     if (joined) joined[0] = 0;
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < n; ++i) {
         char msg[512];
         if (!sq_var_check(info(vrs[i]), vals[i], "input ", msg, sizeof msg)) {
             if (p) problem(p, "%s", msg);
@@ -107,21 +105,21 @@ void sq_wheel_check_inputs_(const sq_wheel *w, double alpha, double speed, doubl
     }
 }
 
+void sq_wheel_check_inputs_(const sq_wheel *w, double alpha, double speed, double load, void *problems,
+                  char *joined, size_t jlen)
+{
+    const double vals[3] = {alpha, speed, load};
+    const int vrs[3] = {SQ_WHEEL_VR_ANGLE_OF_ATTACK, SQ_WHEEL_VR_ROLLING_SPEED, SQ_WHEEL_VR_NORMAL_LOAD};
+    (void)w;
+    check_inputs(vrs, vals, 3, problems, joined, jlen);
+}
 
 void sq_wheel_check_creep_(const sq_wheel *w, double xi, double spin, void *problems, char *joined, size_t jlen)
 {
-    problems_t *p = problems;
     const double vals[2] = {xi, spin};
     const int vrs[2] = {SQ_WHEEL_VR_LONGITUDINAL_CREEPAGE, SQ_WHEEL_VR_SPIN_CREEPAGE};
     (void)w;
-    if (joined) joined[0] = 0;
-    for (int i = 0; i < 2; ++i) {
-        char msg[512];
-        if (!sq_var_check(info(vrs[i]), vals[i], "input ", msg, sizeof msg)) {
-            if (p) problem(p, "%s", msg);
-            if (joined) snprintf(joined + strlen(joined), jlen - strlen(joined), "%s%s", joined[0] ? "; " : "", msg);
-        }
-    }
+    check_inputs(vrs, vals, 2, problems, joined, jlen);
 }
 
 /* L.ci of the held creepages at the held contact inputs (n_eff, f22): ax = kf (C11/C22) xi,
