@@ -14,7 +14,14 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 
-def integrate(freq_hz, zeta, t_dir, n_dir, mu0, n0, delta0, duration, q0_scale=1e-9, max_step=None):
+def integrate(freq_hz, zeta, t_dir, n_dir, mu0, n0, delta0, duration, q0_scale=1e-9, max_step=None, law=None,
+              q0=None, sample=None):
+    """``law``: None for the saturated constant friction -mu0 N along t; else a function (w, N) -> F [N]
+    of the lateral contact velocity w = t . q' and the normal load, the lateral force along t (the model's
+    law, evaluated by the caller), with F_st = law(0, N0) in the static point. ``q0``: the initial
+    displacement from the static point (default q0_scale in every mode); ``sample``: the output step."""
+    if law is not None:
+        return _integrate_law(freq_hz, zeta, t_dir, n_dir, n0, delta0, duration, law, q0, max_step, sample)
     w = 2 * np.pi * np.asarray(freq_hz, float)
     t_dir, n_dir = np.asarray(t_dir, float), np.asarray(n_dir, float)
     zeta = np.asarray(zeta, float)
@@ -55,3 +62,36 @@ def growth_and_frequency(t, u):
     up = up[t[up] > 0.5 * t[-1]]
     tz = t[up] - u[up] * (t[up + 1] - t[up]) / (u[up + 1] - u[up])
     return float(slope), float((len(tz) - 1) / (tz[-1] - tz[0]))
+
+
+def _integrate_law(freq_hz, zeta, t_dir, n_dir, n0, delta0, duration, law, q0, max_step, sample):
+    """The same equations with a general lateral law F(w, N) along t:
+        q'' + 2 xi w q' + w^2 q = t F(t.q', N) - n N,  returns t, e = n.(q - q_st), N and t.q'."""
+    w = 2 * np.pi * np.asarray(freq_hz, float)
+    t_dir, n_dir = np.asarray(t_dir, float), np.asarray(n_dir, float)
+    zeta = np.asarray(zeta, float)
+    m = len(w)
+    q_st = (t_dir * law(0.0, n0) - n_dir * n0) / w ** 2
+    u_st = float(n_dir @ q_st)
+    delta_r = delta0 - u_st
+    c_h = n0 / delta0 ** 1.5
+
+    def normal(u):
+        d = delta_r + u
+        return c_h * d ** 1.5 if d > 0 else 0.0
+
+    def rhs(_, y):
+        q, v = y[:m], y[m:]
+        nl = normal(float(n_dir @ q))
+        f = t_dir * (law(float(t_dir @ v), nl) if nl > 0 else 0.0) - n_dir * nl
+        return np.concatenate([v, f - 2 * zeta * w * v - w ** 2 * q])
+
+    y0 = np.concatenate([q_st + np.asarray(q0, float), np.zeros(m)])
+    step = max_step or 1.0 / (40 * max(freq_hz))
+    out = sample or step
+    sol = solve_ivp(rhs, (0.0, duration), y0, method="DOP853", rtol=1e-11, atol=1e-16, max_step=step,
+                    t_eval=np.arange(1, int(round(duration / out)) + 1) * out)
+    q, v = sol.y[:m], sol.y[m:]
+    e = n_dir @ q - u_st
+    nl = np.array([normal(float(x)) for x in n_dir @ q])
+    return sol.t, e, nl, t_dir @ v

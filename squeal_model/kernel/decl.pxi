@@ -21,6 +21,11 @@ cdef extern from "sq_law.h":
     double sq_law_d(double s, double kf, double mu0, double kappa, double lam, const sq_creep_in *ci, double *dmu,
                     double *d2mu, int *saturated, int creep_d2) nogil
 
+cdef extern from "sq_normal.h":
+    int sq_normal_setup(sq_normal_loop *N, int n, const double *unit, const double *phi_t, const double *phi_n,
+                        double n0, double delta0, double u_st)
+    double sq_normal_load(const sq_normal_loop *N, const double *Q)
+
 cdef extern from "sq_energy.h":
     double sq_energy(int n, const double *m, const double *k, const double *Q, const double *V, const double *q_ref)
     double sq_energy_floor(int n, const double *k, const double *q_ref)
@@ -36,6 +41,15 @@ cdef extern from "sq_bogie.h":
         double alpha, v_x, n_inner, n_outer, curvature, cant, lateral_acceleration, alpha_trailing, xi_inner, xi_outer
     int sq_bogie_eval(const sq_bogie_params *p, double x, double speed, sq_bogie_outputs *out) nogil
     double SQ_BOGIE_GRAVITY
+
+cdef extern from "sq_loop.h":
+    ctypedef struct sq_normal_loop:
+        int n
+        const double *unit
+        double *pt
+        double *pn
+        double n0, delta0, c_h, u_st
+        double Att, Atn, Bnt, Bnn
 
 cdef extern from "sq_step.h":
     int SC_LEN
@@ -57,6 +71,8 @@ cdef extern from "sq_step.h":
         double *ring
         int simd
         double *pk
+        const sq_normal_loop *normal
+        double *recn
     long long sq_pack_len(int n)
     void sq_loop_pack(sq_loop *L)
     int sq_simd_choice()
@@ -237,7 +253,7 @@ cdef extern from "sq_wheel_vars.h":
 SCALARS = ("w", "F", "w_prev", "cv2", "work_trap", "diss_trap", "work_cons", "diss_cons",
            "step", "rec_idx", "blk_count", "blk_sum", "blk_sumsq", "ring_pos", "ring_filled",
            "status", "newton_iterations", "max_iterations", "fail_step", "u", "ring_ms_sum", "F_prev", "F_prev2",
-           "F_dot", "hist")
+           "F_dot", "hist", "P_normal", "lost_steps")
 N_SCALARS = SC_LEN
 assert len(SCALARS) == SC_LEN, "SCALARS must name every slot of sq_step.h"
 COEF_ROWS = SQ_COEF_ROWS

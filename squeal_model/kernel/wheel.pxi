@@ -6,6 +6,7 @@ cdef class Kernel:
     the caller sets the loop scalars of its start state (tests/reference_simulate.py, the slow
     reference of a run's set-up; the library runs on ``Wheel``)."""
     cdef sq_loop L
+    cdef sq_normal_loop NL
     cdef object _keep
 
     def __init__(self, double[:, ::1] coef, double[::1] Q, double[::1] V, double[::1] sc,
@@ -37,8 +38,46 @@ cdef class Kernel:
         self.L.pk = &pkv[0]
         sq_loop_pack(&self.L)
 
-    def set_recording(self, long long rec_every, double[:, ::1] rec, double[:, ::1] recm=None):
-        """Record (u, w, F) every ``rec_every`` steps into rec (3, cap); modal velocities into recm."""
+    def set_normal(self, const double[:, ::1] unit, const double[::1] phi_t, const double[::1] phi_n, double n0,
+                   double delta0, double u_st):
+        """The coupled normal and lateral contact (sq_normal.h): unit the scheme's block at phi = 1
+        (SQ_COEF_ROWS, n), the shapes phi_t, phi_n [m], the held load n0 [N], its Hertz approach delta0 [m]
+        and u_st = phi_n Q_st [m]. Steps then take the sq_normal loop."""
+        import numpy as np
+        cdef int n = self.L.n
+        if unit.shape[0] != SQ_COEF_ROWS or unit.shape[1] != n or phi_t.shape[0] != n or phi_n.shape[0] != n:
+            raise ValueError(f"unit must be ({SQ_COEF_ROWS}, n) and phi_t, phi_n (n,)")
+        u = np.array(unit, dtype=float, order="C")
+        pt = np.zeros(n)
+        pn = np.zeros(n)
+        cdef double[:, ::1] uv = u
+        cdef double[::1] ptv = pt
+        cdef double[::1] pnv = pn
+        self.NL.pt = &ptv[0]
+        self.NL.pn = &pnv[0]
+        if sq_normal_setup(&self.NL, n, &uv[0, 0], &phi_t[0], &phi_n[0], n0, delta0, u_st):
+            raise ValueError(f"coupled contact: n0 = {n0!r} N and delta0 = {delta0!r} m must be > 0, the shapes and "
+                             f"u_st = {u_st!r} m finite")
+        self._keep.append((u, pt, pn))
+        self.L.normal = &self.NL
+
+    def normal_load(self):
+        """The normal load N [N] of the state now (the coupled contact's Hertz law)."""
+        if self.L.normal == NULL:
+            raise ValueError("no coupled contact (set_normal)")
+        return sq_normal_load(self.L.normal, self.L.Q)
+
+    def set_recording(self, long long rec_every, double[:, ::1] rec, double[:, ::1] recm=None,
+                      double[:, ::1] recn=None):
+        """Record (u, w, F) every ``rec_every`` steps into rec (3, cap); modal velocities into recm; with
+        the coupled contact the normal load N [N] and the normal approach e [m] into recn (2, cap)."""
+        if recn is not None:
+            if recn.shape[0] != 2 or recn.shape[1] != rec.shape[1]:
+                raise ValueError("recn must be (2, cap)")
+            self.L.recn = &recn[0, 0]
+            self._keep.append(recn)
+        else:
+            self.L.recn = NULL
         self.L.rec_every = rec_every
         self.L.rec_cap = rec.shape[1]
         self.L.rec = &rec[0, 0]

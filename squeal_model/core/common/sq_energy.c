@@ -38,6 +38,7 @@ const char *sq_status_text(int status)
     case 1: return "the state became non-finite (NaN or infinity)";
     case 2: return "the per-step friction solve did not converge";
     case 3: return "the Hermite loop has no packed coefficients (sq_loop_pack)";
+    case 4: return "the coupled normal contact has no Hermite scheme; use scheme = newmark or exponential";
     default: return "step failed";
     }
 }

@@ -27,9 +27,21 @@ typedef struct {
 
 enum { SC_W, SC_F, SC_WPREV, SC_CV2, SC_WT, SC_DT, SC_WC, SC_DC, SC_STEP, SC_RECIDX,
        SC_BCOUNT, SC_BSUM, SC_BSQ, SC_RPOS, SC_RFILLED, SC_STATUS, SC_NEWTON, SC_MAXIT,
-       SC_FAILSTEP, SC_U, SC_RSUM, SC_FPREV, SC_FPREV2, SC_FD, SC_HIST, SC_LEN };
+       SC_FAILSTEP, SC_U, SC_RSUM, SC_FPREV, SC_FPREV2, SC_FD, SC_HIST, SC_PN, SC_LOST, SC_LEN };
+/* SC_PN, SC_LOST: the coupled contact's (sq_normal.h) modal normal force P = -(N - N0) [N] held at the
+ * step, and the steps taken out of contact (N = 0); 0 and unused without it. */
 
-enum { SQ_OK = 0, SQ_NONFINITE = 1, SQ_NOCONVERGE = 2, SQ_NOPACK = 3 };
+enum { SQ_OK = 0, SQ_NONFINITE = 1, SQ_NOCONVERGE = 2, SQ_NOPACK = 3, SQ_NOSCHEME = 4 };
+
+/* The coupled contact a step carries (sq_normal.h: the equations; sq_normal_setup fills it); NULL in
+ * sq_loop.normal: the lateral contact alone, the loops unchanged. */
+typedef struct {
+    int n;
+    const double *unit;      /* the scheme's block at phi = 1 (rows 0-7 used), the caller's */
+    double *pt, *pn;         /* the lateral and normal shapes at the contact (n each), the caller's */
+    double n0, delta0, c_h, u_st;   /* the held load [N], its Hertz approach [m], N = c_h delta^1.5, u_st [m] */
+    double Att, Atn, Bnt, Bnn;      /* the step's sums (sq_normal.h) */
+} sq_normal_loop;
 enum { SQ_SCHEME_NEWMARK = 0, SQ_SCHEME_EXPONENTIAL = 1, SQ_SCHEME_HERMITE = 2 };
 enum { SQ_SIMD_PORTABLE = 0, SQ_SIMD_AVX2 = 1 };
 
@@ -47,6 +59,8 @@ typedef struct {
     int scheme;
     double mu0, kappa, lam;
     const sq_rail_loop *rail;   /* the rail's states (sq_rail.h); NULL: rigid rail */
+    const sq_normal_loop *normal;   /* the coupled contact (sq_normal.h); NULL: lateral only */
+    double *recn;   /* with normal and rec: 2 x rec_cap, the normal load N [N] and e [m] of each recorded step */
     sq_creep_in ci; /* the longitudinal creepage and spin the steps hold (sq_law.h; on = 0: the lateral law) */
     double *Q, *V, *sc;
     long long rec_every, rec_cap;

@@ -1,4 +1,5 @@
 /* The step loop of both schemes (equations in sq_step.h). */
+#include "sq_normal.h"
 #include "sq_step.h"
 
 #include <math.h>
@@ -320,6 +321,7 @@ SQ_AVX2 static long long advance_exponential_avx2(const sq_loop *L, long long ns
 long long sq_advance(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
                      double f22, double fref)
 {
+    if (L->normal) return sq_advance_normal(L, nsteps, s0, inv_v, load, f22, fref);   /* the coupled contact */
     if (L->scheme == SQ_SCHEME_HERMITE && !L->pk) {
         L->sc[SC_STATUS] = (double)SQ_NOPACK;
         L->sc[SC_FAILSTEP] = L->sc[SC_STEP];

@@ -1,0 +1,49 @@
+/* The contact in its normal and lateral directions in the time step (issue 28 item 2): the wheel's
+ * modes driven by the lateral creep force and by the nonlinear Hertz normal force, loss of contact
+ * allowed (docs/mode_coupling.md, "In the time step").
+ *
+ * At the contact angle the modes have the lateral shape phi_t and the normal shape phi_n (the
+ * direction out of the wheel, into the rail). The wheel's normal motion into the rail is
+ * e = phi_n Q - u_st, measured from the quasi-static point (u_st = phi_n Q_st, Q_st = phi_t F_st / K),
+ * so that the normal load at that point is the held normal load N0 (the model's input):
+ *     N(e) = c_H max(delta0 + e, 0)^(3/2),   c_H = N0 / delta0^(3/2)   (Hertz; delta0 = sq_hertz_normal at N0)
+ *     M Q'' + C Q' + K Q = phi_t F + phi_n P,   P = -(N(e) - N0)        (the static load balanced outside),
+ *     F = -N mu(s0 + w inv_v),  w = phi_t Q',  with the law at the load N(e): f22 ~ N^(2/3), f11 ~ N^(2/3),
+ *     f23 ~ N (sq_contact.h, sq_creep.h), F = 0 out of contact.
+ * N = 0 is loss of contact: no normal and no creep force until the wheel comes back (the steps out of
+ * contact are counted, SC_LOST).
+ *
+ * Each step is the scheme's linear map of each mode with the forces held as the scheme holds them
+ * (newmark and exponential: x' = P x + g0 f_n + g1 f_{n+1}, sq_step.h), now with the modal force
+ * f = phi_t F + phi_n P. The end values of the two contact unknowns are then linear in the end forces,
+ *     w' = w_f + A_tt F' + A_tn P',     e' = e_f + B_nt F' + B_nn P',
+ *     A_tt = sum phi_t^2 g1_v,  A_tn = sum phi_t phi_n g1_v,  B_nt = sum phi_n phi_t g1_q,  B_nn = sum phi_n^2 g1_q,
+ * (w_f, e_f the free parts: the start state and the start forces), two nonlinear equations in (w', e')
+ * solved by Newton's method with a backtracking line search on the scaled residual (the law's and
+ * Hertz's kinks make the plain step cycle there). The Jacobian is exact but for dF/dN, a forward
+ * difference in N (the root is the same; only the convergence rate depends on it). With phi_n = 0 the
+ * normal equation is e' = 0 and the step is the lateral model's (to the solve's tolerance).
+ *
+ * The Hermite hold (sq_hermite.c) is not done here: its end rate of the force would need the contact
+ * acceleration in both directions; sq_advance reports SQ_NOSCHEME for it. The loop is plain scalar
+ * code (no four-lane SIMD): it serves the coupled runs, not the FMU's default path.
+ */
+#ifndef SQ_NORMAL_H
+#define SQ_NORMAL_H
+
+#include "sq_loop.h"
+
+/* The coefficients and sums of sq_normal_loop from unit (the scheme's block at phi = 1, sq_coefficients:
+ * rows 0-7 per mode), phi_t, phi_n (n each, copied into pt, pn of N), the Hertz constants at the held load
+ * (delta0 [m], n0 [N]) and u_st [m]. Returns 0, or -1 for bad input (n0 <= 0, delta0 <= 0, not finite). */
+int sq_normal_setup(sq_normal_loop *N, int n, const double *unit, const double *phi_t, const double *phi_n,
+                    double n0, double delta0, double u_st);
+
+/* The normal load [N] at the state Q (N(e), e = phi_n Q - u_st). */
+double sq_normal_load(const sq_normal_loop *N, const double *Q);
+
+/* Advance nsteps with the coupled contact (called by sq_advance when L->normal is set). */
+long long sq_advance_normal(const sq_loop *L, long long nsteps, double s0, double inv_v, double load, double f22,
+                            double fref);
+
+#endif

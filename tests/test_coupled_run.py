@@ -1,0 +1,141 @@
+"""The coupled normal and lateral contact in the C core's time step (issue 28 item 2;
+core/common/sq_normal.h, physics/coupled_run.py), against independent numbers:
+
+- scipy's DOP853 integration of the same nonlinear equations (tests/naive_coupled.py: the Hertz
+  spring with loss of contact, the lateral law at the varying load), in the linear regime and
+  through a loss of contact; the scheme's second order in dt;
+- the closed form of the two-mode flutter (docs/mode_coupling.md): growth and frequency of the
+  merged pair, and no growth at a stable contact angle;
+- the lateral-only limit (phi_n = 0): the wheel model's lateral run of the paper's case;
+- bad input named.
+"""
+import math
+
+import numpy as np
+import pytest
+
+from squeal_model import _kernel
+from squeal_model.parameters import IntegrationSettings, ValidationError
+from squeal_model.physics.contact import creep_stiffness, normal_contact
+from squeal_model.physics.coupled_run import simulate_coupled
+from squeal_model.physics.integrate import simulate
+from squeal_model.physics.modal import default_base
+from squeal_model.physics.mode_coupling import contact_directions, coupled_stability
+from squeal_model.variables import WHEEL
+
+import naive_coupled
+from test_mode_coupling import FLANGE, closed_form, two_modes
+
+BETA = 1.3          # inside the two-mode flutter region of FLANGE (test_mode_coupling)
+N0 = FLANGE.operating.normal_load
+
+
+def model_law(params):
+    """The model's lateral law F(w, N) [N] at the load N (f22 ~ N^(2/3)), from the core's force function."""
+    op, fr = params.operating, params.friction
+    f22 = creep_stiffness(params.contact, op.normal_load)
+    s0, inv_v, _, f22e = _kernel.contact_inputs(op.angle_of_attack, op.speed, op.normal_load,
+                                                WHEEL.var("min_speed").start, f22, op.normal_load)
+    return lambda w, nl: _kernel.force(w, s0, inv_v, nl, f22e * (nl / op.normal_load) ** (2 / 3), fr.mu0, fr.kappa,
+                                       fr.lam)[0]
+
+
+def run(q0, duration, scheme="exponential", dt=1e-6, beta=BETA, params=FLANGE, base=None):
+    s = IntegrationSettings(scheme=scheme, dt=dt, duration=duration, output_interval=1e-6)
+    return simulate_coupled("quasi_static", two_modes() if base is None else base, params, s, contact_angle=beta,
+                            q0=q0)
+
+
+def reference(q0, duration, beta=BETA, params=FLANGE):
+    b = two_modes()
+    pt, pn = contact_directions(b, beta)
+    d0 = normal_contact(params.contact, params.operating.normal_load)[0]
+    return naive_coupled.integrate(b.frequency_hz, b.damping_ratio, pt, pn, None, params.operating.normal_load, d0,
+                                   duration, law=model_law(params), q0=q0, max_step=1e-6, sample=1e-6)
+
+
+def test_the_step_follows_dop853_and_is_second_order():
+    q0 = 1e-9 * np.ones(2)
+    t, e, nl, _ = reference(q0, 0.04)
+    scale = np.abs(e).max()
+    errs = []
+    for dt in (1e-6, 5e-7):
+        r = run(q0, 0.04, dt=dt)
+        assert np.allclose(r.t[1:], t, rtol=0, atol=1e-12) and r.lost_steps == 0
+        errs.append(np.abs(r.e[1:] - e).max() / scale)
+        assert np.abs(r.normal_load[1:] - nl).max() < 1e-6 * N0
+    assert errs[0] < 2e-4                                 # (omega dt)^2 ~ 1.7e-4 at 2071 Hz, 1 us
+    assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.1)      # second order
+    r = run(q0, 0.04, scheme="newmark", dt=5e-7)
+    assert np.abs(r.e[1:] - e).max() / scale < 2e-3          # newmark's period error, larger than the exponential's
+
+
+def test_growth_and_frequency_are_the_closed_forms():
+    r = run(1e-9 * np.ones(2), 0.08)
+    lin = coupled_stability(two_modes(), FLANGE, contact_angle=BETA)
+    growth, freq, disc = closed_form(BETA, 2070.0, lin.h, lin.normal_stiffness)
+    assert disc < 0
+    g, f = naive_coupled.growth_and_frequency(r.t, r.e)
+    assert g == pytest.approx(growth, rel=2e-3)
+    assert f == pytest.approx(freq, rel=2e-5)
+    stable = run(1e-9 * np.ones(2), 0.04, beta=0.6)      # outside the flutter region: no growth
+    assert np.abs(stable.e[len(stable.e) // 2:]).max() < 3 * np.abs(stable.e[:len(stable.e) // 10]).max()
+
+
+def test_loss_of_contact_against_dop853():
+    """Pulled 1.5 delta0 off the rail: out of contact (N = 0, no creep force) until the preload brings
+    the wheel back; the steps out of contact counted; the trajectory the reference's."""
+    b = two_modes()
+    pn = contact_directions(b, BETA)[1]
+    d0 = normal_contact(FLANGE.contact, N0)[0]
+    q0 = -1.5 * d0 * pn / (pn @ pn)
+    t, e, nl, wt = reference(q0, 0.004)
+    r = run(q0, 0.004, dt=2.5e-7)
+    off = nl == 0
+    assert off.any() and (~off).any() and r.lost_contact
+    assert np.mean(r.normal_load[1:] == 0) == pytest.approx(off.mean(), abs=0.01)
+    assert r.lost_steps * r.dt == pytest.approx(off.mean() * 0.004, rel=0.05)
+    assert np.abs(r.e[1:] - e).max() < 2e-3 * np.abs(e).max()
+    assert np.abs(r.normal_load[1:] - nl).max() < 5e-3 * nl.max()
+    assert np.abs(r.ud[1:] - wt).max() < 5e-3 * np.abs(wt).max()
+    assert np.all(r.F[r.normal_load == 0] == 0.0)
+
+
+def test_without_a_normal_shape_it_is_the_lateral_run():
+    """The paper's base has no phi_normal: phi_n = 0, N stays N0, and the coupled step is the lateral
+    model's (the wheel model's run of case 0L2), to the solves' tolerance."""
+    s = IntegrationSettings(scheme="exponential", dt=1e-5, duration=0.05, output_interval=1e-5)
+    lat = simulate("0L2", settings=s)
+    r = simulate_coupled("0L2", default_base(), None, s)
+    assert r.lost_steps == 0 and np.all(r.normal_load == N0) and np.all(r.e == 0.0)
+    assert np.abs(r.ud - lat.ud).max() < 1e-9 * np.abs(lat.ud).max()
+    assert np.abs(r.F - lat.F).max() < 1e-9 * np.abs(lat.F).max()
+
+
+def test_the_fe_wheels_fastest_mode_grows_at_the_coupled_analysis_rate():
+    """The generic FE wheel at the paper's point: its fastest growing mode with the normal contact is 0L8,
+    'combined' (unstable only with falling friction and the load-following friction together); the
+    nonlinear run grows at its eigenvalue, at its frequency."""
+    from squeal_model.bases import load_base
+    from squeal_model.parameters import ModelParameters
+    base = load_base("fe-generic")
+    params = ModelParameters()
+    lin = coupled_stability(base, params)
+    i = int(np.argmax(lin.growth_rate))
+    assert base.names[i] == "0L8" and lin.mechanism[i] == "combined"
+    s = IntegrationSettings(scheme="exponential", dt=2e-6, duration=0.5, output_interval=2e-6)
+    q0 = np.zeros(base.n_modes)
+    q0[i] = 1e-9
+    r = simulate_coupled("quasi_static", base, params, s, q0=q0)
+    g, f = naive_coupled.growth_and_frequency(r.t, r.ud)
+    assert g == pytest.approx(lin.growth_rate[i], rel=2e-3)
+    assert f == pytest.approx(lin.frequency_hz[i], rel=1e-5)
+
+
+def test_bad_input_is_named():
+    with pytest.raises(ValidationError, match="scheme = 'hermite'"):
+        run(np.zeros(2), 1e-3, scheme="hermite")
+    with pytest.raises(ValidationError, match="contact_angle = 2.0 rad"):
+        run(np.zeros(2), 1e-3, beta=2.0)
+    with pytest.raises(ValidationError, match="normal_load"):
+        run(np.zeros(2), 1e-3, params=FLANGE.replace(normal_load=0.0))
