@@ -62,7 +62,7 @@ def _library(resources):
         vp, d, i, s = ctypes.c_void_p, ctypes.c_double, ctypes.c_int, ctypes.c_char_p
         for name, res, args in (("sq_capi_new", vp, [LOG_FN, vp]), ("sq_capi_free", None, [vp]),
                                 ("sq_capi_set_real", i, [vp, i, d]), ("sq_capi_get_real", d, [vp, i]),
-                                ("sq_capi_get_boolean", i, [vp, i]), ("sq_capi_set_string", i, [vp, i, s]),
+                                ("sq_capi_get_boolean", i, [vp, i]), ("sq_capi_set_boolean", i, [vp, i, i]), ("sq_capi_set_string", i, [vp, i, s]),
                                 ("sq_capi_get_string", s, [vp, i]), ("sq_capi_reset", None, [vp]),
                                 ("sq_capi_init", i, [vp, d]), ("sq_capi_step", i, [vp, d, d]),
                                 ("sq_capi_set_stop_time", None, [vp, d]), ("sq_capi_init_outputs", i, [vp, d]),
@@ -139,9 +139,11 @@ class CurveSquealWheel(Fmi2Slave):
                                                 variability=variability, description=v["description"],
                                                 getter=getter, setter=setter, **extra))
             elif kind == "Boolean":
+                setter = None if caus == "output" else (lambda x, vr=vr: lib.sq_capi_set_boolean(m, vr, int(bool(x))) == 0)
                 self.register_variable(Boolean(name, causality=causality, variability=variability,
                                                description=v["description"], **extra,
-                                               getter=lambda vr=vr: bool(lib.sq_capi_get_boolean(m, vr))))
+                                               getter=lambda vr=vr: bool(lib.sq_capi_get_boolean(m, vr)),
+                                               setter=setter))
             else:
                 self.register_variable(String(name, causality=causality, variability=variability,
                                               description=v["description"],

@@ -180,6 +180,19 @@ WHEEL_VARIABLES = (
                          "(its lateral point receptance fitted to states, in the creepage's relative velocity): a "
                          "preset's name at mid-span, NAME@above_sleeper above a sleeper; the FMU's "
                          "documentation/tracks.json lists them"),
+    # the coupled normal contact (after the others: the earlier value references stay)
+    Var("normal_contact", "Boolean", "parameter", False,
+        description="The contact in its normal and lateral directions: the wheel's modes also take the nonlinear "
+                    "Hertz normal force at the contact (loss of contact allowed, normal_force 0 then), and the "
+                    "creep force follows the normal load; needs a modal base with a phi_normal column and scheme "
+                    "newmark or exponential. false: the paper's lateral contact"),
+    _r("contact_angle", "input", 0.0, "rad", -1.5, 1.5,
+       "Contact angle beta of the contact plane [rad] (tread rising towards the flange: > 0), held as the vehicle "
+       "model gives it; with normal_contact the base's lateral and normal shapes are turned from the base's own "
+       "angle to it. Not used without normal_contact"),
+    _r("normal_force", "output", 0.0, "N",
+       desc="Normal contact force N on the wheel [N]: with normal_contact the Hertz force of the wheel's motion "
+            "(0 out of contact), else the held normal_load (0 at wheel lift)"),
 )
 
 WHEEL = Model(

@@ -115,14 +115,14 @@ def fmpy_messages(captured: str) -> list:
 
 def initialized_slave(unpacked, md, start: dict, name: str = "s"):
     """(FMU2Slave, {name: value reference}) of an unpacked FMI 2.0 FMU, its start values set
-    (Strings and Reals) and initialization done, as a minimal fmpy master does."""
+    (Strings, Booleans and Reals) and initialization done, as a minimal fmpy master does."""
     from fmpy.fmi2 import FMU2Slave
     s = FMU2Slave(guid=md.guid, unzipDirectory=str(unpacked), modelIdentifier=md.coSimulation.modelIdentifier,
                   instanceName=name)
     s.instantiate(loggingOn=True)
     vr = {v.name: v.valueReference for v in md.modelVariables}
     for k, v in start.items():
-        (s.setString if isinstance(v, str) else s.setReal)([vr[k]], [v])
+        (s.setString if isinstance(v, str) else s.setBoolean if isinstance(v, bool) else s.setReal)([vr[k]], [v])
     s.setupExperiment(startTime=0.0)
     s.enterInitializationMode()
     s.exitInitializationMode()

@@ -102,14 +102,18 @@ def test_loss_of_contact_against_dop853():
 
 
 def test_without_a_normal_shape_it_is_the_lateral_run():
-    """The paper's base has no phi_normal: phi_n = 0, N stays N0, and the coupled step is the lateral
-    model's (the wheel model's run of case 0L2), to the solves' tolerance."""
+    """The paper's base with phi_normal = 0: N stays N0, and the coupled step is the lateral model's (the
+    wheel model's run of case 0L2), to the solves' tolerance; the base without the column is refused."""
+    import dataclasses
     s = IntegrationSettings(scheme="exponential", dt=1e-5, duration=0.05, output_interval=1e-5)
     lat = simulate("0L2", settings=s)
-    r = simulate_coupled("0L2", default_base(), None, s)
+    flat = dataclasses.replace(default_base(), phi_normal=np.zeros(default_base().n_modes))
+    r = simulate_coupled("0L2", flat, None, s)
     assert r.lost_steps == 0 and np.all(r.normal_load == N0) and np.all(r.e == 0.0)
     assert np.abs(r.ud - lat.ud).max() < 1e-9 * np.abs(lat.ud).max()
     assert np.abs(r.F - lat.F).max() < 1e-9 * np.abs(lat.F).max()
+    with pytest.raises(ValidationError, match="no phi_normal column"):
+        simulate_coupled("0L2", default_base(), None, s)
 
 
 def test_the_fe_wheels_fastest_mode_grows_at_the_coupled_analysis_rate():

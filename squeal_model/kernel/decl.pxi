@@ -204,6 +204,9 @@ cdef extern from "sq_wheel.h":
         const double *table
         int n_rails
         const sq_rail_data *rails
+        const double *phi_normal
+        const double *normal_table
+        double contact_angle
     ctypedef struct sq_wheel:
         pass
     sq_wheel *sq_wheel_new(const sq_wheel_data *data, sq_log_fn log, void *env)
@@ -226,6 +229,7 @@ cdef extern from "sq_wheel.h":
     double sq_wheel_static_displacement(const sq_wheel *w)
     int sq_wheel_set_recording(sq_wheel *w, long long every, long long cap, double *rec, double *recm)
     void sq_wheel_balance(const sq_wheel *w, double *energy, double *energy0, double *round_off, double *f_ref)
+    int sq_wheel_set_normal_recording(sq_wheel *w, double *recn)
     int sq_wheel_set_modal_state(sq_wheel *w, const double *Q, const double *V)
     int sq_wheel_set_loop_state(sq_wheel *w, const double *Q, const double *V, const double *sc)
     int sq_wheel_move_contact(sq_wheel *w, double y)

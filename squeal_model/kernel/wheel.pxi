@@ -192,7 +192,7 @@ cdef class Wheel:
         self.own = NULL
 
     def __init__(self, numbers, names, f, zeta, m, phi, kalker_table, cases, str label="built-in base",
-                 pos=None, table=None, rails=()):
+                 pos=None, table=None, rails=(), phi_normal=None, normal_table=None, double contact_angle=0.0):
         import numpy as np
         self.messages = []
         nums = np.array(numbers, dtype=np.intc)
@@ -252,7 +252,24 @@ cdef class Wheel:
             rl[j].d = float(blk.d)
         self.own.data.n_rails = nrl
         self.own.data.rails = rl
-        self._keep = (nums, arrays, enc_names, enc_cases, tab_arrays, rail_keep)
+        # the normal shapes of the coupled contact (sq_wheel.h): phi_normal (n), its table (n x n_pos), the angle
+        cdef double[::1] pnv, ntv
+        normal_arrays = None
+        self.own.data.phi_normal = NULL
+        self.own.data.normal_table = NULL
+        self.own.data.contact_angle = contact_angle
+        if phi_normal is not None:
+            normal_arrays = (np.array(phi_normal, dtype=float),
+                             None if normal_table is None else np.array(normal_table, dtype=float).ravel())
+            if normal_arrays[0].shape[0] != n or (normal_table is not None and pos is not None
+                                                  and normal_arrays[1].shape[0] != n * len(pos)):
+                raise ValueError("phi_normal must have n_modes entries and normal_table n_modes x n_pos")
+            pnv = normal_arrays[0]
+            self.own.data.phi_normal = &pnv[0]
+            if normal_arrays[1] is not None and pos is not None:
+                ntv = normal_arrays[1]
+                self.own.data.normal_table = &ntv[0]
+        self._keep = (nums, arrays, enc_names, enc_cases, tab_arrays, rail_keep, normal_arrays)
         self.w = sq_wheel_new(&self.own.data, _log_cb, <void *>self.messages)
         if self.w == NULL:
             raise MemoryError
@@ -372,6 +389,15 @@ cdef class Wheel:
         if sq_wheel_set_recording(self.w, every, cap, &rec[0, 0] if cap else NULL, pm) != 0:
             raise ValueError(self.last_error)
         self._rec = (rec, recm)
+
+    def set_normal_recording(self, double[:, ::1] recn):
+        """With normal_contact, after set_recording: the normal load N [N] and the normal approach's change e [m]
+        of each recorded step into recn (2, cap) (sq_wheel_set_normal_recording)."""
+        if recn.shape[0] != 2 or self._rec is None or recn.shape[1] != self._rec[0].shape[1]:
+            raise ValueError("recn must be (2, cap) of the recording set")
+        if sq_wheel_set_normal_recording(self.w, &recn[0, 0] if recn.shape[1] else NULL) != 0:
+            raise ValueError(self.last_error)
+        self._rec = self._rec + (recn,)
 
     def set_modal_state(self, const double[::1] Q, const double[::1] V):
         """Replace the modal state by Q, V (absolute) between steps (sq_wheel_set_modal_state: the

@@ -13,23 +13,23 @@ scheme's map of the modes (newmark or exponential) with two implicit contact unk
 the C core (one implementation: this module sets up and packs). The Hermite hold is not available
 here (its end force rate would need the contact acceleration in both directions): a ValidationError.
 
-The set-up is done here with the same core functions the wheel model uses (the quasi-static point,
-the initial state of a Table 3 case, the step coefficients); the wheel FMUs do not run the coupled
-contact yet.
+The run is the core's wheel model with ``normal_contact`` on (core/wheel/sq_wheel_normal.c), the model
+the wheel FMUs run with that parameter: this module validates, sets the variables up
+(``wheel_model.set_up``), records and packs. The bare loop on Python's own set-up
+(``_kernel.Kernel.set_normal``) is the tests' second implementation of the set-up.
 """
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
 from .. import _kernel
 from ..parameters import IntegrationSettings, ModelParameters, ValidationError
-from .contact import creep_stiffness, normal_contact
-from .initial_conditions import InitialCondition, case, initial_state, static_equilibrium
+from .initial_conditions import InitialCondition, case, modal_selection
 from .modal import ModalBase, default_base
 from .mode_coupling import at_position, contact_directions
+from .wheel_model import set_up
 
 __all__ = ["CoupledRunResult", "simulate_coupled"]
 
@@ -87,75 +87,65 @@ def simulate_coupled(ic: InitialCondition | str = "0L2", base: ModalBase | None 
     """Integrate the coupled contact from the quasi-static point disturbed by ``ic`` (a Table 3 case or
     an InitialCondition; ``q0`` [modal displacement] adds a displacement, for a base with no lateral
     motion to disturb). ``contact_angle`` [rad]: default the base's own. Raises ValidationError for bad
-    input, SimulationError-like RuntimeError when the core stops (the result so far in ``.result``)."""
+    input, RuntimeError when the core stops (the result so far in its ``.result``)."""
     base = default_base() if base is None else base
     params = ModelParameters() if params is None else params
     settings = IntegrationSettings(scheme="exponential") if settings is None else settings
     problems = []
-    problems += params.problems() if hasattr(params, "problems") else []
     if settings.scheme == "hermite":
         problems.append("scheme = 'hermite' is not available with the coupled normal contact (its end force rate "
                         "needs the contact acceleration in both directions); give 'newmark' or 'exponential'")
+    if not params.operating.normal_load > 0:
+        problems.append(f"normal_load = {params.operating.normal_load!r} N must be > 0 for the coupled normal contact")
     if problems:
         raise ValidationError(problems, "coupled run")
     params.validate()
-    b = at_position(base, params.contact.contact_position)
-    pt, pn = contact_directions(b, contact_angle)
+    y = params.contact.contact_position
+    b = at_position(base, y)
     beta = (b.contact_angle or 0.0) if contact_angle is None else float(contact_angle)
-    bt = dataclasses.replace(b, phi=pt)
-    op, fr = params.operating, params.friction
-    n0 = op.normal_load
-    if not n0 > 0:
-        raise ValidationError([f"normal_load = {n0!r} N must be > 0 for the coupled normal contact"], "coupled run")
-    delta0 = normal_contact(params.contact, n0)[0]
-    n = b.n_modes
-    m, k, c = (np.ascontiguousarray(a, dtype=float) for a in (b.modal_mass, b.stiffness, b.damping))
-    dt, scheme = settings.dt, settings.scheme
-    coef, ga, gb = _kernel.coefficients(scheme, m, c, k, np.ascontiguousarray(pt), dt)
-    unit = _kernel.coefficients(scheme, m, c, k, np.ones(n), dt)[0]
-    q_st, _, f_st, _ = static_equilibrium(bt, params)
-    u_st = float(np.dot(pn, q_st))
+    contact_directions(b, beta)                       # the angle's and the base's problems, named
+    if b.phi_normal is None:
+        raise ValidationError(["the modal base has no phi_normal column: the coupled contact needs the shapes along "
+                               "the contact normal (write the base with `wheel` or `import-modes`, or use fe-generic)"],
+                              "coupled run")
     ic_obj = case(ic) if isinstance(ic, str) else ic
-    dq, dv = initial_state(ic_obj, bt, params)
-    Q = np.ascontiguousarray(q_st + dq + (0.0 if q0 is None else np.asarray(q0, float)))
-    V = np.ascontiguousarray(dv, dtype=float)
-    sc = np.zeros(_kernel.N_SCALARS)
-    kern = _kernel.Kernel(coef, Q, V, sc, ga, gb, dt, scheme, fr.mu0, fr.kappa, fr.lam)
-    kern.set_normal(unit, np.ascontiguousarray(pt), np.ascontiguousarray(pn), n0, delta0, u_st)
-    f22 = creep_stiffness(params.contact, n0)
-    from ..variables import WHEEL
-    inputs = _kernel.contact_inputs(op.angle_of_attack, op.speed, n0, WHEEL.var("min_speed").start, f22, n0)
-    s0, inv_v, load, f22e = inputs
-    nl0 = kern.normal_load()
-    w0 = float(pt @ V)
-    sc[_SC["w"]] = sc[_SC["w_prev"]] = w0
-    sc[_SC["P_normal"]] = -(nl0 - n0)
-    sc[_SC["F"]] = _kernel.force(w0, s0, inv_v, nl0, f22e * (nl0 / n0) ** (2.0 / 3.0), fr.mu0, fr.kappa,
-                                 fr.lam)[0] if nl0 > 0 else 0.0
-    sc[_SC["cv2"]] = float(np.sum(c * V * V))
-    Q0, f0 = Q.copy(), sc[_SC["F"]]
+    ic_obj.validate()
+    dt, scheme = settings.dt, settings.scheme
+    w = set_up(base, params, ic_obj, modal_selection(ic_obj, base), y if base.has_phi_table else 0.0, time_step=dt,
+               scheme=scheme, extra={"normal_contact": True, "contact_angle": beta})
+    if q0 is not None:
+        Q, V = (np.array(a) for a in w.modal_state())
+        w.set_modal_state(np.ascontiguousarray(Q + np.asarray(q0, float)), np.ascontiguousarray(V))
+    u_ref = w.static_displacement
     n_steps, every = settings.n_steps, settings.record_every
     cap = n_steps // every
     rec, recn = np.zeros((3, cap)), np.zeros((2, cap))
-    kern.set_recording(every, rec, None, recn)
-    done = 0
+    w.set_recording(every, rec)
+    w.set_normal_recording(recn)
+    sc = w.scalars()
+    pt, pn = contact_directions(b, beta)
+    q_now = np.array(w.modal_state()[0])
+    e0 = float(pn @ q_now - pn @ (pt * w.balance()[3] / b.stiffness))   # phi_n (Q - Q_st) at the start
+    first = [w.get("contact_displacement") - u_ref, w.get("contact_velocity"), w.get("contact_force"),
+             w.get("normal_force"), e0]
+    done, status, chunk_max = 0, 0, int(_kernel.MAX_INTERNAL_STEPS)
     while done < n_steps:
-        chunk = min(n_steps - done, int(_kernel.MAX_INTERNAL_STEPS))
-        got = kern.advance(chunk, s0, inv_v, load, f22e, f_st)
-        done += got
-        if got < chunk:
+        chunk = min(n_steps - done, chunk_max)
+        status = w.step(done * dt, chunk * dt)
+        sc = w.scalars()
+        done = int(sc[_SC["step"]])
+        if status != 0:
             break
     nrec = int(sc[_SC["rec_idx"]])
-    u_ref = float(pt @ q_st)
-    first = np.array([[float(pt @ (Q0 - q_st)), w0, f0, nl0, float(pn @ Q0) - u_st]]).T   # the start, t = 0
-    cols = np.hstack([first, np.vstack([rec[0, :nrec] - u_ref, rec[1:, :nrec], recn[:, :nrec]])])
+    cols = np.hstack([np.array([first]).T, np.vstack([rec[0, :nrec] - u_ref, rec[1:, :nrec], recn[:, :nrec]])])
     result = CoupledRunResult(t=np.arange(nrec + 1) * (every * dt), u=cols[0], ud=cols[1], F=cols[2],
                               normal_load=cols[3], e=cols[4], lost_steps=int(sc[_SC["lost_steps"]]),
                               contact_angle=beta, dt=dt, scheme=scheme,
-                              newton_per_step=float(sc[_SC["newton_iterations"]]) / max(done, 1), static_load=n0)
-    status = int(sc[_SC["status"]])
-    if status:
-        err = RuntimeError(f"coupled run stopped at t = {done * dt:.9g} s: {_kernel.status_text(status)}")
+                              newton_per_step=float(sc[_SC["newton_iterations"]]) / max(done, 1),
+                              static_load=params.operating.normal_load)
+    if status != 0:
+        err = RuntimeError(f"coupled run stopped: {w.last_error}")
         err.result = result
         raise err
     return result
+

@@ -38,7 +38,9 @@ def wheel_data(base: ModalBase | None = None, tracks=()) -> dict:
     return {"numbers": np.asarray(b.numbers, dtype=np.intc), "names": list(b.names),
             "f": b.frequency_hz, "zeta": b.damping_ratio, "m": b.modal_mass, "phi": b.phi,
             "pos": b.phi_table_positions, "table": b.phi_table,
-            "kalker": kalker_table(), "cases": case_table(base), "rails": carried_tracks(tracks)}
+            "kalker": kalker_table(), "cases": case_table(base), "rails": carried_tracks(tracks),
+            "phi_normal": b.phi_normal, "normal_table": b.phi_normal_table if b.phi_normal is not None else None,
+            "contact_angle": float(b.contact_angle or 0.0)}
 
 
 def carried_tracks(tracks=()) -> list:
@@ -82,7 +84,8 @@ def new_wheel(base: ModalBase | None = None) -> _kernel.Wheel:
     geometry sets wheel_radius, wheel_mass and hub_radius)."""
     d = wheel_data(base)
     w = _kernel.Wheel(d["numbers"], d["names"], d["f"], d["zeta"], d["m"], d["phi"], d["kalker"], d["cases"],
-                      pos=d["pos"], table=d["table"], rails=d["rails"])
+                      pos=d["pos"], table=d["table"], rails=d["rails"], phi_normal=d["phi_normal"],
+                      normal_table=d["normal_table"], contact_angle=d["contact_angle"])
     if base is not None:   # the start values of the FMU built with it (fmu/sources.started): its file's geometry
         for name, value in base.geometry.parameters().items():
             w.set(name, value, master=False)
@@ -129,13 +132,15 @@ def _params(params: ModelParameters) -> dict:
 
 
 def set_up(base: ModalBase, params: ModelParameters, ic: InitialCondition, modes=(), contact_position: float = 0.0,
-           *, time_step: float, scheme: str, min_speed: float | None = None, rail=None) -> _kernel.Wheel:
+           *, time_step: float, scheme: str, min_speed: float | None = None, rail=None,
+           extra: dict | None = None) -> _kernel.Wheel:
     """A wheel model carrying ``base`` initialized with ``params`` and the initial condition ``ic``
     (``modes``: the indices of a modal disturbance's modes in ``base``) at ``contact_position`` [m]
     (a base without a phi table: its one position), with internal step ``time_step`` [s], the
     ``scheme`` and ``min_speed`` [m/s] (None: the table's). Everything validated before (the
     library's messages); a set-up the core still refuses is a ValidationError with the core's
-    problems. ``rail``: the rail's blocks under the contact (track/blocks.py; None: rigid)."""
+    problems. ``rail``: the rail's blocks under the contact (track/blocks.py; None: rigid). ``extra``: more
+    variables by their table names (the coupled contact's normal_contact and contact_angle)."""
     w = new_wheel(base)
     if rail is not None:
         w.set_rail(rail)
@@ -149,6 +154,7 @@ def set_up(base: ModalBase, params: ModelParameters, ic: InitialCondition, modes
     else:
         values.update(initial_condition="custom", initial_kind=ic.kind, initial_epsilon=float(ic.epsilon),
                       initial_modes=",".join(mode_token(base, i) for i in modes))
+    values.update(extra or {})
     for name, value in values.items():
         w.set(name, value)
     seen = len(w.messages)

@@ -66,6 +66,14 @@ static inline double force_at(const law_t *a, double w, double nl, double *dfdw)
     return -nl * mu;
 }
 
+double sq_normal_force(const sq_loop *L, double w, double nl, double s0, double inv_v, double load, double f22)
+{
+    if (!(load > 0.0)) return 0.0;
+    const law_t law = {s0, inv_v, f22 / load, load, L->mu0, L->kappa, L->lam, &L->ci};
+    double d;
+    return force_at(&law, w, nl, &d);
+}
+
 typedef struct { double F, P, nl, dFdw, dFde, dPde; } eval_t;
 
 static inline void evaluate(const sq_normal_loop *N, const law_t *a, double w, double e, eval_t *o)

@@ -42,6 +42,10 @@ int sq_normal_setup(sq_normal_loop *N, int n, const double *unit, const double *
 /* The normal load [N] at the state Q (N(e), e = phi_n Q - u_st). */
 double sq_normal_load(const sq_normal_loop *N, const double *Q);
 
+/* The lateral creep force F [N] at contact velocity w and normal load nl, the held inputs (s0, inv_v, load,
+ * f22: sq_contact_inputs) and L's law (the step's own function); 0 for nl <= 0. */
+double sq_normal_force(const sq_loop *L, double w, double nl, double s0, double inv_v, double load, double f22);
+
 /* Advance nsteps with the coupled contact (called by sq_advance when L->normal is set). */
 long long sq_advance_normal(const sq_loop *L, long long nsteps, double s0, double inv_v, double load, double f22,
                             double fref);

@@ -40,6 +40,7 @@ int sq_base_alloc(sq_base *b, int n)
 {
     memset(b, 0, sizeof *b);
     for (int g = 0; g < SQ_BASE_N_GEO; ++g) b->geo[g] = NAN;   /* no geometry (the CSV reader sets the file's) */
+    b->contact_angle = 0.0;
     if (n < 1 || n > SQ_MAX_MODES) return -1;
     b->n = n;
     b->number = calloc((size_t)n, sizeof(int));
@@ -201,12 +202,12 @@ int sq_base_set_table(sq_base *b, int n_pos, const double *pos, const double *ta
     return 0;
 }
 
-int sq_base_phi_at(const sq_base *b, double y, double *phi)
+static int table_at(const sq_base *b, const double *one, const double *table, double y, double *phi)
 {
     int np = b->n_pos;
-    if (np < 2) {
+    if (np < 2 || !table) {
         if (y != 0.0) return -1;
-        memcpy(phi, b->phi, sizeof(double) * (size_t)b->n);
+        memcpy(phi, one, sizeof(double) * (size_t)b->n);
         return 0;
     }
     const double *pos = b->pos;
@@ -214,15 +215,26 @@ int sq_base_phi_at(const sq_base *b, double y, double *phi)
     int j = 0;
     while (j + 2 < np && pos[j + 1] <= y) ++j;    /* the last node <= y, at most np - 2 */
     if (y == pos[j + 1]) {                         /* the last node itself */
-        for (int i = 0; i < b->n; ++i) phi[i] = b->table[(size_t)i * np + j + 1];
+        for (int i = 0; i < b->n; ++i) phi[i] = table[(size_t)i * np + j + 1];
         return 0;
     }
     const double t = (y - pos[j]) / (pos[j + 1] - pos[j]);
     for (int i = 0; i < b->n; ++i) {
-        const double a = b->table[(size_t)i * np + j], c = b->table[(size_t)i * np + j + 1];
+        const double a = table[(size_t)i * np + j], c = table[(size_t)i * np + j + 1];
         phi[i] = a + t * (c - a);
     }
     return 0;
+}
+
+int sq_base_phi_at(const sq_base *b, double y, double *phi)
+{
+    return b->n_pos < 2 ? table_at(b, b->phi, NULL, y, phi) : table_at(b, b->phi, b->table, y, phi);
+}
+
+int sq_base_normal_at(const sq_base *b, double y, double *pn)
+{
+    if (!b->phi_normal) return -1;
+    return table_at(b, b->phi_normal, b->normal_table, y, pn);
 }
 
 int sq_base_check_position(const sq_base *b, double y, const char *name, char *msg, size_t len)

@@ -20,7 +20,7 @@
  * SQ_MAX_FILE_BYTES bytes, no NUL bytes; modes are sorted by frequency (stable). Comment lines
  * '# wheel_radius_m: R', '# wheel_mass_kg: M', '# hub_radius_m: H' give the wheel's geometry
  * (squeal_model/physics/geometry.py writes them; the first of each counts): geo[] below, NaN where
- * absent; a value that is not a number is a problem naming the line. A line '# unstable_modes: a,b,...'
+ * absent; '# contact_angle_rad: B' the angle phi and phi_normal are at (contact_angle, 0 where absent); a value that is not a number is a problem naming the line. A line '# unstable_modes: a,b,...'
  * (the base's own unstable modes, names or numbers) is kept as text: set-up takes it for the
  * All_unstable_* cases of the built-in table when the base lacks their modes (sq_wheel.c).
  *
@@ -61,6 +61,8 @@ typedef struct {
                                        mode's frequency [m^2 per unit modal coordinate^2], from the wheel's own shape
                                        (wheel/radiation.py); the monitor's share of mode i (sq_monitor.h); NULL: none */
     double geo[SQ_BASE_N_GEO];      /* the file's wheel_radius [m], wheel_mass [kg], hub_radius [m]; NaN: not given */
+    double contact_angle;           /* the contact angle beta0 [rad] phi and phi_normal are written at: the file's
+                                       '# contact_angle_rad:' line (physics/mode_coupling.py), 0 without one */
     char *unstable;                 /* the file's '# unstable_modes: a,b,...' (its own unstable modes at Table 1's
                                        operating point, written by wheel and import-modes); NULL: none */
 } sq_base;
@@ -81,6 +83,9 @@ int sq_base_set_table(sq_base *b, int n_pos, const double *pos, const double *ta
 /* Phi of every mode at contact position y [m] into phi (n); -1 when y is outside the table
  * (or y != 0 without a table). */
 int sq_base_phi_at(const sq_base *b, double y, double *phi);
+/* phi_normal of every mode at y [m] into pn (n): interpolated in the phi_normal@Y table as phi in its table
+ * (a base with phi_normal but no table: y = 0 only); -1 without phi_normal or outside the range. */
+int sq_base_normal_at(const sq_base *b, double y, double *pn);
 /* 1 when y is a valid contact position; else 0 and a message naming `name`, y and the range. */
 int sq_base_check_position(const sq_base *b, double y, const char *name, char *msg, size_t len);
 int sq_base_from_csv_file(sq_base *b, const char *path, char *err, size_t errlen);

@@ -231,7 +231,8 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
     double geo[SQ_BASE_N_GEO];
     for (int g = 0; g < SQ_BASE_N_GEO; ++g) geo[g] = NAN;
     char unstable[4096] = "";   /* the '# unstable_modes:' line's text */
-    int have_unstable = 0;
+    int have_unstable = 0, have_angle = 0;
+    double angle = 0.0;        /* the '# contact_angle_rad:' line's */
     while (p && *p) {
         char *nl = strpbrk(p, "\r\n");
         char *next = NULL;
@@ -250,6 +251,19 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
                 }
             }
             geometry_line(c, geo, source, fileline, err, errlen, &count);
+            if (!have_angle && strncmp(c, "contact_angle_rad", 17) == 0) {   /* the first such line */
+                char *v = c + 17;
+                while (*v == ' ' || *v == '\t') ++v;
+                if (*v == ':') {
+                    char cell[128];
+                    snprintf(cell, sizeof cell, "%s", v + 1);
+                    char *cs = strip(cell);
+                    if (parse_number(cs, &angle) || !(fabs(angle) < 1.5707963267948966))
+                        add(err, errlen, &count, "%s line %d: # contact_angle_rad: '%.60s' is not a number in (-pi/2, "
+                            "pi/2)", source, fileline, cs);
+                    have_angle = 1;
+                }
+            }
             continue;
         }
         if (!*line) continue;
@@ -368,6 +382,7 @@ int sq_base_from_csv_text(sq_base *b, const char *text, size_t len, const char *
     }
     free(rows); free(tab); free(ntb); free(nt);
     memcpy(b->geo, geo, sizeof geo);
+    b->contact_angle = angle;
     if (have_unstable && unstable[0]) {
         size_t n = strlen(unstable);
         b->unstable = malloc(n + 1);

@@ -39,6 +39,12 @@ static void drop_run(sq_wheel *w)
     free(w->rail_coef);
     w->rail_coef = w->rail_rem_coef = w->rail_x = NULL;
     w->L.rail = NULL;
+    free(w->nbuf);
+    w->nbuf = w->pt0 = w->pn0 = w->pn = w->phi0 = w->rem_unit = NULL;
+    memset(&w->NL, 0, sizeof w->NL);
+    memset(&w->NLrem, 0, sizeof w->NLrem);
+    w->L.normal = NULL;
+    w->coupled = 0;
     w->rem_at = -1;
     w->rem_h = NAN;
     sq_fft_free(&w->fft);
@@ -231,6 +237,20 @@ int sq_wheel_init(sq_wheel *w, double start_time)
             rc = sq_base_set_table(&w->base, w->data->n_pos, w->data->pos, w->data->table, berr, sizeof berr);
             if (rc) sq_base_free(&w->base);
         }
+        if (!rc && !path[0] && w->data->phi_normal) {   /* the built-in base's normal shapes (the coupled contact) */
+            size_t nb = (size_t)w->base.n, nt = w->data->normal_table && w->data->n_pos >= 2 ? nb * (size_t)w->data->n_pos : 0;
+            w->base.phi_normal = malloc(sizeof(double) * nb);
+            w->base.normal_table = nt ? malloc(sizeof(double) * nt) : NULL;
+            if (!w->base.phi_normal || (nt && !w->base.normal_table)) {
+                sq_base_free(&w->base);
+                snprintf(berr, sizeof berr, "out of memory");
+                rc = -1;
+            } else {
+                memcpy(w->base.phi_normal, w->data->phi_normal, sizeof(double) * nb);
+                if (nt) memcpy(w->base.normal_table, w->data->normal_table, sizeof(double) * nt);
+                w->base.contact_angle = w->data->contact_angle;
+            }
+        }
         if (rc) {
             char prefix[SQ_STRING_CAPACITY + 32];
             snprintf(prefix, sizeof prefix, "modal_base_file = '%s': ", path);
@@ -254,6 +274,7 @@ int sq_wheel_init(sq_wheel *w, double start_time)
         }
     }
     sq_wheel_resolve_track_(w, &P);   /* the rail the parameter track names (sq_wheel_rail.c) */
+    if (w->own_base) sq_wheel_normal_check_(w, &P);   /* the coupled normal contact's (sq_wheel_normal.c) */
     int kind = 0, nsel = 0, *sel = NULL;
     double eps = 0.0;
     if (!P.count) sq_wheel_resolve_ic_(w, &kind, &eps, &sel, &nsel, &P);
@@ -288,7 +309,9 @@ int sq_wheel_init(sq_wheel *w, double start_time)
         size_t nl = (size_t)(w->ring_len / 2 + 1);
         w->coef = malloc(sizeof(double) * ((size_t)n * (2 * SQ_COEF_ROWS + 4) + (size_t)sq_pack_len(n)));
         w->ring = malloc(sizeof(double) * (2 * (size_t)w->ring_len * 3 + 3 * nl));
-        if (!w->coef || !w->ring || sq_fft_init(&w->fft, (int)w->ring_len)) problem(&P, "out of memory");
+        if (v->normal_contact) w->nbuf = malloc(sizeof(double) * (size_t)n * (8 + SQ_COEF_ROWS));
+        if (!w->coef || !w->ring || (v->normal_contact && !w->nbuf) || sq_fft_init(&w->fft, (int)w->ring_len))
+            problem(&P, "out of memory");
     }
     if (P.count) {
         free(sel);
@@ -306,6 +329,18 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->power = w->wz + 2 * (w->ring_len / 2 + 1);
     w->wa = w->wz + (w->ring_len / 2 + 1);
     memset(w->ring, 0, sizeof(double) * 2 * (size_t)w->ring_len);
+    w->coupled = v->normal_contact != 0;
+    if (w->coupled) {   /* the shapes of the coupled contact at the start position and angle: base.phi the lateral one */
+        w->pt0 = w->nbuf; w->pn0 = w->pt0 + n; w->pn = w->pn0 + n; w->phi0 = w->pn + n;
+        w->rem_unit = w->nbuf + 8 * (size_t)n;
+        memcpy(w->phi0, w->base.phi, sizeof(double) * (size_t)n);   /* a base without a table: its own column */
+        if (sq_wheel_normal_shapes_(w, v->contact_position, v->contact_angle)) {
+            free(sel);
+            drop_run(w);
+            return sq_wheel_fail_(w, SQ_STATUS_ERROR, "invalid FMU set-up:\n  - normal_contact = true: no phi_normal at "
+                        "contact_position = %g m", v->contact_position);
+        }
+    }
     int scheme = strcmp(v->scheme, "exponential") == 0 ? SQ_SCHEME_EXPONENTIAL
                : strcmp(v->scheme, "hermite") == 0 ? SQ_SCHEME_HERMITE : SQ_SCHEME_NEWMARK;
     if (sq_coefficients(scheme, n, w->base.m, w->base.c, w->base.k, w->base.phi, w->dt, w->coef, &w->L.Ga, &w->L.Gb)) {
@@ -320,7 +355,8 @@ int sq_wheel_init(sq_wheel *w, double start_time)
         return sq_wheel_fail_(w, SQ_STATUS_ERROR, "invalid FMU set-up:\n  - the %s coefficients of the rail's %d "
                     "blocks at time_step = %g s are not finite (or out of memory)", v->scheme, w->rail_on, v->time_step);
     }
-    if (w->base.n_pos >= 2) {   /* the phi-independent coefficients, for moves of the contact point */
+    if (w->base.n_pos >= 2 || w->coupled) {   /* the phi-independent coefficients: moves of the contact point, the
+                                                 coupled contact's step */
         double ga, gb;
         for (int i = 0; i < n; ++i) w->q_ref[i] = 1.0;
         sq_coefficients(scheme, n, w->base.m, w->base.c, w->base.k, w->q_ref, w->dt, w->unit, &ga, &gb);
@@ -391,6 +427,17 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->L.simd = sq_simd_choice();   /* SIMD path, read at set-up (SQUEAL_SIMD=portable: portable) */
     w->L.pk = w->mon_phi + n;       /* the Hermite loop's blocks of coef (sq_step.h) */
     sq_loop_pack(&w->L);
+    w->L.normal = NULL;
+    w->lost_said = 0.0;
+    if (w->coupled) {   /* the coupled contact's loop at the held load, and the loop scalars of the start state */
+        if (sq_wheel_normal_setup_(w)) {
+            drop_run(w);
+            return sq_wheel_fail_(w, SQ_STATUS_ERROR, "invalid FMU set-up:\n  - normal_contact = true: the Hertz "
+                        "approach of normal_load = %g N (wheel_radius = %g m, rail_radius = %g m) or the step's sums are "
+                        "not finite", w->n_eff, v->wheel_radius, v->rail_radius);
+        }
+        sq_wheel_normal_scalars_(w);
+    }
     sq_hann((int)w->ring_len, w->hann);
     w->checked_in[0] = w->checked_in[1] = w->checked_in[2] = NAN;
     w->checked_creep[0] = w->checked_creep[1] = NAN;

@@ -76,6 +76,11 @@ typedef struct {
     const double *pos, *table;     /* [m]; n_modes x n_pos */
     int n_rails;                   /* the tracks the parameter track may name besides rigid (0: none) */
     const sq_rail_data *rails;
+    /* the built-in base's normal shapes (the coupled contact, sq_normal.h): phi_normal (n_modes; NULL: none),
+     * its table at the phi table's positions (n_modes x n_pos; NULL: none) and the contact angle [rad] both
+     * shapes are at */
+    const double *phi_normal, *normal_table;
+    double contact_angle;
 } sq_wheel_data;
 
 typedef struct sq_wheel sq_wheel;
@@ -120,6 +125,9 @@ double sq_wheel_static_displacement(const sq_wheel *w);
  * stops. The buffers stay the caller's and must outlive the steps. Returns 0, or -1 (message in
  * sq_wheel_last_error) when the model is not initialized or the arguments are bad. */
 int sq_wheel_set_recording(sq_wheel *w, long long every, long long cap, double *rec, double *recm);
+/* With normal_contact, after sq_wheel_set_recording: the normal load N [N] and the normal approach's change e [m]
+ * of each recorded step into recn (2 x cap, the recording's cap; NULL: not recorded). */
+int sq_wheel_set_normal_recording(sq_wheel *w, double *recn);
 
 /* The power balance now (sq_energy.h): E, the mechanical energy [J] relative to the quasi-static
  * state at the current contact position; E0, the start's E shifted by the jump of E at every

@@ -7,6 +7,7 @@
 #define SQ_WHEEL_IMPL_H
 #include "sq_base.h"
 #include "sq_fft.h"
+#include "sq_normal.h"
 #include "sq_rail.h"
 #include "sq_step.h"
 #include "sq_wheel.h"
@@ -69,6 +70,16 @@ struct sq_wheel {
     double rail_use_d;
     double *rail_coef, *rail_rem_coef, *rail_x;
     sq_rail_loop rail, rail_rem;
+    /* The coupled normal contact (parameter normal_contact; sq_normal.h, sq_wheel_normal.c): on at the last
+     * set-up; nbuf holds pt0, pn0 (the base's unrotated shapes at the contact position), pn (the normal shape at
+     * the held contact angle; the lateral one is base.phi), phi0 (the file's phi column: a base without a table)
+     * and the remainder step's unit block; NL, NLrem the loops' (time_step, remainder step); angle the contact
+     * angle the shapes are at; lost_said the steps out of contact already reported. */
+    int coupled;
+    double *nbuf, *pt0, *pn0, *pn, *phi0, *rem_unit;
+    sq_normal_loop NL, NLrem;
+    double angle;
+    double lost_said;
     /* Time: t = start_time + (sc[SC_STEP] - n_rem) dt + t_extra, n_rem the remainder steps taken
      * and t_extra their total length (both 0 for a master whose steps are multiples of dt). */
     long long n_rem;
@@ -105,6 +116,8 @@ int sq_wheel_check_position_(const sq_wheel *w, double y, char *msg, size_t len)
 void sq_wheel_set_outputs_(sq_wheel *w);
 void sq_wheel_state_scalars_(sq_wheel *w);
 void sq_wheel_hold_inputs_(sq_wheel *w, double alpha, double speed, double load);
+/* The output normal_force of the state (sq_wheel_monitor.c). */
+void sq_wheel_normal_force_(sq_wheel *w);
 /* The output contact_force_longitudinal of the state (sq_wheel_monitor.c). */
 void sq_wheel_longitudinal_force_(sq_wheel *w);
 /* Hold longitudinal creepage xi [-] and spin phi [1/m]: creep_in and the loop's L.ci at the held load. */
@@ -118,5 +131,14 @@ void sq_wheel_monitor_resolve_(sq_wheel *w);
 void sq_wheel_resolve_track_(sq_wheel *w, problems_t *P);
 int sq_wheel_rail_setup_(sq_wheel *w, int scheme);
 int sq_wheel_rail_rows_(const sq_wheel *w, int scheme, double h, double *coef, double s[SQR_LEN]);
+/* sq_wheel_normal.c: the coupled normal contact's problems at set-up (P), its shapes at contact position y and
+ * contact angle beta (base.phi the lateral one; -1: y outside the tables), its loop at the held load (after
+ * unit and q_ref; -1: not finite, no Hertz approach), the loop scalars of the state (P and F at N(state)), and
+ * the remainder step's loop at h (-1: not finite). */
+void sq_wheel_normal_check_(sq_wheel *w, problems_t *P);
+int sq_wheel_normal_shapes_(sq_wheel *w, double y, double beta);
+int sq_wheel_normal_setup_(sq_wheel *w);
+void sq_wheel_normal_scalars_(sq_wheel *w);
+int sq_wheel_normal_rem_(sq_wheel *w, int scheme, double h);
 
 #endif

@@ -32,6 +32,17 @@ int sq_wheel_set_recording(sq_wheel *w, long long every, long long cap, double *
     return SQ_STATUS_OK;
 }
 
+int sq_wheel_set_normal_recording(sq_wheel *w, double *recn)
+{
+    if (!w->ready) return not_ready(w, "normal recording");
+    if (recn && (!w->coupled || w->L.rec_every <= 0)) {
+        sq_wheel_say_(w, SQ_LOG_ERROR, "normal recording: needs normal_contact = true and a recording set first");
+        return -1;
+    }
+    w->L.recn = recn;
+    return SQ_STATUS_OK;
+}
+
 void sq_wheel_balance(const sq_wheel *w, double *energy, double *energy0, double *round_off, double *f_ref)
 {
     *energy = w->ready ? sq_wheel_energy_(w) : 0.0;
@@ -48,6 +59,7 @@ int sq_wheel_set_modal_state(sq_wheel *w, const double *Q, const double *V)
     memcpy(w->V, V, sizeof(double) * (size_t)n);
     sq_wheel_hold_inputs_(w, w->v.angle_of_attack, w->v.rolling_speed, w->v.normal_load);
     sq_wheel_state_scalars_(w);
+    if (w->coupled) sq_wheel_normal_scalars_(w);   /* P and F at the state's normal load */
     w->sc[SC_U] = sq_dot(n, w->base.phi, w->Q);
     w->sc[SC_HIST] = 0.0;   /* the force jumped: the Hermite scheme recomputes its rate (sq_hermite.c) */
     w->sc[SC_WT] = w->sc[SC_DT] = w->sc[SC_WC] = w->sc[SC_DC] = 0.0;

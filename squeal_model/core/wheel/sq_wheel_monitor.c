@@ -164,7 +164,8 @@ void sq_wheel_set_outputs_(sq_wheel *w)
     v->contact_force = F;
     v->contact_displacement = w->sc[SC_STEP] != 0.0 ? w->sc[SC_U] : sq_dot(w->base.n, w->base.phi, w->Q);
     v->creepage = w->s0 + wv * w->inv_v;
-    v->friction_coefficient = w->n_eff > 0.0 ? -F / w->n_eff : 0.0;
+    sq_wheel_normal_force_(w);
+    v->friction_coefficient = v->normal_force > 0.0 ? -F / v->normal_force : 0.0;
     sq_wheel_longitudinal_force_(w);
     long long filled = (long long)w->sc[SC_RFILLED];
     long long count = filled < w->ring_len ? filled : w->ring_len;
@@ -176,4 +177,10 @@ void sq_wheel_set_outputs_(sq_wheel *w)
         update_monitor(w);
         w->next_update = t + w->update_interval;
     }
+}
+
+/* The output normal_force: the coupled contact's Hertz force of the state, else the held load. */
+void sq_wheel_normal_force_(sq_wheel *w)
+{
+    w->v.normal_force = !w->coupled ? w->n_eff : w->n_eff > 0.0 ? sq_normal_load(&w->NL, w->Q) : 0.0;
 }

@@ -22,14 +22,28 @@ int sq_wheel_move_contact_(sq_wheel *w, double y)
         memcpy(w->mon_phi, w->base.phi, sizeof(double) * (size_t)n);
         w->mon_phi_saved = 1;
     }
-    if (sq_base_phi_at(&w->base, y, w->base.phi)) return -1;
+    if (w->coupled ? sq_wheel_normal_shapes_(w, y, w->v.contact_angle) : sq_base_phi_at(&w->base, y, w->base.phi))
+        return -1;
     double e_old = sq_wheel_energy_(w);
     w->u_ref = sq_static_point(n, w->base.phi, w->base.k, w->f_ref, w->q_ref);
     w->energy0 += sq_wheel_energy_(w) - e_old;
     sq_loop_move_contact(&w->L, w->coef, w->unit, w->base.phi, w->s0, w->inv_v, w->n_eff, w->f22);
     w->position = y;
     ++w->phi_moves;
+    if (w->coupled) {   /* the normal loop at the new shapes (u_st of the new quasi-static point), its scalars */
+        if (sq_wheel_normal_setup_(w)) return -1;
+        sq_wheel_normal_scalars_(w);
+    }
     return 0;
+}
+
+/* The held inputs changed (the load, the creepages): the coupled contact's loop at the new load and the loop
+ * scalars of the state (P and F at N(state)); nothing without it. */
+static void normal_hold(sq_wheel *w)
+{
+    if (!w->coupled) return;
+    if (w->n_eff > 0.0) sq_wheel_normal_setup_(w);   /* wheel lift: the loop keeps the last load's approach */
+    sq_wheel_normal_scalars_(w);
 }
 
 /* 1 when y is an allowed contact position (the variable's range and the base's table), else 0
@@ -60,6 +74,8 @@ static int remainder_loop(sq_wheel *w)
                         &w->Lrem.Ga, &w->Lrem.Gb))
         return -1;
     sq_loop_pack(&w->Lrem);
+    if (w->coupled && sq_wheel_normal_rem_(w, w->L.scheme, w->h_rem)) return -1;
+    w->Lrem.normal = w->coupled ? &w->NLrem : NULL;
     if (w->L.rail && sq_wheel_rail_rows_(w, w->L.scheme, w->h_rem, w->rail_rem_coef, w->rail_rem.s)) return -1;
     w->Lrem.rail = w->L.rail ? &w->rail_rem : NULL;
     w->rem_h = w->h_rem;
@@ -144,6 +160,7 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
         rail_velocity(w);
         w->sc[SC_F] = sq_force_ci(w->sc[SC_W], w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &w->L.ci,
                                   &mu);
+        normal_hold(w);
         w->sc[SC_HIST] = 0.0;   /* the force jumped: the Hermite scheme recomputes its rate (sq_hermite.c) */
     }
     if (!(xi == w->creep_in[0] && sp == w->creep_in[1])) {   /* held like the other inputs: the force follows */
@@ -152,14 +169,23 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
         rail_velocity(w);
         w->sc[SC_F] = sq_force_ci(w->sc[SC_W], w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &w->L.ci,
                                   &mu);
+        normal_hold(w);
         w->sc[SC_HIST] = 0.0;
     }
     double y = v->contact_position;
-    if (!(y == w->position)) {   /* the contact point moved (held over the step like the other inputs) */
+    int turned = w->coupled && !(v->contact_angle == w->angle);   /* the contact angle changed (coupled contact) */
+    if (turned) {
+        char msg[1024];
+        if (!sq_var_check(&SQ_WHEEL_VARS[SQ_WHEEL_VR_CONTACT_ANGLE], v->contact_angle, "input ", msg, sizeof msg))
+            return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "at t = %.9g s: %s", t, msg);
+    }
+    if (!(y == w->position) || turned) {   /* the contact point moved or turned (held over the step like the other inputs) */
         char msg[1024];
         if (!sq_wheel_check_position_(w, y, msg, sizeof msg))
             return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "at t = %.9g s: %s", t, msg);
-        sq_wheel_move_contact_(w, y);
+        if (sq_wheel_move_contact_(w, y))
+            return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "at t = %.9g s: normal_contact: no phi_normal at contact_position "
+                                  "= %g m, or the coupled step's sums are not finite", t, y);
     }
     double t_model = sq_wheel_time(w);
     if (fabs(t - t_model) > 0.5 * w->dt) {
@@ -192,6 +218,12 @@ int sq_wheel_step(sq_wheel *w, double t, double h)
         }
         else done = -1;
     }
+    if (w->coupled && w->sc[SC_LOST] > w->lost_said) {   /* the wheel left the rail: said once per run */
+        if (w->lost_said == 0.0)
+            sq_wheel_say_(w, SQ_LOG_WARNING, "the wheel lost contact with the rail (normal_force 0) in the step from t = "
+                          "%.9g s: no normal and no creep force while out of contact", t);
+        w->lost_said = w->sc[SC_LOST];
+    }
     if (done != w->n_comm || status != SQ_OK) {
         double t_fail = w->start_time + (w->sc[SC_FAILSTEP] - (double)w->n_rem) * w->dt + w->t_extra;   /* within the step */
         return sq_wheel_fail_(w, SQ_STATUS_DISCARD, "run stopped at t = %.9g s: %s", t_fail,
@@ -212,6 +244,7 @@ typedef struct {
     int lifted, slow, squeal_active, failed;
     double mon_phase;
     double creep_in[2], checked_creep[2];   /* the held creepage inputs (last: the earlier fields keep their offsets) */
+    double angle, lost_said;                 /* the coupled contact's held contact angle, the loss of contact said */
 } scalars_t;
 
 static size_t payload_size(const sq_wheel *w)
@@ -254,6 +287,7 @@ int sq_wheel_serialize(sq_wheel *w, unsigned char *buf, size_t size)
     memcpy(s.checked_creep, w->checked_creep, sizeof s.checked_creep);
     s.next_update = w->next_update; s.energy0 = w->energy0; s.t_extra = w->t_extra; s.n_rem = w->n_rem; s.mon_phase = w->mon_phase;
     s.position = w->position;
+    s.angle = w->angle; s.lost_said = w->lost_said;
     s.lifted = w->lifted; s.slow = w->slow; s.squeal_active = w->v.squeal_active; s.failed = w->failed;
     memcpy(p, &s, sizeof s); p += sizeof s;
     size_t n = (size_t)w->base.n, r = (size_t)w->ring_len;
@@ -333,15 +367,23 @@ int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size)
         sq_wheel_say_(w, SQ_LOG_ERROR, "%s", err);
         return SQ_STATUS_ERROR;
     }
-    if (!(s.position == w->position)) {   /* the saved contact point: checked before anything is restored */
+    if (w->coupled && !(fabs(s.angle) <= SQ_WHEEL_VARS[SQ_WHEEL_VR_CONTACT_ANGLE].max)) {
+        sq_wheel_say_(w, SQ_LOG_ERROR, "serialized state: contact angle = %.17g rad; allowed: [-%.17g, %.17g]", s.angle,
+                      SQ_WHEEL_VARS[SQ_WHEEL_VR_CONTACT_ANGLE].max, SQ_WHEEL_VARS[SQ_WHEEL_VR_CONTACT_ANGLE].max);
+        return SQ_STATUS_ERROR;
+    }
+    if (!(s.position == w->position) || (w->coupled && !(s.angle == w->angle))) {   /* the saved contact point: checked
+                                                                                       before anything is restored */
         char msg[1024];
         if (!sq_base_check_position(&w->base, s.position, "the saved state's contact_position", msg, sizeof msg)) {
             sq_wheel_say_(w, SQ_LOG_ERROR, "%s", msg);
             return SQ_STATUS_ERROR;
         }
         w->mon_pending = 0;   /* the saved outputs replace a pending refresh: not taken for nothing by the move */
+        if (w->coupled) w->v.contact_angle = s.angle;
         sq_wheel_move_contact_(w, s.position);
     }
+    if (w->coupled) { w->v.contact_angle = s.angle; w->lost_said = s.lost_said; }
     w->mon_pending = 0;
     w->v.contact_position = s.position;
     memcpy(w->sc, s.sc, sizeof s.sc);
@@ -359,6 +401,8 @@ int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size)
     memcpy(w->ring, p, sizeof(double) * 2 * r); p += sizeof(double) * 2 * r;
     if (w->L.rail) memcpy(w->rail_x, p, sizeof(double) * 2 * sq_rail_state_len(w->rail_on));
     sq_wheel_hold_inputs_(w, s.last_in[0], s.last_in[1], s.last_in[2]);
+    if (w->coupled && w->n_eff > 0.0) sq_wheel_normal_setup_(w);   /* the loop at the restored load (sc: the saved) */
     sq_wheel_longitudinal_force_(w);   /* not among the saved outputs: of the restored state */
+    sq_wheel_normal_force_(w);
     return SQ_STATUS_OK;
 }
