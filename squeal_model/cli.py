@@ -189,10 +189,14 @@ def cmd_run(args):
     params = _params(args, base)
     modes = [m.strip() for m in args.modes.split(",") if m.strip()] if args.modes else None
     ic = resolve(args.case, base, params, epsilon=args.epsilon, kind=args.kind, modes=modes)
-    res = simulate(ic, base, params, settings, track=args.track, track_position=args.track_position or "mid_span")
+    res = simulate(ic, base, params, settings, track=args.track, track_position=args.track_position or "mid_span",
+                   normal_contact=args.normal_contact, contact_angle=args.contact_angle)
     lc = analyse(res)
     summary = run_summary(res, lc)
     summary["track"] = "rigid" if res.rail is None else res.rail.label
+    if res.normal_load is not None:
+        summary.update(normal_contact=True, contact_angle_rad=res.contact_angle, lost_steps=res.lost_steps,
+                       normal_load_min_n=float(res.normal_load.min()), normal_load_max_n=float(res.normal_load.max()))
     if args.out:
         import numpy as np
         np.savez_compressed(args.out, t=res.t, u=res.u, ud=res.ud, F=res.F,
@@ -208,6 +212,10 @@ def cmd_run(args):
         print(f"energy-balance residual {res.energy_balance_residual:.2e}; integration {res.integration_seconds:.3f} s "
               f"({settings.scheme}, dt = {settings.dt:g} s)"
               + ("" if res.rail is None else f"; on the rail {res.rail.label} ({res.rail.n_blocks} blocks)"))
+        if res.normal_load is not None:
+            print(f"normal contact at {res.contact_angle:g} rad: normal load {res.normal_load.min():.6g} to "
+                  f"{res.normal_load.max():.6g} N, " + (f"out of contact for {res.lost_steps} steps"
+                                                        if res.lost_steps else "always in contact"))
         if args.out:
             print(f"wrote {args.out}")
 
@@ -263,6 +271,12 @@ def build_parser():
     _add_model_options(sp)
     add_track_options(sp, "in the time step: its lateral mobility fitted to states beside the wheel's modes; "
                           "the exact schemes (hermite, exponential) are the ones to use on a rail")
+    sp.add_argument("--normal-contact", dest="normal_contact", action="store_true",
+                    help="the contact in its normal and lateral directions: the nonlinear Hertz normal force on the "
+                         "modes, loss of contact allowed, the creep force at the varying load (needs the base's "
+                         "phi_normal column and --scheme newmark or exponential; docs/mode_coupling.md)")
+    sp.add_argument("--contact-angle", dest="contact_angle", type=float, metavar="RAD",
+                    help="contact angle beta [rad] in [-1.5, 1.5] (implies --normal-contact; default the base's)")
     sp.set_defaults(func=cmd_run)
     import importlib
     for module in COMMAND_MODULES:  # each registers its own subcommands with add_cli(sub)

@@ -143,3 +143,19 @@ def test_bad_input_is_named():
         run(np.zeros(2), 1e-3, beta=2.0)
     with pytest.raises(ValidationError, match="normal_load"):
         run(np.zeros(2), 1e-3, params=FLANGE.replace(normal_load=0.0))
+
+
+@pytest.mark.parametrize("beta, scheme", [(BETA, "exponential"), (-0.7, "newmark")])
+def test_the_wheel_models_set_up_is_the_references(beta, scheme):
+    """The wheel model's set-up of the coupled run (core/wheel/sq_wheel_normal.c: the shapes turned by the
+    core's sin, the quasi-static point, the Hertz approach) against the same set-up in Python on the bare
+    loop (tests/reference_coupled.py): the same run to round-off."""
+    from reference_coupled import reference_coupled
+    s = IntegrationSettings(scheme=scheme, dt=1e-6, duration=0.02, output_interval=1e-6)
+    q0 = 1e-7 * np.array([1.0, -2.0])
+    r = run(q0, 0.02, scheme=scheme, beta=beta)
+    t, ud, F, nl, lost = reference_coupled("quasi_static", two_modes(), FLANGE, s, contact_angle=beta, q0=q0)
+    assert np.allclose(r.t[1:], t, rtol=0, atol=1e-12) and r.lost_steps == lost
+    assert np.abs(r.ud[1:] - ud).max() <= 1e-11 * np.abs(ud).max()
+    assert np.abs(r.F[1:] - F).max() <= 1e-14 * np.abs(F).max()
+    assert np.abs(r.normal_load[1:] - nl).max() <= 1e-14 * N0

@@ -78,6 +78,8 @@ class SimulationResult:
     message: "ok" or why the run stopped; name: case name; rail: the rail's blocks under the
     contact (``simulate(track=...)``; None: the rigid rail). On a rail, ud is the wheel's contact
     velocity Phi q_dot (the creepage takes the relative one) and the power balance is the wheel's.
+    With ``simulate(normal_contact=True)``: normal_load [N] at the same times, lost_steps (out of
+    contact), contact_angle [rad]; ud and F are the lateral direction's at that angle.
     """
     t: np.ndarray
     u: np.ndarray
@@ -96,6 +98,9 @@ class SimulationResult:
     final_state: np.ndarray = field(repr=False, default=None)
     message: str = "ok"
     rail: object = None   # the rail's blocks the run was on (track/blocks.py's RailBlocks); None: rigid
+    normal_load: np.ndarray | None = None   # the coupled contact's normal load N [N] (None: the lateral contact)
+    lost_steps: int = 0                     # the coupled contact's steps out of contact (N = 0)
+    contact_angle: float | None = None      # the coupled contact's contact angle [rad]
 
     @property
     def name(self) -> str:
@@ -178,10 +183,29 @@ def _advance(wheel, start: int, nsteps: int, dt: float) -> int:
     return 0
 
 
+def _coupled_problems(base, params, settings, track, contact_angle) -> list:
+    """What the coupled normal contact cannot take (each named, with the allowed values)."""
+    p = []
+    if settings.scheme == "hermite":
+        p.append("scheme = 'hermite' is not available with the coupled normal contact (its end force rate needs the "
+                 "contact acceleration in both directions); give 'newmark' or 'exponential'")
+    if base.phi_normal is None:
+        p.append("normal_contact: the modal base has no phi_normal column (the shapes along the contact normal); "
+                 "write the base with `wheel` or `import-modes`, or use fe-generic")
+    if track not in (None, "rigid"):
+        p.append(f"normal_contact with track = {track!r}: the coupled contact runs on the rigid rail only")
+    if not params.operating.normal_load > 0:
+        p.append(f"normal_load = {params.operating.normal_load!r} N must be > 0 for the coupled normal contact")
+    if contact_angle is not None and not (math.isfinite(contact_angle) and abs(contact_angle) <= 1.5):
+        p.append(f"contact_angle = {contact_angle!r} rad is outside the allowed range [-1.5, 1.5]")
+    return p
+
+
 def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
              params: ModelParameters | None = None,
              settings: IntegrationSettings = IntegrationSettings(), contact_position=None, track=None,
-             track_position: str = "mid_span") -> SimulationResult:
+             track_position: str = "mid_span", normal_contact: bool = False,
+             contact_angle: float | None = None) -> SimulationResult:
     """Integrate one run at constant operating inputs from the quasi-static point plus ``ic``;
     ``params`` default: ``ModelParameters.for_base(base)`` (the base file's wheel).
 
@@ -196,6 +220,12 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
     rail's states or blocks (track/fit.py's RailStates, track/blocks.py's RailBlocks); a track is
     fitted laterally at ``track_position`` ('mid_span' or 'above_sleeper') without its DC mobility.
     The rail starts at rest under the quasi-static force.
+
+    ``normal_contact``: the contact in its normal and lateral directions (core/common/sq_normal.h: the
+    Hertz normal force on the modes, loss of contact allowed, the creep force at the varying load), at
+    ``contact_angle`` [rad] (None: the base's own); needs a base with ``phi_normal``, the newmark or
+    exponential scheme and the rigid rail. The result's ``normal_load`` [N] and ``lost_steps`` then
+    hold the normal load and the steps out of contact (physics/coupled_run.py has the detailed run).
     """
     base = default_base() if base is None else base
     if params is None and isinstance(base, ModalBase):
@@ -208,6 +238,8 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
     if isinstance(ic, str):
         ic = case(ic)
     problems += ic.problems()
+    if normal_contact or contact_angle is not None:
+        problems += _coupled_problems(base, params, settings, track, contact_angle)
     if problems:
         raise ValidationError(problems)
     sched = _schedule(contact_position, params, settings)
@@ -217,13 +249,21 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
     modes = modal_selection(ic, base0)
     from ..track.blocks import track_blocks
     rail = track_blocks(None if track == "rigid" else track, track_position)
-    wheel = set_up(base, params, ic, modes, sched[0][1], time_step=settings.dt, scheme=settings.scheme, rail=rail)
+    coupled = bool(normal_contact or contact_angle is not None)
+    extra = {"normal_contact": True, "contact_angle": float(base0.contact_angle or 0.0) if contact_angle is None
+             else float(contact_angle)} if coupled else None
+    wheel = set_up(base, params, ic, modes, sched[0][1], time_step=settings.dt, scheme=settings.scheme, rail=rail,
+                   extra=extra)
     n_steps, every, dt = settings.n_steps, settings.record_every, settings.dt
     cap = n_steps // every
     rec = np.zeros((3, cap))
     recm = np.zeros((cap, base0.n_modes)) if settings.record_modes else None
+    recn = np.zeros((2, cap)) if coupled else None
     if cap:
         wheel.set_recording(every, rec, recm)
+        if coupled:
+            wheel.set_normal_recording(recn)
+    n_start = wheel.get("normal_force")
     Q0, V0 = wheel.modal_state()
     sc = wheel.scalars()
     u_ref0 = wheel.static_displacement
@@ -268,6 +308,10 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
                            integration_seconds=seconds,
                            newton_iterations_per_step=sc[SC["newton_iterations"]] / max(done, 1),
                            final_state=loop_state(Q, V, sc), rail=rail)
+    if coupled:
+        res.normal_load = np.concatenate([[n_start], recn[0, :nrec]])
+        res.lost_steps = int(sc[SC["lost_steps"]])
+        res.contact_angle = extra["contact_angle"]
     status = int(sc[SC["status"]])
     if status != 0:
         t_fail = sc[SC["fail_step"]] * dt
