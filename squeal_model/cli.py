@@ -274,7 +274,7 @@ def build_parser():
     sp.add_argument("--normal-contact", dest="normal_contact", action="store_true",
                     help="the contact in its normal and lateral directions: the nonlinear Hertz normal force on the "
                          "modes, loss of contact allowed, the creep force at the varying load (needs the base's "
-                         "phi_normal column and --scheme newmark or exponential; docs/mode_coupling.md)")
+                         "phi_normal column; every scheme; docs/mode_coupling.md)")
     sp.add_argument("--contact-angle", dest="contact_angle", type=float, metavar="RAD",
                     help="contact angle beta [rad] in [-1.5, 1.5] (implies --normal-contact; default the base's)")
     sp.set_defaults(func=cmd_run)

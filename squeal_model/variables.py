@@ -184,8 +184,8 @@ WHEEL_VARIABLES = (
     Var("normal_contact", "Boolean", "parameter", False,
         description="The contact in its normal and lateral directions: the wheel's modes also take the nonlinear "
                     "Hertz normal force at the contact (loss of contact allowed, normal_force 0 then), and the "
-                    "creep force follows the normal load; needs a modal base with a phi_normal column and scheme "
-                    "newmark or exponential. false: the paper's lateral contact"),
+                    "creep force follows the normal load; needs a modal base with a phi_normal column and the rigid "
+                    "track. false: the paper's lateral contact"),
     _r("contact_angle", "input", 0.0, "rad", -1.5, 1.5,
        "Contact angle beta of the contact plane [rad] (tread rising towards the flange: > 0), held as the vehicle "
        "model gives it; with normal_contact the base's lateral and normal shapes are turned from the base's own "

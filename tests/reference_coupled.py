@@ -42,7 +42,7 @@ def reference_coupled(ic="0L2", base=None, params=None, settings=None, contact_a
     V = np.ascontiguousarray(dv, dtype=float)
     sc = np.zeros(_kernel.N_SCALARS)
     kern = _kernel.Kernel(coef, Q, V, sc, ga, gb, dt, scheme, fr.mu0, fr.kappa, fr.lam)
-    kern.set_normal(unit, np.ascontiguousarray(pt), np.ascontiguousarray(pn), n0, delta0, u_st)
+    kern.set_normal(unit, np.ascontiguousarray(pt), np.ascontiguousarray(pn), n0, delta0, u_st, m, c, k)
     f22 = creep_stiffness(params.contact, n0)
     from squeal_model.variables import WHEEL
     inputs = _kernel.contact_inputs(op.angle_of_attack, op.speed, n0, WHEEL.var("min_speed").start, f22, n0)

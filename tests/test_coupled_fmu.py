@@ -56,6 +56,18 @@ def test_the_fmus_run_the_coupled_contact(fmu):
     assert np.allclose(r["normal_force"], lib.normal_load, rtol=1e-13)
 
 
+def test_the_fmus_default_scheme_runs_the_coupled_contact(fmus):
+    """With the FMUs' default scheme and step (hermite, 2.5e-5 s): the library's run at them, bit for bit."""
+    from fmpy import simulate_fmu
+    st = {"modal_base_file": fe_path(), "normal_contact": True, "initial_condition": "0L8"}
+    r = simulate_fmu(str(fmus["fmi3"]), start_values=st, stop_time=0.05, output_interval=1e-4,
+                     output=["contact_velocity", "normal_force"])
+    s = IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=0.05, output_interval=1e-4)
+    lib = simulate_coupled("0L8", FE, ModelParameters.for_base(FE), s)
+    assert len(r) == len(lib.t) == 501
+    assert np.array_equal(r["contact_velocity"], lib.ud) and np.array_equal(r["normal_force"], lib.normal_load)
+
+
 def test_without_normal_contact_the_new_variables_change_nothing(fmus):
     """normal_contact false (the default): contact_angle is not used, normal_force is the held load."""
     from fmpy import simulate_fmu
@@ -132,7 +144,6 @@ def test_a_saved_state_carries_the_coupled_contact(fmus):
 
 @pytest.mark.parametrize("values, expect", [
     ({"normal_contact": True, "scheme": "exponential"}, "needs a modal base with a phi_normal column"),
-    (dict(start(), scheme="hermite"), "scheme = 'hermite'"),
     (dict(start(), track="uic60_medium_pad"), "rigid rail only"),
     (dict(start(), normal_load=0.0), "normal_load > 0 N"),
 ])

@@ -70,6 +70,22 @@ def test_the_step_follows_dop853_and_is_second_order():
     assert np.abs(r.e[1:] - e).max() / scale < 2e-3          # newmark's period error, larger than the exponential's
 
 
+def test_the_hermite_step_follows_dop853_to_fourth_order():
+    """The Hermite hold of both forces (sq_normal.h): 1e-9 of the amplitude at dt = 1 us where the
+    exponential scheme's first-order hold is 2.6e-4; fourth order in dt (recorded every 4 us)."""
+    q0 = 1e-9 * np.ones(2)
+    t, e, nl, _ = reference(q0, 0.04)
+    scale = np.abs(e).max()
+    r = run(q0, 0.04, scheme="hermite", dt=1e-6)
+    assert np.abs(r.e[1:] - e).max() < 1e-9 * scale and np.abs(r.normal_load[1:] - nl).max() < 1e-12 * N0
+    errs = []
+    for dt in (2e-6, 4e-6):
+        s = IntegrationSettings(scheme="hermite", dt=dt, duration=0.04, output_interval=4e-6)
+        got = simulate_coupled("quasi_static", two_modes(), FLANGE, s, contact_angle=BETA, q0=q0)
+        errs.append(np.abs(got.e[1:] - e[3::4]).max() / scale)
+    assert errs[1] / errs[0] == pytest.approx(16.0, rel=0.15)    # fourth order
+
+
 def test_growth_and_frequency_are_the_closed_forms():
     r = run(1e-9 * np.ones(2), 0.08)
     lin = coupled_stability(two_modes(), FLANGE, contact_angle=BETA)
@@ -82,7 +98,8 @@ def test_growth_and_frequency_are_the_closed_forms():
     assert np.abs(stable.e[len(stable.e) // 2:]).max() < 3 * np.abs(stable.e[:len(stable.e) // 10]).max()
 
 
-def test_loss_of_contact_against_dop853():
+@pytest.mark.parametrize("scheme, dt, tol", [("exponential", 2.5e-7, 2e-3), ("hermite", 1e-6, 1e-7)])
+def test_loss_of_contact_against_dop853(scheme, dt, tol):
     """Pulled 1.5 delta0 off the rail: out of contact (N = 0, no creep force) until the preload brings
     the wheel back; the steps out of contact counted; the trajectory the reference's."""
     b = two_modes()
@@ -90,14 +107,14 @@ def test_loss_of_contact_against_dop853():
     d0 = normal_contact(FLANGE.contact, N0)[0]
     q0 = -1.5 * d0 * pn / (pn @ pn)
     t, e, nl, wt = reference(q0, 0.004)
-    r = run(q0, 0.004, dt=2.5e-7)
+    r = run(q0, 0.004, scheme=scheme, dt=dt)
     off = nl == 0
     assert off.any() and (~off).any() and r.lost_contact
     assert np.mean(r.normal_load[1:] == 0) == pytest.approx(off.mean(), abs=0.01)
     assert r.lost_steps * r.dt == pytest.approx(off.mean() * 0.004, rel=0.05)
-    assert np.abs(r.e[1:] - e).max() < 2e-3 * np.abs(e).max()
-    assert np.abs(r.normal_load[1:] - nl).max() < 5e-3 * nl.max()
-    assert np.abs(r.ud[1:] - wt).max() < 5e-3 * np.abs(wt).max()
+    assert np.abs(r.e[1:] - e).max() < tol * np.abs(e).max()
+    assert np.abs(r.normal_load[1:] - nl).max() < 2.5 * tol * nl.max()
+    assert np.abs(r.ud[1:] - wt).max() < 2.5 * tol * np.abs(wt).max()
     assert np.all(r.F[r.normal_load == 0] == 0.0)
 
 
@@ -105,13 +122,14 @@ def test_without_a_normal_shape_it_is_the_lateral_run():
     """The paper's base with phi_normal = 0: N stays N0, and the coupled step is the lateral model's (the
     wheel model's run of case 0L2), to the solves' tolerance; the base without the column is refused."""
     import dataclasses
-    s = IntegrationSettings(scheme="exponential", dt=1e-5, duration=0.05, output_interval=1e-5)
-    lat = simulate("0L2", settings=s)
     flat = dataclasses.replace(default_base(), phi_normal=np.zeros(default_base().n_modes))
-    r = simulate_coupled("0L2", flat, None, s)
-    assert r.lost_steps == 0 and np.all(r.normal_load == N0) and np.all(r.e == 0.0)
-    assert np.abs(r.ud - lat.ud).max() < 1e-9 * np.abs(lat.ud).max()
-    assert np.abs(r.F - lat.F).max() < 1e-9 * np.abs(lat.F).max()
+    for scheme, dt in (("exponential", 1e-5), ("hermite", 2.5e-5)):
+        s = IntegrationSettings(scheme=scheme, dt=dt, duration=0.05, output_interval=dt)
+        lat = simulate("0L2", settings=s)
+        r = simulate_coupled("0L2", flat, None, s)
+        assert r.lost_steps == 0 and np.all(r.normal_load == N0) and np.all(r.e == 0.0)
+        assert np.abs(r.ud - lat.ud).max() < 1e-9 * np.abs(lat.ud).max()
+        assert np.abs(r.F - lat.F).max() < 1e-9 * np.abs(lat.F).max()
     with pytest.raises(ValidationError, match="no phi_normal column"):
         simulate_coupled("0L2", default_base(), None, s)
 
@@ -127,25 +145,24 @@ def test_the_fe_wheels_fastest_mode_grows_at_the_coupled_analysis_rate():
     lin = coupled_stability(base, params)
     i = int(np.argmax(lin.growth_rate))
     assert base.names[i] == "0L8" and lin.mechanism[i] == "combined"
-    s = IntegrationSettings(scheme="exponential", dt=2e-6, duration=0.5, output_interval=2e-6)
     q0 = np.zeros(base.n_modes)
     q0[i] = 1e-9
-    r = simulate_coupled("quasi_static", base, params, s, q0=q0)
-    g, f = naive_coupled.growth_and_frequency(r.t, r.ud)
-    assert g == pytest.approx(lin.growth_rate[i], rel=2e-3)
-    assert f == pytest.approx(lin.frequency_hz[i], rel=1e-5)
+    for scheme, dt in (("exponential", 2e-6), ("hermite", 2.5e-5)):   # hermite at the FMUs' default step
+        s = IntegrationSettings(scheme=scheme, dt=dt, duration=0.5, output_interval=dt)
+        r = simulate_coupled("quasi_static", base, params, s, q0=q0)
+        g, f = naive_coupled.growth_and_frequency(r.t, r.ud)
+        assert g == pytest.approx(lin.growth_rate[i], rel=2e-3)
+        assert f == pytest.approx(lin.frequency_hz[i], rel=1e-5)
 
 
 def test_bad_input_is_named():
-    with pytest.raises(ValidationError, match="scheme = 'hermite'"):
-        run(np.zeros(2), 1e-3, scheme="hermite")
     with pytest.raises(ValidationError, match="contact_angle = 2.0 rad"):
         run(np.zeros(2), 1e-3, beta=2.0)
     with pytest.raises(ValidationError, match="normal_load"):
         run(np.zeros(2), 1e-3, params=FLANGE.replace(normal_load=0.0))
 
 
-@pytest.mark.parametrize("beta, scheme", [(BETA, "exponential"), (-0.7, "newmark")])
+@pytest.mark.parametrize("beta, scheme", [(BETA, "exponential"), (-0.7, "newmark"), (0.9, "hermite")])
 def test_the_wheel_models_set_up_is_the_references(beta, scheme):
     """The wheel model's set-up of the coupled run (core/wheel/sq_wheel_normal.c: the shapes turned by the
     core's sin, the quasi-static point, the Hertz approach) against the same set-up in Python on the bare

@@ -22,8 +22,9 @@ cdef extern from "sq_law.h":
                     double *d2mu, int *saturated, int creep_d2) nogil
 
 cdef extern from "sq_normal.h":
-    int sq_normal_setup(sq_normal_loop *N, int n, const double *unit, const double *phi_t, const double *phi_n,
-                        double n0, double delta0, double u_st)
+    int sq_normal_setup(sq_normal_loop *N, int n, int scheme, const double *unit, const double *m, const double *c,
+                        const double *k, const double *phi_t, const double *phi_n, double n0, double delta0,
+                        double u_st)
     double sq_normal_load(const sq_normal_loop *N, const double *Q)
 
 cdef extern from "sq_energy.h":
@@ -50,6 +51,7 @@ cdef extern from "sq_loop.h":
         double *pn
         double n0, delta0, c_h, u_st
         double Att, Atn, Bnt, Bnn
+        int hermite
 
 cdef extern from "sq_step.h":
     int SC_LEN
@@ -257,7 +259,7 @@ cdef extern from "sq_wheel_vars.h":
 SCALARS = ("w", "F", "w_prev", "cv2", "work_trap", "diss_trap", "work_cons", "diss_cons",
            "step", "rec_idx", "blk_count", "blk_sum", "blk_sumsq", "ring_pos", "ring_filled",
            "status", "newton_iterations", "max_iterations", "fail_step", "u", "ring_ms_sum", "F_prev", "F_prev2",
-           "F_dot", "hist", "P_normal", "lost_steps")
+           "F_dot", "hist", "P_normal", "lost_steps", "P_dot")
 N_SCALARS = SC_LEN
 assert len(SCALARS) == SC_LEN, "SCALARS must name every slot of sq_step.h"
 COEF_ROWS = SQ_COEF_ROWS

@@ -39,7 +39,7 @@ cdef class Kernel:
         sq_loop_pack(&self.L)
 
     def set_normal(self, const double[:, ::1] unit, const double[::1] phi_t, const double[::1] phi_n, double n0,
-                   double delta0, double u_st):
+                   double delta0, double u_st, m=None, c=None, k=None):
         """The coupled normal and lateral contact (sq_normal.h): unit the scheme's block at phi = 1
         (SQ_COEF_ROWS, n), the shapes phi_t, phi_n [m], the held load n0 [N], its Hertz approach delta0 [m]
         and u_st = phi_n Q_st [m]. Steps then take the sq_normal loop."""
@@ -55,10 +55,14 @@ cdef class Kernel:
         cdef double[::1] pnv = pn
         self.NL.pt = &ptv[0]
         self.NL.pn = &pnv[0]
-        if sq_normal_setup(&self.NL, n, &uv[0, 0], &phi_t[0], &phi_n[0], n0, delta0, u_st):
+        mck = [np.array(a if a is not None else np.ones(n), dtype=float) for a in (m, c, k)]
+        cdef double[::1] mv = mck[0], cv = mck[1], kv = mck[2]
+        if sq_normal_setup(&self.NL, n, self.L.scheme, &uv[0, 0], &mv[0] if m is not None else NULL,
+                           &cv[0] if c is not None else NULL, &kv[0] if k is not None else NULL, &phi_t[0], &phi_n[0],
+                           n0, delta0, u_st):
             raise ValueError(f"coupled contact: n0 = {n0!r} N and delta0 = {delta0!r} m must be > 0, the shapes and "
                              f"u_st = {u_st!r} m finite")
-        self._keep.append((u, pt, pn))
+        self._keep.append((u, pt, pn, mck))
         self.L.normal = &self.NL
 
     def normal_load(self):

@@ -9,9 +9,8 @@ the time step"). Issue 28 item 2.
 phi_t, phi_n: the base's lateral and normal shapes at the contact angle (mode_coupling.contact_directions);
 N0 [N] the held normal load, delta0 [m] its Hertz approach (contact.normal_contact), Q_st the
 quasi-static point of the lateral force (the run's reference, as the paper's). Each step is the
-scheme's map of the modes (newmark or exponential) with two implicit contact unknowns, solved in
-the C core (one implementation: this module sets up and packs). The Hermite hold is not available
-here (its end force rate would need the contact acceleration in both directions): a ValidationError.
+scheme's map of the modes (newmark, exponential, or the Hermite hold of both forces) with two implicit
+contact unknowns, solved in the C core (one implementation: this module sets up and packs).
 
 The run is the core's wheel model with ``normal_contact`` on (core/wheel/sq_wheel_normal.c), the model
 the wheel FMUs run with that parameter: this module validates, sets the variables up
@@ -92,9 +91,6 @@ def simulate_coupled(ic: InitialCondition | str = "0L2", base: ModalBase | None 
     params = ModelParameters() if params is None else params
     settings = IntegrationSettings(scheme="exponential") if settings is None else settings
     problems = []
-    if settings.scheme == "hermite":
-        problems.append("scheme = 'hermite' is not available with the coupled normal contact (its end force rate "
-                        "needs the contact acceleration in both directions); give 'newmark' or 'exponential'")
     if not params.operating.normal_load > 0:
         problems.append(f"normal_load = {params.operating.normal_load!r} N must be > 0 for the coupled normal contact")
     if problems:

@@ -186,9 +186,6 @@ def _advance(wheel, start: int, nsteps: int, dt: float) -> int:
 def _coupled_problems(base, params, settings, track, contact_angle) -> list:
     """What the coupled normal contact cannot take (each named, with the allowed values)."""
     p = []
-    if settings.scheme == "hermite":
-        p.append("scheme = 'hermite' is not available with the coupled normal contact (its end force rate needs the "
-                 "contact acceleration in both directions); give 'newmark' or 'exponential'")
     if base.phi_normal is None:
         p.append("normal_contact: the modal base has no phi_normal column (the shapes along the contact normal); "
                  "write the base with `wheel` or `import-modes`, or use fe-generic")
@@ -223,8 +220,8 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
 
     ``normal_contact``: the contact in its normal and lateral directions (core/common/sq_normal.h: the
     Hertz normal force on the modes, loss of contact allowed, the creep force at the varying load), at
-    ``contact_angle`` [rad] (None: the base's own); needs a base with ``phi_normal``, the newmark or
-    exponential scheme and the rigid rail. The result's ``normal_load`` [N] and ``lost_steps`` then
+    ``contact_angle`` [rad] (None: the base's own); needs a base with ``phi_normal`` and the rigid rail
+    (every scheme). The result's ``normal_load`` [N] and ``lost_steps`` then
     hold the normal load and the steps out of contact (physics/coupled_run.py has the detailed run).
     """
     base = default_base() if base is None else base

@@ -27,9 +27,10 @@ typedef struct {
 
 enum { SC_W, SC_F, SC_WPREV, SC_CV2, SC_WT, SC_DT, SC_WC, SC_DC, SC_STEP, SC_RECIDX,
        SC_BCOUNT, SC_BSUM, SC_BSQ, SC_RPOS, SC_RFILLED, SC_STATUS, SC_NEWTON, SC_MAXIT,
-       SC_FAILSTEP, SC_U, SC_RSUM, SC_FPREV, SC_FPREV2, SC_FD, SC_HIST, SC_PN, SC_LOST, SC_LEN };
-/* SC_PN, SC_LOST: the coupled contact's (sq_normal.h) modal normal force P = -(N - N0) [N] held at the
- * step, and the steps taken out of contact (N = 0); 0 and unused without it. */
+       SC_FAILSTEP, SC_U, SC_RSUM, SC_FPREV, SC_FPREV2, SC_FD, SC_HIST, SC_PN, SC_LOST, SC_PD, SC_LEN };
+/* SC_PN, SC_LOST, SC_PD: the coupled contact's (sq_normal.h) modal normal force P = -(N - N0) [N] held at
+ * the step, the steps taken out of contact (N = 0), and the Hermite scheme's rate dP/dt [N/s]; 0 and unused
+ * without it. */
 
 enum { SQ_OK = 0, SQ_NONFINITE = 1, SQ_NOCONVERGE = 2, SQ_NOPACK = 3, SQ_NOSCHEME = 4 };
 
@@ -41,6 +42,9 @@ typedef struct {
     double *pt, *pn;         /* the lateral and normal shapes at the contact (n each), the caller's */
     double n0, delta0, c_h, u_st;   /* the held load [N], its Hertz approach [m], N = c_h delta^1.5, u_st [m] */
     double Att, Atn, Bnt, Bnn;      /* the step's sums (sq_normal.h) */
+    int hermite;                    /* the Hermite hold's step (its sums below; m, c, k the base's) */
+    const double *m, *c, *k;
+    double A[4], B[4], C[4], D[4];  /* w', e', de'/dt, dw'/dt per end force and rate (F', P', Fd', Pd') */
 } sq_normal_loop;
 enum { SQ_SCHEME_NEWMARK = 0, SQ_SCHEME_EXPONENTIAL = 1, SQ_SCHEME_HERMITE = 2 };
 enum { SQ_SIMD_PORTABLE = 0, SQ_SIMD_AVX2 = 1 };

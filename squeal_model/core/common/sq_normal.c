@@ -7,20 +7,34 @@
 #include "sq_law.h"
 #include "sq_step_impl.h"
 
-int sq_normal_setup(sq_normal_loop *N, int n, const double *unit, const double *phi_t, const double *phi_n,
-                    double n0, double delta0, double u_st)
+int sq_normal_setup(sq_normal_loop *N, int n, int scheme, const double *unit, const double *m, const double *c,
+                    const double *k, const double *phi_t, const double *phi_n, double n0, double delta0, double u_st)
 {
     if (n <= 0 || !(n0 > 0.0) || !(delta0 > 0.0) || !isfinite(n0) || !isfinite(delta0) || !isfinite(u_st)) return -1;
-    const double *g1q = unit + 5 * n, *g1v = unit + 7 * n;
+    const int hermite = scheme == SQ_SCHEME_HERMITE;
+    if (hermite && (!m || !c || !k)) return -1;
+    const double *g1q = unit + 5 * n, *g1v = unit + 7 * n, *d1q = unit + 13 * n, *d1v = unit + 15 * n;
     double att = 0.0, atn = 0.0, bnt = 0.0, bnn = 0.0;
+    double A[4] = {0, 0, 0, 0}, B[4] = {0, 0, 0, 0}, C[4] = {0, 0, 0, 0}, D[4] = {0, 0, 0, 0};
     for (int i = 0; i < n; ++i) {
         if (!isfinite(phi_t[i]) || !isfinite(phi_n[i])) return -1;
-        N->pt[i] = phi_t[i];
-        N->pn[i] = phi_n[i];
-        att += phi_t[i] * phi_t[i] * g1v[i];
-        atn += phi_t[i] * phi_n[i] * g1v[i];
-        bnt += phi_n[i] * phi_t[i] * g1q[i];
-        bnn += phi_n[i] * phi_n[i] * g1q[i];
+        const double t = phi_t[i], nn = phi_n[i];
+        N->pt[i] = t;
+        N->pn[i] = nn;
+        att += t * t * g1v[i];
+        atn += t * nn * g1v[i];
+        bnt += nn * t * g1q[i];
+        bnn += nn * nn * g1q[i];
+        if (hermite) {   /* per end unknown j = F', P', Fd', Pd': its direction and its weights */
+            for (int j = 0; j < 4; ++j) {
+                const double dir = (j & 1) ? nn : t;
+                const double wq = j < 2 ? g1q[i] : d1q[i], wv = j < 2 ? g1v[i] : d1v[i];
+                A[j] += t * dir * wv;
+                B[j] += nn * dir * wq;
+                C[j] += nn * dir * wv;
+                D[j] += t / m[i] * ((j < 2 ? dir : 0.0) - c[i] * dir * wv - k[i] * dir * wq);
+            }
+        }
     }
     N->n = n;
     N->unit = unit;
@@ -29,7 +43,11 @@ int sq_normal_setup(sq_normal_loop *N, int n, const double *unit, const double *
     N->c_h = n0 / (delta0 * sqrt(delta0));
     N->u_st = u_st;
     N->Att = att; N->Atn = atn; N->Bnt = bnt; N->Bnn = bnn;
-    return isfinite(att + atn + bnt + bnn) ? 0 : -1;
+    N->hermite = hermite;
+    N->m = m; N->c = c; N->k = k;
+    double sum = att + atn + bnt + bnn;
+    for (int j = 0; j < 4; ++j) { N->A[j] = A[j]; N->B[j] = B[j]; N->C[j] = C[j]; N->D[j] = D[j]; sum += A[j] + B[j] + C[j] + D[j]; }
+    return isfinite(sum) ? 0 : -1;
 }
 
 /* N(e) and dN/de */
@@ -127,12 +145,200 @@ static int solve(const sq_normal_loop *N, const law_t *a, double wf, double ef, 
     return -1;
 }
 
+/* -- the Hermite hold (sq_normal.h, "The Hermite hold") ----------------------------------------------- */
+
+/* The free parts of a Hermite step: w_f, e_f, de_f/dt, dw_f/dt of the free state (sq_normal.h) */
+typedef struct { double wf, ef, edf, wdf; } hfree_t;
+/* The closure at (w', e'): the end forces, their rates and the residual */
+typedef struct { double F, P, Fd, Pd, nl, r1, r2; } hclose_t;
+
+/* The end rates at (w', e') with the end forces of the law: the 2 x 2 linear system of the rates
+ * (Fd' = F_w dw'/dt + F_N N_e de'/dt, Pd' = -N_e de'/dt, both rates linear in the end unknowns) and the
+ * residuals of w' and e'; -1 where the rates' system is singular. */
+static int hclose(const sq_normal_loop *N, const law_t *a, const hfree_t *f, double w, double e, hclose_t *o)
+{
+    double ne;
+    const double nl = hertz(N, e, &ne);
+    double Fw = 0.0, FN = 0.0;
+    const double F = force_at(a, w, nl, &Fw);
+    if (nl > 0.0 && ne > 0.0) {
+        const double n2 = nl * (1.0 + 1e-7);
+        double d;
+        FN = (force_at(a, w, n2, &d) - F) / (n2 - nl);
+    }
+    const double P = -(nl - N->n0), G = FN * ne;
+    const double *A = N->A, *B = N->B, *C = N->C, *D = N->D;
+    const double wd0 = f->wdf + D[0] * F + D[1] * P, ed0 = f->edf + C[0] * F + C[1] * P;
+    const double a11 = 1.0 - Fw * D[2] - G * C[2], a12 = -Fw * D[3] - G * C[3];
+    const double a21 = ne * C[2], a22 = 1.0 + ne * C[3];
+    const double b1 = Fw * wd0 + G * ed0, b2 = -ne * ed0;
+    const double det = a11 * a22 - a12 * a21;
+    if (!(det != 0.0) || !isfinite(det)) return -1;
+    o->Fd = (b1 * a22 - a12 * b2) / det;
+    o->Pd = (a11 * b2 - a21 * b1) / det;
+    o->F = F; o->P = P; o->nl = nl;
+    o->r1 = w - f->wf - (A[0] * F + A[1] * P + A[2] * o->Fd + A[3] * o->Pd);
+    o->r2 = e - f->ef - (B[0] * F + B[1] * P + B[2] * o->Fd + B[3] * o->Pd);
+    return 0;
+}
+
+/* Newton on (w', e') with a forward-difference Jacobian (the closure holds a difference in N already; the
+ * root is the same) and the backtracking of solve(); 0, or -1. */
+static int hsolve(const sq_normal_loop *N, const law_t *a, const hfree_t *f, double *w_io, double *e_io,
+                  hclose_t *o, int *iters)
+{
+    const double sw = fabs(f->wf) + fabs(N->A[0]) * N->n0 * a->mu0 + fabs(N->A[1]) * N->n0 + 1e-300;
+    const double se = fabs(f->ef) + N->delta0;
+    const double tw = 1e-14 * sw, te = 1e-14 * se;
+    double w = *w_io, e = *e_io;
+    if (hclose(N, a, f, w, e, o)) return -1;
+    double rho = (o->r1 / sw) * (o->r1 / sw) + (o->r2 / se) * (o->r2 / se);
+    for (int it = 1; it <= 80; ++it) {
+        hclose_t p, q;
+        const double hw = 1e-7 * sw, he = 1e-7 * se;
+        if (hclose(N, a, f, w + hw, e, &p) || hclose(N, a, f, w, e + he, &q)) return -1;
+        const double j11 = (p.r1 - o->r1) / hw, j21 = (p.r2 - o->r2) / hw;
+        const double j12 = (q.r1 - o->r1) / he, j22 = (q.r2 - o->r2) / he;
+        const double det = j11 * j22 - j12 * j21;
+        if (!(det != 0.0) || !isfinite(det)) return -1;
+        const double dw = (-o->r1 * j22 + o->r2 * j12) / det, de = (-o->r2 * j11 + o->r1 * j21) / det;
+        double t = 1.0, w1, e1, rho1;
+        hclose_t c;
+        for (;;) {
+            w1 = w + t * dw; e1 = e + t * de;
+            if (hclose(N, a, f, w1, e1, &c)) return -1;
+            rho1 = (c.r1 / sw) * (c.r1 / sw) + (c.r2 / se) * (c.r2 / se);
+            if (rho1 <= (1.0 - 1e-4 * t) * rho || t < 1e-6 || rho1 == 0.0) break;
+            t *= 0.5;
+        }
+        w = w1; e = e1; *o = c; rho = rho1;
+        if ((fabs(t * dw) <= tw && fabs(t * de) <= te) || (fabs(o->r1) <= tw && fabs(o->r2) <= te)) {
+            *w_io = w; *e_io = e; *iters = it;
+            return isfinite(w) && isfinite(e) ? 0 : -1;
+        }
+    }
+    return -1;
+}
+
+static long long advance_hermite(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
+                                 double f22, double fref)
+{
+    const sq_normal_loop *N = L->normal;
+    double *sc = L->sc;
+    const int n = L->n;
+    const double *u = N->unit;
+    const double *p11 = u, *p12 = u + n, *p21 = u + 2 * n, *p22 = u + 3 * n;
+    const double *g0q = u + 4 * n, *g1q = u + 5 * n, *g0v = u + 6 * n, *g1v = u + 7 * n;
+    const double *d0q = u + 12 * n, *d1q = u + 13 * n, *d0v = u + 14 * n, *d1v = u + 15 * n;
+    const double *m = N->m, *c = N->c, *kk = N->k, *cc = L->coef + 10 * n;
+    const double *pt = N->pt, *pn = N->pn;
+    double *Q = L->Q, *V = L->V, *rec = L->rec, *recm = L->recm, *recn = L->recn;
+    const long long rec_every = L->rec_every, rec_cap = L->rec_cap;
+    const double h = L->h, half_h = 0.5 * h;
+    const int contact = load > 0.0;
+    const law_t law = {s0, inv_v, contact ? f22 / load : 0.0, load, L->mu0, L->kappa, L->lam, &L->ci};
+    double w = sc[SC_W], F = sc[SC_F], P = sc[SC_PN], Fd = sc[SC_FD], Pd = sc[SC_PD], wprev = sc[SC_WPREV];
+    double cv2 = sc[SC_CV2], Wt = sc[SC_WT], Dt = sc[SC_DT];
+    long long step = (long long)sc[SC_STEP], recidx = (long long)sc[SC_RECIDX], lost = (long long)sc[SC_LOST];
+    double newton = sc[SC_NEWTON], maxit = sc[SC_MAXIT];
+    sq_ring_acc ra;
+    sq_ring_load(&ra, L);
+    int status = SQ_OK;
+    double vn = 0.0;
+    for (int i = 0; i < n; ++i) vn += pn[i] * V[i];
+    if (sc[SC_HIST] == 0.0) {   /* after a reset or a change of the inputs: the rates from the state */
+        double wd = 0.0, eq = 0.0;
+        for (int i = 0; i < n; ++i) {
+            wd += pt[i] * ((pt[i] * F + pn[i] * P) - c[i] * V[i] - kk[i] * Q[i]) / m[i];
+            eq += pn[i] * Q[i];
+        }
+        double ne, Fw = 0.0, FN = 0.0;
+        const double nl = contact ? hertz(N, eq - N->u_st, &ne) : (ne = 0.0, 0.0);
+        if (nl > 0.0) {
+            double d;
+            const double f0 = force_at(&law, w, nl, &Fw), n2 = nl * (1.0 + 1e-7);
+            FN = (force_at(&law, w, n2, &d) - f0) / (n2 - nl);
+        }
+        Fd = Fw * wd + FN * ne * vn;
+        Pd = -ne * vn;
+    }
+    long long k;
+    for (k = 0; k < nsteps; ++k) {
+        hfree_t fr = {0.0, 0.0, 0.0, 0.0};
+        for (int i = 0; i < n; ++i) {
+            const double f0 = pt[i] * F + pn[i] * P, fd0 = pt[i] * Fd + pn[i] * Pd, q = Q[i], v = V[i];
+            const double qf = p11[i] * q + p12[i] * v + g0q[i] * f0 + d0q[i] * fd0;
+            const double vf = p21[i] * q + p22[i] * v + g0v[i] * f0 + d0v[i] * fd0;
+            Q[i] = qf; V[i] = vf;
+            fr.wf += pt[i] * vf; fr.ef += pn[i] * qf; fr.edf += pn[i] * vf;
+            fr.wdf -= pt[i] * (c[i] * vf + kk[i] * qf) / m[i];
+        }
+        fr.ef -= N->u_st;
+        double wn, en;
+        hclose_t o = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+        if (contact) {
+            int it = 0;
+            wn = fr.wf + N->A[0] * F + N->A[1] * P + N->A[2] * Fd + N->A[3] * Pd;   /* the start forces held */
+            en = fr.ef + N->B[0] * F + N->B[1] * P + N->B[2] * Fd + N->B[3] * Pd;
+            if (hsolve(N, &law, &fr, &wn, &en, &o, &it)) { status = SQ_NOCONVERGE; ++step; ++k; break; }
+            newton += it;
+            if (it > maxit) maxit = it;
+            if (!(o.nl > 0.0)) ++lost;
+        } else {
+            wn = fr.wf; en = fr.ef;
+        }
+        double cv2n = 0.0, vnn = 0.0, un = 0.0, eq = 0.0;
+        for (int i = 0; i < n; ++i) {
+            const double f1 = pt[i] * o.F + pn[i] * o.P, fd1 = pt[i] * o.Fd + pn[i] * o.Pd;
+            Q[i] += g1q[i] * f1 + d1q[i] * fd1;
+            V[i] += g1v[i] * f1 + d1v[i] * fd1;
+            cv2n += cc[i] * V[i] * V[i];
+            vnn += pn[i] * V[i];
+            un += pt[i] * Q[i];
+            eq += pn[i] * Q[i];
+        }
+        if (!isfinite(wn) || !isfinite(en) || !isfinite(cv2n) || !isfinite(vnn)) {
+            status = SQ_NONFINITE; ++step; ++k;
+            w = wn; F = o.F; P = o.P;
+            break;
+        }
+        Wt += half_h * ((F - fref) * w + P * vn + (o.F - fref) * wn + o.P * vnn);
+        Dt += half_h * (cv2 + cv2n);
+        wprev = w; w = wn; F = o.F; P = o.P; Fd = o.Fd; Pd = o.Pd; cv2 = cv2n; vn = vnn;
+        ++step;
+        if (L->blk_len > 0) sq_ring_push(&ra, w);
+        if (rec_every > 0 && step % rec_every == 0 && recidx < rec_cap && rec) {
+            rec[recidx] = un;
+            rec[rec_cap + recidx] = w;
+            rec[2 * rec_cap + recidx] = F;
+            if (recn) {   /* of the state, as sq_normal_load (the FMU's output) has it */
+                double dn;
+                recn[recidx] = contact ? hertz(N, eq - N->u_st, &dn) : 0.0;
+                recn[rec_cap + recidx] = eq - N->u_st;
+            }
+            if (recm) for (int j = 0; j < n; ++j) recm[recidx * n + j] = V[j];
+            ++recidx;
+        }
+    }
+    double uu = 0.0;
+    for (int i = 0; i < n; ++i) uu += pt[i] * Q[i];
+    sc[SC_U] = uu;
+    sc[SC_W] = w; sc[SC_F] = F; sc[SC_PN] = P; sc[SC_FD] = Fd; sc[SC_PD] = Pd; sc[SC_HIST] = 1.0;
+    sc[SC_WPREV] = wprev; sc[SC_CV2] = cv2; sc[SC_WT] = Wt; sc[SC_DT] = Dt;
+    sc[SC_STEP] = (double)step; sc[SC_RECIDX] = (double)recidx; sc[SC_LOST] = (double)lost;
+    sq_ring_store(&ra, sc);
+    sc[SC_STATUS] = (double)status; sc[SC_NEWTON] = newton; sc[SC_MAXIT] = maxit;
+    if (status != SQ_OK) sc[SC_FAILSTEP] = (double)step;
+    return k;
+}
+
 long long sq_advance_normal(const sq_loop *L, long long nsteps, double s0, double inv_v, double load, double f22,
                             double fref)
 {
     const sq_normal_loop *N = L->normal;
     double *sc = L->sc;
     if (L->scheme == SQ_SCHEME_HERMITE) {
+        if (N->hermite) return advance_hermite(L, nsteps, s0, inv_v, load, f22, fref);
         sc[SC_STATUS] = (double)SQ_NOSCHEME;
         sc[SC_FAILSTEP] = sc[SC_STEP];
         return 0;
@@ -182,7 +388,7 @@ long long sq_advance_normal(const sq_loop *L, long long nsteps, double s0, doubl
         } else {
             wn = wf; en = ef;
         }
-        double cv2n = 0.0, vnn = 0.0, un = 0.0;
+        double cv2n = 0.0, vnn = 0.0, un = 0.0, eq = 0.0;
         for (int i = 0; i < n; ++i) {   /* the end forces' part */
             const double f1 = pt[i] * Fn + pn[i] * Pn;
             Q[i] += g1q[i] * f1;
@@ -190,6 +396,7 @@ long long sq_advance_normal(const sq_loop *L, long long nsteps, double s0, doubl
             cv2n += cc[i] * V[i] * V[i];
             vnn += pn[i] * V[i];
             un += pt[i] * Q[i];
+            eq += pn[i] * Q[i];
         }
         if (!isfinite(wn) || !isfinite(en) || !isfinite(cv2n) || !isfinite(vnn)) {
             status = SQ_NONFINITE; ++step; ++k;
@@ -205,7 +412,11 @@ long long sq_advance_normal(const sq_loop *L, long long nsteps, double s0, doubl
             rec[recidx] = un;
             rec[rec_cap + recidx] = w;
             rec[2 * rec_cap + recidx] = F;
-            if (recn) { recn[recidx] = nl; recn[rec_cap + recidx] = en; }
+            if (recn) {   /* of the state, as sq_normal_load (the FMU's output) has it */
+                double dn;
+                recn[recidx] = contact ? hertz(N, eq - N->u_st, &dn) : 0.0;
+                recn[rec_cap + recidx] = eq - N->u_st;
+            }
             if (recm) for (int j = 0; j < n; ++j) recm[recidx * n + j] = V[j];
             ++recidx;
         }

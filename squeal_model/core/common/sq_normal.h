@@ -24,9 +24,16 @@
  * difference in N (the root is the same; only the convergence rate depends on it). With phi_n = 0 the
  * normal equation is e' = 0 and the step is the lateral model's (to the solve's tolerance).
  *
- * The Hermite hold (sq_hermite.c) is not done here: its end rate of the force would need the contact
- * acceleration in both directions; sq_advance reports SQ_NOSCHEME for it. The loop is plain scalar
- * code (no four-lane SIMD): it serves the coupled runs, not the FMU's default path.
+ * The Hermite hold (sq_hermite.c: both forces cubic over the step through their end values and end rates,
+ * x' = E x + cF0 f_n + cD0 fd_n + cF1 f_{n+1} + cD1 fd_{n+1}): the end rates are implicit too,
+ *     Fd' = F_w dw'/dt + F_N N_e de'/dt,   Pd' = -N_e de'/dt,
+ * with the contact accelerations dw'/dt = sum phi_t (f' - c v' - k q') / m and de'/dt = phi_n V' linear in the
+ * four end unknowns z = (F', P', Fd', Pd') (the sums A, B, C, D of sq_normal_loop: w', e', de'/dt, dw'/dt per
+ * unknown). At given (w', e') the law gives F', P', F_w, F_N (a forward difference in N) and N_e, and the
+ * rates solve a 2 x 2 linear system; the residuals of w' and e' are then solved by Newton's method with a
+ * forward-difference Jacobian and the same backtracking. After a reset or an input change (sc[SC_HIST] = 0)
+ * the start rates come from the state. Setting up with the Hermite scheme needs the base's m, c, k; a loop
+ * set up without them reports SQ_NOSCHEME for it. The loop is plain scalar code (no four-lane SIMD).
  */
 #ifndef SQ_NORMAL_H
 #define SQ_NORMAL_H
@@ -34,10 +41,11 @@
 #include "sq_loop.h"
 
 /* The coefficients and sums of sq_normal_loop from unit (the scheme's block at phi = 1, sq_coefficients:
- * rows 0-7 per mode), phi_t, phi_n (n each, copied into pt, pn of N), the Hertz constants at the held load
+ * rows 0-7 per mode, and 12-15 with the Hermite scheme), the modal m, c, k (the Hermite scheme's; NULL for
+ * the others), phi_t, phi_n (n each, copied into pt, pn of N), the Hertz constants at the held load
  * (delta0 [m], n0 [N]) and u_st [m]. Returns 0, or -1 for bad input (n0 <= 0, delta0 <= 0, not finite). */
-int sq_normal_setup(sq_normal_loop *N, int n, const double *unit, const double *phi_t, const double *phi_n,
-                    double n0, double delta0, double u_st);
+int sq_normal_setup(sq_normal_loop *N, int n, int scheme, const double *unit, const double *m, const double *c,
+                    const double *k, const double *phi_t, const double *phi_n, double n0, double delta0, double u_st);
 
 /* The normal load [N] at the state Q (N(e), e = phi_n Q - u_st). */
 double sq_normal_load(const sq_normal_loop *N, const double *Q);

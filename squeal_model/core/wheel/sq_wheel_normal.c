@@ -29,9 +29,6 @@ void sq_wheel_normal_check_(sq_wheel *w, problems_t *P)
         sq_wheel_problem_(P, "normal_contact = true at contact_position = %g m: the base has phi_normal at the nominal "
                           "contact point only (no phi_normal@Y table); give contact_position 0, or a base written by "
                           "wheel, which tabulates it", v->contact_position);
-    if (strcmp(v->scheme, "hermite") == 0)
-        sq_wheel_problem_(P, "normal_contact = true is not available with scheme = 'hermite' (its end force rate needs "
-                          "the contact acceleration in both directions); give scheme = 'exponential' or 'newmark'");
     if (!(v->normal_load > 0.0))
         sq_wheel_problem_(P, "normal_contact = true needs normal_load > 0 N at the start (the Hertz approach of the "
                           "static load); it is %g N", v->normal_load);
@@ -70,7 +67,8 @@ static int normal_loop(sq_wheel *w, sq_normal_loop *N, const double *unit)
         return -1;
     double u_st = 0.0;
     for (int i = 0; i < n; ++i) u_st += w->pn[i] * w->q_ref[i];
-    return sq_normal_setup(N, n, unit, w->base.phi, w->pn, n0, delta0, u_st);
+    return sq_normal_setup(N, n, w->L.scheme, unit, w->base.m, w->base.c, w->base.k, w->base.phi, w->pn, n0, delta0,
+                           u_st);
 }
 
 int sq_wheel_normal_setup_(sq_wheel *w)
