@@ -67,7 +67,7 @@ def _dump(path, scheme, dt, case="0L2"):
 
 
 def _build_driver(core_dir, exe, new):
-    srcs = [os.path.join(core_dir, f) for f in ("sq_step.c", "sq_expm.c", "sq_hermite.c", "sq_detmath.c")
+    srcs = [os.path.join(core_dir, f) for f in ("sq_step.c", "sq_expm.c", "sq_hermite.c", "sq_normal.c", "sq_detmath.c")
             if os.path.exists(os.path.join(core_dir, f))]
     cmd = ["gcc", "-std=gnu11", "-O3", "-fno-math-errno", "-ffp-contract=off", "-Wno-psabi", f"-I{core_dir}",
            *(["-DSQ_HAS_SIMD_CHOICE"] if new else []), "-o", exe, os.path.join(HERE, "core_driver.c"), *srcs, "-lm"]
@@ -146,7 +146,7 @@ def bench_core(repeats, baseline):
 
 
 # -- 2. eight FMUs in fmpy ----------------------------------------------------------------
-def _fmpy_vehicle(fmu, params, wheels=8, h=1e-3, duration=2.0):
+def _fmpy_vehicle(fmu, params, wheels=8, h=1e-3, duration=2.0, case="0L2"):
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
     md = read_model_description(fmu)
@@ -157,9 +157,9 @@ def _fmpy_vehicle(fmu, params, wheels=8, h=1e-3, duration=2.0):
         s = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
                       instanceName=f"wheel{w}")
         s.instantiate()
-        s.setString([vr["initial_condition"]], ["0L2"])
+        s.setString([vr["initial_condition"]], [case])
         for k, v in params.items():
-            (s.setString if isinstance(v, str) else s.setReal)([vr[k]], [v])
+            (s.setString if isinstance(v, str) else s.setBoolean if isinstance(v, bool) else s.setReal)([vr[k]], [v])
         s.setupExperiment(startTime=0.0)
         s.enterInitializationMode()
         s.exitInitializationMode()

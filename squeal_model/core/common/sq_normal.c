@@ -71,10 +71,9 @@ double sq_normal_load(const sq_normal_loop *N, const double *Q)
  * (N/N0)^(-1/3); f23 follows N, so by does not change (sq_contact.h, sq_creep.h). */
 typedef struct { double s0, inv_v, kf0, load, mu0, kappa, lam; const sq_creep_in *ci; } law_t;
 
-static inline double force_at(const law_t *a, double w, double nl, double *dfdw)
+/* the law at the load nl whose (nl / N0)^(-1/3) is r */
+static inline double force_r(const law_t *a, double w, double nl, double r, double *dfdw)
 {
-    if (!(nl > 0.0)) { *dfdw = 0.0; return 0.0; }
-    const double r = nl == a->load ? 1.0 : 1.0 / sq_cbrt(nl / a->load);
     sq_creep_in c = *a->ci;
     c.ax *= r;
     double dmu, d2mu;
@@ -82,6 +81,24 @@ static inline double force_at(const law_t *a, double w, double nl, double *dfdw)
     const double mu = sq_law_d(a->s0 + w * a->inv_v, a->kf0 * r, a->mu0, a->kappa, a->lam, &c, &dmu, &d2mu, &sat, 0);
     *dfdw = -nl * dmu * a->inv_v;
     return -nl * mu;
+}
+
+static inline double force_at(const law_t *a, double w, double nl, double *dfdw)
+{
+    if (!(nl > 0.0)) { *dfdw = 0.0; return 0.0; }
+    return force_r(a, w, nl, nl == a->load ? 1.0 : 1.0 / sq_cbrt(nl / a->load), dfdw);
+}
+
+/* F and dF/dN at nl (a forward difference of relative step 1e-7: (1 + 1e-7)^(-1/3) a constant, one cube root) */
+static inline double force_dn(const law_t *a, double w, double nl, double *dfdw, double *dfdn)
+{
+    if (!(nl > 0.0)) { *dfdw = 0.0; *dfdn = 0.0; return 0.0; }
+    static const double R7 = 0.9999999666666689;   /* (1 + 1e-7)^(-1/3) */
+    const double r = nl == a->load ? 1.0 : 1.0 / sq_cbrt(nl / a->load), n2 = nl * (1.0 + 1e-7);
+    double d;
+    const double F = force_r(a, w, nl, r, dfdw);
+    *dfdn = (force_r(a, w, n2, r * R7, &d) - F) / (n2 - nl);
+    return F;
 }
 
 double sq_normal_force(const sq_loop *L, double w, double nl, double s0, double inv_v, double load, double f22)
@@ -100,13 +117,9 @@ static inline void evaluate(const sq_normal_loop *N, const law_t *a, double w, d
     o->nl = hertz(N, e, &dn);
     o->P = -(o->nl - N->n0);
     o->dPde = -dn;
-    o->F = force_at(a, w, o->nl, &o->dFdw);
-    o->dFde = 0.0;
-    if (o->nl > 0.0 && dn > 0.0) {
-        const double n2 = o->nl * (1.0 + 1e-7), d2 = n2 - o->nl;
-        double dummy;
-        o->dFde = (force_at(a, w, n2, &dummy) - o->F) / d2 * dn;
-    }
+    double fn;
+    o->F = force_dn(a, w, o->nl, &o->dFdw, &fn);
+    o->dFde = o->nl > 0.0 && dn > 0.0 ? fn * dn : 0.0;
 }
 
 /* Solve the step's two equations (sq_normal.h) from the guess (w, e); 0, or -1 (no convergence). */
@@ -160,12 +173,7 @@ static int hclose(const sq_normal_loop *N, const law_t *a, const hfree_t *f, dou
     double ne;
     const double nl = hertz(N, e, &ne);
     double Fw = 0.0, FN = 0.0;
-    const double F = force_at(a, w, nl, &Fw);
-    if (nl > 0.0 && ne > 0.0) {
-        const double n2 = nl * (1.0 + 1e-7);
-        double d;
-        FN = (force_at(a, w, n2, &d) - F) / (n2 - nl);
-    }
+    const double F = force_dn(a, w, nl, &Fw, &FN);
     const double P = -(nl - N->n0), G = FN * ne;
     const double *A = N->A, *B = N->B, *C = N->C, *D = N->D;
     const double wd0 = f->wdf + D[0] * F + D[1] * P, ed0 = f->edf + C[0] * F + C[1] * P;
@@ -182,10 +190,28 @@ static int hclose(const sq_normal_loop *N, const law_t *a, const hfree_t *f, dou
     return 0;
 }
 
-/* Newton on (w', e') with a forward-difference Jacobian (the closure holds a difference in N already; the
- * root is the same) and the backtracking of solve(); 0, or -1. */
+/* The inverse of the forward-difference Jacobian of the residuals at (w, e) (o: the closure there) into Ji;
+ * -1 where it is singular. */
+static int hjacobian(const sq_normal_loop *N, const law_t *a, const hfree_t *f, double w, double e, double sw,
+                     double se, const hclose_t *o, double Ji[4])
+{
+    hclose_t p, q;
+    const double hw = 1e-7 * sw, he = 1e-7 * se;
+    if (hclose(N, a, f, w + hw, e, &p) || hclose(N, a, f, w, e + he, &q)) return -1;
+    const double j11 = (p.r1 - o->r1) / hw, j21 = (p.r2 - o->r2) / hw;
+    const double j12 = (q.r1 - o->r1) / he, j22 = (q.r2 - o->r2) / he;
+    const double det = j11 * j22 - j12 * j21;
+    if (!(det != 0.0) || !isfinite(det)) return -1;
+    Ji[0] = j22 / det; Ji[1] = -j12 / det; Ji[2] = -j21 / det; Ji[3] = j11 / det;
+    return 0;
+}
+
+/* Newton on (w', e') (the chord method): the inverse Jacobian Ji is a forward difference, kept from step to
+ * step while it converges (*have_J) and taken afresh where the scaled residual does not halve; a step that
+ * raises the residual with a fresh Jacobian is cut back (backtracking). The root is the same whatever the
+ * Jacobian; 0, or -1. */
 static int hsolve(const sq_normal_loop *N, const law_t *a, const hfree_t *f, double *w_io, double *e_io,
-                  hclose_t *o, int *iters)
+                  hclose_t *o, int *iters, double Ji[4], int *have_J)
 {
     const double sw = fabs(f->wf) + fabs(N->A[0]) * N->n0 * a->mu0 + fabs(N->A[1]) * N->n0 + 1e-300;
     const double se = fabs(f->ef) + N->delta0;
@@ -193,27 +219,28 @@ static int hsolve(const sq_normal_loop *N, const law_t *a, const hfree_t *f, dou
     double w = *w_io, e = *e_io;
     if (hclose(N, a, f, w, e, o)) return -1;
     double rho = (o->r1 / sw) * (o->r1 / sw) + (o->r2 / se) * (o->r2 / se);
-    for (int it = 1; it <= 80; ++it) {
-        hclose_t p, q;
-        const double hw = 1e-7 * sw, he = 1e-7 * se;
-        if (hclose(N, a, f, w + hw, e, &p) || hclose(N, a, f, w, e + he, &q)) return -1;
-        const double j11 = (p.r1 - o->r1) / hw, j21 = (p.r2 - o->r2) / hw;
-        const double j12 = (q.r1 - o->r1) / he, j22 = (q.r2 - o->r2) / he;
-        const double det = j11 * j22 - j12 * j21;
-        if (!(det != 0.0) || !isfinite(det)) return -1;
-        const double dw = (-o->r1 * j22 + o->r2 * j12) / det, de = (-o->r2 * j11 + o->r1 * j21) / det;
+    int fresh = 0, evals = 1;
+    for (int it = 1; it <= 100; ++it) {
+        if (fabs(o->r1) <= tw && fabs(o->r2) <= te) { *w_io = w; *e_io = e; *iters = evals; return 0; }
+        if (!*have_J) {
+            if (hjacobian(N, a, f, w, e, sw, se, o, Ji)) return -1;
+            *have_J = 1; fresh = 1; evals += 2;
+        }
+        const double dw = -(Ji[0] * o->r1 + Ji[1] * o->r2), de = -(Ji[2] * o->r1 + Ji[3] * o->r2);
         double t = 1.0, w1, e1, rho1;
         hclose_t c;
         for (;;) {
             w1 = w + t * dw; e1 = e + t * de;
             if (hclose(N, a, f, w1, e1, &c)) return -1;
+            ++evals;
             rho1 = (c.r1 / sw) * (c.r1 / sw) + (c.r2 / se) * (c.r2 / se);
-            if (rho1 <= (1.0 - 1e-4 * t) * rho || t < 1e-6 || rho1 == 0.0) break;
+            if (!fresh || rho1 <= (1.0 - 1e-4 * t) * rho || t < 1e-6 || rho1 == 0.0) break;
             t *= 0.5;
         }
-        w = w1; e = e1; *o = c; rho = rho1;
-        if ((fabs(t * dw) <= tw && fabs(t * de) <= te) || (fabs(o->r1) <= tw && fabs(o->r2) <= te)) {
-            *w_io = w; *e_io = e; *iters = it;
+        if (!fresh && !(rho1 <= 0.25 * rho)) { *have_J = 0; if (!(rho1 < rho)) continue; }   /* too slow: afresh */
+        w = w1; e = e1; *o = c; rho = rho1; fresh = 0;
+        if (fabs(t * dw) <= tw && fabs(t * de) <= te) {
+            *w_io = w; *e_io = e; *iters = evals;
             return isfinite(w) && isfinite(e) ? 0 : -1;
         }
     }
@@ -231,6 +258,7 @@ static long long advance_hermite(const sq_loop *L, long long nsteps, double s0, 
     const double *g0q = u + 4 * n, *g1q = u + 5 * n, *g0v = u + 6 * n, *g1v = u + 7 * n;
     const double *d0q = u + 12 * n, *d1q = u + 13 * n, *d0v = u + 14 * n, *d1v = u + 15 * n;
     const double *m = N->m, *c = N->c, *kk = N->k, *cc = L->coef + 10 * n;
+    const double *km = u + 18 * n, *cm = u + 19 * n;   /* k / m and c / m (the unit block's rows 18, 19) */
     const double *pt = N->pt, *pn = N->pn;
     double *Q = L->Q, *V = L->V, *rec = L->rec, *recm = L->recm, *recn = L->recn;
     const long long rec_every = L->rec_every, rec_cap = L->rec_cap;
@@ -254,14 +282,12 @@ static long long advance_hermite(const sq_loop *L, long long nsteps, double s0, 
         }
         double ne, Fw = 0.0, FN = 0.0;
         const double nl = contact ? hertz(N, eq - N->u_st, &ne) : (ne = 0.0, 0.0);
-        if (nl > 0.0) {
-            double d;
-            const double f0 = force_at(&law, w, nl, &Fw), n2 = nl * (1.0 + 1e-7);
-            FN = (force_at(&law, w, n2, &d) - f0) / (n2 - nl);
-        }
+        if (nl > 0.0) force_dn(&law, w, nl, &Fw, &FN);
         Fd = Fw * wd + FN * ne * vn;
         Pd = -ne * vn;
     }
+    double Ji[4] = {0.0, 0.0, 0.0, 0.0};   /* the chord method's inverse Jacobian, kept from step to step */
+    int have_J = 0;
     long long k;
     for (k = 0; k < nsteps; ++k) {
         hfree_t fr = {0.0, 0.0, 0.0, 0.0};
@@ -271,16 +297,17 @@ static long long advance_hermite(const sq_loop *L, long long nsteps, double s0, 
             const double vf = p21[i] * q + p22[i] * v + g0v[i] * f0 + d0v[i] * fd0;
             Q[i] = qf; V[i] = vf;
             fr.wf += pt[i] * vf; fr.ef += pn[i] * qf; fr.edf += pn[i] * vf;
-            fr.wdf -= pt[i] * (c[i] * vf + kk[i] * qf) / m[i];
+            fr.wdf -= pt[i] * (cm[i] * vf + km[i] * qf);
         }
         fr.ef -= N->u_st;
         double wn, en;
         hclose_t o = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
         if (contact) {
             int it = 0;
-            wn = fr.wf + N->A[0] * F + N->A[1] * P + N->A[2] * Fd + N->A[3] * Pd;   /* the start forces held */
-            en = fr.ef + N->B[0] * F + N->B[1] * P + N->B[2] * Fd + N->B[3] * Pd;
-            if (hsolve(N, &law, &fr, &wn, &en, &o, &it)) { status = SQ_NOCONVERGE; ++step; ++k; break; }
+            const double Fe = F + h * Fd, Pe = P + h * Pd;   /* the start forces extrapolated by their rates */
+            wn = fr.wf + N->A[0] * Fe + N->A[1] * Pe + N->A[2] * Fd + N->A[3] * Pd;
+            en = fr.ef + N->B[0] * Fe + N->B[1] * Pe + N->B[2] * Fd + N->B[3] * Pd;
+            if (hsolve(N, &law, &fr, &wn, &en, &o, &it, Ji, &have_J)) { status = SQ_NOCONVERGE; ++step; ++k; break; }
             newton += it;
             if (it > maxit) maxit = it;
             if (!(o.nl > 0.0)) ++lost;
