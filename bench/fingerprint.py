@@ -40,12 +40,14 @@ def fingerprints() -> dict:
         r = simulate(name)
         out[f"library/{name}"] = _h(r.ud, r.F)
     r = simulate("0L2", settings=IntegrationSettings(scheme="hermite", dt=2.5e-5, output_interval=5e-5))
-    # the final state without the coupled contact's three loop scalars (P_normal, lost_steps, P_dot: the last
-    # three, added after this fingerprint was written; 0 in a lateral run, checked)
+    # the final state without the coupled contact's loop scalars (P_normal and after: the last ones, added after
+    # this fingerprint was written; 0 in a lateral run, checked); the state is (Q, V, the loop scalars)
+    from squeal_model import _kernel
     fs = r.final_state
-    if fs[-3:].any():
-        raise SystemExit(f"the lateral run's coupled-contact scalars are not 0: {fs[-3:]}")
-    out["library/0L2/hermite"] = _h(r.ud, r.F, fs[:-3])
+    tail = _kernel.N_SCALARS - _kernel.SCALARS.index("P_normal")
+    if fs[-tail:].any():
+        raise SystemExit(f"the lateral run's coupled-contact scalars are not 0: {fs[-tail:]}")
+    out["library/0L2/hermite"] = _h(r.ud, r.F, fs[:-tail])
     # the monitor's sound-power line weights themselves (the levels in dB hide changes below ~1e-13)
     from squeal_model import _kernel, default_base
     from squeal_model.physics.radiation import RadiationParameters

@@ -259,7 +259,7 @@ cdef extern from "sq_wheel_vars.h":
 SCALARS = ("w", "F", "w_prev", "cv2", "work_trap", "diss_trap", "work_cons", "diss_cons",
            "step", "rec_idx", "blk_count", "blk_sum", "blk_sumsq", "ring_pos", "ring_filled",
            "status", "newton_iterations", "max_iterations", "fail_step", "u", "ring_ms_sum", "F_prev", "F_prev2",
-           "F_dot", "hist", "P_normal", "lost_steps", "P_dot")
+           "F_dot", "hist", "P_normal", "lost_steps", "P_dot", "J0", "J1", "J2", "J3", "have_J")
 N_SCALARS = SC_LEN
 assert len(SCALARS) == SC_LEN, "SCALARS must name every slot of sq_step.h"
 COEF_ROWS = SQ_COEF_ROWS

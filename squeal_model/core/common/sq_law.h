@@ -27,10 +27,11 @@
  *     mu'' = mu_sat'' f + 2 mu_sat' f' x' + mu_sat (f'' x'^2 + f' x''),  f' = (1 - x/3)^2,
  *     f'' = -(2/3)(1 - x/3).  kf = f22 / N. */
 static inline __attribute__((always_inline)) double
-sq_friction_d(double s, double kf, double mu0, double kappa, double lam, double *dmu, double *d2mu, int *saturated,
-              const int creep_d2)
+sq_friction_dk(double s, double kf, double mu0, double kappa, double lam, double *dmu, double *d2mu, int *saturated,
+               const int creep_d2, double *dkf)
 {
     double r = fabs(s);
+    if (dkf) *dkf = 0.0;   /* kf dmu/dkf (sq_friction_kf): 0 at s = 0 and where saturated */
     if (r == 0.0) { *dmu = kf; *d2mu = 0.0; *saturated = 0; return 0.0; }
     double inv_r = 1.0 / r;
     const double kr = kappa * inv_r;
@@ -62,8 +63,25 @@ sq_friction_d(double s, double kf, double mu0, double kappa, double lam, double 
         } else *d2mu = 0.0;
         *saturated = 0;
         mu = musat * fx;
+        if (dkf) *dkf = s > 0.0 ? musat * t * t * x : -(musat * t * t * x);   /* mu_sat f'(x) x, the sign of s */
     }
     return s > 0.0 ? mu : -mu;
+}
+
+static inline __attribute__((always_inline)) double
+sq_friction_d(double s, double kf, double mu0, double kappa, double lam, double *dmu, double *d2mu, int *saturated,
+              const int creep_d2)
+{
+    return sq_friction_dk(s, kf, mu0, kappa, lam, dmu, d2mu, saturated, creep_d2, (double *)0);
+}
+
+/* The lateral law with kf dmu/dkf [-] in *dkf (the creep zone: mu_sat f'(x) x with the sign of s; 0 where
+ * saturated): the coupled contact's dF/dN at fixed creepage, kf ~ N^(-1/3) (sq_normal.c). */
+static inline double sq_friction_kf(double s, double kf, double mu0, double kappa, double lam, double *dmu,
+                                    double *dkf)
+{
+    double d2; int sat;
+    return sq_friction_dk(s, kf, mu0, kappa, lam, dmu, &d2, &sat, 0, dkf);
 }
 
 static inline double sq_friction2(double s, double kf, double mu0, double kappa, double lam,

@@ -27,10 +27,11 @@ typedef struct {
 
 enum { SC_W, SC_F, SC_WPREV, SC_CV2, SC_WT, SC_DT, SC_WC, SC_DC, SC_STEP, SC_RECIDX,
        SC_BCOUNT, SC_BSUM, SC_BSQ, SC_RPOS, SC_RFILLED, SC_STATUS, SC_NEWTON, SC_MAXIT,
-       SC_FAILSTEP, SC_U, SC_RSUM, SC_FPREV, SC_FPREV2, SC_FD, SC_HIST, SC_PN, SC_LOST, SC_PD, SC_LEN };
-/* SC_PN, SC_LOST, SC_PD: the coupled contact's (sq_normal.h) modal normal force P = -(N - N0) [N] held at
- * the step, the steps taken out of contact (N = 0), and the Hermite scheme's rate dP/dt [N/s]; 0 and unused
- * without it. */
+       SC_FAILSTEP, SC_U, SC_RSUM, SC_FPREV, SC_FPREV2, SC_FD, SC_HIST, SC_PN, SC_LOST, SC_PD, SC_J0, SC_J1, SC_J2, SC_J3, SC_HAVEJ, SC_LEN };
+/* SC_PN, SC_LOST, SC_PD, SC_J0-3, SC_HAVEJ: the coupled contact's (sq_normal.h) modal normal force
+ * P = -(N - N0) [N] held at the step, the steps taken out of contact (N = 0), the Hermite scheme's rate dP/dt
+ * [N/s], and its solve's inverse Jacobian (kept in the state, so that a run does not depend on how it is cut
+ * into communication steps) with its flag; 0 and unused without it. */
 
 enum { SQ_OK = 0, SQ_NONFINITE = 1, SQ_NOCONVERGE = 2, SQ_NOPACK = 3, SQ_NOSCHEME = 4 };
 

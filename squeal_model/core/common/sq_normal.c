@@ -83,21 +83,48 @@ static inline double force_r(const law_t *a, double w, double nl, double r, doub
     return -nl * mu;
 }
 
+/* x^(-1/3) for x > 0 finite, by Newton's iteration y <- y (4 - x y^3) / 3 from a seed within 25 %: x = m 2^(3q)
+ * with m in [1, 8) (frexp, ldexp: exact), the seed 1 - (m - 1) / 14 for m^(-1/3) in (1/2, 1]; seven
+ * iterations reach round-off (0.25 -> 1e-21 in six). Additions and products only (the same bits on every
+ * platform), a fifth of sq_cbrt's cost: the coupled step takes one per law evaluation. */
+static inline double inv_cbrt(double x)
+{
+    int k;
+    double m = frexp(x, &k) * 2.0;   /* x = m 2^(k - 1), m in [1, 2) */
+    k -= 1;
+    int q = k >= 0 ? k / 3 : -((-k + 2) / 3), rem = k - 3 * q;   /* k = 3 q + rem, rem in {0, 1, 2} */
+    m = ldexp(m, rem);
+    double y = 1.0 - (m - 1.0) * (1.0 / 14.0);
+    for (int i = 0; i < 7; ++i) y = y * (4.0 - m * y * y * y) * (1.0 / 3.0);
+    return ldexp(y, -q);
+}
+
 static inline double force_at(const law_t *a, double w, double nl, double *dfdw)
 {
     if (!(nl > 0.0)) { *dfdw = 0.0; return 0.0; }
-    return force_r(a, w, nl, nl == a->load ? 1.0 : 1.0 / sq_cbrt(nl / a->load), dfdw);
+    return force_r(a, w, nl, nl == a->load ? 1.0 : inv_cbrt(nl / a->load), dfdw);
 }
 
-/* F and dF/dN at nl (a forward difference of relative step 1e-7: (1 + 1e-7)^(-1/3) a constant, one cube root) */
+/* F and dF/dN at nl: for the lateral law in closed form; for the combined law a forward difference of
+ * relative step 1e-5, (1 + 1e-5)^(-1/3) a constant (one cube root).
+ * Its truncation (~1e-5 of dF/dN) is smooth in (w, e); its round-off (~1e-11) is below what the Hermite
+ * solve resolves (a step of 1e-7 left a round-off floor of 1e-9 in dF/dN, and the solve cycled on it). */
 static inline double force_dn(const law_t *a, double w, double nl, double *dfdw, double *dfdn)
 {
     if (!(nl > 0.0)) { *dfdw = 0.0; *dfdn = 0.0; return 0.0; }
-    static const double R7 = 0.9999999666666689;   /* (1 + 1e-7)^(-1/3) */
-    const double r = nl == a->load ? 1.0 : 1.0 / sq_cbrt(nl / a->load), n2 = nl * (1.0 + 1e-7);
+    if (!a->ci->on) {   /* the lateral law: dF/dN = -mu + (kf dmu/dkf) / 3 in closed form (kf ~ N^(-1/3)) */
+        const double r = nl == a->load ? 1.0 : inv_cbrt(nl / a->load);
+        double dmu, dk;
+        const double mu = sq_friction_kf(a->s0 + w * a->inv_v, a->kf0 * r, a->mu0, a->kappa, a->lam, &dmu, &dk);
+        *dfdw = -nl * dmu * a->inv_v;
+        *dfdn = -mu + dk * (1.0 / 3.0);
+        return -nl * mu;
+    }
+    static const double R5 = 0.9999966666777777;   /* (1 + 1e-5)^(-1/3) */
+    const double r = nl == a->load ? 1.0 : inv_cbrt(nl / a->load), n2 = nl * (1.0 + 1e-5);
     double d;
     const double F = force_r(a, w, nl, r, dfdw);
-    *dfdn = (force_r(a, w, n2, r * R7, &d) - F) / (n2 - nl);
+    *dfdn = (force_r(a, w, n2, r * R5, &d) - F) / (n2 - nl);
     return F;
 }
 
@@ -207,42 +234,68 @@ static int hjacobian(const sq_normal_loop *N, const law_t *a, const hfree_t *f, 
 }
 
 /* Newton on (w', e') (the chord method): the inverse Jacobian Ji is a forward difference, kept from step to
- * step while it converges (*have_J) and taken afresh where the scaled residual does not halve; a step that
- * raises the residual with a fresh Jacobian is cut back (backtracking). The root is the same whatever the
- * Jacobian; 0, or -1. */
+ * step while it converges (*have_J: the residual at least quartered per iteration) and taken afresh where it
+ * does not; with a fresh one a step that does not lower the residual is cut back (backtracking). Converged
+ * when a correction is below the tolerance (1e-13 of the residuals' scales: every term of w' and e'), or,
+ * with a fresh Jacobian, when a correction within 1e3 tolerances cannot lower the residual: its round-off
+ * floor (the rates hold a difference in N). The root is the same whatever the Jacobian; 0, or -1. */
 static int hsolve(const sq_normal_loop *N, const law_t *a, const hfree_t *f, double *w_io, double *e_io,
                   hclose_t *o, int *iters, double Ji[4], int *have_J)
 {
-    const double sw = fabs(f->wf) + fabs(N->A[0]) * N->n0 * a->mu0 + fabs(N->A[1]) * N->n0 + 1e-300;
-    const double se = fabs(f->ef) + N->delta0;
-    const double tw = 1e-14 * sw, te = 1e-14 * se;
     double w = *w_io, e = *e_io;
     if (hclose(N, a, f, w, e, o)) return -1;
+    const double sw = fabs(f->wf) + fabs(N->A[0]) * N->n0 * a->mu0 + fabs(N->A[1]) * N->n0 + fabs(N->A[2] * o->Fd)
+                      + fabs(N->A[3] * o->Pd) + 1e-300;
+    const double se = fabs(f->ef) + N->delta0 + fabs(N->B[2] * o->Fd) + fabs(N->B[3] * o->Pd);
+    const double tw = 1e-13 * sw, te = 1e-13 * se;
     double rho = (o->r1 / sw) * (o->r1 / sw) + (o->r2 / se) * (o->r2 / se);
-    int fresh = 0, evals = 1;
-    for (int it = 1; it <= 100; ++it) {
-        if (fabs(o->r1) <= tw && fabs(o->r2) <= te) { *w_io = w; *e_io = e; *iters = evals; return 0; }
+    int evals = 1;
+    for (int it = 1; it <= 60; ++it) {
+        int fresh = 0;
         if (!*have_J) {
             if (hjacobian(N, a, f, w, e, sw, se, o, Ji)) return -1;
             *have_J = 1; fresh = 1; evals += 2;
         }
         const double dw = -(Ji[0] * o->r1 + Ji[1] * o->r2), de = -(Ji[2] * o->r1 + Ji[3] * o->r2);
-        double t = 1.0, w1, e1, rho1;
-        hclose_t c;
-        for (;;) {
-            w1 = w + t * dw; e1 = e + t * de;
-            if (hclose(N, a, f, w1, e1, &c)) return -1;
-            ++evals;
-            rho1 = (c.r1 / sw) * (c.r1 / sw) + (c.r2 / se) * (c.r2 / se);
-            if (!fresh || rho1 <= (1.0 - 1e-4 * t) * rho || t < 1e-6 || rho1 == 0.0) break;
-            t *= 0.5;
-        }
-        if (!fresh && !(rho1 <= 0.25 * rho)) { *have_J = 0; if (!(rho1 < rho)) continue; }   /* too slow: afresh */
-        w = w1; e = e1; *o = c; rho = rho1; fresh = 0;
-        if (fabs(t * dw) <= tw && fabs(t * de) <= te) {
+        const int small = fabs(dw) <= tw && fabs(de) <= te;
+        if (small && it > 1) {   /* the point is within the tolerance of the root: it and its closure are taken */
             *w_io = w; *e_io = e; *iters = evals;
             return isfinite(w) && isfinite(e) ? 0 : -1;
         }
+        hclose_t c;
+        if (hclose(N, a, f, w + dw, e + de, &c)) return -1;
+        ++evals;
+        double rho1 = (c.r1 / sw) * (c.r1 / sw) + (c.r2 / se) * (c.r2 / se);
+        if (small || rho1 < rho) {   /* a step that lowers the residual: taken, and Broyden's update of Ji */
+            const double y1 = c.r1 - o->r1, y2 = c.r2 - o->r2;
+            const double jy1 = Ji[0] * y1 + Ji[1] * y2, jy2 = Ji[2] * y1 + Ji[3] * y2;
+            const double den = dw * jy1 + de * jy2;
+            if (den != 0.0 && isfinite(den)) {   /* Ji += (s - Ji y) s^T Ji / (s^T Ji y), s = (dw, de) */
+                const double u1 = (dw - jy1) / den, u2 = (de - jy2) / den;
+                const double v1 = dw * Ji[0] + de * Ji[2], v2 = dw * Ji[1] + de * Ji[3];
+                Ji[0] += u1 * v1; Ji[1] += u1 * v2; Ji[2] += u2 * v1; Ji[3] += u2 * v2;
+            }
+            w += dw; e += de; *o = c; rho = rho1;
+            if (small) { *w_io = w; *e_io = e; *iters = evals; return isfinite(w) && isfinite(e) ? 0 : -1; }
+            continue;
+        }
+        if (!fresh) {   /* the kept Jacobian does not lower the residual: afresh */
+            *have_J = 0;
+            continue;
+        }
+        if (fabs(dw) <= 1e3 * tw && fabs(de) <= 1e3 * te && !(rho1 < rho)) {   /* the round-off floor */
+            *w_io = w; *e_io = e; *iters = evals;
+            return 0;
+        }
+        double t = 1.0;   /* a fresh Jacobian's step that does not lower the residual enough: cut back */
+        while (!(rho1 <= (1.0 - 1e-4 * t) * rho) && t > 1e-6) {
+            t *= 0.5;
+            if (hclose(N, a, f, w + t * dw, e + t * de, &c)) return -1;
+            ++evals;
+            rho1 = (c.r1 / sw) * (c.r1 / sw) + (c.r2 / se) * (c.r2 / se);
+        }
+        if (!(rho1 <= (1.0 - 1e-4 * t) * rho)) return -1;
+        w += t * dw; e += t * de; *o = c; rho = rho1;
     }
     return -1;
 }
@@ -286,8 +339,8 @@ static long long advance_hermite(const sq_loop *L, long long nsteps, double s0, 
         Fd = Fw * wd + FN * ne * vn;
         Pd = -ne * vn;
     }
-    double Ji[4] = {0.0, 0.0, 0.0, 0.0};   /* the chord method's inverse Jacobian, kept from step to step */
-    int have_J = 0;
+    double Ji[4] = {sc[SC_J0], sc[SC_J1], sc[SC_J2], sc[SC_J3]};   /* the solve's inverse Jacobian, in the state */
+    int have_J = sc[SC_HAVEJ] != 0.0;
     long long k;
     for (k = 0; k < nsteps; ++k) {
         hfree_t fr = {0.0, 0.0, 0.0, 0.0};
@@ -351,6 +404,7 @@ static long long advance_hermite(const sq_loop *L, long long nsteps, double s0, 
     for (int i = 0; i < n; ++i) uu += pt[i] * Q[i];
     sc[SC_U] = uu;
     sc[SC_W] = w; sc[SC_F] = F; sc[SC_PN] = P; sc[SC_FD] = Fd; sc[SC_PD] = Pd; sc[SC_HIST] = 1.0;
+    sc[SC_J0] = Ji[0]; sc[SC_J1] = Ji[1]; sc[SC_J2] = Ji[2]; sc[SC_J3] = Ji[3]; sc[SC_HAVEJ] = have_J;
     sc[SC_WPREV] = wprev; sc[SC_CV2] = cv2; sc[SC_WT] = Wt; sc[SC_DT] = Dt;
     sc[SC_STEP] = (double)step; sc[SC_RECIDX] = (double)recidx; sc[SC_LOST] = (double)lost;
     sq_ring_store(&ra, sc);
