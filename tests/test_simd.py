@@ -183,3 +183,18 @@ def test_the_win64_avx2_clones_make_no_aligned_vector_move(native):
         bad = [ln for ln in body.splitlines() if re.search(r"vmov(apd|aps|dqa)\s+%ymm\d+,\s*-?(0x)?\w*\(%r[sb]p\)", ln)
                or re.search(r"vmov(apd|aps|dqa)\s+-?(0x)?\w*\(%r[sb]p\),\s*%ymm", ln)]
         assert not bad, f"{name}: {bad[:3]}"
+
+
+@pytest.mark.parametrize("scheme, dt", [("hermite", 2.5e-5), ("exponential", 2e-6)])
+def test_the_coupled_contact_is_bit_identical_on_both_paths(monkeypatch, scheme, dt):
+    """The coupled normal contact's lane loops (core/common/sq_normal.c) on both code paths."""
+    _needs_avx2()
+    from squeal_model.bases import load_base
+    base = load_base("fe-generic")
+    s = IntegrationSettings(dt=dt, scheme=scheme, duration=0.05, output_interval=dt)
+    fast = simulate("0L8", base, settings=s, normal_contact=True, contact_angle=0.1)
+    monkeypatch.setenv("SQUEAL_SIMD", "portable")
+    slow = simulate("0L8", base, settings=s, normal_contact=True, contact_angle=0.1)
+    for name in ("ud", "F", "normal_load", "final_state"):
+        assert np.array_equal(getattr(fast, name), getattr(slow, name)), name
+    assert np.ptp(fast.normal_load) > 1.0

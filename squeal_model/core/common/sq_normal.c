@@ -62,9 +62,8 @@ static inline double hertz(const sq_normal_loop *N, double e, double *dn)
 
 double sq_normal_load(const sq_normal_loop *N, const double *Q)
 {
-    double u = 0.0, dn;
-    for (int i = 0; i < N->n; ++i) u += N->pn[i] * Q[i];
-    return hertz(N, u - N->u_st, &dn);
+    double dn;   /* phi_n Q in the loops' four lanes: the bits of the step's record */
+    return hertz(N, sq_dot4(N->n, N->pn, Q) - N->u_st, &dn);
 }
 
 /* The law at the load nl: f22 and f11 follow N^(2/3), so kf = f22/N and ax = (f11/N) xi scale by
@@ -185,6 +184,107 @@ static int solve(const sq_normal_loop *N, const law_t *a, double wf, double ef, 
     return -1;
 }
 
+/* -- the mode loops, in the loops' four lanes (sq_step_impl.h: the same bits in the portable and AVX2 paths) -- */
+
+static inline double red4(v4d l) { return (l[0] + l[1]) + (l[2] + l[3]); }
+
+/* The free part of a step: Q, V <- E x + g0 f0 (+ d0 fd0, the Hermite hold), f0 = phi_t F + phi_n P; out: w_f,
+ * phi_n Q_f, and with the Hermite hold de_f/dt and dw_f/dt (sq_normal.h). */
+static inline __attribute__((always_inline)) void
+free_lanes(int n, const double *u, const double *pt, const double *pn, double F, double P, double Fd, double Pd,
+           double *Q, double *V, double out[4], const int herm)
+{
+    const double *p11 = u, *p12 = u + n, *p21 = u + 2 * n, *p22 = u + 3 * n, *g0q = u + 4 * n, *g0v = u + 6 * n;
+    const double *d0q = u + 12 * n, *d0v = u + 14 * n, *km = u + 18 * n, *cm = u + 19 * n;
+    const v4d Fv = {F, F, F, F}, Pv = {P, P, P, P}, Fdv = {Fd, Fd, Fd, Fd}, Pdv = {Pd, Pd, Pd, Pd};
+    v4d lw = {0.0, 0.0, 0.0, 0.0}, le = lw, led = lw, lwd = lw;
+    int i = 0;
+    for (; i + 4 <= n; i += 4) {
+        const v4d t = load4(pt + i), nn = load4(pn + i), q = load4(Q + i), v = load4(V + i);
+        const v4d f0 = t * Fv + nn * Pv;
+        v4d qf = load4(p11 + i) * q + load4(p12 + i) * v + load4(g0q + i) * f0;
+        v4d vf = load4(p21 + i) * q + load4(p22 + i) * v + load4(g0v + i) * f0;
+        if (herm) {
+            const v4d fd0 = t * Fdv + nn * Pdv;
+            qf += load4(d0q + i) * fd0;
+            vf += load4(d0v + i) * fd0;
+        }
+        store4(Q + i, qf);
+        store4(V + i, vf);
+        lw += t * vf;
+        le += nn * qf;
+        if (herm) {
+            led += nn * vf;
+            lwd += t * (load4(cm + i) * vf + load4(km + i) * qf);
+        }
+    }
+    for (; i < n; ++i) {   /* the same arithmetic in lane i & 3 */
+        const double t = pt[i], nn = pn[i], q = Q[i], v = V[i];
+        const double f0 = t * F + nn * P;
+        double qf = p11[i] * q + p12[i] * v + g0q[i] * f0;
+        double vf = p21[i] * q + p22[i] * v + g0v[i] * f0;
+        if (herm) {
+            const double fd0 = t * Fd + nn * Pd;
+            qf += d0q[i] * fd0;
+            vf += d0v[i] * fd0;
+        }
+        Q[i] = qf;
+        V[i] = vf;
+        lw[i & 3] += t * vf;
+        le[i & 3] += nn * qf;
+        if (herm) {
+            led[i & 3] += nn * vf;
+            lwd[i & 3] += t * (cm[i] * vf + km[i] * qf);
+        }
+    }
+    out[0] = red4(lw); out[1] = red4(le);
+    out[2] = herm ? red4(led) : 0.0; out[3] = herm ? -red4(lwd) : 0.0;
+}
+
+/* The end forces' part: Q, V += g1 f1 (+ d1 fd1); out: sum c V^2, phi_n V, phi_t Q, phi_n Q. */
+static inline __attribute__((always_inline)) void
+end_lanes(int n, const double *u, const double *cc, const double *pt, const double *pn, double F, double P, double Fd,
+          double Pd, double *Q, double *V, double out[4], const int herm)
+{
+    const double *g1q = u + 5 * n, *g1v = u + 7 * n, *d1q = u + 13 * n, *d1v = u + 15 * n;
+    const v4d Fv = {F, F, F, F}, Pv = {P, P, P, P}, Fdv = {Fd, Fd, Fd, Fd}, Pdv = {Pd, Pd, Pd, Pd};
+    v4d lc = {0.0, 0.0, 0.0, 0.0}, lvn = lc, lu = lc, leq = lc;
+    int i = 0;
+    for (; i + 4 <= n; i += 4) {
+        const v4d t = load4(pt + i), nn = load4(pn + i);
+        const v4d f1 = t * Fv + nn * Pv;
+        v4d q = load4(Q + i) + load4(g1q + i) * f1, v = load4(V + i) + load4(g1v + i) * f1;
+        if (herm) {
+            const v4d fd1 = t * Fdv + nn * Pdv;
+            q += load4(d1q + i) * fd1;
+            v += load4(d1v + i) * fd1;
+        }
+        store4(Q + i, q);
+        store4(V + i, v);
+        lc += load4(cc + i) * v * v;
+        lvn += nn * v;
+        lu += t * q;
+        leq += nn * q;
+    }
+    for (; i < n; ++i) {
+        const double t = pt[i], nn = pn[i];
+        const double f1 = t * F + nn * P;
+        double q = Q[i] + g1q[i] * f1, v = V[i] + g1v[i] * f1;
+        if (herm) {
+            const double fd1 = t * Fd + nn * Pd;
+            q += d1q[i] * fd1;
+            v += d1v[i] * fd1;
+        }
+        Q[i] = q;
+        V[i] = v;
+        lc[i & 3] += cc[i] * v * v;
+        lvn[i & 3] += nn * v;
+        lu[i & 3] += t * q;
+        leq[i & 3] += nn * q;
+    }
+    out[0] = red4(lc); out[1] = red4(lvn); out[2] = red4(lu); out[3] = red4(leq);
+}
+
 /* -- the Hermite hold (sq_normal.h, "The Hermite hold") ----------------------------------------------- */
 
 /* The free parts of a Hermite step: w_f, e_f, de_f/dt, dw_f/dt of the free state (sq_normal.h) */
@@ -300,18 +400,14 @@ static int hsolve(const sq_normal_loop *N, const law_t *a, const hfree_t *f, dou
     return -1;
 }
 
-static long long advance_hermite(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
-                                 double f22, double fref)
+static inline __attribute__((always_inline)) long long
+hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double load, double f22, double fref)
 {
     const sq_normal_loop *N = L->normal;
     double *sc = L->sc;
     const int n = L->n;
-    const double *u = N->unit;
-    const double *p11 = u, *p12 = u + n, *p21 = u + 2 * n, *p22 = u + 3 * n;
-    const double *g0q = u + 4 * n, *g1q = u + 5 * n, *g0v = u + 6 * n, *g1v = u + 7 * n;
-    const double *d0q = u + 12 * n, *d1q = u + 13 * n, *d0v = u + 14 * n, *d1v = u + 15 * n;
+    const double *u = N->unit;   /* the scheme's rows at phi = 1 (sq_hermite.c), read by the lane loops */
     const double *m = N->m, *c = N->c, *kk = N->k, *cc = L->coef + 10 * n;
-    const double *km = u + 18 * n, *cm = u + 19 * n;   /* k / m and c / m (the unit block's rows 18, 19) */
     const double *pt = N->pt, *pn = N->pn;
     double *Q = L->Q, *V = L->V, *rec = L->rec, *recm = L->recm, *recn = L->recn;
     const long long rec_every = L->rec_every, rec_cap = L->rec_cap;
@@ -325,8 +421,7 @@ static long long advance_hermite(const sq_loop *L, long long nsteps, double s0, 
     sq_ring_acc ra;
     sq_ring_load(&ra, L);
     int status = SQ_OK;
-    double vn = 0.0;
-    for (int i = 0; i < n; ++i) vn += pn[i] * V[i];
+    double vn = sq_dot4(n, pn, V);
     if (sc[SC_HIST] == 0.0) {   /* after a reset or a change of the inputs: the rates from the state */
         double wd = 0.0, eq = 0.0;
         for (int i = 0; i < n; ++i) {
@@ -343,16 +438,9 @@ static long long advance_hermite(const sq_loop *L, long long nsteps, double s0, 
     int have_J = sc[SC_HAVEJ] != 0.0;
     long long k;
     for (k = 0; k < nsteps; ++k) {
-        hfree_t fr = {0.0, 0.0, 0.0, 0.0};
-        for (int i = 0; i < n; ++i) {
-            const double f0 = pt[i] * F + pn[i] * P, fd0 = pt[i] * Fd + pn[i] * Pd, q = Q[i], v = V[i];
-            const double qf = p11[i] * q + p12[i] * v + g0q[i] * f0 + d0q[i] * fd0;
-            const double vf = p21[i] * q + p22[i] * v + g0v[i] * f0 + d0v[i] * fd0;
-            Q[i] = qf; V[i] = vf;
-            fr.wf += pt[i] * vf; fr.ef += pn[i] * qf; fr.edf += pn[i] * vf;
-            fr.wdf -= pt[i] * (cm[i] * vf + km[i] * qf);
-        }
-        fr.ef -= N->u_st;
+        double fs[4];
+        free_lanes(n, u, pt, pn, F, P, Fd, Pd, Q, V, fs, 1);
+        hfree_t fr = {fs[0], fs[1] - N->u_st, fs[2], fs[3]};
         double wn, en;
         hclose_t o = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
         if (contact) {
@@ -367,16 +455,9 @@ static long long advance_hermite(const sq_loop *L, long long nsteps, double s0, 
         } else {
             wn = fr.wf; en = fr.ef;
         }
-        double cv2n = 0.0, vnn = 0.0, un = 0.0, eq = 0.0;
-        for (int i = 0; i < n; ++i) {
-            const double f1 = pt[i] * o.F + pn[i] * o.P, fd1 = pt[i] * o.Fd + pn[i] * o.Pd;
-            Q[i] += g1q[i] * f1 + d1q[i] * fd1;
-            V[i] += g1v[i] * f1 + d1v[i] * fd1;
-            cv2n += cc[i] * V[i] * V[i];
-            vnn += pn[i] * V[i];
-            un += pt[i] * Q[i];
-            eq += pn[i] * Q[i];
-        }
+        double es[4];
+        end_lanes(n, u, cc, pt, pn, o.F, o.P, o.Fd, o.Pd, Q, V, es, 1);
+        const double cv2n = es[0], vnn = es[1], un = es[2], eq = es[3];
         if (!isfinite(wn) || !isfinite(en) || !isfinite(cv2n) || !isfinite(vnn)) {
             status = SQ_NONFINITE; ++step; ++k;
             w = wn; F = o.F; P = o.P;
@@ -400,9 +481,7 @@ static long long advance_hermite(const sq_loop *L, long long nsteps, double s0, 
             ++recidx;
         }
     }
-    double uu = 0.0;
-    for (int i = 0; i < n; ++i) uu += pt[i] * Q[i];
-    sc[SC_U] = uu;
+    sc[SC_U] = sq_dot4(n, pt, Q);
     sc[SC_W] = w; sc[SC_F] = F; sc[SC_PN] = P; sc[SC_FD] = Fd; sc[SC_PD] = Pd; sc[SC_HIST] = 1.0;
     sc[SC_J0] = Ji[0]; sc[SC_J1] = Ji[1]; sc[SC_J2] = Ji[2]; sc[SC_J3] = Ji[3]; sc[SC_HAVEJ] = have_J;
     sc[SC_WPREV] = wprev; sc[SC_CV2] = cv2; sc[SC_WT] = Wt; sc[SC_DT] = Dt;
@@ -413,22 +492,15 @@ static long long advance_hermite(const sq_loop *L, long long nsteps, double s0, 
     return k;
 }
 
-long long sq_advance_normal(const sq_loop *L, long long nsteps, double s0, double inv_v, double load, double f22,
-                            double fref)
+/* newmark and exponential: the scheme's map with the forces held as the scheme holds them */
+static inline __attribute__((always_inline)) long long
+held_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double load, double f22, double fref)
 {
     const sq_normal_loop *N = L->normal;
     double *sc = L->sc;
-    if (L->scheme == SQ_SCHEME_HERMITE) {
-        if (N->hermite) return advance_hermite(L, nsteps, s0, inv_v, load, f22, fref);
-        sc[SC_STATUS] = (double)SQ_NOSCHEME;
-        sc[SC_FAILSTEP] = sc[SC_STEP];
-        return 0;
-    }
     const int n = L->n;
     const double *u = N->unit;
-    const double *p11 = u, *p12 = u + n, *p21 = u + 2 * n, *p22 = u + 3 * n;
-    const double *g0q = u + 4 * n, *g1q = u + 5 * n, *g0v = u + 6 * n, *g1v = u + 7 * n;
-    const double *cc = L->coef + 10 * n;
+        const double *cc = L->coef + 10 * n;
     const double *pt = N->pt, *pn = N->pn;
     double *Q = L->Q, *V = L->V, *rec = L->rec, *recm = L->recm, *recn = L->recn;
     const long long rec_every = L->rec_every, rec_cap = L->rec_cap;
@@ -442,19 +514,12 @@ long long sq_advance_normal(const sq_loop *L, long long nsteps, double s0, doubl
     sq_ring_acc ra;
     sq_ring_load(&ra, L);
     int status = SQ_OK;
-    double vn = 0.0;   /* phi_n V, the normal velocity (the normal force's power) */
-    for (int i = 0; i < n; ++i) vn += pn[i] * V[i];
+    double vn = sq_dot4(n, pn, V);   /* phi_n V, the normal velocity (the normal force's power) */
     long long k;
     for (k = 0; k < nsteps; ++k) {
-        double wf = 0.0, ef = 0.0;
-        for (int i = 0; i < n; ++i) {   /* the free part: the start state and the start forces */
-            const double f0 = pt[i] * F + pn[i] * P, q = Q[i], v = V[i];
-            const double qf = p11[i] * q + p12[i] * v + g0q[i] * f0;
-            const double vf = p21[i] * q + p22[i] * v + g0v[i] * f0;
-            Q[i] = qf; V[i] = vf;
-            wf += pt[i] * vf; ef += pn[i] * qf;
-        }
-        ef -= N->u_st;
+        double fs[4];
+        free_lanes(n, u, pt, pn, F, P, 0.0, 0.0, Q, V, fs, 0);   /* the free part: the start state and forces */
+        const double wf = fs[0], ef = fs[1] - N->u_st;
         double Fn = 0.0, Pn = 0.0, wn, en, nl = 0.0;
         if (contact) {
             eval_t o;
@@ -469,16 +534,9 @@ long long sq_advance_normal(const sq_loop *L, long long nsteps, double s0, doubl
         } else {
             wn = wf; en = ef;
         }
-        double cv2n = 0.0, vnn = 0.0, un = 0.0, eq = 0.0;
-        for (int i = 0; i < n; ++i) {   /* the end forces' part */
-            const double f1 = pt[i] * Fn + pn[i] * Pn;
-            Q[i] += g1q[i] * f1;
-            V[i] += g1v[i] * f1;
-            cv2n += cc[i] * V[i] * V[i];
-            vnn += pn[i] * V[i];
-            un += pt[i] * Q[i];
-            eq += pn[i] * Q[i];
-        }
+        double es[4];
+        end_lanes(n, u, cc, pt, pn, Fn, Pn, 0.0, 0.0, Q, V, es, 0);   /* the end forces' part */
+        const double cv2n = es[0], vnn = es[1], un = es[2], eq = es[3];
         if (!isfinite(wn) || !isfinite(en) || !isfinite(cv2n) || !isfinite(vnn)) {
             status = SQ_NONFINITE; ++step; ++k;
             w = wn; F = Fn; P = Pn;
@@ -502,9 +560,7 @@ long long sq_advance_normal(const sq_loop *L, long long nsteps, double s0, doubl
             ++recidx;
         }
     }
-    double uu = 0.0;
-    for (int i = 0; i < n; ++i) uu += pt[i] * Q[i];
-    sc[SC_U] = uu;
+    sc[SC_U] = sq_dot4(n, pt, Q);
     sc[SC_W] = w; sc[SC_F] = F; sc[SC_PN] = P; sc[SC_WPREV] = wprev; sc[SC_CV2] = cv2;
     sc[SC_WT] = Wt; sc[SC_DT] = Dt;
     sc[SC_STEP] = (double)step; sc[SC_RECIDX] = (double)recidx; sc[SC_LOST] = (double)lost;
@@ -512,4 +568,50 @@ long long sq_advance_normal(const sq_loop *L, long long nsteps, double s0, doubl
     sc[SC_STATUS] = (double)status; sc[SC_NEWTON] = newton; sc[SC_MAXIT] = maxit;
     if (status != SQ_OK) sc[SC_FAILSTEP] = (double)step;
     return k;
+}
+
+/* The two bodies compiled twice, as sq_step.c's loops: a portable clone and, on x86-64 with GCC, an AVX2 one
+ * (the same arithmetic per lane: the same bits), chosen by L->simd. */
+static long long advance_hermite(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
+                                 double f22, double fref)
+{
+    return hermite_body(L, nsteps, s0, inv_v, load, f22, fref);
+}
+
+static long long advance_held(const sq_loop *L, long long nsteps, double s0, double inv_v, double load, double f22,
+                              double fref)
+{
+    return held_body(L, nsteps, s0, inv_v, load, f22, fref);
+}
+
+#if SQ_HAVE_AVX2_PATH
+SQ_AVX2 static long long advance_hermite_avx2(const sq_loop *L, long long nsteps, double s0, double inv_v,
+                                              double load, double f22, double fref)
+{
+    return hermite_body(L, nsteps, s0, inv_v, load, f22, fref);
+}
+
+SQ_AVX2 static long long advance_held_avx2(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
+                                           double f22, double fref)
+{
+    return held_body(L, nsteps, s0, inv_v, load, f22, fref);
+}
+#endif
+
+long long sq_advance_normal(const sq_loop *L, long long nsteps, double s0, double inv_v, double load, double f22,
+                            double fref)
+{
+    const int herm = L->scheme == SQ_SCHEME_HERMITE;
+    if (herm && !L->normal->hermite) {
+        L->sc[SC_STATUS] = (double)SQ_NOSCHEME;
+        L->sc[SC_FAILSTEP] = L->sc[SC_STEP];
+        return 0;
+    }
+#if SQ_HAVE_AVX2_PATH
+    if (L->simd == SQ_SIMD_AVX2)
+        return herm ? advance_hermite_avx2(L, nsteps, s0, inv_v, load, f22, fref)
+                    : advance_held_avx2(L, nsteps, s0, inv_v, load, f22, fref);
+#endif
+    return herm ? advance_hermite(L, nsteps, s0, inv_v, load, f22, fref)
+                : advance_held(L, nsteps, s0, inv_v, load, f22, fref);
 }
