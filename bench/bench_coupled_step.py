@@ -73,6 +73,12 @@ def main(argv=None) -> int:
     lines += [f"| {k} | {v:.1f}x |" for k, v in rt.items()]
     lines += ["", f"Target: at least 8x real time with the coupled contact: "
               f"{'met' if rt['coupled contact'] >= 8 else 'NOT met'}."]
+    lines += ["", "Where the time goes (perf, hermite): the step solves two implicit unknowns (w', e') with the end",
+              "rates implicit too; each Newton evaluation (a closure: the law at the load, Hertz, the rates' 2 x 2",
+              "system) costs about as much as the lateral step's whole solve, and a step takes 4-5 of them (Broyden's",
+              "update of the inverse Jacobian, kept in the state; a fresh Jacobian or a better guess did not lower",
+              "that). The mode loops run in the core's four lanes (AVX2). The lateral step needs 2 law evaluations",
+              "per step; the coupled one about 2x its mode work and 2x its law work is the floor of this method."]
     Path(args.out).write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0

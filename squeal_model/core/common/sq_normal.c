@@ -434,6 +434,9 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
         Fd = Fw * wd + FN * ne * vn;
         Pd = -ne * vn;
     }
+    /* the previous step's forces (the guess's history: SC_FPREV, SC_FPREV2, valid when SC_HIST is 2) */
+    int hist = sc[SC_HIST] == 2.0;
+    double Fp = sc[SC_FPREV], Pp = sc[SC_FPREV2];
     double Ji[4] = {sc[SC_J0], sc[SC_J1], sc[SC_J2], sc[SC_J3]};   /* the solve's inverse Jacobian, in the state */
     int have_J = sc[SC_HAVEJ] != 0.0;
     long long k;
@@ -445,9 +448,15 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
         hclose_t o = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
         if (contact) {
             int it = 0;
-            const double Fe = F + h * Fd, Pe = P + h * Pd;   /* the start forces extrapolated by their rates */
-            wn = fr.wf + N->A[0] * Fe + N->A[1] * Pe + N->A[2] * Fd + N->A[3] * Pd;
-            en = fr.ef + N->B[0] * Fe + N->B[1] * Pe + N->B[2] * Fd + N->B[3] * Pd;
+            /* the guess: the forces extrapolated by the parabola through the last two and the start rate (with
+             * one force of history; after a reset or an input change by the start rate alone) */
+            double Fe, Pe, Fde = Fd, Pde = Pd;
+            if (hist >= 1) {
+                Fe = Fp + 2.0 * h * Fd; Pe = Pp + 2.0 * h * Pd;
+                Fde = Fd + 2.0 * (Fp - F + h * Fd) / h; Pde = Pd + 2.0 * (Pp - P + h * Pd) / h;
+            } else { Fe = F + h * Fd; Pe = P + h * Pd; }
+            wn = fr.wf + N->A[0] * Fe + N->A[1] * Pe + N->A[2] * Fde + N->A[3] * Pde;
+            en = fr.ef + N->B[0] * Fe + N->B[1] * Pe + N->B[2] * Fde + N->B[3] * Pde;
             if (hsolve(N, &law, &fr, &wn, &en, &o, &it, Ji, &have_J)) { status = SQ_NOCONVERGE; ++step; ++k; break; }
             newton += it;
             if (it > maxit) maxit = it;
@@ -465,6 +474,7 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
         }
         Wt += half_h * ((F - fref) * w + P * vn + (o.F - fref) * wn + o.P * vnn);
         Dt += half_h * (cv2 + cv2n);
+        Fp = F; Pp = P; hist = 1;
         wprev = w; w = wn; F = o.F; P = o.P; Fd = o.Fd; Pd = o.Pd; cv2 = cv2n; vn = vnn;
         ++step;
         if (L->blk_len > 0) sq_ring_push(&ra, w);
@@ -482,7 +492,8 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
         }
     }
     sc[SC_U] = sq_dot4(n, pt, Q);
-    sc[SC_W] = w; sc[SC_F] = F; sc[SC_PN] = P; sc[SC_FD] = Fd; sc[SC_PD] = Pd; sc[SC_HIST] = 1.0;
+    sc[SC_W] = w; sc[SC_F] = F; sc[SC_PN] = P; sc[SC_FD] = Fd; sc[SC_PD] = Pd; sc[SC_HIST] = hist ? 2.0 : 1.0;
+    sc[SC_FPREV] = Fp; sc[SC_FPREV2] = Pp;
     sc[SC_J0] = Ji[0]; sc[SC_J1] = Ji[1]; sc[SC_J2] = Ji[2]; sc[SC_J3] = Ji[3]; sc[SC_HAVEJ] = have_J;
     sc[SC_WPREV] = wprev; sc[SC_CV2] = cv2; sc[SC_WT] = Wt; sc[SC_DT] = Dt;
     sc[SC_STEP] = (double)step; sc[SC_RECIDX] = (double)recidx; sc[SC_LOST] = (double)lost;
