@@ -176,3 +176,45 @@ def test_the_wheel_models_set_up_is_the_references(beta, scheme):
     assert np.abs(r.ud[1:] - ud).max() <= 1e-11 * np.abs(ud).max()
     assert np.abs(r.F[1:] - F).max() <= 1e-14 * np.abs(F).max()
     assert np.abs(r.normal_load[1:] - nl).max() <= 1e-14 * N0
+
+
+def test_the_commands_take_the_coupled_contact(capsys, tmp_path):
+    """run, map --nonlinear and sweep with --normal-contact: each run is simulate(normal_contact=True)'s, the
+    lateral studies' run ids hold, and a base without phi_normal is refused naming it."""
+    import json
+
+    from squeal_model import analyse
+    from squeal_model.bases import load_base
+    from squeal_model.cli import main
+    from squeal_model.parameters import ModelParameters
+    from squeal_model.studies.sweep import grid_study, with_normal_contact
+    fe = load_base("fe-generic")
+    s = IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=0.2, output_interval=5e-5)
+    lib = simulate("0L8", fe, ModelParameters.for_base(fe), s, normal_contact=True)
+    assert main(["run", "0L8", "--base", "fe-generic", "--normal-contact", "--scheme", "hermite", "--duration", "0.2",
+                 "--output-interval", "5e-5", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["normal_contact"] and d["lost_steps"] == 0
+    assert (d["normal_load_min_n"], d["normal_load_max_n"]) == (lib.normal_load.min(), lib.normal_load.max())
+    assert d["peak_to_peak_velocity"] == analyse(lib).peak_to_peak_velocity
+    assert main(["map", "--nonlinear", "--base", "fe-generic", "--normal-contact", "--alpha", "0.011", "--speed",
+                 "8.333333333333334", "--initial-conditions", "0L8", "--duration", "0.2", "--json"]) == 0
+    m = json.loads(capsys.readouterr().out)
+    lat = simulate("0L8", fe, ModelParameters.for_base(fe), s)
+    assert m["peak_to_peak_velocity"][0][0][0] == pytest.approx(analyse(lib).peak_to_peak_velocity, rel=1e-12)
+    assert abs(analyse(lat).peak_to_peak_velocity / analyse(lib).peak_to_peak_velocity - 1) > 1e-3
+    assert main(["run", "0L2", "--normal-contact", "--duration", "0.01"]) == 2
+    assert "no phi_normal column" in capsys.readouterr().err
+    lateral = grid_study(base_csv=fe.to_csv_text())
+    coupled = with_normal_contact(lateral, 0.1)
+    assert "normal_contact" not in lateral.config() and coupled.config()["normal_contact"] == {"contact_angle": 0.1}
+    assert lateral.run_id(lateral.runs[0]) != coupled.run_id(coupled.runs[0])
+    with pytest.raises(ValidationError, match="no phi_normal column"):
+        with_normal_contact(grid_study())
+    out = tmp_path / "s.csv"
+    assert main(["sweep", "--base", "fe-generic", "--normal-contact", "--kind", "modal", "--modes", "0L8",
+                 "--duration", "0.2", "--out", str(out), "--no-figure", "--quiet", "--workers", "1"]) == 0
+    capsys.readouterr()
+    import csv
+    rows = list(csv.DictReader(open(out)))
+    assert len(rows) == 1 and rows[0]["status"] == "ok"

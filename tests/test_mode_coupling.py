@@ -217,7 +217,7 @@ def test_map_cli_with_the_contact_angle(capsys, tmp_path):
     assert (d["x_name"], d["y_name"]) == ("speed", "contact_angle") and len(d["unstable"]) == 6
     assert any(row[0] for row in d["unstable"])
     assert main(["map", "--normal-contact", "--nonlinear"]) == 2
-    assert "lateral contact only" in capsys.readouterr().err
+    assert "needs a base with a phi_normal column" in capsys.readouterr().err
     assert main(["map", "--base", str(path), "--contact-angle=2:3:4"]) == 2
     assert "outside the allowed range (-pi/2, pi/2)" in capsys.readouterr().err
     assert main(["map", "--base", "fe-generic", "--normal-contact", "--contact-position=-0.04:0.02:4", "--alpha",

@@ -31,6 +31,8 @@ def _harmonics(h):
 def cmd_hb(args):
     from .study import hb_cycle
     base, params = _model(args)
+    if args.normal_contact or args.contact_angle is not None:
+        return _cmd_coupled(args, base, params)
     if args.torus:
         if args.track not in (None, "rigid"):
             raise ValidationError([f"--torus with --track = {args.track}: the torus runs on the rigid rail only"],
@@ -53,6 +55,40 @@ def cmd_hb(args):
               f"{c.peak_to_peak_velocity:.6f} m/s, {stab}; H = {c.harmonics}, N = {c.samples} samples, residual {c.residual:.1e}, "
               f"mean shift U0 = {c.U0 * 1e6:.3f} um, {c.seconds:.3f} s; p-p change to H = {c2.harmonics}: "
               f"{d['convergence_2H']:.1e}")
+
+
+def _cmd_coupled(args, base, params):
+    """hb --normal-contact: the coupled contact's cycle (hb/coupled.py) from the last periods of the case's run
+    (hermite at 25 us, 1 s) with that run beside it."""
+    import numpy as np
+    from ..parameters import IntegrationSettings
+    from ..physics.coupled_run import simulate_coupled
+    from ..physics.initial_conditions import resolve
+    from .coupled import guess_from_run, solve_coupled_cycle
+    if args.torus or args.track not in (None, "rigid"):
+        raise ValidationError(["--normal-contact with --torus or --track: the coupled cycle is periodic and on the "
+                               "rigid rail"], "hb")
+    H = _harmonics(args.harmonics)
+    if H > 64:
+        raise ValidationError([f"--harmonics = {H} with --normal-contact: at most 64"], "hb")
+    ic = resolve(args.target, base, params)
+    run = simulate_coupled(ic, base, params, IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=1.0,
+                                                                 output_interval=2.5e-5),
+                           contact_angle=args.contact_angle)
+    guess = guess_from_run(run.t, run.ud, run.e, periods=20, harmonics=H)
+    c = solve_coupled_cycle(base, params, guess, contact_angle=args.contact_angle)
+    tail = run.ud[len(run.ud) // 2:]
+    d = dict(c.to_dict(), contact_angle_rad=run.contact_angle,
+             time_integration={"frequency_hz": guess[3] / (2 * np.pi), "peak_to_peak_velocity": float(np.ptp(tail)),
+                               "lost_steps": run.lost_steps})
+    if args.json:
+        print(json.dumps(d, indent=1))
+    else:
+        print(f"HB cycle of the coupled contact near {args.target} at {run.contact_angle:g} rad: {c.frequency_hz:.4f} Hz, "
+              f"peak-to-peak contact velocity {c.peak_to_peak_velocity:.6f} m/s, normal load {c.normal_load.min():.6g} "
+              f"to {c.normal_load.max():.6g} N; H = {len(c.W)}, residual {c.residual:.1e} (the run: "
+              f"{d['time_integration']['frequency_hz']:.4f} Hz, {d['time_integration']['peak_to_peak_velocity']:.6f} "
+              f"m/s); no Floquet multipliers for the coupled cycle")
 
 
 def _cmd_torus(args, base, params):
@@ -221,6 +257,12 @@ def add_cli(sub) -> None:
     from ..cli import add_track_options
     add_track_options(sp, "its lateral mobility's fitted states added to the contact's receptance (the Floquet "
                           "multipliers from the monodromy matrix with the rail's states; no --torus)")
+    sp.add_argument("--normal-contact", dest="normal_contact", action="store_true",
+                    help="the coupled normal contact's cycle (hb/coupled.py: the lateral velocity and the normal "
+                         "approach balanced together, the Hertz force by AFT), from the case's time integration; "
+                         "needs the base's phi_normal column")
+    sp.add_argument("--contact-angle", dest="contact_angle", type=float, metavar="RAD",
+                    help="with --normal-contact: the contact angle [rad] (default the base's)")
     _add_model_options(sp)
     sp.set_defaults(func=cmd_hb)
     sp = sub.add_parser("bifurcation", help="continuation of a periodic cycle in one parameter, bifurcations")

@@ -178,14 +178,15 @@ def _check_axis(problems, option, values, lo, hi, unit, lo_open=False):
 
 def nonlinear_map(alpha, speed, initial_conditions=DEFAULT_INITIAL_CONDITIONS, params: ModelParameters = ModelParameters(),
                   settings: IntegrationSettings | None = None, base_csv: str | None = None, *, workers=None,
-                  scheduler=None, client=None, progress=None, track=None, track_position: str = "mid_span"
-                  ) -> NonlinearMap:
+                  scheduler=None, client=None, progress=None, track=None, track_position: str = "mid_span",
+                  normal_contact: bool = False, contact_angle: float | None = None) -> NonlinearMap:
     """Run the grid alpha [rad] x speed [m/s] x initial conditions (Table 3 case names) and
     classify each final state (module doc). ``settings`` default: hermite at 2.5e-5 s, 1 s,
     5e-5 s samples (20 kHz, above twice the base's 6.25 kHz). ``workers`` / ``scheduler`` /
     ``client``: as :func:`squeal_model.studies.sweep.run_study`; ``progress(done, total)``; ``track``,
     ``track_position``: the rail under the contact of every run (a preset or a track file: the time step
-    with the rail's states, core/common/sq_rail.h; None: the rigid rail)."""
+    with the rail's states, core/common/sq_rail.h; None: the rigid rail). ``normal_contact``: every run with
+    the coupled normal contact at ``contact_angle`` [rad] (None: the base's; docs/mode_coupling.md)."""
     from .sweep import execute, study_of
     p = []
     a = _check_axis(p, "--alpha", alpha, -0.1, 0.1, "rad")
@@ -211,6 +212,9 @@ def nonlinear_map(alpha, speed, initial_conditions=DEFAULT_INITIAL_CONDITIONS, p
     law = dict(mu0=fr.mu0, kappa=fr.kappa, lam=fr.lam, longitudinal_creepage=op.longitudinal_creepage,
                spin_creepage=op.spin_creepage)   # the held creepages of every run (0: none, the ids hold)
     study = study_of(runs, settings, law, base_csv, track=track, track_position=track_position)
+    if normal_contact or contact_angle is not None:
+        from .sweep import with_normal_contact
+        study = with_normal_contact(study, contact_angle)
     shape = (len(a), len(v), len(cases))
     out = {"regime": np.full(shape, "failed", dtype=object), "family": np.full(shape, "failed", dtype=object),
            "pp": np.full(shape, math.nan), "dom": np.full(shape, math.nan), "lwa": np.full(shape, math.nan),
@@ -306,7 +310,19 @@ def cmd_nonlinear_map(args, parse_axis) -> None:
     if args.base:   # a CSV file or fe-generic, as for every command that takes --base
         base_csv = base.to_csv_text()
     params = ModelParameters.for_base(base, **fixed).validate()   # the base's wheel (its file's geometry)
+    beta = None
+    if getattr(args, "contact_angle", None) is not None:
+        values = parse_axis("contact-angle", args.contact_angle)
+        if len(values) != 1:
+            raise ValidationError([f"--contact-angle = {args.contact_angle!r} with --nonlinear: give one value (the "
+                                   "nonlinear map's axes are --alpha and --speed)"], "map")
+        beta = float(values[0])
+    coupled = bool(getattr(args, "normal_contact", False)) or beta is not None
+    if coupled and not args.base:   # the shipped base has no normal shapes: say which base to give
+        raise ValidationError(["--nonlinear --normal-contact needs a base with a phi_normal column: give --base "
+                               "fe-generic or a base written by `wheel` or `import-modes`"], "map")
     res = nonlinear_map(alpha, speed, args.initial_conditions or DEFAULT_INITIAL_CONDITIONS, params, settings,
                         base_csv, workers=jobs, scheduler=args.scheduler, track=getattr(args, "track", None),
-                        track_position=getattr(args, "track_position", None) or "mid_span")
+                        track_position=getattr(args, "track_position", None) or "mid_span", normal_contact=coupled,
+                        contact_angle=beta)
     emit(res, args.out, args.json, dpi=110, tight=True)

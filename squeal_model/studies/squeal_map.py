@@ -284,9 +284,6 @@ def cmd_map(args):
     if args.contact_position is not None and getattr(args, "nonlinear", False):
         raise ValidationError([f"--contact-position = {args.contact_position} with --nonlinear: the nonlinear map runs "
                                "at the nominal contact point (sweep --contact-position moves it)"], "map")
-    if coupled and getattr(args, "nonlinear", False):
-        raise ValidationError(["--nonlinear with --normal-contact / --contact-angle: the time integration has the "
-                               "paper's lateral contact only (docs/mode_coupling.md)"], "map")
     if getattr(args, "nonlinear", False):
         from .nonlinear_map import cmd_nonlinear_map
         return cmd_nonlinear_map(args, _range_or_value)

@@ -90,6 +90,7 @@ class Study:
     base_csv: str | None = None
     radiation: RadiationParameters = RadiationParameters()
     track: tuple | None = None   # (track, position) of every run (track/blocks.py's track_blocks); None: rigid
+    normal: float | None = None  # the coupled normal contact's contact angle [rad] of every run (with_normal_contact)
 
     def config(self) -> dict:
         s = self.settings
@@ -99,6 +100,8 @@ class Study:
             cfg["scheme"] = s.scheme
         if self.track is not None:   # absent on the rigid rail: the run ids of earlier studies hold
             cfg["track"] = list(self.track)
+        if self.normal is not None:  # absent for the lateral contact: the run ids of earlier studies hold
+            cfg["normal_contact"] = {"contact_angle": float(self.normal)}
         return cfg
 
     def run_id(self, spec: RunSpec) -> str:
@@ -186,6 +189,25 @@ def _make(specs, settings, friction, base_csv, radiation, track=None) -> Study:
     if p:
         raise ValidationError(sorted(set(p)), "study")
     return Study(tuple(specs), settings, tuple(sorted(friction.items())), base_csv, radiation, track)
+
+
+def with_normal_contact(study: Study, contact_angle: float | None = None) -> Study:
+    """``study`` with the coupled normal contact in every run (simulate(normal_contact=True);
+    docs/mode_coupling.md) at ``contact_angle`` [rad] (None: the base's own), checked now: a base with
+    phi_normal, the rigid rail, an angle in [-1.5, 1.5]."""
+    base = _base(study.base_csv)
+    beta = float(base.contact_angle or 0.0) if contact_angle is None else float(contact_angle)
+    p = []
+    if base.phi_normal is None:
+        p.append("normal_contact: the study's modal base has no phi_normal column (the shapes along the contact "
+                 "normal); give a base written by `wheel` or `import-modes`, or fe-generic")
+    if study.track is not None:
+        p.append(f"normal_contact with track = {study.track[0]!r}: the coupled contact runs on the rigid rail only")
+    if not (math.isfinite(beta) and abs(beta) <= 1.5):
+        p.append(f"contact_angle = {beta!r} rad is outside the allowed range [-1.5, 1.5]")
+    if p:
+        raise ValidationError(p, "study")
+    return dataclasses.replace(study, normal=beta)
 
 
 def study_of(runs, settings=IntegrationSettings(), friction=None, base_csv=None,
@@ -294,9 +316,14 @@ def execute_run_cycle(spec: RunSpec, config: dict):
         params = ModelParameters.for_base(base).replace(speed=spec.speed, angle_of_attack=spec.angle_of_attack,
                                                         normal_load=spec.normal_load,
                                                         contact_position=spec.contact_position, **config["friction"])
-        skey = (key, params)
+        normal = config.get("normal_contact")   # the coupled contact: its stability names the families
+        skey = (key, params, None if normal is None else normal["contact_angle"])
         if skey not in _CACHE:
-            _CACHE[skey] = stability(base, params)
+            if normal is None:
+                _CACHE[skey] = stability(base, params)
+            else:
+                from ..physics.mode_coupling import coupled_stability
+                _CACHE[skey] = coupled_stability(base, params, contact_angle=normal["contact_angle"])
         st = _CACHE[skey]
         ic = InitialCondition(spec.kind, spec.epsilon, tuple(spec.modes.split("+")) if spec.modes else (),
                               f"run{spec.index}")
@@ -308,7 +335,9 @@ def execute_run_cycle(spec: RunSpec, config: dict):
                 _CACHE[tkey] = track_blocks(*config["track"])
             rail = _CACHE[tkey]
         res = simulate(ic, base, params, IntegrationSettings(dt=dt, duration=duration, output_interval=oi,
-                                                             scheme=scheme), track=rail)
+                                                             scheme=scheme), track=rail,
+                       normal_contact=normal is not None,
+                       contact_angle=None if normal is None else normal["contact_angle"])
         lc = analyse(res, unstable_hz=st.frequency_hz[st.unstable])
         funds = sorted(lc.fundamentals_hz)
         family = family_label(lc, base, st)

@@ -61,6 +61,12 @@ def add_cli(sub) -> None:
     from ..cli import add_track_options
     add_track_options(sp, "of every run, in the time step (the study's families are labelled by the rigid rail's "
                           "stability)")
+    a("--normal-contact", dest="normal_contact", action="store_true",
+      help="every run with the coupled normal contact (the Hertz normal force on the modes, loss of contact allowed; "
+           "needs the base's phi_normal column; the families named by the coupled stability; docs/mode_coupling.md)")
+    a("--contact-angle", dest="contact_angle", type=float, metavar="RAD",
+      help="with the coupled contact: its contact angle [rad] in [-1.5, 1.5] (implies --normal-contact; default the "
+           "base's)")
     sp.set_defaults(func=cmd_sweep)
 
 
@@ -89,6 +95,9 @@ def cmd_sweep(args) -> None:
     else:
         study = grid_study(epsilons=args.epsilon, speeds=args.speed, angles_of_attack=args.angle_of_attack,
                            normal_loads=args.normal_load, contact_positions=args.contact_position, **common)
+    if args.normal_contact or args.contact_angle is not None:
+        from .sweep import with_normal_contact
+        study = with_normal_contact(study, args.contact_angle)
     if not (args.out.endswith(".csv") or args.out.endswith(".parquet")):
         raise ValidationError([f"out = {args.out!r} must end in .csv or .parquet"], "output")
     import signal

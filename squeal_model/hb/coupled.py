@@ -1,0 +1,193 @@
+"""Harmonic balance of the coupled contact's limit cycles: the lateral and the normal direction
+(docs/mode_coupling.md, "In the time step"; issue 28: a mode-coupling cycle by hb against the time
+integration).
+
+The lateral creep force and the normal force act on the modes through two contact unknowns, the
+lateral contact velocity w = phi_t q' and the normal approach e = phi_n (q - q_st), so each mode's
+response is solved harmonic by harmonic with the modal dynamic stiffness D_i(W) = k_i - W^2 m_i + i W c_i:
+
+    w(th) = sum_(k=1..H) Re(W_k e^(i k th)),   e(th) = E_0 + sum_(k=1..H) Re(E_k e^(i k th)),   th = omega t,
+    N = c_H max(delta0 + e, 0)^(3/2),   F = -N mu(alpha + w / V_x)  at the load N,   P = -(N - N0),
+    W_k = i k omega sum_i phi_t,i (phi_t,i F_k + phi_n,i P_k) / D_i(k omega),
+    E_k = sum_i phi_n,i (phi_t,i F_k + phi_n,i P_k) / D_i(k omega),
+    E_0 = sum_i phi_n,i (phi_t,i (F_0 - F_st) + phi_n,i P_0) / k_i,     w(0) = sum_k Re W_k = 0 (phase),
+
+4H + 2 real equations in (W_k, E_k, E_0, omega), the force harmonics F_k, P_k by alternating
+frequency-time (AFT) on 8H samples, the law evaluated by the core (`_kernel.force`, the same function
+as the time step's, with f22 ~ N^(2/3)), solved by MINPACK's hybrid method (scipy.optimize.root,
+a finite-difference Jacobian). The mean lateral displacement is not an unknown: the forces do not depend
+on it. The start is the Fourier series of the last periods of a time integration (``guess_from_run``).
+Not here: the Floquet multipliers of a coupled cycle, the continuation in a parameter.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _kernel
+from ..parameters import ModelParameters, ValidationError
+from ..physics.contact import creep_stiffness, normal_contact
+from ..physics.modal import ModalBase
+from ..physics.mode_coupling import at_position, contact_directions
+
+__all__ = ["CoupledHBCycle", "solve_coupled_cycle", "guess_from_run"]
+
+
+@dataclass(eq=False)
+class CoupledHBCycle:
+    """A periodic cycle of the coupled contact by harmonic balance. omega [rad/s], frequency_hz [Hz];
+    W, E: the harmonics k = 1..H of the lateral contact velocity [m/s] and of the normal approach [m];
+    E0 [m] its mean; residual: the largest equation's [-]; the samples of one period: theta [rad],
+    w [m/s], e [m], normal_load [N], F [N]."""
+    omega: float
+    W: np.ndarray
+    E: np.ndarray
+    E0: float
+    residual: float
+    theta: np.ndarray
+    w: np.ndarray
+    e: np.ndarray
+    normal_load: np.ndarray
+    F: np.ndarray
+
+    @property
+    def frequency_hz(self) -> float:
+        return self.omega / (2 * math.pi)
+
+    @property
+    def peak_to_peak_velocity(self) -> float:
+        """Peak-to-peak lateral contact velocity [m/s], on a fine reconstruction of the cycle."""
+        th = np.linspace(0.0, 2 * math.pi, 4096, endpoint=False)
+        k = np.arange(1, len(self.W) + 1)
+        w = (self.W[None, :] * np.exp(1j * np.outer(th, k))).real.sum(axis=1)
+        return float(np.ptp(w))
+
+    def to_dict(self) -> dict:
+        return {"frequency_hz": self.frequency_hz, "peak_to_peak_velocity": self.peak_to_peak_velocity,
+                "normal_load_min_n": float(self.normal_load.min()), "normal_load_max_n": float(self.normal_load.max()),
+                "harmonics": len(self.W), "residual": self.residual}
+
+    def plot(self, axes=None):
+        """The cycle's lateral velocity and normal load over one period (matplotlib imported here)."""
+        import matplotlib.pyplot as plt
+        if axes is None:
+            _, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 4.5))
+        axes[0].plot(self.theta, self.w)
+        axes[0].set_ylabel("lateral contact velocity [m/s]")
+        axes[1].plot(self.theta, self.normal_load / 1e3)
+        axes[1].set_ylabel("normal load [kN]")
+        axes[1].set_xlabel("phase omega t [rad]")
+        return axes
+
+
+class _Problem:
+    """The balance of one cycle: the modes' shapes, the contact's constants and the law at the load."""
+
+    def __init__(self, base: ModalBase, params: ModelParameters, contact_angle, harmonics: int):
+        b = at_position(base, params.contact.contact_position)
+        self.pt, self.pn = contact_directions(b, contact_angle)
+        self.m, self.c, self.k = (np.asarray(a, float) for a in (b.modal_mass, b.damping, b.stiffness))
+        op, fr = params.operating, params.friction
+        self.n0 = op.normal_load
+        self.delta0 = normal_contact(params.contact, self.n0)[0]
+        self.c_h = self.n0 / self.delta0 ** 1.5
+        f22 = creep_stiffness(params.contact, self.n0)
+        from ..variables import WHEEL
+        self.s0, self.inv_v, _, self.f22 = _kernel.contact_inputs(op.angle_of_attack, op.speed, self.n0,
+                                                                  WHEEL.var("min_speed").start, f22, self.n0)
+        self.law = (fr.mu0, fr.kappa, fr.lam)
+        self.f_st = self.force(0.0, self.n0)
+        self.H = harmonics
+        self.ns = 8 * harmonics
+
+    def force(self, w, nl):
+        if not nl > 0:
+            return 0.0
+        return _kernel.force(w, self.s0, self.inv_v, nl, self.f22 * (nl / self.n0) ** (2.0 / 3.0), *self.law)[0]
+
+    def samples(self, W, E, E0):
+        th = 2 * math.pi * np.arange(self.ns) / self.ns
+        k = np.arange(1, self.H + 1)
+        ex = np.exp(1j * np.outer(th, k))
+        return th, (ex * W).real.sum(axis=1), E0 + (ex * E).real.sum(axis=1)
+
+    def forces(self, w, e):
+        d = self.delta0 + e
+        nl = np.where(d > 0, self.c_h * np.maximum(d, 0.0) ** 1.5, 0.0)
+        F = np.array([self.force(wi, ni) for wi, ni in zip(w, nl)])
+        return nl, F, -(nl - self.n0)
+
+    def residual(self, x):
+        H = self.H
+        W = x[0:H] + 1j * x[H:2 * H]
+        E = x[2 * H:3 * H] + 1j * x[3 * H:4 * H]
+        E0, omega = x[4 * H], x[4 * H + 1]
+        _, w, e = self.samples(W, E, E0)
+        _, F, P = self.forces(w, e)
+        Fk = np.fft.rfft(F) / self.ns * 2
+        Pk = np.fft.rfft(P) / self.ns * 2
+        F0, P0 = Fk[0].real / 2, Pk[0].real / 2
+        k = np.arange(1, H + 1)
+        Om = k * omega
+        D = self.k[None, :] - (Om[:, None] ** 2) * self.m[None, :] + 1j * Om[:, None] * self.c[None, :]
+        Qk = (self.pt[None, :] * Fk[1:H + 1, None] + self.pn[None, :] * Pk[1:H + 1, None]) / D
+        rW = W - 1j * Om * (Qk @ self.pt)
+        rE = E - Qk @ self.pn
+        rE0 = E0 - float(np.sum(self.pn * (self.pt * (F0 - self.f_st) + self.pn * P0) / self.k))
+        phase = float(np.sum(W.real))
+        sw = max(np.abs(W).max(), 1e-12)
+        se = max(np.abs(E).max(), self.delta0 * 1e-6)
+        return np.concatenate([rW.real / sw, rW.imag / sw, rE.real / se, rE.imag / se, [rE0 / se, phase / sw]])
+
+
+def guess_from_run(t, ud, e, periods: int = 4, harmonics: int = 16):
+    """(W, E, E0, omega) from the last ``periods`` periods of a run (t [s], ud [m/s], e [m]): the period
+    from the upward zero crossings of ud, the harmonics by a Fourier integral over those periods, the
+    phase set so that w(0) = 0 (the series starts at an upward crossing)."""
+    t, ud, e = (np.asarray(a, float) for a in (t, ud, e))
+    up = np.flatnonzero((ud[:-1] < 0) & (ud[1:] >= 0))
+    if len(up) < periods + 2:
+        raise ValidationError([f"the run has {len(up)} upward zero crossings of the contact velocity; a guess needs "
+                               f"{periods + 2}: give a longer run that oscillates"], "coupled harmonic balance")
+    tz = t[up] - ud[up] * (t[up + 1] - t[up]) / (ud[up + 1] - ud[up])
+    t0, t1 = tz[-periods - 1], tz[-1]
+    T = (t1 - t0) / periods
+    sel = (t >= t0) & (t < t1)
+    ts, ws, es = t[sel], ud[sel], e[sel]
+    th = 2 * math.pi * (ts - t0) / T
+    dth = 2 * math.pi * np.gradient(ts) / T
+    k = np.arange(1, harmonics + 1)
+    ex = np.exp(-1j * np.outer(th, k))
+    W = (ws[:, None] * ex * dth[:, None]).sum(axis=0) / (math.pi * periods)
+    E = (es[:, None] * ex * dth[:, None]).sum(axis=0) / (math.pi * periods)
+    E0 = float((es * dth).sum() / (2 * math.pi * periods))
+    return W, E, E0, 2 * math.pi / T
+
+
+def solve_coupled_cycle(base: ModalBase, params: ModelParameters, guess, contact_angle=None,
+                        harmonics: int | None = None, tol: float = 1e-10) -> CoupledHBCycle:
+    """The coupled cycle near ``guess`` = (W, E, E0, omega) (``guess_from_run``), with H harmonics (default
+    the guess's). A ValidationError when the solve does not converge (MINPACK's message)."""
+    from scipy.optimize import root
+    W, E, E0, omega = guess
+    H = len(W) if harmonics is None else int(harmonics)
+    if not 1 <= H <= 64:
+        raise ValidationError([f"harmonics = {H!r} is outside the allowed range [1, 64]"], "coupled harmonic balance")
+    W = np.resize(np.asarray(W, complex), H) if H > len(W) else np.asarray(W, complex)[:H]
+    E = np.resize(np.asarray(E, complex), H) if H > len(E) else np.asarray(E, complex)[:H]
+    prob = _Problem(base, params, contact_angle, H)
+    x0 = np.concatenate([W.real, W.imag, E.real, E.imag, [E0, omega]])
+    sol = root(prob.residual, x0, method="hybr", options={"xtol": tol, "maxfev": 200 * len(x0)})
+    res = float(np.abs(prob.residual(sol.x)).max())
+    if not sol.success and res > 1e-8:
+        raise ValidationError([f"the coupled harmonic balance did not converge: {sol.message} (residual {res:.2e})"],
+                              "coupled harmonic balance")
+    x = sol.x
+    W = x[0:H] + 1j * x[H:2 * H]
+    E = x[2 * H:3 * H] + 1j * x[3 * H:4 * H]
+    th, w, e = prob.samples(W, E, x[4 * H])
+    nl, F, _ = prob.forces(w, e)
+    return CoupledHBCycle(omega=float(x[4 * H + 1]), W=W, E=E, E0=float(x[4 * H]), residual=res, theta=th, w=w, e=e,
+                          normal_load=nl, F=F)
