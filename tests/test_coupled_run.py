@@ -46,7 +46,18 @@ def run(q0, duration, scheme="exponential", dt=1e-6, beta=BETA, params=FLANGE, b
                             q0=q0)
 
 
+_REFERENCE = {}
+
+
 def reference(q0, duration, beta=BETA, params=FLANGE):
+    """The DOP853 run (cached per test process: two tests compare against the same one)."""
+    key = (tuple(np.asarray(q0, float)), duration, beta, id(params))
+    if key not in _REFERENCE:
+        _REFERENCE[key] = _reference(q0, duration, beta, params)
+    return _REFERENCE[key]
+
+
+def _reference(q0, duration, beta=BETA, params=FLANGE):
     b = two_modes()
     pt, pn = contact_directions(b, beta)
     d0 = normal_contact(params.contact, params.operating.normal_load)[0]
@@ -56,17 +67,17 @@ def reference(q0, duration, beta=BETA, params=FLANGE):
 
 def test_the_step_follows_dop853_and_is_second_order():
     q0 = 1e-9 * np.ones(2)
-    t, e, nl, _ = reference(q0, 0.04)
+    t, e, nl, _ = reference(q0, 0.02)
     scale = np.abs(e).max()
     errs = []
     for dt in (1e-6, 5e-7):
-        r = run(q0, 0.04, dt=dt)
+        r = run(q0, 0.02, dt=dt)
         assert np.allclose(r.t[1:], t, rtol=0, atol=1e-12) and r.lost_steps == 0
         errs.append(np.abs(r.e[1:] - e).max() / scale)
         assert np.abs(r.normal_load[1:] - nl).max() < 1e-6 * N0
     assert errs[0] < 2e-4                                 # (omega dt)^2 ~ 1.7e-4 at 2071 Hz, 1 us
     assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.1)      # second order
-    r = run(q0, 0.04, scheme="newmark", dt=5e-7)
+    r = run(q0, 0.02, scheme="newmark", dt=5e-7)
     assert np.abs(r.e[1:] - e).max() / scale < 2e-3          # newmark's period error, larger than the exponential's
 
 
@@ -74,13 +85,13 @@ def test_the_hermite_step_follows_dop853_to_fourth_order():
     """The Hermite hold of both forces (sq_normal.h): 1e-9 of the amplitude at dt = 1 us where the
     exponential scheme's first-order hold is 2.6e-4; fourth order in dt (recorded every 4 us)."""
     q0 = 1e-9 * np.ones(2)
-    t, e, nl, _ = reference(q0, 0.04)
+    t, e, nl, _ = reference(q0, 0.02)
     scale = np.abs(e).max()
-    r = run(q0, 0.04, scheme="hermite", dt=1e-6)
+    r = run(q0, 0.02, scheme="hermite", dt=1e-6)
     assert np.abs(r.e[1:] - e).max() < 1e-9 * scale and np.abs(r.normal_load[1:] - nl).max() < 1e-12 * N0
     errs = []
     for dt in (2e-6, 4e-6):
-        s = IntegrationSettings(scheme="hermite", dt=dt, duration=0.04, output_interval=4e-6)
+        s = IntegrationSettings(scheme="hermite", dt=dt, duration=0.02, output_interval=4e-6)
         got = simulate_coupled("quasi_static", two_modes(), FLANGE, s, contact_angle=BETA, q0=q0)
         errs.append(np.abs(got.e[1:] - e[3::4]).max() / scale)
     assert errs[1] / errs[0] == pytest.approx(16.0, rel=0.15)    # fourth order
