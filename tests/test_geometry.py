@@ -163,6 +163,19 @@ def test_the_built_fmus_start_at_the_bases_geometry(base920, tmp_path):
         assert s.getReal([vr[k] for k in want]) == list(want.values())
     finally:
         s.freeInstance()
+    # the baked base's normal shapes (phi_normal and its table, written by wheel): the coupled contact in the
+    # FMU equals the library's run of the same base bit for bit
+    from fmpy import simulate_fmu
+    from squeal_model import IntegrationSettings, ModelParameters, simulate
+    assert b.phi_normal is not None and b.phi_normal_table is not None
+    r = simulate_fmu(str(out["fmi2"]), start_values={"normal_contact": True, "contact_angle": 0.05,
+                                                     "initial_condition": "V_0.1"},
+                     stop_time=0.01, output_interval=1e-4, output=["contact_velocity", "normal_force"])
+    lib = simulate("V_0.1", b, ModelParameters.for_base(b), IntegrationSettings(scheme="hermite", dt=2.5e-5,
+                   duration=0.01, output_interval=1e-4), normal_contact=True, contact_angle=0.05)
+    assert len(r) == len(lib.t) == 101
+    assert np.array_equal(r["contact_velocity"], lib.ud) and np.array_equal(r["normal_force"], lib.normal_load)
+    assert np.ptp(lib.normal_load) > 0
 
 
 def test_curve_bogie_takes_the_wheels_radius(base920):
