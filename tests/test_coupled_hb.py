@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 
-from squeal_model.hb.coupled import guess_from_run, solve_coupled_cycle
+from squeal_model.hb.coupled import coupled_multipliers, guess_from_run, solve_coupled_cycle
 from squeal_model.parameters import IntegrationSettings, ValidationError
 from squeal_model.physics.coupled_run import simulate_coupled
 from squeal_model.physics.mode_coupling import coupled_stability
@@ -46,6 +46,28 @@ def test_the_mode_coupling_cycle_by_hb_is_the_time_integrations(run):
     assert cyc.normal_load.min() > 0                     # in contact all round: a smooth cycle
 
 
+def test_the_cycles_floquet_multipliers_are_the_runs_approach(run):
+    """The monodromy matrix of the variational system along the HB cycle: the trivial multiplier 1 (to 1e-8),
+    the cycle stable; the largest other one is the rate at which the run's peaks approach the cycle's,
+    ln(mu) f, within 2 % (the peaks interpolated by a parabola through the samples, over 0.4-0.5 s where the
+    approach is linear)."""
+    import math
+    base, r = run
+    cyc = solve_coupled_cycle(base, FLANGE, guess_from_run(r.t, r.ud, r.e, periods=20, harmonics=16),
+                              contact_angle=BETA)
+    mr = coupled_multipliers(cyc, base, FLANGE, contact_angle=BETA)
+    assert mr.trivial_error < 1e-8 and mr.max_nontrivial < 1
+    u, t = r.ud, r.t
+    k = np.flatnonzero((u[1:-1] > u[:-2]) & (u[1:-1] >= u[2:])) + 1
+    y0, y1, y2 = u[k - 1], u[k], u[k + 1]
+    peaks = y1 - 0.25 * (y0 - y2) ** 2 / (2 * (y0 - 2 * y1 + y2))
+    th = np.linspace(0.0, 2 * math.pi, 8192, endpoint=False)
+    top = (cyc.W[None, :] * np.exp(1j * np.outer(th, np.arange(1, len(cyc.W) + 1)))).real.sum(axis=1).max()
+    sel = (t[k] > 0.4) & (t[k] < 0.5)
+    rate = np.polyfit(t[k][sel], np.log(np.abs(peaks[sel] - top)), 1)[0]
+    assert rate == pytest.approx(math.log(mr.max_nontrivial) * cyc.frequency_hz, rel=0.02)
+
+
 def test_the_hb_command_takes_the_coupled_contact(capsys):
     """hb --normal-contact on the FE wheel: the cycle near 0L8's run (its frequency within 1e-3: the run is not
     settled at 1 s); bad input named."""
@@ -53,9 +75,13 @@ def test_the_hb_command_takes_the_coupled_contact(capsys):
     assert main(["hb", "0L8", "--base", "fe-generic", "--normal-contact", "--harmonics", "4", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["residual"] < 1e-8 and abs(d["frequency_hz"] / d["time_integration"]["frequency_hz"] - 1) < 1e-3
+    assert d["floquet_trivial_error"] < 1e-4   # the trivial multiplier: at H = 4 the cycle is exact to ~1e-6
     assert main(["hb", "0L2", "--normal-contact"]) == 2
     assert "no phi_normal column" in capsys.readouterr().err
     with pytest.raises(ValidationError, match="harmonics"):
         solve_coupled_cycle(two_modes(), FLANGE, (np.zeros(1), np.zeros(1), 0.0, 1.0), harmonics=0)
+    with pytest.raises(ValidationError, match="lateral law only"):
+        solve_coupled_cycle(two_modes(), FLANGE.replace(longitudinal_creepage=1e-3),
+                            (np.zeros(1), np.zeros(1), 0.0, 1.0))
     with pytest.raises(ValidationError, match="upward zero crossings"):
         guess_from_run(np.arange(10.0), np.ones(10), np.zeros(10))

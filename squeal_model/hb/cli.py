@@ -64,7 +64,7 @@ def _cmd_coupled(args, base, params):
     from ..parameters import IntegrationSettings
     from ..physics.coupled_run import simulate_coupled
     from ..physics.initial_conditions import resolve
-    from .coupled import guess_from_run, solve_coupled_cycle
+    from .coupled import coupled_multipliers, guess_from_run, solve_coupled_cycle
     if args.torus or args.track not in (None, "rigid"):
         raise ValidationError(["--normal-contact with --torus or --track: the coupled cycle is periodic and on the "
                                "rigid rail"], "hb")
@@ -77,8 +77,10 @@ def _cmd_coupled(args, base, params):
                            contact_angle=args.contact_angle)
     guess = guess_from_run(run.t, run.ud, run.e, periods=20, harmonics=H)
     c = solve_coupled_cycle(base, params, guess, contact_angle=args.contact_angle)
+    mr = coupled_multipliers(c, base, params, contact_angle=args.contact_angle)
     tail = run.ud[len(run.ud) // 2:]
-    d = dict(c.to_dict(), contact_angle_rad=run.contact_angle,
+    d = dict(c.to_dict(), contact_angle_rad=run.contact_angle, floquet_max=mr.max_nontrivial,
+             stable=bool(mr.max_nontrivial < 1), floquet_trivial_error=mr.trivial_error,
              time_integration={"frequency_hz": guess[3] / (2 * np.pi), "peak_to_peak_velocity": float(np.ptp(tail)),
                                "lost_steps": run.lost_steps})
     if args.json:
@@ -88,7 +90,8 @@ def _cmd_coupled(args, base, params):
               f"peak-to-peak contact velocity {c.peak_to_peak_velocity:.6f} m/s, normal load {c.normal_load.min():.6g} "
               f"to {c.normal_load.max():.6g} N; H = {len(c.W)}, residual {c.residual:.1e} (the run: "
               f"{d['time_integration']['frequency_hz']:.4f} Hz, {d['time_integration']['peak_to_peak_velocity']:.6f} "
-              f"m/s); no Floquet multipliers for the coupled cycle")
+              f"m/s); {'stable' if d['stable'] else 'UNSTABLE'} (monodromy: max non-trivial |mu| = "
+              f"{mr.max_nontrivial:.6f})")
 
 
 def _cmd_torus(args, base, params):

@@ -17,7 +17,16 @@ frequency-time (AFT) on 8H samples, the law evaluated by the core (`_kernel.forc
 as the time step's, with f22 ~ N^(2/3)), solved by MINPACK's hybrid method (scipy.optimize.root,
 a finite-difference Jacobian). The mean lateral displacement is not an unknown: the forces do not depend
 on it. The start is the Fourier series of the last periods of a time integration (``guess_from_run``).
-Not here: the Floquet multipliers of a coupled cycle, the continuation in a parameter.
+
+Floquet multipliers (``coupled_multipliers``): the monodromy matrix of the variational system along the
+cycle, the state x = (q, q'), with dF = F_w dw + F_N dN, dN = N_e de, dP = -dN:
+
+    x' = A(t) x,   A = [[0, I], [-M^-1 K + M^-1 (phi_t F_N - phi_n) N_e phi_n^T,  -M^-1 C + M^-1 phi_t F_w phi_t^T]],
+
+F_w = -N (dmu/ds) / V_x from the core's law (the lateral law's slope: held creepages are not in the coupled
+balance), F_N by a central difference in N; integrated by scipy's
+DOP853 over one period (as hb/monodromy.py does for the lateral contact on a rail). Not here: the
+continuation of a coupled cycle in a parameter.
 """
 from __future__ import annotations
 
@@ -32,7 +41,7 @@ from ..physics.contact import creep_stiffness, normal_contact
 from ..physics.modal import ModalBase
 from ..physics.mode_coupling import at_position, contact_directions
 
-__all__ = ["CoupledHBCycle", "solve_coupled_cycle", "guess_from_run"]
+__all__ = ["CoupledHBCycle", "solve_coupled_cycle", "guess_from_run", "coupled_multipliers"]
 
 
 @dataclass(eq=False)
@@ -86,10 +95,15 @@ class _Problem:
     """The balance of one cycle: the modes' shapes, the contact's constants and the law at the load."""
 
     def __init__(self, base: ModalBase, params: ModelParameters, contact_angle, harmonics: int):
+        op = params.operating
+        if op.longitudinal_creepage or op.spin_creepage:
+            raise ValidationError([f"longitudinal_creepage = {op.longitudinal_creepage!r}, spin_creepage = "
+                                   f"{op.spin_creepage!r} 1/m: the coupled harmonic balance has the lateral law only; "
+                                   "give 0 (the time integration takes them)"], "coupled harmonic balance")
         b = at_position(base, params.contact.contact_position)
         self.pt, self.pn = contact_directions(b, contact_angle)
         self.m, self.c, self.k = (np.asarray(a, float) for a in (b.modal_mass, b.damping, b.stiffness))
-        op, fr = params.operating, params.friction
+        fr = params.friction
         self.n0 = op.normal_load
         self.delta0 = normal_contact(params.contact, self.n0)[0]
         self.c_h = self.n0 / self.delta0 ** 1.5
@@ -106,6 +120,11 @@ class _Problem:
         if not nl > 0:
             return 0.0
         return _kernel.force(w, self.s0, self.inv_v, nl, self.f22 * (nl / self.n0) ** (2.0 / 3.0), *self.law)[0]
+
+    def slope(self, w, nl):
+        """dF/dw [N s/m] at the load nl: -N mu'(s) / V_x of the core's law."""
+        kf = self.f22 * (nl / self.n0) ** (2.0 / 3.0) / nl
+        return -nl * _kernel.friction(self.s0 + w * self.inv_v, kf, *self.law)[1] * self.inv_v
 
     def samples(self, W, E, E0):
         th = 2 * math.pi * np.arange(self.ns) / self.ns
@@ -191,3 +210,43 @@ def solve_coupled_cycle(base: ModalBase, params: ModelParameters, guess, contact
     nl, F, _ = prob.forces(w, e)
     return CoupledHBCycle(omega=float(x[4 * H + 1]), W=W, E=E, E0=float(x[4 * H]), residual=res, theta=th, w=w, e=e,
                           normal_load=nl, F=F)
+
+
+def coupled_multipliers(cycle: CoupledHBCycle, base: ModalBase, params: ModelParameters, contact_angle=None,
+                        max_step: float = 1 / 1000):
+    """The Floquet multipliers of ``cycle`` by its monodromy matrix (module docstring): a MonodromyResult
+    (hb/monodromy.py: multipliers largest first, the trivial one nearest 1, max_nontrivial)."""
+    from scipy.integrate import solve_ivp
+    from .monodromy import MonodromyResult
+    prob = _Problem(base, params, contact_angle, len(cycle.W))
+    n = len(prob.m)
+    pt, pn, m, c, k = prob.pt, prob.pn, prob.m, prob.c, prob.k
+    A0 = np.zeros((2 * n, 2 * n))
+    A0[:n, n:] = np.eye(n)
+    A0[n:, :n] = -np.diag(k / m)
+    A0[n:, n:] = -np.diag(c / m)
+    kk = np.arange(1, len(cycle.W) + 1)
+    om, T = cycle.omega, 2 * math.pi / cycle.omega
+
+    def state(t):
+        ex = np.exp(1j * kk * om * t)
+        return float((cycle.W * ex).real.sum()), cycle.E0 + float((cycle.E * ex).real.sum())
+
+    def rhs(t, y):
+        w, e = state(t)
+        d = prob.delta0 + e
+        X = y.reshape(2 * n, 2 * n)
+        out = A0 @ X
+        if d > 0:
+            nl, ne = prob.c_h * d ** 1.5, 1.5 * prob.c_h * math.sqrt(d)
+            fw = prob.slope(w, nl)
+            hn = 1e-4 * nl   # a central difference: truncation ~1e-8, round-off ~1e-12 (smooth for DOP853)
+            fn = (prob.force(w, nl + hn) - prob.force(w, nl - hn)) / (2 * hn)
+            out[n:] += np.outer((pt * fn - pn) * ne / m, pn @ X[:n]) + np.outer(pt * fw / m, pt @ X[n:])
+        return out.ravel()
+
+    sol = solve_ivp(rhs, (0.0, T), np.eye(2 * n).ravel(), method="DOP853", rtol=1e-10, atol=1e-13,
+                    max_step=T * max_step)
+    mu = np.linalg.eigvals(sol.y[:, -1].reshape(2 * n, 2 * n))
+    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+    return MonodromyResult(mu, int(np.argmin(np.abs(mu - 1.0))), 2 * n)
