@@ -214,6 +214,11 @@ def test_the_commands_take_the_coupled_contact(capsys, tmp_path):
     lat = simulate("0L8", fe, ModelParameters.for_base(fe), s)
     assert m["peak_to_peak_velocity"][0][0][0] == pytest.approx(analyse(lib).peak_to_peak_velocity, rel=1e-12)
     assert abs(analyse(lat).peak_to_peak_velocity / analyse(lib).peak_to_peak_velocity - 1) > 1e-3
+    assert main(["map", "--nonlinear", "--base", "fe-generic", "--contact-angle", "0.05", "--alpha", "0.011",
+                 "--speed", "8.3", "--initial-conditions", "0L8", "--duration", "0.1", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["failed"] == 0
+    assert main(["map", "--nonlinear", "--base", "fe-generic", "--contact-angle", "0:0.1:2", "--duration", "0.1"]) == 2
+    assert "give one value" in capsys.readouterr().err
     assert main(["run", "0L2", "--normal-contact", "--duration", "0.01"]) == 2
     assert "no phi_normal column" in capsys.readouterr().err
     lateral = grid_study(base_csv=fe.to_csv_text())

@@ -312,7 +312,7 @@ def cmd_nonlinear_map(args, parse_axis) -> None:
     params = ModelParameters.for_base(base, **fixed).validate()   # the base's wheel (its file's geometry)
     beta = None
     if getattr(args, "contact_angle", None) is not None:
-        values = parse_axis("contact-angle", args.contact_angle)
+        values = np.atleast_1d(parse_axis("contact-angle", args.contact_angle))
         if len(values) != 1:
             raise ValidationError([f"--contact-angle = {args.contact_angle!r} with --nonlinear: give one value (the "
                                    "nonlinear map's axes are --alpha and --speed)"], "map")
