@@ -67,7 +67,8 @@ def _dump(path, scheme, dt, case="0L2"):
 
 
 def _build_driver(core_dir, exe, new):
-    srcs = [os.path.join(core_dir, f) for f in ("sq_step.c", "sq_expm.c", "sq_hermite.c", "sq_normal.c", "sq_detmath.c")
+    srcs = [os.path.join(core_dir, f) for f in ("sq_step.c", "sq_expm.c", "sq_hermite.c", "sq_normal.c",
+                                                "sq_normal_hermite.c", "sq_detmath.c")
             if os.path.exists(os.path.join(core_dir, f))]
     cmd = ["gcc", "-std=gnu11", "-O3", "-fno-math-errno", "-ffp-contract=off", "-Wno-psabi", f"-I{core_dir}",
            *(["-DSQ_HAS_SIMD_CHOICE"] if new else []), "-o", exe, os.path.join(HERE, "core_driver.c"), *srcs, "-lm"]

@@ -145,7 +145,7 @@ def _driver(tmp_path, cc, name):
     src.write_text(DRIVER)
     exe = tmp_path / name
     srcs = [str(CORE / "common" / f) for f in ("sq_step.c", "sq_expm.c", "sq_hermite.c", "sq_normal.c",
-                                                  "sq_detmath.c")]
+                                                  "sq_normal_hermite.c", "sq_detmath.c")]
     subprocess.run([cc, "-std=gnu11", "-O3", "-fno-math-errno", "-ffp-contract=off", "-Wall", "-Wno-psabi",
                     f"-I{CORE / 'common'}", "-o", str(exe), str(src), *srcs, "-lm", *(["-static"] if "aarch64" in cc else [])],
                    check=True, capture_output=True, text=True)
