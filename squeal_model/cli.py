@@ -229,6 +229,17 @@ def add_track_options(sp, what: str):
                     default=None, help="with --track: where along the rail the wheel stands (default mid_span)")
 
 
+def add_normal_contact_options(sp, what: str):
+    """--normal-contact and --contact-angle RAD (docs/mode_coupling.md), for the commands that run the coupled
+    contact in time (run, sweep) or balance its cycle (hb)."""
+    sp.add_argument("--normal-contact", dest="normal_contact", action="store_true",
+                    help=f"the contact in its normal and lateral directions, {what}: the nonlinear Hertz normal force "
+                         "on the modes, loss of contact allowed, the creep force at the varying load (needs the "
+                         "base's phi_normal column; docs/mode_coupling.md)")
+    sp.add_argument("--contact-angle", dest="contact_angle", type=float, metavar="RAD",
+                    help="contact angle beta [rad] in [-1.5, 1.5] (implies --normal-contact; default the base's)")
+
+
 def build_parser():
     ap = argparse.ArgumentParser(prog="python -m squeal_model",
                                  description="Falling-friction railway curve squeal model (Arango Montoya et al. 2025)")
@@ -271,12 +282,7 @@ def build_parser():
     _add_model_options(sp)
     add_track_options(sp, "in the time step: its lateral mobility fitted to states beside the wheel's modes; "
                           "the exact schemes (hermite, exponential) are the ones to use on a rail")
-    sp.add_argument("--normal-contact", dest="normal_contact", action="store_true",
-                    help="the contact in its normal and lateral directions: the nonlinear Hertz normal force on the "
-                         "modes, loss of contact allowed, the creep force at the varying load (needs the base's "
-                         "phi_normal column; every scheme; docs/mode_coupling.md)")
-    sp.add_argument("--contact-angle", dest="contact_angle", type=float, metavar="RAD",
-                    help="contact angle beta [rad] in [-1.5, 1.5] (implies --normal-contact; default the base's)")
+    add_normal_contact_options(sp, "in the time step, every scheme")
     sp.set_defaults(func=cmd_run)
     import importlib
     for module in COMMAND_MODULES:  # each registers its own subcommands with add_cli(sub)

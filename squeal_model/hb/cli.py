@@ -260,12 +260,9 @@ def add_cli(sub) -> None:
     from ..cli import add_track_options
     add_track_options(sp, "its lateral mobility's fitted states added to the contact's receptance (the Floquet "
                           "multipliers from the monodromy matrix with the rail's states; no --torus)")
-    sp.add_argument("--normal-contact", dest="normal_contact", action="store_true",
-                    help="the coupled normal contact's cycle (hb/coupled.py: the lateral velocity and the normal "
-                         "approach balanced together, the Hertz force by AFT), from the case's time integration; "
-                         "needs the base's phi_normal column")
-    sp.add_argument("--contact-angle", dest="contact_angle", type=float, metavar="RAD",
-                    help="with --normal-contact: the contact angle [rad] (default the base's)")
+    from ..cli import add_normal_contact_options
+    add_normal_contact_options(sp, "its cycle (hb/coupled.py: the lateral velocity and the normal approach balanced "
+                                   "together, started from the case's run)")
     _add_model_options(sp)
     sp.set_defaults(func=cmd_hb)
     sp = sub.add_parser("bifurcation", help="continuation of a periodic cycle in one parameter, bifurcations")

@@ -61,12 +61,8 @@ def add_cli(sub) -> None:
     from ..cli import add_track_options
     add_track_options(sp, "of every run, in the time step (the study's families are labelled by the rigid rail's "
                           "stability)")
-    a("--normal-contact", dest="normal_contact", action="store_true",
-      help="every run with the coupled normal contact (the Hertz normal force on the modes, loss of contact allowed; "
-           "needs the base's phi_normal column; the families named by the coupled stability; docs/mode_coupling.md)")
-    a("--contact-angle", dest="contact_angle", type=float, metavar="RAD",
-      help="with the coupled contact: its contact angle [rad] in [-1.5, 1.5] (implies --normal-contact; default the "
-           "base's)")
+    from ..cli import add_normal_contact_options
+    add_normal_contact_options(sp, "in every run (the families named by the coupled stability)")
     sp.set_defaults(func=cmd_sweep)
 
 

@@ -125,8 +125,7 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
     const double *u = N->unit;   /* the scheme's rows at phi = 1 (sq_hermite.c), read by the lane loops */
     const double *m = N->m, *c = N->c, *kk = N->k, *cc = L->coef + 10 * n;
     const double *pt = N->pt, *pn = N->pn;
-    double *Q = L->Q, *V = L->V, *rec = L->rec, *recm = L->recm, *recn = L->recn;
-    const long long rec_every = L->rec_every, rec_cap = L->rec_cap;
+    double *Q = L->Q, *V = L->V;
     const double h = L->h, half_h = 0.5 * h;
     const int contact = load > 0.0;
     const law_t law = {s0, inv_v, contact ? f22 / load : 0.0, load, L->mu0, L->kappa, L->lam, &L->ci};
@@ -194,18 +193,7 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
         wprev = w; w = wn; F = o.F; P = o.P; Fd = o.Fd; Pd = o.Pd; cv2 = cv2n; vn = vnn;
         ++step;
         if (L->blk_len > 0) sq_ring_push(&ra, w);
-        if (rec_every > 0 && step % rec_every == 0 && recidx < rec_cap && rec) {
-            rec[recidx] = un;
-            rec[rec_cap + recidx] = w;
-            rec[2 * rec_cap + recidx] = F;
-            if (recn) {   /* of the state, as sq_normal_load (the FMU's output) has it */
-                double dn;
-                recn[recidx] = contact ? hertz(N, eq - N->u_st, &dn) : 0.0;
-                recn[rec_cap + recidx] = eq - N->u_st;
-            }
-            if (recm) for (int j = 0; j < n; ++j) recm[recidx * n + j] = V[j];
-            ++recidx;
-        }
+        normal_record(L, N, step, &recidx, un, w, F, eq, contact);
     }
     sc[SC_U] = sq_dot4(n, pt, Q);
     sc[SC_W] = w; sc[SC_F] = F; sc[SC_PN] = P; sc[SC_FD] = Fd; sc[SC_PD] = Pd; sc[SC_HIST] = hist ? 2.0 : 1.0;

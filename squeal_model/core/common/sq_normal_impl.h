@@ -182,6 +182,25 @@ end_lanes(int n, const double *u, const double *cc, const double *pt, const doub
     out[0] = red4(lc); out[1] = red4(lvn); out[2] = red4(lu); out[3] = red4(leq);
 }
 
+/* One recorded step (every rec_every steps while the buffers last): u = phi_t Q, w, F, and with recn the
+ * normal load and approach of the state, as sq_normal_load (the FMU's output) has them. */
+static inline void normal_record(const sq_loop *L, const sq_normal_loop *N, long long step, long long *recidx,
+                                 double un, double w, double F, double eq, int contact)
+{
+    const long long cap = L->rec_cap, i = *recidx;
+    if (!(L->rec_every > 0 && step % L->rec_every == 0 && i < cap && L->rec)) return;
+    L->rec[i] = un;
+    L->rec[cap + i] = w;
+    L->rec[2 * cap + i] = F;
+    if (L->recn) {
+        double dn;
+        L->recn[i] = contact ? hertz(N, eq - N->u_st, &dn) : 0.0;
+        L->recn[cap + i] = eq - N->u_st;
+    }
+    if (L->recm) for (int j = 0; j < L->n; ++j) L->recm[i * L->n + j] = L->V[j];
+    *recidx = i + 1;
+}
+
 /* The Hermite hold's loop (sq_normal_hermite.c), its code path chosen by L->simd. */
 long long sq_normal_advance_hermite_(const sq_loop *L, long long nsteps, double s0, double inv_v, double load,
                                      double f22, double fref);
