@@ -122,7 +122,7 @@ def test_loss_of_contact_against_dop853(scheme, dt, tol):
     off = nl == 0
     assert off.any() and (~off).any() and r.lost_contact
     assert np.mean(r.normal_load[1:] == 0) == pytest.approx(off.mean(), abs=0.01)
-    assert r.lost_steps * r.dt == pytest.approx(off.mean() * 0.004, rel=0.05)
+    assert r.lost_steps * r.dt == pytest.approx(off.mean() * 0.004, rel=0.05)   # simulated time out of contact [s]
     assert np.abs(r.e[1:] - e).max() < tol * np.abs(e).max()
     assert np.abs(r.normal_load[1:] - nl).max() < 2.5 * tol * nl.max()
     assert np.abs(r.ud[1:] - wt).max() < 2.5 * tol * np.abs(wt).max()

@@ -107,24 +107,31 @@ class _Problem:
         self.n0 = op.normal_load
         self.delta0 = normal_contact(params.contact, self.n0)[0]
         self.c_h = self.n0 / self.delta0 ** 1.5
-        f22 = creep_stiffness(params.contact, self.n0)
         from ..variables import WHEEL
-        self.s0, self.inv_v, _, self.f22 = _kernel.contact_inputs(op.angle_of_attack, op.speed, self.n0,
-                                                                  WHEEL.var("min_speed").start, f22, self.n0)
+        # the contact inputs at a load N by the core's own function (f22(N) = f22(N0) (N / N0)^(2/3))
+        self._inputs = (op.angle_of_attack, op.speed, WHEEL.var("min_speed").start,
+                        creep_stiffness(params.contact, self.n0), self.n0)
+        self.s0, self.inv_v, _, self.f22 = self.inputs(self.n0)
         self.law = (fr.mu0, fr.kappa, fr.lam)
         self.f_st = self.force(0.0, self.n0)
         self.H = harmonics
         self.ns = 8 * harmonics
 
+    def inputs(self, nl):
+        """(s0, inv_v, N, f22 [N]) of the contact at the load nl (sq_contact_inputs)."""
+        a, v, v_min, f22_ref, n_ref = self._inputs
+        return _kernel.contact_inputs(a, v, nl, v_min, f22_ref, n_ref)
+
     def force(self, w, nl):
         if not nl > 0:
             return 0.0
-        return _kernel.force(w, self.s0, self.inv_v, nl, self.f22 * (nl / self.n0) ** (2.0 / 3.0), *self.law)[0]
+        s0, inv_v, n, f22 = self.inputs(nl)
+        return _kernel.force(w, s0, inv_v, n, f22, *self.law)[0]
 
     def slope(self, w, nl):
         """dF/dw [N s/m] at the load nl: -N mu'(s) / V_x of the core's law."""
-        kf = self.f22 * (nl / self.n0) ** (2.0 / 3.0) / nl
-        return -nl * _kernel.friction(self.s0 + w * self.inv_v, kf, *self.law)[1] * self.inv_v
+        s0, inv_v, n, f22 = self.inputs(nl)
+        return -n * _kernel.friction(s0 + w * inv_v, f22 / n, *self.law)[1] * inv_v
 
     def samples(self, W, E, E0):
         th = 2 * math.pi * np.arange(self.ns) / self.ns

@@ -19,6 +19,7 @@ the wheel FMUs run with that parameter: this module validates, sets the variable
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,7 +31,7 @@ from .modal import ModalBase, default_base
 from .mode_coupling import at_position, contact_directions
 from .wheel_model import set_up
 
-__all__ = ["CoupledRunResult", "simulate_coupled"]
+__all__ = ["CoupledRunResult", "coupled_problems", "simulate_coupled"]
 
 _SC = {name: i for i, name in enumerate(_kernel.SCALARS)}
 
@@ -80,6 +81,23 @@ class CoupledRunResult:
         return axes
 
 
+def coupled_problems(base: ModalBase, track=None, contact_angle=None, normal_load=None) -> list:
+    """What the coupled normal contact cannot take, each named with the allowed values (the library's
+    messages for simulate, simulate_coupled and the studies; the wheel model's set-up checks the same,
+    core/wheel/sq_wheel_normal.c). ``normal_load`` [N]: None where the runs hold their own."""
+    p = []
+    if base.phi_normal is None:
+        p.append("normal_contact: the modal base has no phi_normal column (the shapes along the contact normal); "
+                 "write the base with `wheel` or `import-modes`, or use fe-generic")
+    if track not in (None, "rigid"):
+        p.append(f"normal_contact with track = {track!r}: the coupled contact runs on the rigid rail only")
+    if normal_load is not None and not normal_load > 0:
+        p.append(f"normal_load = {normal_load!r} N must be > 0 for the coupled normal contact")
+    if contact_angle is not None and not (math.isfinite(contact_angle) and abs(contact_angle) <= 1.5):
+        p.append(f"contact_angle = {contact_angle!r} rad is outside the allowed range [-1.5, 1.5]")
+    return p
+
+
 def simulate_coupled(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
                      params: ModelParameters | None = None, settings: IntegrationSettings | None = None,
                      contact_angle: float | None = None, q0: np.ndarray | None = None) -> CoupledRunResult:
@@ -90,20 +108,13 @@ def simulate_coupled(ic: InitialCondition | str = "0L2", base: ModalBase | None 
     base = default_base() if base is None else base
     params = ModelParameters() if params is None else params
     settings = IntegrationSettings(scheme="exponential") if settings is None else settings
-    problems = []
-    if not params.operating.normal_load > 0:
-        problems.append(f"normal_load = {params.operating.normal_load!r} N must be > 0 for the coupled normal contact")
+    problems = coupled_problems(base, contact_angle=contact_angle, normal_load=params.operating.normal_load)
     if problems:
         raise ValidationError(problems, "coupled run")
     params.validate()
     y = params.contact.contact_position
     b = at_position(base, y)
     beta = (b.contact_angle or 0.0) if contact_angle is None else float(contact_angle)
-    contact_directions(b, beta)                       # the angle's and the base's problems, named
-    if b.phi_normal is None:
-        raise ValidationError(["the modal base has no phi_normal column: the coupled contact needs the shapes along "
-                               "the contact normal (write the base with `wheel` or `import-modes`, or use fe-generic)"],
-                              "coupled run")
     ic_obj = case(ic) if isinstance(ic, str) else ic
     ic_obj.validate()
     dt, scheme = settings.dt, settings.scheme

@@ -183,21 +183,6 @@ def _advance(wheel, start: int, nsteps: int, dt: float) -> int:
     return 0
 
 
-def _coupled_problems(base, params, settings, track, contact_angle) -> list:
-    """What the coupled normal contact cannot take (each named, with the allowed values)."""
-    p = []
-    if base.phi_normal is None:
-        p.append("normal_contact: the modal base has no phi_normal column (the shapes along the contact normal); "
-                 "write the base with `wheel` or `import-modes`, or use fe-generic")
-    if track not in (None, "rigid"):
-        p.append(f"normal_contact with track = {track!r}: the coupled contact runs on the rigid rail only")
-    if not params.operating.normal_load > 0:
-        p.append(f"normal_load = {params.operating.normal_load!r} N must be > 0 for the coupled normal contact")
-    if contact_angle is not None and not (math.isfinite(contact_angle) and abs(contact_angle) <= 1.5):
-        p.append(f"contact_angle = {contact_angle!r} rad is outside the allowed range [-1.5, 1.5]")
-    return p
-
-
 def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
              params: ModelParameters | None = None,
              settings: IntegrationSettings = IntegrationSettings(), contact_position=None, track=None,
@@ -236,7 +221,8 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
         ic = case(ic)
     problems += ic.problems()
     if normal_contact or contact_angle is not None:
-        problems += _coupled_problems(base, params, settings, track, contact_angle)
+        from .coupled_run import coupled_problems
+        problems += coupled_problems(base, track, contact_angle, params.operating.normal_load)
     if problems:
         raise ValidationError(problems)
     sched = _schedule(contact_position, params, settings)

@@ -197,14 +197,8 @@ def with_normal_contact(study: Study, contact_angle: float | None = None) -> Stu
     phi_normal, the rigid rail, an angle in [-1.5, 1.5]."""
     base = _base(study.base_csv)
     beta = float(base.contact_angle or 0.0) if contact_angle is None else float(contact_angle)
-    p = []
-    if base.phi_normal is None:
-        p.append("normal_contact: the study's modal base has no phi_normal column (the shapes along the contact "
-                 "normal); give a base written by `wheel` or `import-modes`, or fe-generic")
-    if study.track is not None:
-        p.append(f"normal_contact with track = {study.track[0]!r}: the coupled contact runs on the rigid rail only")
-    if not (math.isfinite(beta) and abs(beta) <= 1.5):
-        p.append(f"contact_angle = {beta!r} rad is outside the allowed range [-1.5, 1.5]")
+    from ..physics.coupled_run import coupled_problems
+    p = coupled_problems(base, None if study.track is None else study.track[0], beta)
     if p:
         raise ValidationError(p, "study")
     return dataclasses.replace(study, normal=beta)
