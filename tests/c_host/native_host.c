@@ -10,7 +10,7 @@
  *   OUTFILE  "t y1 y2 ..." lines (%.17g) of the last repetition ("-": stdout)
  *   REPEAT   load, instantiate, run, free and unload the FMU this many times
  *   VR_OUT   value references of the Real outputs to write
- *   START    start values before initialization: rVR=real or sVR=string
+ *   START    start values before initialization: rVR=real, sVR=string or bVR=0|1 (a Boolean)
  *
  * Exit codes: 0 ok, 1 usage, 2 load error, 3 an FMI call failed, 4 output file error,
  * 5 repetitions disagree (the FMU must give the same numbers every time).
@@ -79,6 +79,7 @@ static int run_once(const char *binary, const char *guid, double step, double st
     SYM(fmi2ExitInitializationModeTYPE, fmi2ExitInitializationMode)
     SYM(fmi2SetRealTYPE, fmi2SetReal)
     SYM(fmi2SetStringTYPE, fmi2SetString)
+    SYM(fmi2SetBooleanTYPE, fmi2SetBoolean)
     SYM(fmi2GetRealTYPE, fmi2GetReal)
     SYM(fmi2DoStepTYPE, fmi2DoStep)
     SYM(fmi2TerminateTYPE, fmi2Terminate)
@@ -89,9 +90,12 @@ static int run_once(const char *binary, const char *guid, double step, double st
     for (int i = 0; i < nstart; ++i) {
         char kind = start[i][0];
         char *eq = strchr(start[i], '=');
-        if (!eq || (kind != 'r' && kind != 's')) { fprintf(stderr, "host: bad start value %s\n", start[i]); rc = 1; goto done; }
+        if (!eq || (kind != 'r' && kind != 's' && kind != 'b')) {
+            fprintf(stderr, "host: bad start value %s\n", start[i]); rc = 1; goto done;
+        }
         fmi2ValueReference vr = (fmi2ValueReference)strtoul(start[i] + 1, NULL, 10);
         if (kind == 'r') { fmi2Real x = strtod(eq + 1, NULL); CHECK(fmi2SetReal(c, &vr, 1, &x)); }
+        else if (kind == 'b') { fmi2Boolean x = strtol(eq + 1, NULL, 10) != 0; CHECK(fmi2SetBoolean(c, &vr, 1, &x)); }
         else { fmi2String s = eq + 1; CHECK(fmi2SetString(c, &vr, 1, &s)); }
     }
     CHECK(fmi2SetupExperiment(c, fmi2False, 0.0, 0.0, fmi2True, stop));
@@ -113,7 +117,7 @@ done:   /* every path frees the instance and unloads the library */
 int main(int argc, char **argv)
 {
     if (argc < 8) {
-        fprintf(stderr, "usage: %s BINARY GUID STEP STOP OUTFILE REPEAT VR_OUT[,VR_OUT...] [rVR=x|sVR=s ...]\n",
+        fprintf(stderr, "usage: %s BINARY GUID STEP STOP OUTFILE REPEAT VR_OUT[,VR_OUT...] [rVR=x|sVR=s|bVR=0|1 ...]\n",
                 argv[0]);
         return 1;
     }
