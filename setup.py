@@ -13,6 +13,7 @@ from pathlib import Path
 
 from Cython.Build import cythonize
 from setuptools import Extension, setup
+from setuptools.command.build_ext import build_ext
 
 HERE = Path(__file__).resolve().parent
 CORE = HERE / "squeal_model" / "core"
@@ -55,6 +56,37 @@ extensions = [
     )
 ]
 
-setup(ext_modules=cythonize(extensions, language_level=3,
+
+
+class parallel_build_ext(build_ext):
+    """setuptools compiles an extension's sources one after the other; the kernel's ~40 (the
+    Cython module and the core) are independent, so they are compiled as many at a time as the
+    machine has cores (the same compiler calls, the same objects; SQUEAL_BUILD_JOBS=1: serial)."""
+
+    def build_extension(self, ext):
+        compiler = self.compiler
+        serial = compiler.compile
+        jobs = int(os.environ.get("SQUEAL_BUILD_JOBS", "0") or 0) or (os.cpu_count() or 1)
+
+        def compile_parallel(sources, output_dir=None, macros=None, include_dirs=None, debug=0,
+                             extra_preargs=None, extra_postargs=None, depends=None):
+            if jobs <= 1 or len(sources) <= 1:
+                return serial(sources, output_dir, macros, include_dirs, debug, extra_preargs, extra_postargs, depends)
+            from concurrent.futures import ThreadPoolExecutor
+            with ThreadPoolExecutor(max_workers=jobs) as pool:   # threads waiting on compiler processes
+                parts = [pool.submit(serial, [src], output_dir, macros, include_dirs, debug, extra_preargs,
+                                     extra_postargs, depends) for src in sources]
+                objects = [o for f in parts for o in f.result()]
+            return objects
+
+        compiler.compile = compile_parallel
+        try:
+            super().build_extension(ext)
+        finally:
+            compiler.compile = serial
+
+
+setup(cmdclass={"build_ext": parallel_build_ext},
+      ext_modules=cythonize(extensions, language_level=3,
                             compiler_directives={"boundscheck": False, "wraparound": False,
                                                  "cdivision": True, "initializedcheck": False}))

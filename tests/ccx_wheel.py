@@ -91,13 +91,13 @@ def write_wheel_inp(path, mesh, nt, E, nu, rho, n_modes, bore_r):
     return coords
 
 
-def axisymmetric_fields(modes, k, coords, ids):
+def axisymmetric_fields(modes, k, coords, ids, section=None):
     """The cos and sin members of axisymmetric mode k at the 3-D nodes ``ids``, Cartesian (len(ids), 3)
     each (the sin member None for n = 0): u_r = U cos n theta, u_z = W cos n theta, u_theta = V sin n theta
-    and its twin U, W ~ sin n theta, u_theta ~ -V cos n theta; at n = 0, u_theta = V."""
-    rz = np.array([[coords[i][3], coords[i][4]] for i in ids]).T
+    and its twin U, W ~ sin n theta, u_theta ~ -V cos n theta; at n = 0, u_theta = V. ``section``: every
+    mode's (U, W, V) at the nodes' (r, z), section_fields(modes, coords, ids), computed once for all k."""
     th = np.array([coords[i][1] for i in ids])
-    U, W, V = modes.evaluate(rz, k)[:, :, 0]
+    U, W, V = (section if section is not None else section_fields(modes, coords, ids, k))[:, :, k if section is not None else 0]
     n = int(modes.harmonic[k])
 
     def cart(ur, ut, uz):
@@ -106,6 +106,12 @@ def axisymmetric_fields(modes, k, coords, ids):
         return cart(U, V, W), None
     c, s = np.cos(n * th), np.sin(n * th)
     return cart(U * c, V * s, W * c), cart(U * s, -V * c, W * s)
+
+
+def section_fields(modes, coords, ids, k=None):
+    """(3, len(ids), modes) of (U, W, V) of every mode (or mode k alone) at the 3-D nodes' (r, z)."""
+    rz = np.array([[coords[i][3], coords[i][4]] for i in ids]).T
+    return modes.evaluate(rz) if k is None else modes.evaluate(rz, k)
 
 
 def subspace_mac(phi, members) -> float:

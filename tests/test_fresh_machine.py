@@ -91,6 +91,13 @@ def test_the_fmus_build_without_the_cross_compiler(tmp_path):
     assert "rows 11" in proc.stdout
 
 
+def _pip_cache_dir() -> str:
+    """pip's download cache of this interpreter (XDG_CACHE_HOME, moved for the user cache the
+    test checks, would move it too and download every dependency again)."""
+    out = subprocess.run([sys.executable, "-m", "pip", "cache", "dir"], capture_output=True, text=True, timeout=120)
+    return out.stdout.strip() if out.returncode == 0 and out.stdout.strip() else str(Path.home() / ".cache" / "pip")
+
+
 def test_a_plain_install_in_a_fresh_venv_reproduces_from_another_folder(tmp_path):
     """``pip install .`` with no extras, into a venv made from inside this (virtual) environment:
     no system site packages, so everything the main job needs must be declared."""
@@ -109,6 +116,7 @@ def test_a_plain_install_in_a_fresh_venv_reproduces_from_another_folder(tmp_path
     py = str(venv / "bin" / "python")
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV", "PYTHONHOME")}
     env.update(XDG_CACHE_HOME=str(tmp_path / "cache"), PYTHONNOUSERSITE="1", MPLBACKEND="Agg")
+    env["PIP_CACHE_DIR"] = _pip_cache_dir()   # the downloads this machine has (the install is still a fresh one)
     proc = subprocess.run([py, "-m", "pip", "install", "-q", str(src)], capture_output=True, text=True, env=env,
                           timeout=1500)
     assert proc.returncode == 0, proc.stderr[-3000:]

@@ -69,7 +69,7 @@ def test_named_modes_are_calculix_3d_modes(which, request, tmp_path):
     import subprocess
 
     from ccx_ring import read_frequencies, read_mode_shapes
-    from ccx_wheel import axisymmetric_fields, subspace_mac, write_wheel_inp
+    from ccx_wheel import axisymmetric_fields, section_fields, subspace_mac, write_wheel_inp
     from squeal_model.wheel.mesh import mesh_profile
     from tools import require
     ccx = require("ccx")
@@ -83,10 +83,11 @@ def test_named_modes_are_calculix_3d_modes(which, request, tmp_path):
     shapes = [np.array([s[i] for i in ids]) for s in read_mode_shapes(tmp_path / "wheel.frd")]
     assert len(f3) == len(shapes) == 28
     taken, named = set(), 0
+    section = section_fields(m, coords, ids)   # every mode at the nodes' (r, z), located once
     for k in range(m.n_modes):
         if m.frequency_hz[k] > 0.97 * f3[-1]:
             continue
-        members = axisymmetric_fields(m, k, coords, ids)
+        members = axisymmetric_fields(m, k, coords, ids, section)
         near = [j for j in range(len(f3)) if abs(f3[j] / m.frequency_hz[k] - 1) < 0.03]
         macs = {j: subspace_mac(shapes[j], members) for j in near}
         j = max(macs, key=macs.get)

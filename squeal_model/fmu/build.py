@@ -91,23 +91,35 @@ def default_fmu_path(kind: str = "fmi2") -> Path:
 def _compile(platform: str, model, src: Path, out_dir: Path, quiet: bool, cflags=(), wrappers=("fmi2",)) -> dict:
     """The binaries ``wrappers`` (fmi2, fmi3, capi: the core library of the pythonfmu slave)
     for one platform from the flat source folder ``src``, each from its list
-    (fmu_sources.compile_units)."""
+    (fmu_sources.compile_units). Every unit is compiled once into an object (the binaries share
+    all but their wrapper), as many at a time as the machine has cores, and each binary is linked
+    from its objects: the same code as one compiler call per binary (gcc compiles each unit on its
+    own either way), in about a third of the time."""
     cc, d2, d3, suffix, extra = PLATFORMS[platform]
     inc = ["-I", str(src), "-I", str(_fmi_headers())]
     names = {"fmi2": "fmi2", "fmi3": "fmi3", "capi": "sqcore"}
     jobs = {w: out_dir / platform / f"{names[w]}{suffix}" for w in wrappers}
-    (out_dir / platform).mkdir(parents=True, exist_ok=True)
-    procs = {}
-    for key, target in jobs.items():
-        units = [str(src / n) for n in fmu_sources.compile_units(model, key)]
-        cmd = [cc, *CFLAGS, *cflags, *extra, *inc, *units, "-o", str(target), "-lm"]
-        procs[key] = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    for key, p in procs.items():
-        log, _ = p.communicate()
+    objs = out_dir / platform / "obj"
+    objs.mkdir(parents=True, exist_ok=True)
+    lists = {key: fmu_sources.compile_units(model, key) for key in jobs}
+    units = list(dict.fromkeys(u for us in lists.values() for u in us))
+    obj = {u: objs / (Path(u).stem + ".o") for u in units}
+    flags = [*CFLAGS, *cflags, *extra]
+
+    def run(cmd, what):
+        p = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         if p.returncode != 0:
-            raise ValidationError([f"compiling the {key} binary for {platform} with {cc} failed:\n{log}"], "FMU build")
-        if log.strip() and not quiet:
-            print(log, file=sys.stderr)
+            raise ValidationError([f"compiling {what} for {platform} with {cc} failed:\n{p.stdout}"], "FMU build")
+        if p.stdout.strip() and not quiet:
+            print(p.stdout, file=sys.stderr)
+
+    from concurrent.futures import ThreadPoolExecutor
+    with ThreadPoolExecutor(max_workers=max(2, os.cpu_count() or 1)) as pool:   # threads waiting on compilers
+        for f in [pool.submit(run, [cc, *flags, *inc, "-c", str(src / u), "-o", str(obj[u])], u) for u in units]:
+            f.result()
+        for f in [pool.submit(run, [cc, *flags, *[str(obj[u]) for u in lists[key]], "-o", str(target), "-lm"],
+                              f"the {key} binary") for key, target in jobs.items()]:
+            f.result()
     return jobs
 
 
