@@ -62,15 +62,24 @@ def value_of(params: ModelParameters, name: str) -> float:
     raise KeyError(name)
 
 
-def hopf_crossing(base, params: ModelParameters, name: str, mode: int, lo: float, hi: float):
+def _mode_stability(base, params: ModelParameters, rail=None):
+    """The stability analysis per mode (frequency_hz, damping_ratio): the paper's on the rigid rail,
+    on a rail (its blocks, track/blocks.py) the wheel's modes with the rail's states
+    (physics/track_coupling.stability_on_track on the blocks' own state space)."""
+    if rail is None:
+        from .. import stability
+        return stability(base, params)
+    from ..physics.track_coupling import stability_on_track
+    return stability_on_track(base, params, rail.state_space())
+
+
+def hopf_crossing(base, params: ModelParameters, name: str, mode: int, lo: float, hi: float, rail=None):
     """Parameter value in [lo, hi] where the stability analysis's xi_eq of ``mode`` crosses
-    zero (Brent), or None when it does not change sign there."""
+    zero (Brent), or None when it does not change sign there; ``rail``: on that rail's blocks."""
     from scipy.optimize import brentq
 
-    from .. import stability
-
     def xi(v):
-        return float(stability(base, params_at(params, name, v)).damping_ratio[mode])
+        return float(_mode_stability(base, params_at(params, name, v), rail).damping_ratio[mode])
 
     a, b = xi(lo), xi(hi)
     if np.sign(a) == np.sign(b):
@@ -118,11 +127,12 @@ def locate_hopf(cycle: HBCycle, parameter: str, lo: float, hi: float, eps: float
     base, reuse = moving_systems(cycle, parameter)
     sgn = (np.sign(cycle.W[0].imag) or 1.0) if sign is None else sign
     x0 = cycle.x * (eps / abs(cycle.W[0].imag))
-    proto = _System(base, params0, H, cycle.samples)
+    proto = _System(base, params0, H, cycle.samples, rail=cycle.rail)
     ys = np.concatenate([np.full(2 * H, eps), [cycle.omega], [hi - lo]])
 
     def at(v):
-        return _System(base, params_at(params0, parameter, v), H, aft=proto.aft, rec=proto.rec if reuse else None)
+        return _System(base, params_at(params0, parameter, v), H, aft=proto.aft, rec=proto.rec if reuse else None,
+                       rail=cycle.rail)
 
     def fun(yt):
         y = yt * ys
@@ -157,7 +167,7 @@ def refine_crossing(a: HBCycle, b: HBCycle, parameter: str, kind: int, rank: int
             p = pa + s * (pb - pa)
             W, om = a.W + s * (b.W - a.W), a.omega + s * (b.omega - a.omega)
             c = solve_cycle(source_of(a), params_at(a.params, parameter, p), W, om, harmonics=a.harmonics,
-                            samples=a.samples, name=a.name)
+                            samples=a.samples, name=a.name, rail=a.rail)
             safe_stability(c)
             if c.floquet is None:
                 break

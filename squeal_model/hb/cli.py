@@ -3,7 +3,7 @@
     hb CASE_OR_MODE [--harmonics H] [--json]
     hb CASE --torus [--torus-order K] [--json]
     bifurcation CYCLE --parameter NAME --range MIN:MAX [--start cycle|hopf] [--points N] [--json] [--out DIR]
-                [--no-runs] [--torus CASE]
+                [--no-runs] [--torus CASE] [--track PRESET|FILE.json] [--track-position POS]
 """
 from __future__ import annotations
 
@@ -149,10 +149,10 @@ def end_state_cases(base, params, cycle: str) -> list:
     return ics
 
 
-def end_states(base, params, parameter, values, cases=None, duration=2.0):
+def end_states(base, params, parameter, values, cases=None, duration=2.0, rail=None):
     """(value, p-p [m/s], case) of short time integrations (exponential scheme, 1e-5 s) at
     ``values`` of ``parameter`` from the initial conditions ``cases`` (default: end_state_cases of
-    0L2)."""
+    0L2); ``rail``: on that rail's blocks (track/blocks.py; None: rigid)."""
     from .. import IntegrationSettings, analyse, simulate
     from .bifurcations import params_at as _params_at
     cases = end_state_cases(base, params, "0L2") if cases is None else cases
@@ -160,7 +160,8 @@ def end_states(base, params, parameter, values, cases=None, duration=2.0):
     for v in values:
         pr = _params_at(params, parameter, v)
         for ic in cases:
-            res = simulate(ic, base, pr, IntegrationSettings(dt=1e-5, duration=duration, scheme="exponential"))
+            res = simulate(ic, base, pr, IntegrationSettings(dt=1e-5, duration=duration, scheme="exponential"),
+                           track=rail)
             out.append((float(v), float(analyse(res, window=min(1.25, 0.5 * duration)).peak_to_peak_velocity),
                         ic.name if hasattr(ic, "name") else str(ic)))
     return out
@@ -199,7 +200,13 @@ def cmd_bifurcation(args):
     from .study import hb_cycle
     base, params = _model(args)
     lo, hi = _range(args.range)
-    ics = None if args.no_runs else end_state_cases(base, params, args.cycle)   # checked before the work
+    track = None if args.track in (None, "rigid") else args.track
+    if track is not None and args.torus:
+        raise ValidationError([f"--torus with --track = {args.track}: the torus runs on the rigid rail only"],
+                              "bifurcation")
+    from ..track.blocks import track_blocks
+    rail = track_blocks(track, args.track_position or "mid_span")   # checked before the work, as the cases
+    ics = None if args.no_runs else end_state_cases(base, params, args.cycle)
     try:
         if args.start == "hopf":
             from .continuation import cycle_from_hopf
@@ -207,10 +214,10 @@ def cmd_bifurcation(args):
             if not lo < hi:
                 raise ValidationError([f"range {lo!r}:{hi!r} is empty: MIN must be below MAX"], "bifurcation")
             c = with_stability(cycle_from_hopf(base, params, args.cycle, args.parameter, lo, hi,
-                                               harmonics=_harmonics(args.harmonics)))
+                                               harmonics=_harmonics(args.harmonics), rail=rail))
             br = continue_cycle(c, args.parameter, lo, hi, max_points=args.points)
         else:
-            c = hb_cycle(args.cycle, base, params, harmonics=_harmonics(args.harmonics))
+            c = hb_cycle(args.cycle, base, params, harmonics=_harmonics(args.harmonics), track=rail)
             br = continue_cycle(c, args.parameter, lo, hi, max_points=args.points)
     except HBError as exc:
         raise ValidationError([str(exc)], "bifurcation") from None
@@ -221,7 +228,8 @@ def cmd_bifurcation(args):
         d["torus_points"] = [{"value": v, "peak_to_peak_velocity": a, "frequencies_hz": f} for v, a, f in torus]
     runs = []
     if not args.no_runs:
-        runs = end_states(base, params, args.parameter, np.linspace(lo, hi, 5)[1:-1] if hi > lo else [lo], ics)
+        runs = end_states(base, params, args.parameter, np.linspace(lo, hi, 5)[1:-1] if hi > lo else [lo], ics,
+                          rail=rail)
         d["time_integration"] = [{"value": v, "peak_to_peak_velocity": a, "case": cs} for v, a, cs in runs]
     if args.out:
         import matplotlib
@@ -238,7 +246,8 @@ def cmd_bifurcation(args):
     if args.json:
         print(json.dumps(d, indent=1))
     else:
-        print(f"branch of {c.name} in {args.parameter}: {len(br.values)} points, {br.seconds:.1f} s; end: {br.end}")
+        on = "" if rail is None else f" on the rail {rail.label}"
+        print(f"branch of {c.name} in {args.parameter}{on}: {len(br.values)} points, {br.seconds:.1f} s; end: {br.end}")
         for b in br.bifurcations:
             print(f"  {b['kind']} at {args.parameter} = {b['value']:.6g}")
         if args.out:
@@ -279,5 +288,8 @@ def add_cli(sub) -> None:
                     "state (e.g. All_unstable_V2.0) over the range, natural steps of range/20")
     sp.add_argument("--json", action="store_true", help="print JSON")
     sp.add_argument("--out", metavar="DIR", help="write the bifurcation diagram PNG and the branch JSON here")
+    add_track_options(sp, "its lateral mobility's blocks in every balance of the branch (the Floquet multipliers "
+                          "from the monodromy matrix with the rail's states, the Hopf start from the stability on "
+                          "them, the end-state runs on the rail; no --torus)")
     _add_model_options(sp)
     sp.set_defaults(func=cmd_bifurcation)

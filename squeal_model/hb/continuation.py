@@ -15,6 +15,10 @@ covers omega). Step control: ds *= clip(4 / iterations, 0.5, 1.5), halved on a f
 corrector, within [ds_min, ds_max]; a branch stops at the range ends, at ``max_points``,
 below ``min_amplitude`` (the Hopf end) or when ds < ds_min (reported as such).
 
+On a rail (the start cycle's ``rail``, its blocks: hb_cycle(..., track=...)) every balance of the
+branch has the rail's Y(s)/s in its receptance (receptance.py) and every point's multipliers come
+from the monodromy matrix with the rail's states (hill.with_stability, monodromy.py).
+
 Bifurcations between consecutive points j, j+1 (test functions and their location in
 :mod:`.bifurcations`; first by linear interpolation of the test function in the parameter, then, for period doublings and Neimark-Sacker points, by regula
 falsi on log|mu| of the crossing multiplier with HB solves at fixed p: ``located`` says which):
@@ -46,8 +50,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..parameters import ModelParameters, ValidationError, check_range
-from .bifurcations import (PARAMETERS, count_outside, hopf_crossing, locate_hopf, moving_systems, params_at,
-                           refine_crossing, safe_stability, source_of, test_function, value_of)
+from .bifurcations import (PARAMETERS, _mode_stability, count_outside, hopf_crossing, locate_hopf, moving_systems,
+                           params_at, refine_crossing, safe_stability, source_of, test_function, value_of)
 from .newton import HBError, newton
 from .periodic import HBCycle, _System
 
@@ -70,8 +74,14 @@ class Branch:
     seconds: float
     cycles: list = field(repr=False, default_factory=list)
 
+    @property
+    def track(self):
+        """The rail's label the branch is on (its blocks', track/blocks.py), None on the rigid rail."""
+        rail = getattr(self.cycles[0], "rail", None) if self.cycles else None
+        return None if rail is None else rail.label
+
     def to_dict(self) -> dict:
-        return {"parameter": self.parameter, "unit": PARAMETERS[self.parameter][1],
+        return {"parameter": self.parameter, "unit": PARAMETERS[self.parameter][1], "track": self.track,
                 "points": [{"value": float(v), "peak_to_peak_velocity": float(a), "frequency_hz": float(f),
                             "stable": bool(s) if np.isfinite(m) else None, "floquet_max": float(m)}
                            for v, a, f, s, m in zip(self.values, self.peak_to_peak, self.frequency_hz, self.stable,
@@ -158,7 +168,8 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
     ys = np.concatenate([np.full(2 * H, amp0), [cycle.omega], [hi - lo]])
     floor = min(1e-3 * amp0, 0.5 * float(np.linalg.norm(cycle.W))) if min_amplitude is None else min_amplitude
 
-    proto = _System(base, params0, H, cycle.samples)
+    rail = cycle.rail   # the rail under the contact (its blocks; None: rigid): in every balance of the branch
+    proto = _System(base, params0, H, cycle.samples, rail=rail)
 
     table = base.contact_position_range if not reuse else None
 
@@ -166,7 +177,8 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
         if table is not None and not table[0] <= v <= table[1]:   # a predictor past the phi table's end
             raise HBError(f"contact_position = {v:.6g} m is beyond the modal base's phi table [{table[0]:g}, "
                           f"{table[1]:g}] m")
-        return _System(base, params_at(params0, parameter, v), H, aft=proto.aft, rec=proto.rec if reuse else None)
+        return _System(base, params_at(params0, parameter, v), H, aft=proto.aft, rec=proto.rec if reuse else None,
+                       rail=rail)
 
     def full(yt):
         y = yt * ys
@@ -226,7 +238,7 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
         W = x[0::2] + 1j * x[1::2]
         c = HBCycle(omega=float(om), W=W, F0=F0, F=Fk, U0=sysm.rec.static * F0, harmonics=H, samples=cycle.samples,
                     residual=float(nr), iterations=it, seconds=0.0, base=sysm.base, params=pr, name=cycle.name,
-                    source_base=None if reuse else base)
+                    source_base=None if reuse else base, rail=rail)
         if stability:
             safe_stability(c)
         t_new = tangent(y_new, t)
@@ -295,7 +307,7 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
             _, _, _, F0, Fk = sysm.balance(x, om)
             c = HBCycle(omega=float(om), W=x[0::2] + 1j * x[1::2], F0=F0, F=Fk, U0=sysm.rec.static * F0, harmonics=H,
                         samples=cycle.samples, residual=0.0, iterations=0, seconds=0.0, base=base, params=sysm.params,
-                        name=cycle.name)
+                        name=cycle.name, rail=rail)
             b.update({"value": float(y[-1]), "peak_to_peak_velocity": c.peak_to_peak_velocity,
                       "frequency_hz": c.frequency_hz, "tangent_p": float(tf[-1]),
                       "located": f"Brent on the tangent's p component along the arc (|t_p| = {abs(tf[-1]):.1e})"})
@@ -308,24 +320,25 @@ def continue_cycle(cycle: HBCycle, parameter: str, lo: float, hi: float, *, dire
 
 
 def cycle_from_hopf(base, params: ModelParameters, mode, parameter: str, lo: float, hi: float, *,
-                    harmonics: int = 32, amplitude: float = 1e-4) -> HBCycle:
+                    harmonics: int = 32, amplitude: float = 1e-4, rail=None) -> HBCycle:
     """A small cycle born at the Hopf point of ``mode`` in ``parameter`` over [lo, hi]: the
     stability analysis's crossing p_H (``hopf_crossing``), then the HB equations solved with
     Im W_1 held at ``amplitude`` [m/s], from W_1 along the critical mode (the condensed
-    eigenvector: the contact velocity alone), omega = the crossing's frequency."""
-    from .. import stability
+    eigenvector: the contact velocity alone), omega = the crossing's frequency. ``rail``: the
+    rail's blocks under the contact (track/blocks.py; None: rigid), in the crossing (the
+    stability on the rail's states) and in the balance."""
     i = base.index(mode)
-    ph = hopf_crossing(base, params, parameter, i, lo, hi)
+    ph = hopf_crossing(base, params, parameter, i, lo, hi, rail=rail)
     if ph is None:
         raise HBError(f"no Hopf point of mode {base.names[i]} in {parameter} over [{lo:g}, {hi:g}]: its xi_eq "
                       "does not change sign there")
     pr = params_at(params, parameter, ph)
-    om = 2 * np.pi * float(stability(base, pr).frequency_hz[i])
+    om = 2 * np.pi * float(_mode_stability(base, pr, rail).frequency_hz[i])
     W = np.zeros(harmonics, complex)
     W[0] = 1j * amplitude
     seed = HBCycle(omega=om, W=W, F0=0.0, F=np.zeros(harmonics, complex), U0=0.0, harmonics=harmonics,
                    samples=None, residual=np.nan, iterations=0, seconds=0.0, base=base, params=pr,
-                   name=f"{base.names[i]} (Hopf)")
+                   name=f"{base.names[i]} (Hopf)", rail=rail)
     from .aft import default_samples
     seed.samples = default_samples(harmonics)
     # one side of p_H has the cycle: try both for the amplitude-held solve
@@ -340,12 +353,12 @@ def cycle_from_hopf(base, params: ModelParameters, mode, parameter: str, lo: flo
         raise HBError(f"no small cycle next to the Hopf point of {base.names[i]} at {parameter} = {ph:.8g}: {last}")
     y = sol["y"]
     pr = params_at(params, parameter, y[-1])
-    sysm = _System(base, pr, harmonics, seed.samples)
+    sysm = _System(base, pr, harmonics, seed.samples, rail=rail)
     x, omega = y[:-2], float(y[-2])
     _, _, _, F0, Fk = sysm.balance(x, omega)
     c = HBCycle(omega=omega, W=x[0::2] + 1j * x[1::2], F0=F0, F=Fk, U0=sysm.rec.static * F0, harmonics=harmonics,
                 samples=seed.samples, residual=0.0, iterations=0, seconds=0.0, base=sysm.base, params=pr,
-                name=f"{base.names[i]} (Hopf)", source_base=base if sysm.base is not base else None)
+                name=f"{base.names[i]} (Hopf)", source_base=base if sysm.base is not base else None, rail=rail)
     c.hopf_value = ph
     return c
 

@@ -182,11 +182,12 @@ class HBCycle:
 class _System:
     """Residual and Jacobian of the condensed balance for H harmonics."""
 
-    def __init__(self, base: ModalBase, params: ModelParameters, H: int, N: int | None = None, aft=None, rec=None):
+    def __init__(self, base: ModalBase, params: ModelParameters, H: int, N: int | None = None, aft=None, rec=None,
+                 rail=None):
         if rec is None:   # phi at the contact position (a given receptance is of the base already there)
             base = base.at_contact_position(params.contact.contact_position)
         self.base, self.params = base, params
-        self.rec = Receptance(base) if rec is None else rec
+        self.rec = Receptance(base, rail) if rec is None else rec   # rail: its blocks (receptance.py); None: rigid
         self.law = ContactForce(params)
         self.aft = AFT(H, N) if aft is None else aft
         self.H = H

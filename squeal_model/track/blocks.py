@@ -27,7 +27,7 @@ import numpy as np
 
 from ..parameters import ValidationError
 
-__all__ = ["RailBlocks", "rail_blocks", "track_blocks", "preset_blocks", "write_preset_blocks", "POSITIONS"]
+__all__ = ["RailBlocks", "BlockStates", "rail_blocks", "track_blocks", "preset_blocks", "write_preset_blocks", "POSITIONS"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,9 +63,50 @@ class RailBlocks:
         den = s * s + self.c * s + self.k
         return np.sum((self.b * den - (self.a + self.b * s) * (2 * s + self.c)) / den ** 2, axis=-1)
 
+    def state_space(self) -> "BlockStates":
+        """The blocks as one state-space model x' = A x + b P, v_r = c x + d P (physics/track_coupling.py's
+        form): a pole-pair block's states (q, q'), a real-pole block's q' alone (its q is read by nothing).
+        The same mobility, so that the stability analysis sees the rail the time step and the harmonic
+        balance see."""
+        pair = np.asarray(self.k) > 0
+        n = int(2 * pair.sum() + (~pair).sum())
+        A, bv, cv = np.zeros((n, n)), np.zeros(n), np.zeros(n)
+        i = 0
+        for j in range(self.n_blocks):
+            if pair[j]:
+                A[i, i + 1] = 1.0
+                A[i + 1, i], A[i + 1, i + 1] = -self.k[j], -self.c[j]
+                bv[i + 1], cv[i], cv[i + 1] = 1.0, self.a[j], self.b[j]
+                i += 2
+            else:
+                A[i, i], bv[i], cv[i] = -self.c[j], 1.0, self.b[j]
+                i += 1
+        return BlockStates(A, bv, cv, float(self.d), self.label)
+
     def to_dict(self) -> dict:
         return {"label": self.label, "c": self.c.tolist(), "k": self.k.tolist(), "a": self.a.tolist(),
                 "b": self.b.tolist(), "d": self.d}
+
+
+@dataclass(frozen=True, eq=False)
+class BlockStates:
+    """RailBlocks.state_space: a [1/s], b [-], c [m/(N s)] per state, d [m/(N s)] (x' = a x + b P,
+    v_r = c x + d P), label."""
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: float
+    label: str = ""
+
+    @property
+    def n_states(self) -> int:
+        return int(len(self.b))
+
+    def laplace(self, s) -> np.ndarray:
+        """Y(s) = d + c (sI - a)^-1 b [m/(N s)] at complex s [1/s] (1-D)."""
+        s = np.atleast_1d(np.asarray(s, complex))
+        eye = np.eye(self.n_states)
+        return np.array([self.d + self.c @ np.linalg.solve(z * eye - self.a, self.b) for z in s])
 
 
 def rail_blocks(states, label: str = "") -> RailBlocks:
