@@ -11,6 +11,8 @@ Modules (each opens with the equations it implements):
 - ``hill``: Floquet multipliers by Hill's method;
 - ``continuation``: pseudo-arclength continuation in one operating parameter;
 - ``bifurcations``: the test functions from the multipliers, their location, the Hopf point;
+- ``coupled``, ``coupled_continuation``: the coupled normal and lateral contact's cycle, its multipliers,
+  its branch in one parameter and the branch's Hopf end;
 - ``torus``: two-frequency harmonic balance of the quasi-periodic regime;
 - ``study``: the entry points ``hb_cycle`` (case or mode), ``torus_from_case``, ``shooting_multipliers``;
 - ``report``: the reproduction report's section;

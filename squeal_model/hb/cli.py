@@ -57,26 +57,37 @@ def cmd_hb(args):
               f"{d['convergence_2H']:.1e}")
 
 
+def _coupled_run(case, base, params, contact_angle):
+    """The coupled contact's run of ``case`` (hermite at 25 us, 1 s) the coupled cycles start from."""
+    from ..parameters import IntegrationSettings
+    from ..physics.coupled_run import simulate_coupled
+    from ..physics.initial_conditions import resolve
+    return simulate_coupled(resolve(case, base, params), base, params,
+                            IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=1.0, output_interval=2.5e-5),
+                            contact_angle=contact_angle)
+
+
+def _coupled_start(args, base, params, what: str):
+    """(cycle, run, guess) of the coupled contact near args' case: the cycle (hb/coupled.py) from the last 20
+    periods of its run."""
+    from .coupled import guess_from_run, solve_coupled_cycle
+    if args.torus or args.track not in (None, "rigid"):
+        raise ValidationError(["--normal-contact with --torus or --track: the coupled cycle is periodic and on the "
+                               "rigid rail"], what)
+    H = _harmonics(args.harmonics)
+    if H > 64:
+        raise ValidationError([f"--harmonics = {H} with --normal-contact: at most 64"], what)
+    run = _coupled_run(getattr(args, "target", None) or args.cycle, base, params, args.contact_angle)
+    guess = guess_from_run(run.t, run.ud, run.e, periods=20, harmonics=H)
+    return solve_coupled_cycle(base, params, guess, contact_angle=args.contact_angle), run, guess
+
+
 def _cmd_coupled(args, base, params):
     """hb --normal-contact: the coupled contact's cycle (hb/coupled.py) from the last periods of the case's run
     (hermite at 25 us, 1 s) with that run beside it."""
     import numpy as np
-    from ..parameters import IntegrationSettings
-    from ..physics.coupled_run import simulate_coupled
-    from ..physics.initial_conditions import resolve
-    from .coupled import coupled_multipliers, guess_from_run, solve_coupled_cycle
-    if args.torus or args.track not in (None, "rigid"):
-        raise ValidationError(["--normal-contact with --torus or --track: the coupled cycle is periodic and on the "
-                               "rigid rail"], "hb")
-    H = _harmonics(args.harmonics)
-    if H > 64:
-        raise ValidationError([f"--harmonics = {H} with --normal-contact: at most 64"], "hb")
-    ic = resolve(args.target, base, params)
-    run = simulate_coupled(ic, base, params, IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=1.0,
-                                                                 output_interval=2.5e-5),
-                           contact_angle=args.contact_angle)
-    guess = guess_from_run(run.t, run.ud, run.e, periods=20, harmonics=H)
-    c = solve_coupled_cycle(base, params, guess, contact_angle=args.contact_angle)
+    from .coupled import coupled_multipliers
+    c, run, guess = _coupled_start(args, base, params, "hb")
     mr = coupled_multipliers(c, base, params, contact_angle=args.contact_angle)
     tail = run.ud[len(run.ud) // 2:]
     d = dict(c.to_dict(), contact_angle_rad=run.contact_angle, floquet_max=mr.max_nontrivial,
@@ -191,6 +202,60 @@ def torus_branch(base, params, case, parameter, lo, hi, n=20):
     return sorted(out)
 
 
+def _cmd_coupled_bifurcation(args, base, params, lo, hi):
+    """bifurcation --normal-contact: the coupled cycle of CYCLE's run continued both ways in the parameter
+    (hb/coupled_continuation.py), its points' multipliers, the Hopf end; the end-state runs of the coupled
+    contact from CYCLE at three values."""
+    import os
+
+    import numpy as np
+
+    from .coupled_continuation import COUPLED_PARAMETERS, continue_coupled_cycle
+    if args.parameter not in COUPLED_PARAMETERS:
+        raise ValidationError([f"--parameter {args.parameter} with --normal-contact: one of "
+                               f"{', '.join(COUPLED_PARAMETERS)}"], "bifurcation")
+    if args.start != "cycle":
+        raise ValidationError(["--start hopf with --normal-contact: the coupled branch starts from its cycle "
+                               "(it finds the Hopf end itself)"], "bifurcation")
+    c, run, _ = _coupled_start(args, base, params, "bifurcation")
+    beta = run.contact_angle
+    br = continue_coupled_cycle(c, base, params, args.parameter, lo, hi, contact_angle=beta, direction=0,
+                                max_points=max(2, args.points // 2), stability=True)
+    d = dict(br.to_dict(), contact_angle_rad=beta, case=args.cycle)
+    runs = []
+    if not args.no_runs:
+        for v in np.linspace(lo, hi, 5)[1:-1]:
+            pr, ca = (params, float(v)) if args.parameter == "contact_angle" else \
+                (params.replace(**{args.parameter: float(v)}), beta)
+            r = _coupled_run(args.cycle, base, pr, ca)
+            runs.append((float(v), float(np.ptp(r.ud[len(r.ud) // 2:]))))
+        d["time_integration"] = [{"value": v, "peak_to_peak_velocity": a, "case": args.cycle} for v, a in runs]
+    if args.out:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        os.makedirs(args.out, exist_ok=True)
+        ax = br.plot()
+        if runs:
+            ax.plot(*zip(*runs), "x", color="C2", ms=7, label="time integration end states")
+            ax.legend(fontsize=8)
+        png = os.path.join(args.out, f"bifurcation_{args.parameter}.png")
+        plt.savefig(png, dpi=120)
+        plt.close("all")
+        with open(os.path.join(args.out, f"bifurcation_{args.parameter}.json"), "w") as f:
+            json.dump(d, f, indent=1)
+        d["figure"] = png
+    if args.json:
+        print(json.dumps(d, indent=1))
+    else:
+        print(f"branch of the coupled cycle near {args.cycle} at {beta:g} rad in {args.parameter}: {len(br.values)} "
+              f"points, {br.seconds:.1f} s; end: {br.end}")
+        if br.hopf:
+            print(f"  hopf at {args.parameter} = {br.hopf['value']:.8g} ({br.hopf['frequency_hz']:.4f} Hz)")
+        if args.out:
+            print(f"wrote {d['figure']}")
+
+
 def cmd_bifurcation(args):
     import os
 
@@ -200,6 +265,11 @@ def cmd_bifurcation(args):
     from .study import hb_cycle
     base, params = _model(args)
     lo, hi = _range(args.range)
+    if args.normal_contact or args.contact_angle is not None:
+        return _cmd_coupled_bifurcation(args, base, params, lo, hi)
+    if args.parameter == "contact_angle":
+        raise ValidationError(["--parameter contact_angle needs --normal-contact (the coupled contact's branch)"],
+                              "bifurcation")
     track = None if args.track in (None, "rigid") else args.track
     if track is not None and args.torus:
         raise ValidationError([f"--torus with --track = {args.track}: the torus runs on the rigid rail only"],
@@ -276,7 +346,9 @@ def add_cli(sub) -> None:
     sp.set_defaults(func=cmd_hb)
     sp = sub.add_parser("bifurcation", help="continuation of a periodic cycle in one parameter, bifurcations")
     sp.add_argument("cycle", metavar="CYCLE", help="the start cycle: a mode or a Table 3 case (as for hb)")
-    sp.add_argument("--parameter", required=True, choices=tuple(PARAMETERS), help="continuation parameter")
+    from .coupled_continuation import COUPLED_PARAMETERS
+    sp.add_argument("--parameter", required=True, choices=tuple(dict.fromkeys([*PARAMETERS, *COUPLED_PARAMETERS])),
+                    help="continuation parameter (contact_angle: with --normal-contact)")
     sp.add_argument("--range", required=True, metavar="MIN:MAX", help="parameter range (its SI unit)")
     sp.add_argument("--start", choices=("cycle", "hopf"), default="cycle",
                     help="cycle: from the HB cycle of CYCLE at the given operating point (default); hopf: from "
@@ -291,5 +363,8 @@ def add_cli(sub) -> None:
     add_track_options(sp, "its lateral mobility's blocks in every balance of the branch (the Floquet multipliers "
                           "from the monodromy matrix with the rail's states, the Hopf start from the stability on "
                           "them, the end-state runs on the rail; no --torus)")
+    add_normal_contact_options(sp, "the coupled cycle of CYCLE's run continued both ways (hb/coupled_continuation.py: "
+                                   "its Hopf end, the points' multipliers from the monodromy matrix; no --track, "
+                                   "--torus or --start hopf)")
     _add_model_options(sp)
     sp.set_defaults(func=cmd_bifurcation)

@@ -112,7 +112,8 @@ class Branch:
             rv, ra = zip(*runs)
             ax.plot(rv, ra, "x", color="C2", ms=7, label="time integration end states")
         ax.set(xlabel=f"{self.parameter} [{PARAMETERS[self.parameter][1]}]", ylabel="p-p contact velocity [m/s]",
-               title="branch of periodic cycles (harmonic balance)")
+               title="branch of periodic cycles (harmonic balance)" + ("" if self.track is None
+                                                                       else f"\non the rail {self.track}"))
         ax.grid(alpha=0.3)
         h, l = ax.get_legend_handles_labels()
         keep = dict(zip(l, h))

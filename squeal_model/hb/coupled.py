@@ -25,8 +25,8 @@ cycle, the state x = (q, q'), with dF = F_w dw + F_N dN, dN = N_e de, dP = -dN:
 
 F_w = -N (dmu/ds) / V_x from the core's law (the lateral law's slope: held creepages are not in the coupled
 balance), F_N by a central difference in N; integrated by scipy's
-DOP853 over one period (as hb/monodromy.py does for the lateral contact on a rail). Not here: the
-continuation of a coupled cycle in a parameter.
+DOP853 over one period (as hb/monodromy.py does for the lateral contact on a rail). The continuation of a
+coupled cycle in a parameter is hb/coupled_continuation.py.
 """
 from __future__ import annotations
 

@@ -1,0 +1,103 @@
+"""Continuation of the coupled contact's cycle (hb/coupled_continuation.py; issue 28: the mode-coupling
+branch and its Hopf end) on the two-mode case of docs/mode_coupling.md (constant friction, light damping).
+
+Independent numbers: the branch's zero-amplitude end against the complex-eigenvalue analysis of the
+coupled contact (coupled_stability: its growth rate crossing zero, by Brent; eigenvalues, not a balance);
+a point of the branch against the core's time integration of the coupled contact at that angle."""
+import json
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from squeal_model.hb.coupled import guess_from_run, solve_coupled_cycle
+from squeal_model.hb.coupled_continuation import continue_coupled_cycle
+from squeal_model.parameters import IntegrationSettings, ValidationError
+from squeal_model.physics.coupled_run import simulate_coupled
+from squeal_model.physics.mode_coupling import coupled_stability
+
+from test_mode_coupling import FLANGE, two_modes
+
+BETA = 1.3
+DT = 2e-6
+BASE = two_modes(zeta=0.002)
+
+
+def run_at(beta, duration):
+    s = IntegrationSettings(scheme="hermite", dt=DT, duration=duration, output_interval=DT)
+    return simulate_coupled("quasi_static", BASE, FLANGE, s, contact_angle=beta, q0=1e-9 * np.ones(2))
+
+
+@pytest.fixture(scope="module")
+def branch():
+    r = run_at(BETA, 0.6)
+    cyc = solve_coupled_cycle(BASE, FLANGE, guess_from_run(r.t, r.ud, r.e, periods=20, harmonics=8), contact_angle=BETA)
+    return continue_coupled_cycle(cyc, BASE, FLANGE, "contact_angle", 1.0, 1.5, contact_angle=BETA, direction=-1,
+                                  max_points=80)
+
+
+def test_the_branch_ends_at_the_eigenvalue_analysis_flutter_boundary(branch):
+    """Towards smaller angles the cycle shrinks to zero amplitude where the eigenvalues of the coupled contact put the merged pair's
+    growth through zero: the angle within 1e-9, the frequency within 1e-7 (the undamped closed form's
+    boundary, 1.1072 rad, is 1.1e-2 rad away: the damping matters, and is in both)."""
+    assert branch.end.startswith("zero amplitude") and branch.hopf is not None
+    edge = brentq(lambda b: coupled_stability(BASE, FLANGE, contact_angle=b).growth_rate.max(), 1.1, 1.15,
+                  xtol=1e-15, rtol=1e-15)
+    assert branch.hopf["value"] == pytest.approx(edge, rel=1e-9)
+    cs = coupled_stability(BASE, FLANGE, contact_angle=edge)   # the member of the pair whose growth crosses 0
+    assert branch.hopf["frequency_hz"] == pytest.approx(cs.frequency_hz[np.argmax(cs.growth_rate)], rel=1e-7)
+    assert np.all(np.diff(branch.peak_to_peak) < 0)   # the cycle shrinks all the way
+
+
+def test_a_point_of_the_branch_is_the_time_integrations(branch):
+    """At the branch point nearest 1.22 rad the coupled run (Hermite hold at 2 us, 1 s) settles on the
+    branch's cycle: p-p within 2e-4 (the run's peaks on its grid), frequency within 1e-6."""
+    j = int(np.argmin(np.abs(branch.values - 1.22)))
+    beta = float(branch.values[j])
+    r = run_at(beta, 1.0)
+    assert r.lost_steps == 0
+    guess = guess_from_run(r.t, r.ud, r.e, periods=20, harmonics=8)
+    assert branch.frequency_hz[j] == pytest.approx(guess[3] / (2 * math.pi), rel=1e-6)
+    assert branch.peak_to_peak[j] == pytest.approx(np.ptp(r.ud[len(r.ud) // 2:]), rel=2e-4)
+    assert 0 < branch.normal_load_min[j] < FLANGE.operating.normal_load
+
+
+def test_the_cycles_near_the_hopf_end_are_stable():
+    """A supercritical Hopf point: the small cycles next to it are stable (the monodromy matrix)."""
+    r = run_at(1.16, 1.0)
+    cyc = solve_coupled_cycle(BASE, FLANGE, guess_from_run(r.t, r.ud, r.e, periods=20, harmonics=8), contact_angle=1.16)
+    br = continue_coupled_cycle(cyc, BASE, FLANGE, "contact_angle", 1.1, 1.17, contact_angle=1.16, direction=-1,
+                                max_points=4, stability=True)
+    assert np.all(br.floquet_max < 1.0) and np.all(np.isfinite(br.floquet_max))
+    d = br.to_dict()
+    assert d["unit"] == "rad" and all(p["stable"] for p in d["points"])
+
+
+def test_bad_input_names_it():
+    r = run_at(BETA, 0.3)
+    cyc = solve_coupled_cycle(BASE, FLANGE, guess_from_run(r.t, r.ud, r.e, periods=10, harmonics=4), contact_angle=BETA)
+    for kw, what in (({"parameter": "kappa"}, "kappa"), ({"lo": 1.4}, "outside the range"),
+                     ({"hi": 2.0}, r"range of contact_angle \(max\) = 2.0 rad"), ({"lo": 1.4, "hi": 1.2}, "range")):
+        a = dict(parameter="contact_angle", lo=1.0, hi=1.5)
+        a.update(kw)
+        with pytest.raises(ValidationError, match=what):
+            continue_coupled_cycle(cyc, BASE, FLANGE, a["parameter"], a["lo"], a["hi"], contact_angle=BETA)
+
+
+def test_the_bifurcation_command_takes_the_coupled_contact(capsys):
+    """bifurcation --normal-contact on the FE wheel's 0L8: the branch's JSON, its points' multipliers; the
+    options it cannot take are named, exit 2."""
+    from squeal_model.cli import main
+    args = ["bifurcation", "0L8", "--base", "fe-generic", "--parameter", "mu0", "--range", "0.29:0.31"]
+    assert main(args + ["--normal-contact", "--points", "4", "--no-runs", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["parameter"] == "mu0" and len(d["points"]) >= 2 and d["case"] == "0L8"
+    assert all(p["floquet_max"] is not None and 5700 < p["frequency_hz"] < 5800 for p in d["points"])
+    for extra, said in ((["--normal-contact", "--start", "hopf"], "--start hopf"),
+                        (["--normal-contact", "--track", "uic60_soft_pad"], "rigid rail"),
+                        (["--contact-angle", "0.1", "--parameter", "contact_position"], "--parameter contact_position")):
+        assert main(args + extra) == 2
+        assert said in capsys.readouterr().err
+    assert main(["bifurcation", "0L2", "--parameter", "contact_angle", "--range", "0:0.1"]) == 2
+    assert "needs --normal-contact" in capsys.readouterr().err
