@@ -1,4 +1,6 @@
 """The quasi-periodic regime as a 2-torus (squeal_model.hb.torus) against the time integration."""
+import json
+
 import numpy as np
 import pytest
 
@@ -67,3 +69,23 @@ def test_torus_continued_in_alpha_against_a_run(torus):
     assert abs(t.frequencies_hz[0] - f1) < 0.05 and abs(t.frequencies_hz[1] - f2) < 0.05
     assert abs(t.peak_to_peak_velocity / lc.peak_to_peak_velocity - 1) < 3e-3
     assert t.peak_to_peak_velocity > 1.5 * ts.peak_to_peak_velocity      # 0.345 against 0.204 m/s
+
+
+def test_the_torus_on_a_rail_is_the_time_integrations(torus, capsys):
+    """hb --torus --track: the torus balance with the rail's Y(s)/s in the receptance (its unknowns the relative
+    velocity, its p-p the wheel's) from the run on the same rail (the C core's step): frequencies within 0.05 Hz
+    and the 385 Hz fundamental on the torus, p-p within 3e-3, as on the rigid rail; the rail moves the p-p by 3 %."""
+    from squeal_model.cli import main
+    from squeal_model.hb.study import torus_from_case
+    rigid, _ = torus
+    ts, ref = torus_from_case("All_unstable_V2.0", track="uic60_stiff_pad")
+    assert ts.converged and ts.residual < 1e-9 and ts.rail.label == ref["track"] == "uic60_stiff_pad lateral mid_span"
+    f1, f2 = ts.frequencies_hz
+    assert abs(f1 - ref["f1_hz"]) < 0.05 and abs(f2 - ref["f2_hz"]) < 0.05
+    assert abs((5 * f2 - 6 * f1) - min(ref["fundamentals_hz"])) < 0.1
+    assert abs(ts.peak_to_peak_velocity / ref["peak_to_peak_velocity"] - 1) < 3e-3
+    assert abs(ts.peak_to_peak_velocity / rigid.peak_to_peak_velocity - 1) > 0.02
+    assert not np.allclose(ts.wheel_W, ts.W)   # the wheel's harmonics are not the relative ones on a rail
+    assert main(["hb", "All_unstable_V2.0", "--torus", "--track", "uic60_stiff_pad", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["track"] == ts.rail.label and d["peak_to_peak_velocity"] == pytest.approx(ts.peak_to_peak_velocity, rel=1e-9)

@@ -83,7 +83,7 @@ def test_a_point_of_the_branch_on_a_rail_is_the_time_integrations(branches):
 def test_bifurcation_command_on_a_rail(capsys, tmp_path):
     """bifurcation --track: the branch's JSON names the rail, its points' multipliers come from the
     monodromy matrix with the rail's states (the cycle at the paper's lam is stable, as the runs settle
-    on it); --torus with --track and a bad track are errors naming them, exit 2."""
+    on it); a bad track is an error naming it, exit 2, nothing written."""
     from squeal_model.cli import main
     assert main(["bifurcation", "0L2", "--parameter", "lam", "--range", "0.18:0.2", "--track", TRACK, "--points", "4",
                  "--no-runs", "--json"]) == 0
@@ -93,9 +93,6 @@ def test_bifurcation_command_on_a_rail(capsys, tmp_path):
     start = hb_cycle("0L2", BASE, ModelParameters(), track=TRACK)
     near = min(d["points"], key=lambda p: abs(p["value"] - 0.2))
     assert near["peak_to_peak_velocity"] == pytest.approx(start.peak_to_peak_velocity, rel=5e-3)
-    assert main(["bifurcation", "0L2", "--parameter", "lam", "--range", "0.18:0.2", "--track", TRACK, "--torus",
-                 "All_unstable_V2.0"]) == 2
-    assert "rigid rail only" in capsys.readouterr().err
     assert main(["bifurcation", "0L2", "--parameter", "lam", "--range", "0.18:0.2", "--track", "no_such_track",
                  "--out", str(tmp_path / "x")]) == 2
     assert "no_such_track" in capsys.readouterr().err and not (tmp_path / "x").exists()

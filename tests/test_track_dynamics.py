@@ -235,8 +235,6 @@ def test_the_hb_cycle_on_a_rail_is_the_time_integrations(capsys):
     d = json.loads(capsys.readouterr().out)
     assert d["track"] == "uic60_stiff_pad lateral mid_span" and d["stable"] is True
     assert d["peak_to_peak_velocity"] == cyc.peak_to_peak_velocity
-    assert main(["hb", "0L2", "--track", "uic60_stiff_pad", "--torus"]) == 2
-    assert "rigid rail only" in capsys.readouterr().err
 
 
 def test_inputs_that_change_on_a_rail_keep_the_wheels_power_balance(fmus):

@@ -34,9 +34,6 @@ def cmd_hb(args):
     if args.normal_contact or args.contact_angle is not None:
         return _cmd_coupled(args, base, params)
     if args.torus:
-        if args.track not in (None, "rigid"):
-            raise ValidationError([f"--torus with --track = {args.track}: the torus runs on the rigid rail only"],
-                                  "hb")
         return _cmd_torus(args, base, params)
     try:
         c = hb_cycle(args.target, base, params, harmonics=_harmonics(args.harmonics), track=args.track,
@@ -110,7 +107,8 @@ def _cmd_torus(args, base, params):
     if not (2 <= args.torus_order <= 40):
         raise ValidationError([f"torus-order = {args.torus_order!r} is outside the allowed range [2, 40]"], "hb")
     try:
-        ts, ref = torus_from_case(args.target, base, params, K=args.torus_order)
+        ts, ref = torus_from_case(args.target, base, params, K=args.torus_order, track=args.track,
+                                  track_position=args.track_position or "mid_span")
     except HBError as exc:
         raise ValidationError([str(exc)], "hb") from None
     d = dict(ts.to_dict(), time_integration=ref)
@@ -118,7 +116,8 @@ def _cmd_torus(args, base, params):
         print(json.dumps(d, indent=1))
     else:
         f1, f2 = ts.frequencies_hz
-        print(f"torus HB near {args.target}: {'converged' if ts.converged else 'NOT converged'} ({ts.message}); "
+        on = "" if ts.rail is None else f" on the rail {ts.rail.label}"
+        print(f"torus HB near {args.target}{on}: {'converged' if ts.converged else 'NOT converged'} ({ts.message}); "
               f"f1 = {f1:.3f} Hz, f2 = {f2:.3f} Hz (run: {ref['f1_hz']:.3f}, {ref['f2_hz']:.3f}), f2 - f1 = "
               f"{f2 - f1:.3f} Hz, 5 f2 - 6 f1 = {5 * f2 - 6 * f1:.3f} Hz; p-p {ts.peak_to_peak_velocity:.5f} m/s "
               f"(run {ref['peak_to_peak_velocity']:.5f}); K = {ts.K}, {len(ts.indices)} combinations, N = {ts.N}^2 "
@@ -178,17 +177,17 @@ def end_states(base, params, parameter, values, cases=None, duration=2.0, rail=N
     return out
 
 
-def torus_branch(base, params, case, parameter, lo, hi, n=20):
+def torus_branch(base, params, case, parameter, lo, hi, n=20, rail=None):
     """(value, p-p [m/s], [f1, f2] [Hz]) of the torus near ``case``'s end state, continued in
     ``parameter`` over [lo, hi] in n steps each way from the operating point (stops where the
-    torus Newton fails)."""
+    torus Newton fails); ``rail``: on that rail's blocks (None: rigid)."""
     import numpy as np
 
     from .bifurcations import value_of
     from .study import torus_from_case
     from .torus import continue_torus
     try:
-        ts, _ = torus_from_case(case, base, params)
+        ts, _ = torus_from_case(case, base, params, track=rail)
     except HBError as exc:
         raise ValidationError([str(exc)], "bifurcation --torus") from None
     v0 = value_of(params, parameter)
@@ -271,9 +270,6 @@ def cmd_bifurcation(args):
         raise ValidationError(["--parameter contact_angle needs --normal-contact (the coupled contact's branch)"],
                               "bifurcation")
     track = None if args.track in (None, "rigid") else args.track
-    if track is not None and args.torus:
-        raise ValidationError([f"--torus with --track = {args.track}: the torus runs on the rigid rail only"],
-                              "bifurcation")
     from ..track.blocks import track_blocks
     rail = track_blocks(track, args.track_position or "mid_span")   # checked before the work, as the cases
     ics = None if args.no_runs else end_state_cases(base, params, args.cycle)
@@ -294,7 +290,7 @@ def cmd_bifurcation(args):
     d = br.to_dict()
     torus = []
     if args.torus:
-        torus = torus_branch(base, params, args.torus, args.parameter, lo, hi)
+        torus = torus_branch(base, params, args.torus, args.parameter, lo, hi, rail=rail)
         d["torus_points"] = [{"value": v, "peak_to_peak_velocity": a, "frequencies_hz": f} for v, a, f in torus]
     runs = []
     if not args.no_runs:
@@ -338,7 +334,8 @@ def add_cli(sub) -> None:
     sp.add_argument("--json", action="store_true", help="print JSON")
     from ..cli import add_track_options
     add_track_options(sp, "its lateral mobility's fitted states added to the contact's receptance (the Floquet "
-                          "multipliers from the monodromy matrix with the rail's states; no --torus)")
+                          "multipliers from the monodromy matrix with the rail's states; --torus: the torus on the "
+                          "rail, started from the case's run on it)")
     from ..cli import add_normal_contact_options
     add_normal_contact_options(sp, "its cycle (hb/coupled.py: the lateral velocity and the normal approach balanced "
                                    "together, started from the case's run)")
@@ -362,7 +359,7 @@ def add_cli(sub) -> None:
     sp.add_argument("--out", metavar="DIR", help="write the bifurcation diagram PNG and the branch JSON here")
     add_track_options(sp, "its lateral mobility's blocks in every balance of the branch (the Floquet multipliers "
                           "from the monodromy matrix with the rail's states, the Hopf start from the stability on "
-                          "them, the end-state runs on the rail; no --torus)")
+                          "them, the end-state runs and the --torus branch on the rail)")
     add_normal_contact_options(sp, "the coupled cycle of CYCLE's run continued both ways (hb/coupled_continuation.py: "
                                    "its Hopf end, the points' multipliers from the monodromy matrix; no --track, "
                                    "--torus or --start hopf)")

@@ -19,6 +19,10 @@ integration's final contact velocity (every step, 0.02 s) on the combinations of
 largest fundamentals near the linearly unstable modes 0L7 and 0L8 (f_1 ~ 4763 Hz,
 f_2 ~ 5793 Hz). The paper's third fundamental f_0 ~ 385 Hz is on this torus: 5 f_2 - 6 f_1 =
 384.8 Hz, the combination (-6, 5) of S when K >= 11.
+
+On a rail (``rail``: its blocks, track/blocks.py) R is the relative motion's, R + Y / s (receptance.py),
+the unknowns W_k are the relative velocity's, and the wheel's are W_k - Y(i Omega_k) F_k (``wheel_W``,
+which ``peak_to_peak_velocity`` takes, as the runs record the wheel's contact velocity).
 """
 from __future__ import annotations
 
@@ -61,14 +65,25 @@ class TorusSolution:
     message: str = ""
     guess_W: np.ndarray | None = field(repr=False, default=None)
     guess_residual: float = float("nan")
+    rail: object = field(repr=False, default=None)   # the rail's blocks (track/blocks.py); None: rigid. On a rail
+    F: np.ndarray | None = field(repr=False, default=None)   # W is the relative velocity; F the force harmonics [N]
 
     @property
     def frequencies_hz(self):
         return self.omega / (2 * np.pi)
 
+    @property
+    def wheel_W(self) -> np.ndarray:
+        """The wheel's contact-velocity harmonics [m/s]: W on the rigid rail; on a rail W - Y(i Omega_k) F_k
+        (the rail's velocity under the force on it, -F, taken out; as periodic.HBCycle.wheel_W)."""
+        if self.rail is None or self.F is None:
+            return self.W
+        return self.W - self.rail.laplace(1j * (self.indices @ self.omega)) * self.F
+
     def velocity_grid(self, n: int = 256) -> np.ndarray:
+        """The wheel's contact velocity [m/s] on an n x n grid of the torus."""
         c = np.zeros((n, n), complex)
-        for (k1, k2), w in zip(self.indices, self.W):
+        for (k1, k2), w in zip(self.indices, self.wheel_W):
             c[k1 % n, k2 % n] += w / 2
             c[-k1 % n, -k2 % n] += np.conj(w) / 2
         return np.real(np.fft.ifft2(c)) * n * n
@@ -84,7 +99,7 @@ class TorusSolution:
                 "harmonics": int(len(self.indices)), "residual": self.residual, "converged": self.converged,
                 "residual_history": [float(h) for h in self.history], "guess_residual": self.guess_residual,
                 "peak_to_peak_velocity": self.peak_to_peak_velocity, "seconds": self.seconds,
-                "message": self.message}
+                "message": self.message, "track": None if self.rail is None else self.rail.label}
 
     def plot(self, ax=None):
         """Amplitudes |W_k| against the combination frequency."""
@@ -100,11 +115,11 @@ class TorusSolution:
 
 
 class _TorusSystem:
-    def __init__(self, base: ModalBase, params: ModelParameters, K: int, N: int):
+    def __init__(self, base: ModalBase, params: ModelParameters, K: int, N: int, rail=None):
         self.S = torus_indices(K)
         self.m = len(self.S)
         self.N = N
-        self.rec = Receptance(base)
+        self.rec = Receptance(base, rail)   # on a rail R + Y / s (receptance.py)
         self.law = ContactForce(params)
         th = 2 * np.pi * np.arange(N) / N
         self.phase = self.S[:, 0][:, None, None] * th[None, :, None] + self.S[:, 1][:, None, None] * th[None, None, :]
@@ -167,13 +182,15 @@ def torus_from_run(t, w, f1: float, f2: float, K: int):
 
 
 def solve_torus(base: ModalBase, params: ModelParameters, W0, f1: float, f2: float, *, K: int = 12, N: int = 64,
-                tol: float = 1e-9, max_iter: int = 40) -> TorusSolution:
+                tol: float = 1e-9, max_iter: int = 40, rail=None) -> TorusSolution:
     """Newton on the torus balance (module doc) from W0 (on torus_indices(K)) and f1, f2 [Hz].
-    Never raises on non-convergence: the result says ``converged`` and keeps the history."""
+    Never raises on non-convergence: the result says ``converged`` and keeps the history.
+    ``rail``: the rail's blocks under the contact (track/blocks.py; None: rigid): the receptance gains
+    Y(s)/s and W0 and W are the relative velocity's harmonics."""
     t0 = time.perf_counter()
     params.validate()
     base = base.at_contact_position(params.contact.contact_position)   # phi at the contact position
-    sysm = _TorusSystem(base, params, K, N)
+    sysm = _TorusSystem(base, params, K, N, rail)
     m = sysm.m
     y0 = np.empty(2 * m + 2)
     W0 = np.asarray(W0, complex)
@@ -200,9 +217,10 @@ def solve_torus(base: ModalBase, params: ModelParameters, W0, f1: float, f2: flo
         nr = history[-1] if history else g_res
     W = y[0:2 * m:2] + 1j * y[1:2 * m:2]
     res = float(np.linalg.norm(sysm.fun(y)[0][:2 * m]) / max(np.linalg.norm(W), 1e-300))
+    Fk = None if rail is None else sysm.coeffs(sysm.law(sysm.synth(W))[0])
     return TorusSolution(omega=y[2 * m:].copy(), indices=sysm.S, W=W, residual=res if ok else float(nr),
                          history=history, converged=ok, K=K, N=N, seconds=time.perf_counter() - t0, message=msg,
-                         guess_W=W0, guess_residual=g_res)
+                         guess_W=W0, guess_residual=g_res, rail=rail, F=Fk)
 
 
 def continue_torus(base: ModalBase, start: TorusSolution, params: ModelParameters, parameter: str, values,
@@ -222,7 +240,7 @@ def continue_torus(base: ModalBase, start: TorusSolution, params: ModelParameter
             s = (v - prev.params_value) / (prev.params_value - hist[-2].params_value)
             W0, om0 = prev.W + s * (prev.W - hist[-2].W), prev.omega + s * (prev.omega - hist[-2].omega)
         ts = solve_torus(base, params_at(params, parameter, v), W0, *(om0 / (2 * np.pi)), K=start.K, N=start.N,
-                         max_iter=max_iter)
+                         max_iter=max_iter, rail=start.rail)
         ts.params_value = float(v)
         return ts
 
