@@ -87,7 +87,7 @@ def test_bad_input_names_it():
 
 def test_the_bifurcation_command_takes_the_coupled_contact(capsys):
     """bifurcation --normal-contact on the FE wheel's 0L8: the branch's JSON, its points' multipliers; the
-    options it cannot take are named, exit 2."""
+    options it cannot take are named, exit 2; on a rail (bifurcation and hb) the rail is named."""
     from squeal_model.cli import main
     args = ["bifurcation", "0L8", "--base", "fe-generic", "--parameter", "mu0", "--range", "0.29:0.31"]
     assert main(args + ["--normal-contact", "--points", "4", "--no-runs", "--json"]) == 0
@@ -95,9 +95,72 @@ def test_the_bifurcation_command_takes_the_coupled_contact(capsys):
     assert d["parameter"] == "mu0" and len(d["points"]) >= 2 and d["case"] == "0L8"
     assert all(p["floquet_max"] is not None and 5700 < p["frequency_hz"] < 5800 for p in d["points"])
     for extra, said in ((["--normal-contact", "--start", "hopf"], "--start hopf"),
-                        (["--normal-contact", "--track", "uic60_soft_pad"], "rigid rail"),
+                        (["--normal-contact", "--torus", "All_unstable_V2.0"], "--torus"),
+                        (["--normal-contact", "--track", "no_such_track"], "no_such_track"),
                         (["--contact-angle", "0.1", "--parameter", "contact_position"], "--parameter contact_position")):
         assert main(args + extra) == 2
         assert said in capsys.readouterr().err
     assert main(["bifurcation", "0L2", "--parameter", "contact_angle", "--range", "0:0.1"]) == 2
     assert "needs --normal-contact" in capsys.readouterr().err
+    # on a rail: the branch names it and has no end-state runs (the coupled time step is on the rigid rail)
+    assert main(args + ["--normal-contact", "--points", "2", "--track", "uic60_soft_pad", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["track"] == "uic60_soft_pad lateral and vertical mid_span" and "time_integration" not in d
+    assert main(["hb", "0L8", "--base", "fe-generic", "--normal-contact", "--harmonics", "4", "--track",
+                 "uic60_soft_pad", "--json"]) == 0
+    h = json.loads(capsys.readouterr().out)
+    assert h["track"] == d["track"] and h["time_integration"]["track"] is None and h["residual"] < 1e-8
+
+
+@pytest.fixture(scope="module")
+def on_rail():
+    from squeal_model.hb.coupled import coupled_rail
+    rail = coupled_rail("uic60_stiff_pad")
+    r = run_at(BETA, 0.6)   # the rigid rail's run: the guess (the time step has the coupled contact there only)
+    g = guess_from_run(r.t, r.ud, r.e, periods=20, harmonics=8)
+    return rail, solve_coupled_cycle(BASE, FLANGE, g, contact_angle=BETA, rail=rail), \
+        solve_coupled_cycle(BASE, FLANGE, g, contact_angle=BETA)
+
+
+def test_the_rail_moves_the_mode_coupling_boundary_as_the_eigenvalues_on_its_states(on_rail):
+    """The coupled cycle on the rail's lateral and vertical states (the fitted mobilities as Y(s)/s at the
+    harmonics, the track's static receptance at the mean), continued in the contact angle, ends where the
+    eigenvalue analysis of the coupled contact on the same states (physics/track_coupling.py: a state matrix
+    with the rail's displacement integrated) puts the flutter boundary: within 1e-9; the rail moves it by
+    2e-2 rad from the rigid rail's (Meehan 2020: the rail's 'viscous mode coupling')."""
+    from squeal_model.physics.track_coupling import coupled_stability_on_track
+    rail, cyc, rigid = on_rail
+    assert cyc.residual < 1e-8 and cyc.rail is rail and cyc.to_dict()["track"] == rail.label
+    assert abs(cyc.peak_to_peak_velocity / rigid.peak_to_peak_velocity - 1) > 0.1
+    assert not np.allclose(cyc.wheel_W, cyc.W)      # the wheel's lateral velocity is not the relative one
+    br = continue_coupled_cycle(cyc, BASE, FLANGE, "contact_angle", 1.0, 1.5, contact_angle=BETA, direction=-1,
+                                max_points=100)
+    lat, ver = rail.lateral.state_space(), rail.vertical.state_space()
+    edge = brentq(lambda b: coupled_stability_on_track(BASE, FLANGE, contact_angle=b, lateral=lat,
+                                                       vertical=ver)[1].max(), 1.0, 1.3, xtol=1e-15, rtol=1e-15)
+    assert br.hopf is not None and br.hopf["value"] == pytest.approx(edge, rel=1e-9)
+    rigid_edge = brentq(lambda b: coupled_stability(BASE, FLANGE, contact_angle=b).growth_rate.max(), 1.1, 1.15)
+    assert edge - rigid_edge > 0.01
+
+
+def test_the_multipliers_on_a_rail(on_rail):
+    """The monodromy matrix with the rail's states in both directions: the trivial multiplier 1 (to the
+    cycle's accuracy), the cycle stable; on a rail of zero mobility (blocks of a vanishing output) the same
+    function gives the rigid rail's multipliers and the rail's own, exp(lambda T) of its states."""
+    import dataclasses
+    from squeal_model.hb.coupled import CoupledRail, coupled_multipliers
+    rail, cyc, rigid = on_rail
+    mr = coupled_multipliers(cyc, BASE, FLANGE, contact_angle=BETA)
+    assert mr.trivial_error < 1e-4 and mr.max_nontrivial < 1.0 and mr.n_states > 4
+    mute = [dataclasses.replace(b, a=0 * b.a, b=0 * b.b, d=0.0) for b in (rail.lateral, rail.vertical)]
+    still = CoupledRail(*mute, (0.0, 0.0), "mute")
+    again = solve_coupled_cycle(BASE, FLANGE, (rigid.W, rigid.E, rigid.E0, rigid.omega), contact_angle=BETA, rail=still)
+    assert again.peak_to_peak_velocity == pytest.approx(rigid.peak_to_peak_velocity, rel=1e-9)
+    m0 = coupled_multipliers(rigid, BASE, FLANGE, contact_angle=BETA)
+    m1 = coupled_multipliers(again, BASE, FLANGE, contact_angle=BETA)
+    # the mute rail's states are driven but read by nothing: the wheel's multipliers and the rail's own, exp(lambda T)
+    T = 2 * math.pi / again.omega
+    own = np.concatenate([np.exp(np.linalg.eigvals(b.state_space().a) * T) for b in mute])
+    expected = np.concatenate([m0.multipliers, own])
+    assert len(m1.multipliers) == len(expected)
+    assert max(np.abs(m1.multipliers - z).min() for z in expected) < 1e-7

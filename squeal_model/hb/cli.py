@@ -67,16 +67,17 @@ def _coupled_run(case, base, params, contact_angle):
 def _coupled_start(args, base, params, what: str):
     """(cycle, run, guess) of the coupled contact near args' case: the cycle (hb/coupled.py) from the last 20
     periods of its run."""
-    from .coupled import guess_from_run, solve_coupled_cycle
-    if args.torus or args.track not in (None, "rigid"):
-        raise ValidationError(["--normal-contact with --torus or --track: the coupled cycle is periodic and on the "
-                               "rigid rail"], what)
+    from .coupled import coupled_rail, guess_from_run, solve_coupled_cycle
+    if args.torus:
+        raise ValidationError(["--normal-contact with --torus: the coupled cycle is periodic"], what)
     H = _harmonics(args.harmonics)
     if H > 64:
         raise ValidationError([f"--harmonics = {H} with --normal-contact: at most 64"], what)
+    rail = coupled_rail(args.track, args.track_position or "mid_span")   # checked before the work
+    # the run on the rigid rail (the time step has the coupled contact there only): on a rail the guess
     run = _coupled_run(getattr(args, "target", None) or args.cycle, base, params, args.contact_angle)
     guess = guess_from_run(run.t, run.ud, run.e, periods=20, harmonics=H)
-    return solve_coupled_cycle(base, params, guess, contact_angle=args.contact_angle), run, guess
+    return solve_coupled_cycle(base, params, guess, contact_angle=args.contact_angle, rail=rail), run, guess
 
 
 def _cmd_coupled(args, base, params):
@@ -90,13 +91,14 @@ def _cmd_coupled(args, base, params):
     d = dict(c.to_dict(), contact_angle_rad=run.contact_angle, floquet_max=mr.max_nontrivial,
              stable=bool(mr.max_nontrivial < 1), floquet_trivial_error=mr.trivial_error,
              time_integration={"frequency_hz": guess[3] / (2 * np.pi), "peak_to_peak_velocity": float(np.ptp(tail)),
-                               "lost_steps": run.lost_steps})
+                               "lost_steps": run.lost_steps, "track": None})   # the run is on the rigid rail
     if args.json:
         print(json.dumps(d, indent=1))
     else:
-        print(f"HB cycle of the coupled contact near {args.target} at {run.contact_angle:g} rad: {c.frequency_hz:.4f} Hz, "
+        on = "" if c.rail is None else f" on the rail {c.rail.label}"
+        print(f"HB cycle of the coupled contact near {args.target} at {run.contact_angle:g} rad{on}: {c.frequency_hz:.4f} Hz, "
               f"peak-to-peak contact velocity {c.peak_to_peak_velocity:.6f} m/s, normal load {c.normal_load.min():.6g} "
-              f"to {c.normal_load.max():.6g} N; H = {len(c.W)}, residual {c.residual:.1e} (the run: "
+              f"to {c.normal_load.max():.6g} N; H = {len(c.W)}, residual {c.residual:.1e} (the run on the rigid rail: "
               f"{d['time_integration']['frequency_hz']:.4f} Hz, {d['time_integration']['peak_to_peak_velocity']:.6f} "
               f"m/s); {'stable' if d['stable'] else 'UNSTABLE'} (monodromy: max non-trivial |mu| = "
               f"{mr.max_nontrivial:.6f})")
@@ -220,9 +222,9 @@ def _cmd_coupled_bifurcation(args, base, params, lo, hi):
     beta = run.contact_angle
     br = continue_coupled_cycle(c, base, params, args.parameter, lo, hi, contact_angle=beta, direction=0,
                                 max_points=max(2, args.points // 2), stability=True)
-    d = dict(br.to_dict(), contact_angle_rad=beta, case=args.cycle)
+    d = dict(br.to_dict(), contact_angle_rad=beta, case=args.cycle, track=None if c.rail is None else c.rail.label)
     runs = []
-    if not args.no_runs:
+    if not args.no_runs and c.rail is None:   # the coupled time step runs on the rigid rail only
         for v in np.linspace(lo, hi, 5)[1:-1]:
             pr, ca = (params, float(v)) if args.parameter == "contact_angle" else \
                 (params.replace(**{args.parameter: float(v)}), beta)
@@ -335,7 +337,8 @@ def add_cli(sub) -> None:
     from ..cli import add_track_options
     add_track_options(sp, "its lateral mobility's fitted states added to the contact's receptance (the Floquet "
                           "multipliers from the monodromy matrix with the rail's states; --torus: the torus on the "
-                          "rail, started from the case's run on it)")
+                          "rail, started from the case's run on it; --normal-contact: the coupled cycle on the rail's "
+                          "lateral and vertical states, started from the run on the rigid rail)")
     from ..cli import add_normal_contact_options
     add_normal_contact_options(sp, "its cycle (hb/coupled.py: the lateral velocity and the normal approach balanced "
                                    "together, started from the case's run)")
@@ -361,7 +364,8 @@ def add_cli(sub) -> None:
                           "from the monodromy matrix with the rail's states, the Hopf start from the stability on "
                           "them, the end-state runs and the --torus branch on the rail)")
     add_normal_contact_options(sp, "the coupled cycle of CYCLE's run continued both ways (hb/coupled_continuation.py: "
-                                   "its Hopf end, the points' multipliers from the monodromy matrix; no --track, "
-                                   "--torus or --start hopf)")
+                                   "its Hopf end, the points' multipliers from the monodromy matrix; with --track on "
+                                   "the rail's lateral and vertical states, no end-state runs; no --torus or --start "
+                                   "hopf)")
     _add_model_options(sp)
     sp.set_defaults(func=cmd_bifurcation)

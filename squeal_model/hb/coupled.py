@@ -27,6 +27,21 @@ F_w = -N (dmu/ds) / V_x from the core's law (the lateral law's slope: held creep
 balance), F_N by a central difference in N; integrated by scipy's
 DOP853 over one period (as hb/monodromy.py does for the lateral contact on a rail). The continuation of a
 coupled cycle in a parameter is hb/coupled_continuation.py.
+
+On a rail (``rail``: a CoupledRail, ``coupled_rail(track)``: the rail's lateral and vertical fitted blocks,
+track/blocks.py) the contact sees the rail's motion u_R = (u_y, u_z) in the frame of
+physics/track_coupling.py, t = (cos b, -sin b), n = (-sin b, -cos b), and the rail takes p = -(F t + P n),
+each direction through its receptance R_d = Y_d(s) / s of the fitted mobility at the harmonics and through
+the track's own static receptance R_d(0) at the mean (the fitted states are dc-free, so their static
+compliance is not the track's; track/receptance.py at 0.2 Hz is):
+
+    W_k += i k omega sum_d t_d R_d(i k omega) (t_d F_k + n_d P_k),   E_k += sum_d n_d R_d(i k omega) (t_d F_k + n_d P_k),
+    E_0 += sum_d n_d R_d(0) (t_d (F_0 - F_st) + n_d P_0),
+
+W and E the relative motion's (the law and Hertz see it); the wheel's lateral velocity is W_k - i k omega
+sum_d t_d R_d (t_d F_k + n_d P_k) (``wheel_W``). The multipliers on a rail: the same monodromy matrix with the
+blocks' states (x_d' = A_d x_d + b_d p_d, v_d = c_d x_d + d_d p_d, u_d = cu_d x_d, the displacement output of
+the dc-free blocks: RailBlocks.displacement_space) and the feedthroughs' loop closed in dF.
 """
 from __future__ import annotations
 
@@ -40,8 +55,10 @@ from ..parameters import ModelParameters, ValidationError
 from ..physics.contact import creep_stiffness, normal_contact
 from ..physics.modal import ModalBase
 from ..physics.mode_coupling import at_position, contact_directions
+from .coupled_rail import CoupledRail, coupled_rail
 
-__all__ = ["CoupledHBCycle", "solve_coupled_cycle", "guess_from_run", "coupled_multipliers"]
+__all__ = ["CoupledHBCycle", "CoupledRail", "coupled_rail", "solve_coupled_cycle", "guess_from_run",
+           "coupled_multipliers"]
 
 
 @dataclass(eq=False)
@@ -60,6 +77,8 @@ class CoupledHBCycle:
     e: np.ndarray
     normal_load: np.ndarray
     F: np.ndarray
+    rail: object = None        # the CoupledRail (module doc); None: rigid. On a rail W, E are the relative motion's
+    wheel_W: np.ndarray | None = None   # the wheel's lateral velocity harmonics [m/s] (W on the rigid rail)
 
     @property
     def frequency_hz(self) -> float:
@@ -67,16 +86,18 @@ class CoupledHBCycle:
 
     @property
     def peak_to_peak_velocity(self) -> float:
-        """Peak-to-peak lateral contact velocity [m/s], on a fine reconstruction of the cycle."""
+        """Peak-to-peak lateral contact velocity [m/s] of the wheel, on a fine reconstruction of the cycle."""
+        Ww = self.W if self.wheel_W is None else self.wheel_W
         th = np.linspace(0.0, 2 * math.pi, 4096, endpoint=False)
-        k = np.arange(1, len(self.W) + 1)
-        w = (self.W[None, :] * np.exp(1j * np.outer(th, k))).real.sum(axis=1)
+        k = np.arange(1, len(Ww) + 1)
+        w = (Ww[None, :] * np.exp(1j * np.outer(th, k))).real.sum(axis=1)
         return float(np.ptp(w))
 
     def to_dict(self) -> dict:
         return {"frequency_hz": self.frequency_hz, "peak_to_peak_velocity": self.peak_to_peak_velocity,
                 "normal_load_min_n": float(self.normal_load.min()), "normal_load_max_n": float(self.normal_load.max()),
-                "harmonics": len(self.W), "residual": self.residual}
+                "harmonics": len(self.W), "residual": self.residual,
+                "track": None if self.rail is None else self.rail.label}
 
     def plot(self, axes=None):
         """The cycle's lateral velocity and normal load over one period (matplotlib imported here)."""
@@ -94,7 +115,7 @@ class CoupledHBCycle:
 class _Problem:
     """The balance of one cycle: the modes' shapes, the contact's constants and the law at the load."""
 
-    def __init__(self, base: ModalBase, params: ModelParameters, contact_angle, harmonics: int):
+    def __init__(self, base: ModalBase, params: ModelParameters, contact_angle, harmonics: int, rail=None):
         op = params.operating
         if op.longitudinal_creepage or op.spin_creepage:
             raise ValidationError([f"longitudinal_creepage = {op.longitudinal_creepage!r}, spin_creepage = "
@@ -116,6 +137,17 @@ class _Problem:
         self.f_st = self.force(0.0, self.n0)
         self.H = harmonics
         self.ns = 8 * harmonics
+        self.rail = rail
+        if rail is not None:   # the contact frame of physics/track_coupling.py (lateral y, vertical z up)
+            beta = float(contact_angle if contact_angle is not None else (b.contact_angle or 0.0))
+            self.t_r = np.array([math.cos(beta), -math.sin(beta)])
+            self.n_r = np.array([-math.sin(beta), -math.cos(beta)])
+
+    def rail_receptance(self, omega):
+        """(2, H) R_d(i k omega) [m/N] of the rail's directions (0: rigid in that direction)."""
+        s = 1j * np.arange(1, self.H + 1) * omega
+        return np.array([np.zeros(self.H, complex) if r is None else r.laplace(s) / s
+                         for r in (self.rail.lateral, self.rail.vertical)])
 
     def inputs(self, nl):
         """(s0, inv_v, N, f22 [N]) of the contact at the load nl (sq_contact_inputs)."""
@@ -162,10 +194,34 @@ class _Problem:
         rW = W - 1j * Om * (Qk @ self.pt)
         rE = E - Qk @ self.pn
         rE0 = E0 - float(np.sum(self.pn * (self.pt * (F0 - self.f_st) + self.pn * P0) / self.k))
+        if self.rail is not None:   # the rail's motion under p = -(F t + P n) (module doc)
+            R = self.rail_receptance(omega)
+            load = self.t_r[:, None] * Fk[None, 1:H + 1] + self.n_r[:, None] * Pk[None, 1:H + 1]
+            rW = rW - 1j * Om * np.sum(self.t_r[:, None] * R * load, axis=0)
+            rE = rE - np.sum(self.n_r[:, None] * R * load, axis=0)
+            rE0 -= float(np.sum(self.n_r * np.asarray(self.rail.static) * (self.t_r * (F0 - self.f_st) + self.n_r * P0)))
         phase = float(np.sum(W.real))
         sw = max(np.abs(W).max(), 1e-12)
         se = max(np.abs(E).max(), self.delta0 * 1e-6)
         return np.concatenate([rW.real / sw, rW.imag / sw, rE.real / se, rE.imag / se, [rE0 / se, phase / sw]])
+
+
+    def cycle(self, x, residual=None) -> "CoupledHBCycle":
+        """The CoupledHBCycle of the unknowns x (its samples, forces and, on a rail, the wheel's harmonics)."""
+        H = self.H
+        W = x[0:H] + 1j * x[H:2 * H]
+        E = x[2 * H:3 * H] + 1j * x[3 * H:4 * H]
+        th, w, e = self.samples(W, E, x[4 * H])
+        nl, F, P = self.forces(w, e)
+        wheel = None
+        if self.rail is not None:
+            Fk, Pk = np.fft.rfft(F)[1:H + 1] / self.ns * 2, np.fft.rfft(P)[1:H + 1] / self.ns * 2
+            load = self.t_r[:, None] * Fk[None, :] + self.n_r[:, None] * Pk[None, :]
+            Om = np.arange(1, H + 1) * x[4 * H + 1]
+            wheel = W - 1j * Om * np.sum(self.t_r[:, None] * self.rail_receptance(x[4 * H + 1]) * load, axis=0)
+        res = float(np.abs(self.residual(x)).max()) if residual is None else residual
+        return CoupledHBCycle(omega=float(x[4 * H + 1]), W=W, E=E, E0=float(x[4 * H]), residual=res, theta=th, w=w,
+                              e=e, normal_load=nl, F=F, rail=self.rail, wheel_W=wheel)
 
 
 def guess_from_run(t, ud, e, periods: int = 4, harmonics: int = 16):
@@ -193,9 +249,10 @@ def guess_from_run(t, ud, e, periods: int = 4, harmonics: int = 16):
 
 
 def solve_coupled_cycle(base: ModalBase, params: ModelParameters, guess, contact_angle=None,
-                        harmonics: int | None = None, tol: float = 1e-10) -> CoupledHBCycle:
+                        harmonics: int | None = None, tol: float = 1e-10, rail=None) -> CoupledHBCycle:
     """The coupled cycle near ``guess`` = (W, E, E0, omega) (``guess_from_run``), with H harmonics (default
-    the guess's). A ValidationError when the solve does not converge (MINPACK's message)."""
+    the guess's); ``rail``: on that CoupledRail (``coupled_rail``; module doc). A ValidationError when the
+    solve does not converge (MINPACK's message)."""
     from scipy.optimize import root
     W, E, E0, omega = guess
     H = len(W) if harmonics is None else int(harmonics)
@@ -203,28 +260,27 @@ def solve_coupled_cycle(base: ModalBase, params: ModelParameters, guess, contact
         raise ValidationError([f"harmonics = {H!r} is outside the allowed range [1, 64]"], "coupled harmonic balance")
     W = np.resize(np.asarray(W, complex), H) if H > len(W) else np.asarray(W, complex)[:H]
     E = np.resize(np.asarray(E, complex), H) if H > len(E) else np.asarray(E, complex)[:H]
-    prob = _Problem(base, params, contact_angle, H)
+    prob = _Problem(base, params, contact_angle, H, rail)
     x0 = np.concatenate([W.real, W.imag, E.real, E.imag, [E0, omega]])
     sol = root(prob.residual, x0, method="hybr", options={"xtol": tol, "maxfev": 200 * len(x0)})
     res = float(np.abs(prob.residual(sol.x)).max())
     if not sol.success and res > 1e-8:
         raise ValidationError([f"the coupled harmonic balance did not converge: {sol.message} (residual {res:.2e})"],
                               "coupled harmonic balance")
-    x = sol.x
-    W = x[0:H] + 1j * x[H:2 * H]
-    E = x[2 * H:3 * H] + 1j * x[3 * H:4 * H]
-    th, w, e = prob.samples(W, E, x[4 * H])
-    nl, F, _ = prob.forces(w, e)
-    return CoupledHBCycle(omega=float(x[4 * H + 1]), W=W, E=E, E0=float(x[4 * H]), residual=res, theta=th, w=w, e=e,
-                          normal_load=nl, F=F)
+    return prob.cycle(sol.x, res)
 
 
 def coupled_multipliers(cycle: CoupledHBCycle, base: ModalBase, params: ModelParameters, contact_angle=None,
-                        max_step: float = 1 / 1000):
+                        max_step: float = 1 / 1000, rail=None):
     """The Floquet multipliers of ``cycle`` by its monodromy matrix (module docstring): a MonodromyResult
-    (hb/monodromy.py: multipliers largest first, the trivial one nearest 1, max_nontrivial)."""
+    (hb/monodromy.py: multipliers largest first, the trivial one nearest 1, max_nontrivial); on the cycle's
+    rail (or ``rail``) with the rail's states."""
     from scipy.integrate import solve_ivp
     from .monodromy import MonodromyResult
+    rail = cycle.rail if rail is None else rail
+    if rail is not None:
+        from .coupled_rail import multipliers_on_rail
+        return multipliers_on_rail(cycle, _Problem(base, params, contact_angle, len(cycle.W), rail), max_step)
     prob = _Problem(base, params, contact_angle, len(cycle.W))
     n = len(prob.m)
     pt, pn, m, c, k = prob.pt, prob.pn, prob.m, prob.c, prob.k

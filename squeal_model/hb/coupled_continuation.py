@@ -82,10 +82,10 @@ class CoupledBranch:
         return ax
 
 
-def _problem(base, params, contact_angle, parameter, value, H):
+def _problem(base, params, contact_angle, parameter, value, H, rail=None):
     if parameter == "contact_angle":
-        return _Problem(base, params, float(value), H)
-    return _Problem(base, params.replace(**{parameter: float(value)}), contact_angle, H)
+        return _Problem(base, params, float(value), H, rail)
+    return _Problem(base, params.replace(**{parameter: float(value)}), contact_angle, H, rail)
 
 
 def _value0(params, contact_angle, parameter, base):
@@ -98,15 +98,6 @@ def _value0(params, contact_angle, parameter, base):
         if hasattr(g, parameter):
             return float(getattr(g, parameter))
     raise KeyError(parameter)
-
-
-def _cycle(prob, x) -> CoupledHBCycle:
-    H = prob.H
-    W, E = x[0:H] + 1j * x[H:2 * H], x[2 * H:3 * H] + 1j * x[3 * H:4 * H]
-    th, w, e = prob.samples(W, E, x[4 * H])
-    nl, F, _ = prob.forces(w, e)
-    return CoupledHBCycle(omega=float(x[4 * H + 1]), W=W, E=E, E0=float(x[4 * H]),
-                          residual=float(np.abs(prob.residual(x)).max()), theta=th, w=w, e=e, normal_load=nl, F=F)
 
 
 def continue_coupled_cycle(cycle: CoupledHBCycle, base, params: ModelParameters, parameter: str, lo: float, hi: float,
@@ -147,18 +138,18 @@ def continue_coupled_cycle(cycle: CoupledHBCycle, base, params: ModelParameters,
                              f"{down.end}; {up.end}", time.perf_counter() - t0, down.cycles[::-1] + up.cycles[1:])
     H = len(cycle.W)
     x0 = np.concatenate([cycle.W.real, cycle.W.imag, cycle.E.real, cycle.E.imag, [cycle.E0, cycle.omega]])
-    prob0 = _problem(base, params, contact_angle, parameter, v0, H)
+    prob0 = _problem(base, params, contact_angle, parameter, v0, H, cycle.rail)
     amp0, ae = float(np.abs(cycle.W).max()), float(max(np.abs(cycle.E).max(), 1e-6 * prob0.delta0))
     ys = np.concatenate([np.full(2 * H, amp0), np.full(2 * H, ae), [ae + prob0.delta0, cycle.omega], [hi - lo]])
     floor = 0.02 * cycle.peak_to_peak_velocity if min_amplitude is None else float(min_amplitude)
 
     def r_of(y):
-        return _problem(base, params, contact_angle, parameter, y[-1], H).residual(y[:-1])
+        return _problem(base, params, contact_angle, parameter, y[-1], H, cycle.rail).residual(y[:-1])
 
     yt = np.concatenate([x0, [v0]]) / ys
     t = np.zeros_like(yt)
     t[-1] = float(direction)
-    points, cycles = [yt], [cycle]
+    points, cycles, vals = [yt], [cycle], [v0]
     end, hopf = "max_points", None
     while len(cycles) < max_points:
         ok = False
@@ -175,9 +166,8 @@ def continue_coupled_cycle(cycle: CoupledHBCycle, base, params: ModelParameters,
             end = f"step below ds_min = {ds_min:g} (the corrector failed near {parameter} = {yt[-1] * ys[-1]:.6g} {unit})"
             break
         y = sol.x * ys
-        prob = _problem(base, params, contact_angle, parameter, y[-1], H)
-        c = _cycle(prob, y[:-1])
-        c.value = float(y[-1])
+        c = _problem(base, params, contact_angle, parameter, y[-1], H, cycle.rail).cycle(y[:-1])
+        vals.append(float(y[-1]))
         t_new = sol.x - yt
         t = t_new / np.linalg.norm(t_new)
         yt = sol.x
@@ -193,23 +183,24 @@ def continue_coupled_cycle(cycle: CoupledHBCycle, base, params: ModelParameters,
             if flipped:   # a point past the Hopf end is not a cycle of this branch
                 cycles.pop()
                 points.pop()
-            hopf = _locate_hopf(base, params, contact_angle, parameter, cycles[-1], ys, amp0)
+                vals.pop()
+            hopf = _locate_hopf(base, params, contact_angle, parameter, cycles[-1], vals[-1], ys, amp0)
             if hopf is None:
                 end += "; the Hopf point was not located (the amplitude-held solve failed)"
             break
-    values = np.array([v0] + [c.value for c in cycles[1:]])
+    values = np.array(vals)
     fm = np.full(len(cycles), np.nan)
     if stability:
         for j, (c, v) in enumerate(zip(cycles, values)):
             pr, ca = (params, float(v)) if parameter == "contact_angle" else \
                 (params.replace(**{parameter: float(v)}), contact_angle)
-            fm[j] = coupled_multipliers(c, base, pr, contact_angle=ca).max_nontrivial
+            fm[j] = coupled_multipliers(c, base, pr, contact_angle=ca, rail=cycle.rail).max_nontrivial
     return CoupledBranch(parameter, values, np.array([c.peak_to_peak_velocity for c in cycles]),
                          np.array([c.frequency_hz for c in cycles]), np.array([c.normal_load.min() for c in cycles]),
                          fm, hopf, end, time.perf_counter() - t0, cycles)
 
 
-def _locate_hopf(base, params, contact_angle, parameter, c: CoupledHBCycle, ys, amp0):
+def _locate_hopf(base, params, contact_angle, parameter, c: CoupledHBCycle, value, ys, amp0):
     """The Hopf point: the balance with p free and Im W_1 held at eps = 1e-5 |W|_start (module doc);
     {"value", "frequency_hz", "amplitude"} or None when the solve fails."""
     from scipy.optimize import root
@@ -217,13 +208,13 @@ def _locate_hopf(base, params, contact_angle, parameter, c: CoupledHBCycle, ys, 
     eps = 1e-5 * amp0 * (1.0 if c.W[0].imag >= 0 else -1.0)
     scale = eps / abs(c.W[0].imag) if c.W[0].imag != 0 else 1e-3
     x = np.concatenate([c.W.real * scale, c.W.imag * scale, c.E.real * scale, c.E.imag * scale,
-                        [c.E0, c.omega], [c.value]])
+                        [c.E0, c.omega], [value]])
     ys2 = ys.copy()
     ys2[:4 * H] *= abs(scale)
 
     def g(z):
         y = z * ys2
-        r = _problem(base, params, contact_angle, parameter, y[-1], H).residual(y[:-1])
+        r = _problem(base, params, contact_angle, parameter, y[-1], H, c.rail).residual(y[:-1])
         return np.concatenate([r, [(y[H] - eps) / abs(eps)]])
 
     sol = root(g, x / ys2, method="hybr", options={"xtol": 1e-13, "maxfev": 400 * len(x)})

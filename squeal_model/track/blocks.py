@@ -67,21 +67,26 @@ class RailBlocks:
         """The blocks as one state-space model x' = A x + b P, v_r = c x + d P (physics/track_coupling.py's
         form): a pole-pair block's states (q, q'), a real-pole block's q' alone (its q is read by nothing).
         The same mobility, so that the stability analysis sees the rail the time step and the harmonic
-        balance see."""
+        balance see. ``cu``: the rail's displacement u_r = cu x, the receptance Y(s) / s of the states, each
+        block's 1/s part left out: they add to Y(0) = d + sum a / k + sum b / c, 0 for the dc-free fit
+        (RailStates.dc_free), so u_r' = v_r there."""
         pair = np.asarray(self.k) > 0
         n = int(2 * pair.sum() + (~pair).sum())
-        A, bv, cv = np.zeros((n, n)), np.zeros(n), np.zeros(n)
+        A, bv, cv, cu = np.zeros((n, n)), np.zeros(n), np.zeros(n), np.zeros(n)
         i = 0
         for j in range(self.n_blocks):
+            a, b, c, k = self.a[j], self.b[j], self.c[j], self.k[j]
             if pair[j]:
                 A[i, i + 1] = 1.0
-                A[i + 1, i], A[i + 1, i + 1] = -self.k[j], -self.c[j]
-                bv[i + 1], cv[i], cv[i + 1] = 1.0, self.a[j], self.b[j]
+                A[i + 1, i], A[i + 1, i + 1] = -k, -c
+                bv[i + 1], cv[i], cv[i + 1] = 1.0, a, b
+                cu[i], cu[i + 1] = b - a * c / k, -a / k   # (a + b s) / (s (s^2 + c s + k)) less its a / (k s)
                 i += 2
             else:
-                A[i, i], bv[i], cv[i] = -self.c[j], 1.0, self.b[j]
+                A[i, i], bv[i], cv[i] = -c, 1.0, b
+                cu[i] = -b / c                             # b / (s (s + c)) less its b / (c s)
                 i += 1
-        return BlockStates(A, bv, cv, float(self.d), self.label)
+        return BlockStates(A, bv, cv, float(self.d), self.label, cu)
 
     def to_dict(self) -> dict:
         return {"label": self.label, "c": self.c.tolist(), "k": self.k.tolist(), "a": self.a.tolist(),
@@ -91,16 +96,23 @@ class RailBlocks:
 @dataclass(frozen=True, eq=False)
 class BlockStates:
     """RailBlocks.state_space: a [1/s], b [-], c [m/(N s)] per state, d [m/(N s)] (x' = a x + b P,
-    v_r = c x + d P), label."""
+    v_r = c x + d P), label, cu [m/N] (u_r = cu x)."""
     a: np.ndarray
     b: np.ndarray
     c: np.ndarray
     d: float
     label: str = ""
+    cu: np.ndarray | None = None   # [m/N] the displacement output (RailBlocks.state_space)
 
     @property
     def n_states(self) -> int:
         return int(len(self.b))
+
+    def receptance(self, s) -> np.ndarray:
+        """cu (sI - a)^-1 b [m/N] at complex s [1/s] (1-D): the displacement output's."""
+        s = np.atleast_1d(np.asarray(s, complex))
+        eye = np.eye(self.n_states)
+        return np.array([self.cu @ np.linalg.solve(z * eye - self.a, self.b) for z in s])
 
     def laplace(self, s) -> np.ndarray:
         """Y(s) = d + c (sI - a)^-1 b [m/(N s)] at complex s [1/s] (1-D)."""

@@ -1,0 +1,116 @@
+"""The rail under the coupled contact's harmonic balance (hb/coupled.py, "On a rail" in its docstring and in
+docs/mode_coupling.md): the rail's two directions and the monodromy matrix with their states.
+
+The contact frame of physics/track_coupling.py, t = (cos b, -sin b), n = (-sin b, -cos b) in (lateral y,
+vertical z up); the rail takes p = -(F t + P n). Each direction d has its fitted, dc-free blocks
+(track/blocks.py) as one state space x_d' = A_d x_d + b_d p_d, v_d = c_d x_d + d_d p_d, u_d = cu_d x_d
+(RailBlocks.state_space), and the track's static point receptance R_d(0) [m/N] for the balance's mean.
+The variational system along a cycle, X = (q, q', x_y, x_z):
+
+    de = phi_n dq - sum_d n_d cu_d x_d,   dP = -N_e de,
+    dw = phi_t dq' - sum_d t_d (c_d x_d + d_d dp_d),   dp_d = -(t_d dF + n_d dP),
+    dF = F_w dw + F_N N_e de  ->  dF (1 - F_w sum t_d^2 d_d) = F_w (phi_t dq' - sum t_d c_d x_d + sum t_d n_d d_d dP) + F_N N_e de,
+    M dq'' = -C dq' - K dq + phi_t dF + phi_n dP,   x_d' = A_d x_d + b_d dp_d,
+
+integrated over one period by scipy's DOP853 from X(0) = I (as hb/monodromy.py).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["CoupledRail", "coupled_rail", "multipliers_on_rail"]
+
+
+@dataclass(frozen=True, eq=False)
+class CoupledRail:
+    """The rail under the coupled contact (module doc): ``lateral``, ``vertical`` its fitted blocks (track/blocks.py's
+    RailBlocks; None: rigid in that direction), ``static`` (lateral, vertical) its static point receptances [m/N]
+    (the mean's), ``label``."""
+    lateral: object
+    vertical: object
+    static: tuple
+    label: str
+
+
+def coupled_rail(track, position: str = "mid_span") -> CoupledRail | None:
+    """The CoupledRail of ``track`` (a preset's name, a track file, a Track; "rigid" or None: None) at ``position``:
+    both directions fitted (track/fit.py, dc_free; the lateral one of a preset the shipped blocks), the static
+    receptances by the track's model at 0.2 Hz."""
+    if track is None or (isinstance(track, str) and track == "rigid"):
+        return None
+    from ..track.blocks import rail_blocks, track_blocks
+    from ..track.fit import rail_states
+    from ..track.parameters import Track, load_track
+    from ..track.presets import PRESETS, preset
+    from ..track.receptance import receptance
+    lat = track_blocks(track, position)
+    vert = rail_blocks(rail_states(track, "vertical", position).dc_free(), f"vertical {position}")
+    tr = track if isinstance(track, Track) else preset(track) if track in PRESETS else load_track(track)
+    r = receptance(tr, [0.2], directions=("lateral", "vertical"))
+    static = tuple(float(r.point[d][position][0].real) for d in ("lateral", "vertical"))
+    name = lat.label.split(" lateral")[0]
+    return CoupledRail(lat, vert, static, f"{name} lateral and vertical {position}")
+
+
+def multipliers_on_rail(cycle, prob, max_step: float):
+    """The monodromy matrix with the rail's states (module doc): X = (q, q', x_y, x_z), the relative
+    dw = phi_t dq' - sum t_d (c_d x_d + d_d dp_d), de = phi_n dq - sum n_d cu_d x_d, dp_d = -(t_d dF + n_d dP),
+    the feedthroughs' loop closed in dF."""
+    from scipy.integrate import solve_ivp
+    from .monodromy import MonodromyResult
+    n = len(prob.m)
+    pt, pn, m, c, k = prob.pt, prob.pn, prob.m, prob.c, prob.k
+    ss = [None if r is None else r.state_space() for r in (prob.rail.lateral, prob.rail.vertical)]
+    sizes = [0 if x is None else x.n_states for x in ss]
+    N = 2 * n + sum(sizes)
+    off = [2 * n, 2 * n + sizes[0]]
+    A0 = np.zeros((N, N))
+    A0[:n, n:2 * n] = np.eye(n)
+    A0[n:2 * n, :n] = -np.diag(k / m)
+    A0[n:2 * n, n:2 * n] = -np.diag(c / m)
+    de_row, wq_row = np.zeros(N), np.zeros(N)   # de and the relative dw's state part
+    de_row[:n], wq_row[n:2 * n] = pn, pt
+    Dtt = Dtn = 0.0
+    b_cols = []
+    for j, x in enumerate(ss):
+        if x is None:
+            b_cols.append(None)
+            continue
+        o = slice(off[j], off[j] + sizes[j])
+        A0[o, o] = x.a
+        de_row[o] -= prob.n_r[j] * x.cu
+        wq_row[o] -= prob.t_r[j] * x.c
+        Dtt += prob.t_r[j] ** 2 * x.d
+        Dtn += prob.t_r[j] * prob.n_r[j] * x.d
+        col = np.zeros(N)
+        col[o] = x.b
+        b_cols.append(col)
+    kk = np.arange(1, len(cycle.W) + 1)
+    om, T = cycle.omega, 2 * math.pi / cycle.omega
+
+    def rhs(t, y):
+        ex = np.exp(1j * kk * om * t)
+        w, e = float((cycle.W * ex).real.sum()), cycle.E0 + float((cycle.E * ex).real.sum())
+        X = y.reshape(N, N)
+        out = A0 @ X
+        d = prob.delta0 + e
+        if d > 0:
+            nl, ne = prob.c_h * d ** 1.5, 1.5 * prob.c_h * math.sqrt(d)
+            fw = prob.slope(w, nl)
+            hn = 1e-4 * nl
+            fn = (prob.force(w, nl + hn) - prob.force(w, nl - hn)) / (2 * hn)
+            dP = -ne * (de_row @ X)
+            dF = (fw * (wq_row @ X + Dtn * dP) + fn * ne * (de_row @ X)) / (1.0 - fw * Dtt)
+            out[n:2 * n] += np.outer(pt / m, dF) + np.outer(pn / m, dP)
+            for j, col in enumerate(b_cols):
+                if col is not None:
+                    out += np.outer(col, -(prob.t_r[j] * dF + prob.n_r[j] * dP))
+        return out.ravel()
+
+    sol = solve_ivp(rhs, (0.0, T), np.eye(N).ravel(), method="DOP853", rtol=1e-10, atol=1e-13, max_step=T * max_step)
+    mu = np.linalg.eigvals(sol.y[:, -1].reshape(N, N))
+    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+    return MonodromyResult(mu, int(np.argmin(np.abs(mu - 1.0))), N)
