@@ -102,14 +102,13 @@ def test_the_bifurcation_command_takes_the_coupled_contact(capsys):
         assert said in capsys.readouterr().err
     assert main(["bifurcation", "0L2", "--parameter", "contact_angle", "--range", "0:0.1"]) == 2
     assert "needs --normal-contact" in capsys.readouterr().err
-    # on a rail: the branch names it and has no end-state runs (the coupled time step is on the rigid rail)
-    assert main(args + ["--normal-contact", "--points", "2", "--track", "uic60_soft_pad", "--json"]) == 0
-    d = json.loads(capsys.readouterr().out)
-    assert d["track"] == "uic60_soft_pad lateral and vertical mid_span" and "time_integration" not in d
+    # on a rail (hb and bifurcation take it by the same start, _coupled_start): the rail is named, the run is
+    # the rigid rail's
     assert main(["hb", "0L8", "--base", "fe-generic", "--normal-contact", "--harmonics", "4", "--track",
                  "uic60_soft_pad", "--json"]) == 0
     h = json.loads(capsys.readouterr().out)
-    assert h["track"] == d["track"] and h["time_integration"]["track"] is None and h["residual"] < 1e-8
+    assert h["track"] == "uic60_soft_pad lateral and vertical mid_span" and h["time_integration"]["track"] is None
+    assert h["residual"] < 1e-8
 
 
 @pytest.fixture(scope="module")

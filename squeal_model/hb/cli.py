@@ -203,12 +203,30 @@ def torus_branch(base, params, case, parameter, lo, hi, n=20, rail=None):
     return sorted(out)
 
 
+def _agg():
+    import matplotlib
+    matplotlib.use("Agg")
+
+
+def _write_diagram(args, d: dict) -> None:
+    """The current figure as bifurcation_<parameter>.png and d as bifurcation_<parameter>.json in --out
+    (d gains "figure")."""
+    import os
+
+    import matplotlib.pyplot as plt
+    os.makedirs(args.out, exist_ok=True)
+    png = os.path.join(args.out, f"bifurcation_{args.parameter}.png")
+    plt.savefig(png, dpi=120)
+    plt.close("all")
+    with open(os.path.join(args.out, f"bifurcation_{args.parameter}.json"), "w") as f:
+        json.dump(d, f, indent=1)
+    d["figure"] = png
+
+
 def _cmd_coupled_bifurcation(args, base, params, lo, hi):
     """bifurcation --normal-contact: the coupled cycle of CYCLE's run continued both ways in the parameter
     (hb/coupled_continuation.py), its points' multipliers, the Hopf end; the end-state runs of the coupled
     contact from CYCLE at three values."""
-    import os
-
     import numpy as np
 
     from .coupled_continuation import COUPLED_PARAMETERS, continue_coupled_cycle
@@ -232,20 +250,12 @@ def _cmd_coupled_bifurcation(args, base, params, lo, hi):
             runs.append((float(v), float(np.ptp(r.ud[len(r.ud) // 2:]))))
         d["time_integration"] = [{"value": v, "peak_to_peak_velocity": a, "case": args.cycle} for v, a in runs]
     if args.out:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        os.makedirs(args.out, exist_ok=True)
+        _agg()
         ax = br.plot()
         if runs:
             ax.plot(*zip(*runs), "x", color="C2", ms=7, label="time integration end states")
             ax.legend(fontsize=8)
-        png = os.path.join(args.out, f"bifurcation_{args.parameter}.png")
-        plt.savefig(png, dpi=120)
-        plt.close("all")
-        with open(os.path.join(args.out, f"bifurcation_{args.parameter}.json"), "w") as f:
-            json.dump(d, f, indent=1)
-        d["figure"] = png
+        _write_diagram(args, d)
     if args.json:
         print(json.dumps(d, indent=1))
     else:
@@ -258,8 +268,6 @@ def _cmd_coupled_bifurcation(args, base, params, lo, hi):
 
 
 def cmd_bifurcation(args):
-    import os
-
     import numpy as np
 
     from .continuation import continue_cycle
@@ -300,17 +308,9 @@ def cmd_bifurcation(args):
                           rail=rail)
         d["time_integration"] = [{"value": v, "peak_to_peak_velocity": a, "case": cs} for v, a, cs in runs]
     if args.out:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        os.makedirs(args.out, exist_ok=True)
+        _agg()
         br.plot(runs=[(v, a) for v, a, _ in runs], torus=[(v, a) for v, a, _ in torus])
-        png = os.path.join(args.out, f"bifurcation_{args.parameter}.png")
-        plt.savefig(png, dpi=120)
-        plt.close("all")
-        with open(os.path.join(args.out, f"bifurcation_{args.parameter}.json"), "w") as f:
-            json.dump(d, f, indent=1)
-        d["figure"] = png
+        _write_diagram(args, d)
     if args.json:
         print(json.dumps(d, indent=1))
     else:
