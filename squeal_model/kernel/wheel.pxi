@@ -451,6 +451,17 @@ cdef class Wheel:
             sq_wheel_rail_state(self.w, &qv[0], &vv[0])
         return q, v
 
+    def set_rail_state(self, const double[::1] q, const double[::1] v):
+        """Replace the rail's block states by q, v between steps (sq_wheel_set_rail_state: the loop scalars
+        follow, the power balance restarts); ValueError on the rigid rail or for a wrong length."""
+        cdef int nr = sq_wheel_rail_state(self.w, NULL, NULL)
+        if nr == 0:
+            raise ValueError("rail state: the run is on the rigid rail (no rail states)")
+        if q.shape[0] != nr or v.shape[0] != nr:
+            raise ValueError(f"rail state: q and v must have the rail's {nr} blocks' entries")
+        if sq_wheel_set_rail_state(self.w, &q[0], &v[0]) != 0:
+            raise ValueError(self.last_error)
+
     def move_contact(self, double y):
         """Move the contact point to y [m] now (sq_wheel_move_contact); ValueError naming the range."""
         if sq_wheel_move_contact(self.w, y) != 0:

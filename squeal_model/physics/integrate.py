@@ -75,6 +75,7 @@ class SimulationResult:
     whose map those sums do not follow); integration_seconds: wall time of the steps alone [s];
     newton_iterations_per_step [-]; final_state: (Q, V, the loop scalars of core/common/sq_step.h)
     at the end (``stepper.loop_state``: the monitor's ring slots 0), for :meth:`Stepper.set_state`;
+    final_rail_state: on a rail its blocks' (q, v) at the end (Stepper.set_state's rail_state), else None;
     message: "ok" or why the run stopped; name: case name; rail: the rail's blocks under the
     contact (``simulate(track=...)``; None: the rigid rail). On a rail, ud is the wheel's contact
     velocity Phi q_dot (the creepage takes the relative one) and the power balance is the wheel's.
@@ -96,6 +97,7 @@ class SimulationResult:
     integration_seconds: float
     newton_iterations_per_step: float
     final_state: np.ndarray = field(repr=False, default=None)
+    final_rail_state: tuple | None = field(repr=False, default=None)   # on a rail: its blocks' (q, v) at the end
     message: str = "ok"
     rail: object = None   # the rail's blocks the run was on (track/blocks.py's RailBlocks); None: rigid
     normal_load: np.ndarray | None = None   # the coupled contact's normal load N [N] (None: the lateral contact)
@@ -290,7 +292,8 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
                            initial_condition=ic, u_static=wheel.static_displacement, F_static=f_ref, energy=energy,
                            integration_seconds=seconds,
                            newton_iterations_per_step=sc[SC["newton_iterations"]] / max(done, 1),
-                           final_state=loop_state(Q, V, sc), rail=rail)
+                           final_state=loop_state(Q, V, sc), rail=rail,
+                           final_rail_state=None if rail is None else wheel.rail_state())
     if coupled:
         res.normal_load = np.concatenate([[n_start], recn[0, :nrec]])
         res.lost_steps = int(sc[SC["lost_steps"]])

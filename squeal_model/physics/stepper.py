@@ -62,7 +62,10 @@ class Stepper:
     start contact position unless ``contact_position`` is given); ``dt``: internal step [s];
     ``v_min``: speed below which the creepage is regularized [m/s]; ``scheme``: "newmark",
     "exponential" or "hermite". ``self.base`` is the base at the contact position; with a phi
-    table, :meth:`move_contact` moves the contact point between steps.
+    table, :meth:`move_contact` moves the contact point between steps. ``track``: the rail under
+    the contact (track/blocks.py's track_blocks: a preset, a track file, blocks; None or "rigid": the
+    rigid rail) at ``track_position``; its blocks' states are :meth:`rail_state` and
+    :meth:`set_rail_state`, and ``contact_velocity`` is then the relative velocity the law sees.
 
     The set-up (coefficients, creep stiffness, quasi-static point ``q_ref``/``u_ref``/``f_ref``,
     energy reference) is the wheel model's (sq_wheel.c); ``Q``, ``V`` [modal], ``sc`` (the loop
@@ -73,8 +76,11 @@ class Stepper:
     """
 
     def __init__(self, base: ModalBase, params: ModelParameters, dt: float, v_min: float = 0.1,
-                 scheme: str = "newmark", contact_position: float | None = None):
+                 scheme: str = "newmark", contact_position: float | None = None, track=None,
+                 track_position: str = "mid_span"):
         params.validate()
+        from ..track.blocks import track_blocks
+        self.rail = track_blocks(None if track == "rigid" else track, track_position)
         y0 = params.contact.contact_position if contact_position is None else contact_position
         self.table_base = base if base.has_phi_table else None
         self.contact_position = float(y0)
@@ -89,7 +95,7 @@ class Stepper:
             raise ValidationError(p, "integration settings")
         self.base, self.params, self.dt, self.v_min, self.scheme = at, params, float(dt), float(v_min), scheme
         self._k = set_up(base, params, InitialCondition("quasi_static", 0.0), (), y0, time_step=self.dt,
-                         scheme=scheme, min_speed=self.v_min)
+                         scheme=scheme, min_speed=self.v_min, rail=self.rail)
         loop = self._k.loop()
         self.n = at.n_modes
         self.Q, self.V, self.sc, self.coef, self._q_ref = loop["Q"], loop["V"], loop["sc"], loop["coef"], loop["q_ref"]
@@ -182,14 +188,32 @@ class Stepper:
         """Copy of the full state (Q, V and the loop scalars, :func:`loop_state`), for save/restore."""
         return loop_state(self.Q, self.V, self.sc)
 
-    def set_state(self, state) -> None:
+    def rail_state(self):
+        """(q, v) copies of the rail's blocks' states (track/blocks.py: unit-mass blocks driven by the
+        force on the rail) now; empty arrays on the rigid rail."""
+        return self._k.rail_state()
+
+    def set_rail_state(self, q, v) -> None:
+        """Replace the rail's blocks' states by q, v between steps (the loop scalars follow: the relative
+        velocity through the rail's feedthrough; the power balance restarts). A ValidationError on the
+        rigid rail, for a wrong length or a value that is not finite."""
+        q, v = (np.ascontiguousarray(a, dtype=float).reshape(-1) for a in (q, v))
+        try:
+            self._k.set_rail_state(q, v)
+        except ValueError as exc:
+            raise ValidationError([str(exc).replace("ERROR: ", "")], "stepper rail state") from None
+
+    def set_state(self, state, rail_state=None) -> None:
         """Restore a state of :meth:`get_state` (or a ``SimulationResult.final_state``); the force
-        is re-evaluated at the next advance's inputs."""
+        is re-evaluated at the next advance's inputs. On a rail ``rail_state``: the blocks' (q, v) of
+        that moment (:meth:`rail_state`, ``SimulationResult.final_rail_state``), restored first."""
         state = np.asarray(state, dtype=float)
         if state.shape != (2 * self.n + len(self.sc),):
             raise ValidationError([f"state has shape {state.shape}; expected ({2 * self.n + len(self.sc)},)"],
                                   "stepper state")
         state = np.ascontiguousarray(state)
+        if rail_state is not None:
+            self.set_rail_state(*rail_state)
         self._k.set_loop_state(state[:self.n].copy(), state[self.n:2 * self.n].copy(), state[2 * self.n:].copy())
         if self._held is None:
             op = self.params.operating

@@ -174,6 +174,10 @@ int sq_wheel_set_rail(sq_wheel *w, int nr, const double *c, const double *k, con
                       double d);
 /* The rail's blocks now: their number (0: rigid) and, when q is not NULL, their states q, v (nr each). */
 int sq_wheel_rail_state(const sq_wheel *w, double *q, double *v);
+/* Replace the rail's block states by q, v (nr each, finite) between steps, as sq_wheel_set_modal_state the
+ * modal ones (the loop scalars follow: the relative velocity through the feedthrough; the power balance
+ * restarts). 0, or -1: not initialized, on the rigid rail, or a value not finite (the error says which). */
+int sq_wheel_set_rail_state(sq_wheel *w, const double *q, const double *v);
 
 typedef struct {
     int n;

@@ -51,12 +51,40 @@ void sq_wheel_balance(const sq_wheel *w, double *energy, double *energy0, double
     *f_ref = w->ready ? w->f_ref : 0.0;
 }
 
+static int restart_from_state(sq_wheel *w);
+
 int sq_wheel_set_modal_state(sq_wheel *w, const double *Q, const double *V)
 {
     if (!w->ready) return not_ready(w, "modal state");
     int n = w->base.n;
     memcpy(w->Q, Q, sizeof(double) * (size_t)n);
     memcpy(w->V, V, sizeof(double) * (size_t)n);
+    return restart_from_state(w);
+}
+
+int sq_wheel_set_rail_state(sq_wheel *w, const double *q, const double *v)
+{
+    if (!w->ready) return not_ready(w, "rail state");
+    if (!w->L.rail) {
+        sq_wheel_say_(w, SQ_LOG_ERROR, "rail state: the run is on the rigid rail (no rail states)");
+        return -1;
+    }
+    const int nr = w->rail.nr;
+    for (int j = 0; j < nr; ++j)
+        if (!isfinite(q[j]) || !isfinite(v[j])) {   /* refused, the model untouched */
+            sq_wheel_say_(w, SQ_LOG_ERROR, "rail state: block %d has q = %g, v = %g (must be finite)", j, q[j], v[j]);
+            return -1;
+        }
+    memcpy(w->rail.q, q, sizeof(double) * (size_t)nr);   /* the pad lanes stay 0 */
+    memcpy(w->rail.v, v, sizeof(double) * (size_t)nr);
+    return restart_from_state(w);
+}
+
+/* The loop scalars of the state now (the relative velocity through the rail's feedthrough, the force), the
+ * power balance restarted: after a new modal or rail state. */
+static int restart_from_state(sq_wheel *w)
+{
+    int n = w->base.n;
     sq_wheel_hold_inputs_(w, w->v.angle_of_attack, w->v.rolling_speed, w->v.normal_load);
     sq_wheel_state_scalars_(w);
     if (w->coupled) sq_wheel_normal_scalars_(w);   /* P and F at the state's normal load */

@@ -1,0 +1,59 @@
+"""The library's Stepper on a rail (issue 29: the rail in every face): its blocks' states read and set
+between steps, a run continued from a simulate's final state and rail state as the longer run.
+
+Independent numbers: the longer simulate of the same case (one loop, no restart) against the
+Stepper's restart; without the rail's states the continuation is off by far more."""
+import numpy as np
+import pytest
+
+from squeal_model import IntegrationSettings, ModelParameters, Stepper, ValidationError, default_base, simulate
+
+B, P = default_base(), ModelParameters()
+TRACK = "uic60_soft_pad"
+INPUTS = (P.operating.angle_of_attack, P.operating.speed, P.operating.normal_load)
+
+
+@pytest.mark.parametrize("scheme, dt", [("exponential", 1e-5), ("hermite", 2.5e-5), ("newmark", 1e-6)])
+def test_a_run_continued_on_a_rail_from_its_final_states_is_the_longer_run(scheme, dt):
+    """20 ms of 0L2 on the rail, then 20 ms more by the Stepper from the run's final state and its rail's
+    state: the 40 ms run's modal and rail states, bit for bit with the exponential scheme (whose restart
+    keeps every loop scalar) and to round-off (1e-12 of the state) with the others (their restart evaluates
+    the force again, as on the rigid rail); without the rail's state the modes are 3e-7 of their size off."""
+    s1 = IntegrationSettings(scheme=scheme, dt=dt, duration=0.02, output_interval=dt)
+    s2 = IntegrationSettings(scheme=scheme, dt=dt, duration=0.04, output_interval=dt)
+    a = simulate("0L2", B, P, s1, track=TRACK)
+    b = simulate("0L2", B, P, s2, track=TRACK)
+    assert a.final_rail_state is not None and len(a.final_rail_state[0]) == a.rail.n_blocks
+    st = Stepper(B, P, dt, scheme=scheme, track=TRACK)
+    assert st.rail.label == a.rail.label
+    st.set_state(a.final_state, rail_state=a.final_rail_state)
+    n = round(0.02 / dt)
+    assert st.advance(n, *INPUTS) == n
+    Qb, Vb = b.final_state[:B.n_modes], b.final_state[B.n_modes:2 * B.n_modes]
+    q, v = st.rail_state()
+    if scheme == "exponential":
+        assert np.array_equal(st.Q, Qb) and np.array_equal(st.V, Vb)
+        assert np.array_equal(q, b.final_rail_state[0]) and np.array_equal(v, b.final_rail_state[1])
+    else:
+        assert np.abs(st.Q - Qb).max() < 1e-12 * np.abs(Qb).max()
+        assert np.abs(v - b.final_rail_state[1]).max() < 1e-12 * np.abs(b.final_rail_state[1]).max()
+    lost = Stepper(B, P, dt, scheme=scheme, track=TRACK)   # the rail left at its start state
+    lost.set_state(a.final_state)
+    lost.advance(n, *INPUTS)
+    assert np.abs(lost.Q - Qb).max() > 1e-8 * np.abs(Qb).max()   # 1e4 times the restart's round-off
+
+
+def test_the_rail_state_is_validated():
+    st = Stepper(B, P, 1e-5, scheme="exponential", track=TRACK)
+    q, v = st.rail_state()
+    with pytest.raises(ValidationError, match="blocks' entries"):
+        st.set_rail_state(q[:-1], v[:-1])
+    bad = v.copy()
+    bad[2] = np.nan
+    with pytest.raises(ValidationError, match="block 2 has q"):
+        st.set_rail_state(q, bad)
+    assert np.array_equal(st.rail_state()[1], v)          # refused: the state untouched
+    rigid = Stepper(B, P, 1e-5, scheme="exponential")
+    assert rigid.rail is None and rigid.rail_state()[0].size == 0
+    with pytest.raises(ValidationError, match="rigid rail"):
+        rigid.set_rail_state(q, v)
