@@ -57,3 +57,31 @@ def test_the_rail_state_is_validated():
     assert rigid.rail is None and rigid.rail_state()[0].size == 0
     with pytest.raises(ValidationError, match="rigid rail"):
         rigid.set_rail_state(q, v)
+
+
+def test_the_orbit_on_a_rail_is_the_harmonic_balances(capsys):
+    """orbit --track: shooting the exponential scheme's discrete map with the rail's blocks' states in the
+    shot state (the C core's step) against the harmonic balance on the same blocks (numpy's rational
+    mobility in the receptance; its multipliers from the monodromy matrix): p-p within 1e-5 and the
+    frequency within 1e-7 (the scheme's force hold at 1 us: (omega h)^2 = 6e-6), the largest non-trivial
+    multiplier within 1e-6; the rigid rail's orbit is 4 % away."""
+    import json
+
+    from squeal_model.cli import main
+    from squeal_model.hb.study import hb_cycle
+    from squeal_model.studies.shooting import orbit
+    o = orbit("0L2", guess="time", scheme="exponential", duration=1.0, track="uic60_stiff_pad")
+    c = hb_cycle("0L2", track="uic60_stiff_pad")
+    assert o.converged and o.rail.label == c.rail.label and abs(o.trivial_multiplier - 1) < 1e-6
+    assert o.peak_to_peak_velocity == pytest.approx(c.peak_to_peak_velocity, rel=1e-5)
+    assert o.frequency_hz == pytest.approx(c.frequency_hz, rel=1e-7)
+    assert o.max_multiplier == pytest.approx(c.floquet_max, abs=1e-6)
+    rigid = orbit("0L2", guess="time", scheme="exponential", duration=1.0)
+    assert abs(rigid.peak_to_peak_velocity / o.peak_to_peak_velocity - 1) > 0.03
+    assert len(o.multipliers) > len(rigid.multipliers) and o.to_dict()["liouville_error"] is None
+    assert main(["orbit", "0L2", "--guess", "time", "--scheme", "exponential", "--duration", "1",
+                 "--track", "uic60_stiff_pad", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["track"] == o.rail.label and d["peak_to_peak_velocity"] == o.peak_to_peak_velocity
+    assert main(["orbit", "study", "--track", "uic60_stiff_pad"]) == 2
+    assert "rigid rail" in capsys.readouterr().err

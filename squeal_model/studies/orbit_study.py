@@ -176,12 +176,18 @@ def cmd_orbit(args):
     dt = ORBIT_DT[scheme] if dt is None else dt
     if not (1e-8 <= dt <= 1e-4):
         raise ValidationError([f"dt = {dt!r} s is outside the allowed range [1e-08, 0.0001] s"], "orbit")
+    track = None if args.track in (None, "rigid") else args.track
     if args.target == "study":
+        if track is not None:
+            raise ValidationError([f"orbit study with --track = {args.track}: the study runs on the rigid rail; "
+                                   "give one CASE_OR_MODE"], "orbit")
         res = orbit_study(base, params, duration=args.duration, scheme=scheme, dt=dt)
         text = res.to_markdown()
     else:
-        res = orbit(args.target, base, params, guess=args.guess, duration=args.duration, dt=dt, scheme=scheme)
-        text = (f"orbit {res.name}: {res.frequency_hz:.3f} Hz, peak-to-peak contact velocity "
+        res = orbit(args.target, base, params, guess=args.guess, duration=args.duration, dt=dt, scheme=scheme,
+                    track=track, track_position=args.track_position or "mid_span")
+        on = "" if res.rail is None else f" on the rail {res.rail.label}"
+        text = (f"orbit {res.name}{on}: {res.frequency_hz:.3f} Hz, peak-to-peak contact velocity "
                 f"{res.peak_to_peak_velocity:.5f} m/s, {'stable' if res.stable else 'UNSTABLE'} (max non-trivial "
                 f"|mu| = {res.max_multiplier:.6f}, mode {res.unstable_mode})\n"
                 f"{'converged' if res.converged else 'NOT converged'} in {res.iterations} Newton iterations, "
@@ -217,4 +223,6 @@ def add_cli(sub) -> None:
         sp.add_argument(f"--{opt}", dest=opt.replace("-", "_"), type=float, help=f"[{unit}] (default Table 1)")
     sp.add_argument("--json", action="store_true", help="print JSON")
     sp.add_argument("--out", metavar="FILE.png", help="save the figure")
+    from ..cli import add_track_options
+    add_track_options(sp, "its lateral blocks' states in the shot state and the period map (not with 'study')")
     sp.set_defaults(func=cmd_orbit)

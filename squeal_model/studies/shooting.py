@@ -28,6 +28,12 @@ root. Check (discrete Liouville, ``map_determinant.py``): sum log|mu| equals the
 discrete map's Jacobian determinant along the orbit, which each scheme gives in closed form
 from its step coefficients and the friction law's slopes.
 
+On a rail (``track``: its blocks, track/blocks.py) z gains the blocks' states relative to their rest under
+F_st (a pole-pair block's q and q', a real-pole block's q' alone: its q is read by nothing), scaled by
+their output weights (|b| sqrt(k) and |b|), and the period map steps them with the wheel (Stepper on the
+rail); the multipliers are then the eigenvalues of the whole map's M. The discrete Liouville check is the
+wheel's map's closed form and is not made there (liouville_error None).
+
 Guesses. From a linear mode i: the describing function of the one-mode system fixes the
 contact-velocity amplitude W [m/s], u_dot = W sin(theta), by the energy balance
 
@@ -73,11 +79,13 @@ def peak_to_peak(w: np.ndarray, periodic: bool = False) -> float:
 
 @dataclass(frozen=True)
 class OrbitGuess:
-    """Starting point of the shooting: relative state q0, q_dot0 [modal], period [s]."""
+    """Starting point of the shooting: relative state q0, q_dot0 [modal], period [s]; on a rail
+    ``rail``: its blocks' (q, v) (Stepper.rail_state; None: at rest under the quasi-static force)."""
     q: np.ndarray
     v: np.ndarray
     period: float
     source: str
+    rail: tuple | None = None
 
 
 @dataclass(eq=False)
@@ -116,6 +124,7 @@ class PeriodicOrbit:
     mode_names: tuple = field(repr=False, default=())
     vectors: np.ndarray = field(repr=False, default=None)
     scheme: str = "newmark"
+    rail: object = field(repr=False, default=None)   # the rail's blocks the orbit is on (None: rigid)
 
     @property
     def frequency_hz(self) -> float:
@@ -160,9 +169,11 @@ class PeriodicOrbit:
                 "largest_multipliers": [{"mu": [float(self.multipliers[j].real), float(self.multipliers[j].imag)],
                                          "abs": float(abs(self.multipliers[j])),
                                          "mode": self.mode_names[self.mode_of[j]]} for j in top],
-                "liouville_error": self.liouville_error, "converged": self.converged,
+                "liouville_error": self.liouville_error if np.isfinite(self.liouville_error) else None,
+                "converged": self.converged,
                 "iterations": self.iterations, "residual": self.residual, "n_steps": self.n_steps,
-                "dt": self.dt, "scheme": self.scheme, "seconds": self.seconds, "guess": self.source}
+                "dt": self.dt, "scheme": self.scheme, "seconds": self.seconds, "guess": self.source,
+                "track": None if self.rail is None else self.rail.label}
 
     def plot(self, axes=None):
         """Phase plot of the orbit and its Floquet multipliers against the unit circle."""
@@ -189,7 +200,7 @@ class PeriodicOrbit:
 class _PeriodMap:
     """z0, T -> z(T) with n steps of T / n of ``scheme`` (absolute kernel state, relative output)."""
 
-    def __init__(self, base: ModalBase, params: ModelParameters, n_steps: int, scheme: str = "newmark"):
+    def __init__(self, base: ModalBase, params: ModelParameters, n_steps: int, scheme: str = "newmark", rail=None):
         self.base, self.params, self.n, self.scheme = base, params, int(n_steps), scheme
         sq = np.sqrt(base.modal_mass)
         self.sz = np.concatenate([base.omega * sq, sq])
@@ -197,16 +208,33 @@ class _PeriodMap:
         self.inputs = (op.angle_of_attack, op.speed, op.normal_load)
         self.q_ref = static_equilibrium(base, params)[0]
         self._cache: dict = {}
+        self.rail = rail
+        if rail is not None:   # the blocks' states relative to their rest under F_st, scaled by their output
+            k, b = np.asarray(rail.k, float), np.asarray(rail.b, float)
+            self.pair = k > 0   # a real-pole block's q is read by nothing: its q' alone is a state
+            w = np.where(b != 0, np.abs(b), 1.0)
+            self.rail_rest = Stepper(base, params, 1e-5, scheme="exponential", track=rail).rail_state()
+            self.sz = np.concatenate([self.sz, w[self.pair] * np.sqrt(k[self.pair]), w])
 
     def stepper(self, T: float) -> Stepper:
         if T not in self._cache:
             self._cache = {k: v for k, v in list(self._cache.items())[-4:]}
-            self._cache[T] = Stepper(self.base, self.params, T / self.n, scheme=self.scheme)
+            self._cache[T] = Stepper(self.base, self.params, T / self.n, scheme=self.scheme, track=self.rail)
         return self._cache[T]
 
+    def _rail_z(self, st: Stepper) -> np.ndarray:
+        q, v = st.rail_state()
+        return np.concatenate([(q - self.rail_rest[0])[self.pair], v - self.rail_rest[1]])
+
     def start(self, st: Stepper, z: np.ndarray) -> None:
-        st.reset(self.q_ref + z[:self.base.n_modes] / self.sz[:self.base.n_modes],
-                 z[self.base.n_modes:] / self.sz[self.base.n_modes:], *self.inputs)
+        nm = self.base.n_modes
+        x = z / self.sz
+        st.reset(self.q_ref + x[:nm], x[nm:2 * nm], *self.inputs)
+        if self.rail is not None:
+            q = self.rail_rest[0].copy()
+            npair = int(self.pair.sum())
+            q[self.pair] += x[2 * nm:2 * nm + npair]
+            st.set_rail_state(q, self.rail_rest[1] + x[2 * nm + npair:])
 
     def __call__(self, z: np.ndarray, T: float) -> np.ndarray:
         st = self.stepper(T)
@@ -214,7 +242,10 @@ class _PeriodMap:
         st.advance(self.n, *self.inputs)
         if st.status != 0:
             raise SimulationError(f"period integration failed (status {st.status}) at T = {T:.6g} s")
-        return np.concatenate([st.Q - self.q_ref, st.V]) * self.sz
+        out = np.concatenate([st.Q - self.q_ref, st.V])
+        if self.rail is not None:
+            out = np.concatenate([out, self._rail_z(st)])
+        return out * self.sz
 
     def jacobians(self, z: np.ndarray, T: float, rel: float = 1e-6):
         """(M = dP/dz, dP/dT) by central differences."""
@@ -223,15 +254,20 @@ class _PeriodMap:
         return J, (self(z, T + dT) - self(z, T - dT)) / (2 * dT)
 
     def flow(self, z: np.ndarray, T: float) -> np.ndarray:
-        """Vector field dz/dt at z [scaled units / s]."""
+        """Vector field dz/dt at z [scaled units / s] (on a rail: the forward difference of one step of
+        the map, which only picks the trivial multiplier's direction)."""
         b, st = self.base, self.stepper(T)
+        if self.rail is not None:
+            h = T / self.n
+            one = _PeriodMap(b, self.params, 1, self.scheme, self.rail)
+            return (one(z, h) - z) / h
         q, v = np.split(z / self.sz, 2)
         F = st.force(float(b.phi @ v), *self.inputs)[0]
         return np.concatenate([v, (-b.damping * v - b.stiffness * q + b.phi * (F - st.f_ref)) / b.modal_mass]) * self.sz
 
     def states(self, z: np.ndarray, T: float):
         """(Q, V) [modal, absolute] at the first n instants of one period, step by step."""
-        st = Stepper(self.base, self.params, T / self.n, scheme=self.scheme)
+        st = Stepper(self.base, self.params, T / self.n, scheme=self.scheme, track=self.rail)
         self.start(st, z)
         Q, V = np.empty((self.n, self.base.n_modes)), np.empty((self.n, self.base.n_modes))
         for j in range(self.n):
@@ -241,7 +277,7 @@ class _PeriodMap:
 
     def record(self, z: np.ndarray, T: float):
         """(u [m] absolute, u_dot [m/s], F [N]) at the n + 1 instants of one period."""
-        st = Stepper(self.base, self.params, T / self.n, scheme=self.scheme)
+        st = Stepper(self.base, self.params, T / self.n, scheme=self.scheme, track=self.rail)
         self.start(st, z)
         rec = np.zeros((3, self.n))
         st.set_recording(1, rec)
@@ -251,9 +287,11 @@ class _PeriodMap:
 
 
 def periodic_orbit(base: ModalBase, params: ModelParameters, guess: OrbitGuess, *, dt: float = 1e-6,
-                   tol: float = 1e-10, max_iter: int = 25, name: str = "", scheme: str = "newmark") -> PeriodicOrbit:
+                   tol: float = 1e-10, max_iter: int = 25, name: str = "", scheme: str = "newmark",
+                   rail=None) -> PeriodicOrbit:
     """Shoot the periodic orbit nearest ``guess`` of the ``scheme``'s discrete map (steps near
-    ``dt`` [s]); see the module docstring."""
+    ``dt`` [s]); see the module docstring. ``rail``: the rail's blocks under the contact (track/blocks.py;
+    None: rigid): its blocks' states join z (module doc, "On a rail")."""
     base = base.at_contact_position(params.contact.contact_position)   # phi at the contact position
     t0 = time.perf_counter()
     params.validate()
@@ -267,11 +305,15 @@ def periodic_orbit(base: ModalBase, params: ModelParameters, guess: OrbitGuess, 
         p.append(f"scheme = {scheme!r} is not one of {', '.join(SCHEMES)}")
     if p:
         raise ValidationError(p, "shooting")
-    pm = _PeriodMap(base, params, max(8, int(round(guess.period / dt))), scheme)
+    pm = _PeriodMap(base, params, max(8, int(round(guess.period / dt))), scheme, rail)
     nm = base.n_modes
-    z = np.concatenate([guess.q, guess.v]) * pm.sz
+    zr = np.zeros(len(pm.sz) - 2 * nm)
+    if rail is not None and guess.rail is not None:
+        q, v = (np.asarray(a, float) for a in guess.rail)
+        zr = np.concatenate([(q - pm.rail_rest[0])[pm.pair], v - pm.rail_rest[1]])
+    z = np.concatenate([guess.q, guess.v, zr]) * pm.sz
     T = float(guess.period)
-    c = np.concatenate([np.zeros(nm), base.phi / np.sqrt(base.modal_mass)])  # u_dot = c . z
+    c = np.concatenate([np.zeros(nm), base.phi / np.sqrt(base.modal_mass), np.zeros(len(zr))])  # u_dot = c . z
     res, converged, it = np.inf, False, 0
     for it in range(1, max_iter + 1):
         R = pm(z, T) - z
@@ -280,7 +322,7 @@ def periodic_orbit(base: ModalBase, params: ModelParameters, guess: OrbitGuess, 
         if res <= tol and abs(c @ z) <= tol * np.linalg.norm(c) * np.linalg.norm(z):
             converged = True
             break
-        K = np.block([[J - np.eye(2 * nm), dPdT[:, None]], [c[None, :], np.zeros((1, 1))]])
+        K = np.block([[J - np.eye(len(z)), dPdT[:, None]], [c[None, :], np.zeros((1, 1))]])
         step = np.linalg.solve(K, -np.concatenate([R, [c @ z]]))
         scale = min(1.0, 0.3 * np.linalg.norm(z) / max(np.linalg.norm(step[:-1]), 1e-300),
                     0.05 * T / max(abs(step[-1]), 1e-300))
@@ -295,17 +337,25 @@ def periodic_orbit(base: ModalBase, params: ModelParameters, guess: OrbitGuess, 
     near = np.abs(mult - 1.0) < 1e-2
     trivial = int(np.argmax(np.where(near, align, -1.0))) if near.any() else int(np.argmin(np.abs(mult - 1)))
     top = 1 if trivial == 0 and len(mult) > 1 else 0
-    mode_of = np.argmax(np.abs(vec[:nm]) ** 2 + np.abs(vec[nm:]) ** 2, axis=0)
+    energy = np.abs(vec[:nm]) ** 2 + np.abs(vec[nm:2 * nm]) ** 2
+    names = tuple(base.names)
+    if rail is not None:   # a multiplier whose eigenvector lies mostly in the rail's states is the rail's
+        energy = np.vstack([energy, np.sum(np.abs(vec[2 * nm:]) ** 2, axis=0)])
+        names = names + ("rail",)
+    mode_of = np.argmax(energy, axis=0)
     u, ud, F = pm.record(z, T)
-    QV = pm.states(z, T) if scheme == "hermite" else (None, None)
-    liou = discrete_liouville(base, params, ud[:-1], T / pm.n, scheme, F[:-1], *QV)
+    if rail is None:
+        QV = pm.states(z, T) if scheme == "hermite" else (None, None)
+        liou = discrete_liouville(base, params, ud[:-1], T / pm.n, scheme, F[:-1], *QV)
+    else:   # the closed-form determinant is the wheel's map's; the rail's blocks are not in it
+        liou = float("nan")
     x = z / pm.sz
-    return PeriodicOrbit(name=name, period=T, q0=x[:nm], v0=x[nm:], u=u - pm.stepper(T).u_ref, ud=ud, F=F,
+    return PeriodicOrbit(name=name, period=T, q0=x[:nm], v0=x[nm:2 * nm], u=u - pm.stepper(T).u_ref, ud=ud, F=F,
                          peak_to_peak_velocity=peak_to_peak(ud[:-1], periodic=True), multipliers=mult,
                          trivial=trivial, max_multiplier=float(np.abs(mult[top])), mode_of=mode_of,
                          liouville_error=float(abs(np.sum(np.log(np.abs(mult))) - liou)), converged=converged,
                          iterations=it, residual=res, n_steps=pm.n, seconds=time.perf_counter() - t0,
-                         source=guess.source, mode_names=base.names, vectors=vec, scheme=scheme)
+                         source=guess.source, mode_names=names, vectors=vec, scheme=scheme, rail=rail)
 
 
 def _describing_amplitude(base: ModalBase, params: ModelParameters, i: int):
@@ -354,19 +404,19 @@ def guess_from_mode(base: ModalBase, params: ModelParameters, mode, dt: float = 
 
 
 def guess_from_time(base: ModalBase, params: ModelParameters, ic, duration: float = 2.0,
-                    dt: float = 1e-6, scheme: str = "newmark") -> OrbitGuess:
+                    dt: float = 1e-6, scheme: str = "newmark", rail=None) -> OrbitGuess:
     """State at an upward zero crossing of u_dot after a run of ``duration`` [s] from ``ic``
-    (integrated with ``scheme`` at ``dt``)."""
+    (integrated with ``scheme`` at ``dt``; on ``rail``, the rail's blocks' states with it)."""
     r = 1e-5 / dt
     oi = 1e-5 if abs(r - round(r)) <= 1e-9 * r and r >= 1 else dt * max(1, round(r))  # ~1e-5 s, a multiple of dt
     res = simulate(ic, base, params, IntegrationSettings(dt=dt, duration=duration, output_interval=oi,
-                                                         scheme=scheme))
+                                                         scheme=scheme), track=rail)
     lc = analyse(res, window=min(1.25, 0.6 * duration))
     if lc.regime != "periodic":
         raise ValidationError([f"case = {res.name!r} ends on a {lc.regime} state after duration = {duration} s: "
                                "no periodic guess (try the linear-mode guess)"], "shooting")
-    st = Stepper(base, params, dt, scheme=scheme)
-    st.set_state(res.final_state)
+    st = Stepper(base, params, dt, scheme=scheme, track=rail)
+    st.set_state(res.final_state, rail_state=res.final_rail_state)
     op = params.operating
     inp = (op.angle_of_attack, op.speed, op.normal_load)
     T = 1.0 / lc.fundamentals_hz[0]
@@ -376,16 +426,21 @@ def guess_from_time(base: ModalBase, params: ModelParameters, ic, duration: floa
         if prev < 0.0 <= st.contact_velocity:
             break
         prev = st.contact_velocity
-    return OrbitGuess(st.Q - st.q_ref, st.V.copy(), T, f"time integration of {res.name} ({duration:g} s)")
+    return OrbitGuess(st.Q - st.q_ref, st.V.copy(), T, f"time integration of {res.name} ({duration:g} s)",
+                      None if rail is None else st.rail_state())
 
 
 def orbit(what, base: ModalBase | None = None, params: ModelParameters | None = None, guess: str = "auto",
-          duration: float = 2.0, dt: float = 1e-6, scheme: str = "newmark") -> PeriodicOrbit:
+          duration: float = 2.0, dt: float = 1e-6, scheme: str = "newmark", track=None,
+          track_position: str = "mid_span") -> PeriodicOrbit:
     """Periodic orbit from a mode (name or number: linear-mode guess) or a Table 3 case
     (time-integration guess). ``guess``: "auto" (mode if ``what`` names a self-exciting mode,
     else the case), "mode", "time"; ``duration`` [s] of the guess run, ``dt`` target step [s],
     ``scheme`` of the time integration whose discrete map is shot ("newmark", "exponential",
-    "hermite"); ``params`` default: ``ModelParameters.for_base(base)``."""
+    "hermite"); ``params`` default: ``ModelParameters.for_base(base)``; ``track``: the rail under the
+    contact (track/blocks.py's track_blocks), the guess's run and the period map on it."""
+    from ..track.blocks import track_blocks
+    rail = track_blocks(None if track == "rigid" else track, track_position)
     base = default_base() if base is None else base
     params = ModelParameters.for_base(base) if params is None and isinstance(base, ModalBase) else params
     if guess not in ("auto", "mode", "time"):
@@ -404,6 +459,6 @@ def orbit(what, base: ModalBase | None = None, params: ModelParameters | None = 
         if str(what) not in CASES:
             raise ValidationError([f"case = {what!r} is not a Table 3 case nor a mode of the base; allowed: "
                                    + ", ".join(CASES) + ", or a mode name/number"], "shooting")
-        g = guess_from_time(base, params, str(what), duration, dt, scheme)
-    return periodic_orbit(base, params, g, dt=dt, name=str(what), scheme=scheme)
+        g = guess_from_time(base, params, str(what), duration, dt, scheme, rail)
+    return periodic_orbit(base, params, g, dt=dt, name=str(what), scheme=scheme, rail=rail)
 
