@@ -22,6 +22,11 @@ def pytest_addoption(parser):
 def pytest_configure(config):
     if config.getoption("--full-suite"):
         os.environ["SQUEAL_FULL_SUITE"] = "1"
+    if os.environ.get("PYTEST_XDIST_WORKER"):   # the workers share the cores: one BLAS thread each (OpenBLAS's
+        os.environ["OPENBLAS_NUM_THREADS"] = "1"  # threads spin while they wait), for the subprocesses too
+        os.environ["OMP_NUM_THREADS"] = "1"
+        from threadpoolctl import threadpool_limits
+        threadpool_limits(1)
 
 
 _EXIT_STATUS = []

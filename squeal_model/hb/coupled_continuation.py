@@ -206,11 +206,11 @@ def _locate_hopf(base, params, contact_angle, parameter, c: CoupledHBCycle, valu
     from scipy.optimize import root
     H = len(c.W)
     eps = 1e-5 * amp0 * (1.0 if c.W[0].imag >= 0 else -1.0)
-    scale = eps / abs(c.W[0].imag) if c.W[0].imag != 0 else 1e-3
+    scale = abs(eps) / abs(c.W[0].imag) if c.W[0].imag != 0 else 1e-3   # > 0: the cycle kept, not mirrored
     x = np.concatenate([c.W.real * scale, c.W.imag * scale, c.E.real * scale, c.E.imag * scale,
                         [c.E0, c.omega], [value]])
     ys2 = ys.copy()
-    ys2[:4 * H] *= abs(scale)
+    ys2[:4 * H] *= scale
 
     def g(z):
         y = z * ys2
