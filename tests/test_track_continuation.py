@@ -53,7 +53,7 @@ def test_the_hopf_end_on_a_rail_is_the_stability_crossing_on_its_states(branches
     rigid_hopf = [b for b in rigid.bifurcations if b["kind"] == "hopf"][0]["value"]
     assert abs(rigid_hopf / x_rigid - 1) < 1e-6 and abs(rigid_hopf / xc - 1) > 5e-4
     # bifurcation --start hopf on the rail: the small cycle at the crossing on the rail's states, continued up,
-    # meets the same two folds (the subcritical Hopf's hysteresis) as the branch continued down from lam = 0.2
+    # meets the same two folds (a hysteresis between two stable cycles) as the branch continued down from lam = 0.2
     from squeal_model.hb.continuation import cycle_from_hopf
     c = cycle_from_hopf(BASE, ModelParameters(), "0L2", "lam", 0.003, 0.008, rail=preset_blocks(TRACK))
     assert c.hopf_value == xc and c.rail.label == on_rail.track
