@@ -93,6 +93,13 @@ def test_bifurcation_command_on_a_rail(capsys, tmp_path):
     start = hb_cycle("0L2", BASE, ModelParameters(), track=TRACK)
     near = min(d["points"], key=lambda p: abs(p["value"] - 0.2))
     assert near["peak_to_peak_velocity"] == pytest.approx(start.peak_to_peak_velocity, rel=5e-3)
+    # --no-stability: the points' multipliers are not computed (null in the JSON, "not computed" in the diagram)
+    assert main(["bifurcation", "0L2", "--parameter", "lam", "--range", "0.18:0.2", "--track", TRACK, "--points", "4",
+                 "--no-runs", "--no-stability", "--json", "--out", str(tmp_path / "fast")]) == 0
+    d = json.loads(capsys.readouterr().out)
+    unknown = [p for p in d["points"] if p["stable"] is None and p["floquet_max"] is None]
+    assert len(d["points"]) >= 3 and len(unknown) >= len(d["points"]) - 1   # all but the start cycle's (hb's own)
+    assert (tmp_path / "fast" / "bifurcation_lam.png").exists()
     assert main(["bifurcation", "0L2", "--parameter", "lam", "--range", "0.18:0.2", "--track", "no_such_track",
                  "--out", str(tmp_path / "x")]) == 2
     assert "no_such_track" in capsys.readouterr().err and not (tmp_path / "x").exists()

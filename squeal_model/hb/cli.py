@@ -239,7 +239,7 @@ def _cmd_coupled_bifurcation(args, base, params, lo, hi):
     c, run, _ = _coupled_start(args, base, params, "bifurcation")
     beta = run.contact_angle
     br = continue_coupled_cycle(c, base, params, args.parameter, lo, hi, contact_angle=beta, direction=0,
-                                max_points=max(2, args.points // 2), stability=True)
+                                max_points=max(2, args.points // 2), stability=not args.no_stability)
     d = dict(br.to_dict(), contact_angle_rad=beta, case=args.cycle, track=None if c.rail is None else c.rail.label)
     runs = []
     if not args.no_runs and c.rail is None:   # the coupled time step runs on the rigid rail only
@@ -291,10 +291,12 @@ def cmd_bifurcation(args):
                 raise ValidationError([f"range {lo!r}:{hi!r} is empty: MIN must be below MAX"], "bifurcation")
             c = with_stability(cycle_from_hopf(base, params, args.cycle, args.parameter, lo, hi,
                                                harmonics=_harmonics(args.harmonics), rail=rail))
-            br = continue_cycle(c, args.parameter, lo, hi, max_points=args.points)
+            br = continue_cycle(c, args.parameter, lo, hi, max_points=args.points,
+                                stability=not args.no_stability)
         else:
             c = hb_cycle(args.cycle, base, params, harmonics=_harmonics(args.harmonics), track=rail)
-            br = continue_cycle(c, args.parameter, lo, hi, max_points=args.points)
+            br = continue_cycle(c, args.parameter, lo, hi, max_points=args.points,
+                                stability=not args.no_stability)
     except HBError as exc:
         raise ValidationError([str(exc)], "bifurcation") from None
     d = br.to_dict()
@@ -356,6 +358,9 @@ def add_cli(sub) -> None:
     sp.add_argument("--points", type=int, default=100, help="at most this many points (default 100)")
     sp.add_argument("--harmonics", type=int, default=DEFAULT_HARMONICS, help=f"H (default {DEFAULT_HARMONICS})")
     sp.add_argument("--no-runs", action="store_true", help="skip the time-integration end states")
+    sp.add_argument("--no-stability", dest="no_stability", action="store_true",
+                    help="skip the points' Floquet multipliers (their stable and floquet_max are null; no PD/NS "
+                         "points): on a rail or with --normal-contact they cost about 1 s a point")
     sp.add_argument("--torus", metavar="CASE", help="also continue the quasi-periodic torus found near CASE's end "
                     "state (e.g. All_unstable_V2.0) over the range, natural steps of range/20")
     sp.add_argument("--json", action="store_true", help="print JSON")

@@ -83,7 +83,8 @@ class Branch:
     def to_dict(self) -> dict:
         return {"parameter": self.parameter, "unit": PARAMETERS[self.parameter][1], "track": self.track,
                 "points": [{"value": float(v), "peak_to_peak_velocity": float(a), "frequency_hz": float(f),
-                            "stable": bool(s) if np.isfinite(m) else None, "floquet_max": float(m)}
+                            "stable": bool(s) if np.isfinite(m) else None,
+                            "floquet_max": float(m) if np.isfinite(m) else None}
                            for v, a, f, s, m in zip(self.values, self.peak_to_peak, self.frequency_hz, self.stable,
                                                     self.floquet_max)],
                 "bifurcations": self.bifurcations, "end": self.end, "seconds": self.seconds}
@@ -96,11 +97,18 @@ class Branch:
         if ax is None:
             _, ax = plt.subplots(figsize=(8, 4.8), constrained_layout=True)
         v, a, s = self.values, self.peak_to_peak, self.stable
+        known = np.isfinite(self.floquet_max)
         for j in range(len(v) - 1):
+            if not (known[j] and known[j + 1]):   # a point's multipliers not computed (or Hill failed there)
+                ax.plot(v[j:j + 2], a[j:j + 2], ":", color="0.4", lw=1.5)
+                continue
             st = s[j] and s[j + 1]
             ax.plot(v[j:j + 2], a[j:j + 2], "-" if st else "--", color="C0" if st else "C3", lw=1.5)
-        ax.plot([], [], "-", color="C0", label="HB, stable")
-        ax.plot([], [], "--", color="C3", label="HB, unstable")
+        if known.any():
+            ax.plot([], [], "-", color="C0", label="HB, stable")
+            ax.plot([], [], "--", color="C3", label="HB, unstable")
+        if not known.all():
+            ax.plot([], [], ":", color="0.4", label="HB, stability not computed")
         marks = {"fold": "s", "period_doubling": "D", "neimark_sacker": "^", "hopf": "o"}
         for b in self.bifurcations:
             ax.plot(b["value"], b.get("peak_to_peak_velocity", 0.0), marks[b["kind"]], color="k", mfc="none", ms=9,
