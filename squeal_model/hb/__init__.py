@@ -9,7 +9,7 @@ Modules (each opens with the equations it implements):
 - ``newton``: the damped Newton shared by the solvers, ``HBError``;
 - ``periodic``: harmonic balance of a periodic cycle (``solve_cycle``, ``HBCycle``);
 - ``hill``: Floquet multipliers by Hill's method;
-- ``continuation``: pseudo-arclength continuation in one operating parameter;
+- ``continuation``: pseudo-arclength continuation in one operating parameter; ``branch``: its result;
 - ``bifurcations``: the test functions from the multipliers, their location, the Hopf point;
 - ``coupled``, ``coupled_continuation``: the coupled normal and lateral contact's cycle, its multipliers,
   its branch in one parameter and the branch's Hopf end;

@@ -114,6 +114,7 @@ def continue_coupled_cycle(cycle: CoupledHBCycle, base, params: ModelParameters,
         raise ValidationError([f"parameter = {parameter!r} is not one of {', '.join(COUPLED_PARAMETERS)}"],
                               "coupled continuation")
     unit, (vlo, vhi) = COUPLED_PARAMETERS[parameter]
+    u = "" if unit == "-" else f" {unit}"   # the end messages' unit (none for a number)
     check_range(p, f"range of {parameter} (min)", lo, vlo, vhi, unit=unit)
     check_range(p, f"range of {parameter} (max)", hi, vlo, vhi, unit=unit)
     check_range(p, "max_points", max_points, 2, 10000)
@@ -163,7 +164,7 @@ def continue_coupled_cycle(cycle: CoupledHBCycle, base, params: ModelParameters,
                 break
             ds *= 0.5
         if not ok:
-            end = f"step below ds_min = {ds_min:g} (the corrector failed near {parameter} = {yt[-1] * ys[-1]:.6g} {unit})"
+            end = f"step below ds_min = {ds_min:g} (the corrector failed near {parameter} = {yt[-1] * ys[-1]:.6g}{u})"
             break
         y = sol.x * ys
         c = _problem(base, params, contact_angle, parameter, y[-1], H, cycle.rail).cycle(y[:-1])
@@ -175,7 +176,7 @@ def continue_coupled_cycle(cycle: CoupledHBCycle, base, params: ModelParameters,
         cycles.append(c)
         ds = min(ds * 1.3, ds_max)
         if not lo <= y[-1] <= hi:
-            end = f"range end {parameter} = {lo if y[-1] < lo else hi:g} {unit}"
+            end = f"range end {parameter} = {lo if y[-1] < lo else hi:g}{u}"
             break
         flipped = np.sign(c.W[0].imag) != np.sign(cycle.W[0].imag)   # through zero amplitude to the mirror branch
         if c.peak_to_peak_velocity < floor or flipped:
