@@ -15,7 +15,7 @@ INPUTS = (P.operating.angle_of_attack, P.operating.speed, P.operating.normal_loa
 
 @pytest.mark.parametrize("scheme, dt", [("exponential", 1e-5), ("hermite", 2.5e-5), ("newmark", 1e-6)])
 def test_a_run_continued_on_a_rail_from_its_final_states_is_the_longer_run(scheme, dt):
-    """20 ms of 0L2 on the rail, then 20 ms more by the Stepper from the run's final state and its rail's
+    """20 ms of simulated time of 0L2 on the rail, then 20 ms more by the Stepper from the run's final state and its rail's
     state: the 40 ms run's modal and rail states, bit for bit with the exponential scheme (whose restart
     keeps every loop scalar) and to round-off (1e-12 of the state) with the others (their restart evaluates
     the force again, as on the rigid rail); without the rail's state the modes are 3e-7 of their size off."""

@@ -84,6 +84,11 @@ class CoupledHBCycle:
     def frequency_hz(self) -> float:
         return self.omega / (2 * math.pi)
 
+    def state_at(self, t: float):
+        """(w [m/s], e [m]) of the cycle at time t [s] from its harmonics."""
+        ex = np.exp(1j * np.arange(1, len(self.W) + 1) * self.omega * t)
+        return float((self.W * ex).real.sum()), self.E0 + float((self.E * ex).real.sum())
+
     @property
     def peak_to_peak_velocity(self) -> float:
         """Peak-to-peak lateral contact velocity [m/s] of the wheel, on a fine reconstruction of the cycle."""
@@ -164,6 +169,17 @@ class _Problem:
         """dF/dw [N s/m] at the load nl: -N mu'(s) / V_x of the core's law."""
         s0, inv_v, n, f22 = self.inputs(nl)
         return -n * _kernel.friction(s0 + w * inv_v, f22 / n, *self.law)[1] * inv_v
+
+    def tangents(self, w, e):
+        """(N_e [N/m], F_w [N s/m], F_N [-]) of the contact at the relative motion (w, e), or None out of
+        contact: dN/de of Hertz, the law's slope and dF/dN by a central difference (step 1e-4 N:
+        truncation ~1e-8, round-off ~1e-12, smooth for DOP853)."""
+        d = self.delta0 + e
+        if not d > 0:
+            return None
+        nl, ne = self.c_h * d ** 1.5, 1.5 * self.c_h * math.sqrt(d)
+        hn = 1e-4 * nl
+        return ne, self.slope(w, nl), (self.force(w, nl + hn) - self.force(w, nl - hn)) / (2 * hn)
 
     def samples(self, W, E, E0):
         th = 2 * math.pi * np.arange(self.ns) / self.ns
@@ -275,41 +291,24 @@ def coupled_multipliers(cycle: CoupledHBCycle, base: ModalBase, params: ModelPar
     """The Floquet multipliers of ``cycle`` by its monodromy matrix (module docstring): a MonodromyResult
     (hb/monodromy.py: multipliers largest first, the trivial one nearest 1, max_nontrivial); on the cycle's
     rail (or ``rail``) with the rail's states."""
-    from scipy.integrate import solve_ivp
-    from .monodromy import MonodromyResult
+    from .monodromy import integrate_monodromy, modal_block
     rail = cycle.rail if rail is None else rail
     if rail is not None:
         from .coupled_rail import multipliers_on_rail
         return multipliers_on_rail(cycle, _Problem(base, params, contact_angle, len(cycle.W), rail), max_step)
     prob = _Problem(base, params, contact_angle, len(cycle.W))
     n = len(prob.m)
-    pt, pn, m, c, k = prob.pt, prob.pn, prob.m, prob.c, prob.k
-    A0 = np.zeros((2 * n, 2 * n))
-    A0[:n, n:] = np.eye(n)
-    A0[n:, :n] = -np.diag(k / m)
-    A0[n:, n:] = -np.diag(c / m)
-    kk = np.arange(1, len(cycle.W) + 1)
-    om, T = cycle.omega, 2 * math.pi / cycle.omega
-
-    def state(t):
-        ex = np.exp(1j * kk * om * t)
-        return float((cycle.W * ex).real.sum()), cycle.E0 + float((cycle.E * ex).real.sum())
+    pt, pn, m = prob.pt, prob.pn, prob.m
+    A0 = modal_block(m, prob.c, prob.k, 2 * n)
 
     def rhs(t, y):
-        w, e = state(t)
-        d = prob.delta0 + e
+        w, e = cycle.state_at(t)
         X = y.reshape(2 * n, 2 * n)
         out = A0 @ X
-        if d > 0:
-            nl, ne = prob.c_h * d ** 1.5, 1.5 * prob.c_h * math.sqrt(d)
-            fw = prob.slope(w, nl)
-            hn = 1e-4 * nl   # a central difference: truncation ~1e-8, round-off ~1e-12 (smooth for DOP853)
-            fn = (prob.force(w, nl + hn) - prob.force(w, nl - hn)) / (2 * hn)
+        tg = prob.tangents(w, e)
+        if tg is not None:
+            ne, fw, fn = tg
             out[n:] += np.outer((pt * fn - pn) * ne / m, pn @ X[:n]) + np.outer(pt * fw / m, pt @ X[n:])
         return out.ravel()
 
-    sol = solve_ivp(rhs, (0.0, T), np.eye(2 * n).ravel(), method="DOP853", rtol=1e-10, atol=1e-13,
-                    max_step=T * max_step)
-    mu = np.linalg.eigvals(sol.y[:, -1].reshape(2 * n, 2 * n))
-    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
-    return MonodromyResult(mu, int(np.argmin(np.abs(mu - 1.0))), 2 * n)
+    return integrate_monodromy(rhs, 2 * n, 2 * math.pi / cycle.omega, max_step)

@@ -59,25 +59,20 @@ def multipliers_on_rail(cycle, prob, max_step: float):
     """The monodromy matrix with the rail's states (module doc): X = (q, q', x_y, x_z), the relative
     dw = phi_t dq' - sum t_d (c_d x_d + d_d dp_d), de = phi_n dq - sum n_d cu_d x_d, dp_d = -(t_d dF + n_d dP),
     the feedthroughs' loop closed in dF."""
-    from scipy.integrate import solve_ivp
-    from .monodromy import MonodromyResult
+    from .monodromy import integrate_monodromy, modal_block
     n = len(prob.m)
-    pt, pn, m, c, k = prob.pt, prob.pn, prob.m, prob.c, prob.k
+    pt, pn, m = prob.pt, prob.pn, prob.m
     ss = [None if r is None else r.state_space() for r in (prob.rail.lateral, prob.rail.vertical)]
     sizes = [0 if x is None else x.n_states for x in ss]
     N = 2 * n + sum(sizes)
     off = [2 * n, 2 * n + sizes[0]]
-    A0 = np.zeros((N, N))
-    A0[:n, n:2 * n] = np.eye(n)
-    A0[n:2 * n, :n] = -np.diag(k / m)
-    A0[n:2 * n, n:2 * n] = -np.diag(c / m)
+    A0 = modal_block(m, prob.c, prob.k, N)
     de_row, wq_row = np.zeros(N), np.zeros(N)   # de and the relative dw's state part
     de_row[:n], wq_row[n:2 * n] = pn, pt
     Dtt = Dtn = 0.0
-    b_cols = []
+    inputs = []   # per rail direction: (its states' slice, b_d, t_d, n_d)
     for j, x in enumerate(ss):
         if x is None:
-            b_cols.append(None)
             continue
         o = slice(off[j], off[j] + sizes[j])
         A0[o, o] = x.a
@@ -85,32 +80,21 @@ def multipliers_on_rail(cycle, prob, max_step: float):
         wq_row[o] -= prob.t_r[j] * x.c
         Dtt += prob.t_r[j] ** 2 * x.d
         Dtn += prob.t_r[j] * prob.n_r[j] * x.d
-        col = np.zeros(N)
-        col[o] = x.b
-        b_cols.append(col)
-    kk = np.arange(1, len(cycle.W) + 1)
-    om, T = cycle.omega, 2 * math.pi / cycle.omega
+        inputs.append((o, x.b, prob.t_r[j], prob.n_r[j]))
 
     def rhs(t, y):
-        ex = np.exp(1j * kk * om * t)
-        w, e = float((cycle.W * ex).real.sum()), cycle.E0 + float((cycle.E * ex).real.sum())
+        w, e = cycle.state_at(t)
         X = y.reshape(N, N)
         out = A0 @ X
-        d = prob.delta0 + e
-        if d > 0:
-            nl, ne = prob.c_h * d ** 1.5, 1.5 * prob.c_h * math.sqrt(d)
-            fw = prob.slope(w, nl)
-            hn = 1e-4 * nl
-            fn = (prob.force(w, nl + hn) - prob.force(w, nl - hn)) / (2 * hn)
-            dP = -ne * (de_row @ X)
-            dF = (fw * (wq_row @ X + Dtn * dP) + fn * ne * (de_row @ X)) / (1.0 - fw * Dtt)
+        tg = prob.tangents(w, e)
+        if tg is not None:
+            ne, fw, fn = tg
+            de = de_row @ X
+            dP = -ne * de
+            dF = (fw * (wq_row @ X + Dtn * dP) + fn * ne * de) / (1.0 - fw * Dtt)
             out[n:2 * n] += np.outer(pt / m, dF) + np.outer(pn / m, dP)
-            for j, col in enumerate(b_cols):
-                if col is not None:
-                    out += np.outer(col, -(prob.t_r[j] * dF + prob.n_r[j] * dP))
+            for o, b, td, nd in inputs:   # each direction's states take p_d = -(t_d dF + n_d dP)
+                out[o] += np.outer(b, -(td * dF + nd * dP))
         return out.ravel()
 
-    sol = solve_ivp(rhs, (0.0, T), np.eye(N).ravel(), method="DOP853", rtol=1e-10, atol=1e-13, max_step=T * max_step)
-    mu = np.linalg.eigvals(sol.y[:, -1].reshape(N, N))
-    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
-    return MonodromyResult(mu, int(np.argmin(np.abs(mu - 1.0))), N)
+    return integrate_monodromy(rhs, N, 2 * math.pi / cycle.omega, max_step)

@@ -26,7 +26,7 @@ import numpy as np
 
 from .aft import ContactForce
 
-__all__ = ["MonodromyResult", "monodromy_multipliers"]
+__all__ = ["MonodromyResult", "monodromy_multipliers", "modal_block", "integrate_monodromy"]
 
 
 class MonodromyResult:
@@ -39,20 +39,40 @@ class MonodromyResult:
         self.trivial_error = float(abs(multipliers[trivial] - 1.0))
 
 
+def modal_block(m, c, k, N: int) -> np.ndarray:
+    """The N x N state matrix with the n modes' (q, q') block, [[0, I], [-k/m, -c/m]], in its first 2n
+    rows and columns (the rest 0, for the caller's states)."""
+    n = len(m)
+    A0 = np.zeros((N, N))
+    A0[:n, n:2 * n] = np.eye(n)
+    A0[n:2 * n, :n] = -np.diag(k / m)
+    A0[n:2 * n, n:2 * n] = -np.diag(c / m)
+    return A0
+
+
+def integrate_monodromy(rhs, N: int, T: float, max_step: float, keep=None) -> MonodromyResult:
+    """X(T) of X' = rhs(t, X) (flattened), X(0) = I, by scipy's DOP853 (rtol 1e-10, at most T max_step a
+    step), and its eigenvalues (of the states ``keep``, a mask; default all): the multipliers."""
+    from scipy.integrate import solve_ivp
+    sol = solve_ivp(rhs, (0.0, T), np.eye(N).ravel(), method="DOP853", rtol=1e-10, atol=1e-13, max_step=T * max_step)
+    M = sol.y[:, -1].reshape(N, N)
+    if keep is not None:
+        M = M[np.ix_(keep, keep)]
+    mu = np.linalg.eigvals(M)
+    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
+    return MonodromyResult(mu, int(np.argmin(np.abs(mu - 1.0))), len(M))
+
+
 def monodromy_multipliers(cycle, rail=None, max_step: float = 1 / 1000) -> MonodromyResult:
     """The Floquet multipliers of ``cycle`` (an HBCycle) on ``rail`` (default: the cycle's own rail;
     None: the rigid rail), by the monodromy matrix (module docstring); ``max_step`` [periods]."""
-    from scipy.integrate import solve_ivp
     rail = getattr(cycle, "rail", None) if rail is None else rail
     b = cycle.base
     n = b.n_modes
     m, c, k, phi = (np.asarray(x, float) for x in (b.modal_mass, b.damping, b.stiffness, b.phi))
     nr = 0 if rail is None else rail.n_blocks
     N = 2 * n + 2 * nr
-    A0 = np.zeros((N, N))
-    A0[:n, n:2 * n] = np.eye(n)
-    A0[n:2 * n, :n] = -np.diag(k / m)
-    A0[n:2 * n, n:2 * n] = -np.diag(c / m)
+    A0 = modal_block(m, c, k, N)
     e, crow = np.zeros(N), np.zeros(N)
     e[n:2 * n], crow[n:2 * n] = phi / m, phi
     d = 0.0
@@ -73,11 +93,7 @@ def monodromy_multipliers(cycle, rail=None, max_step: float = 1 / 1000) -> Monod
         g = float(law(cycle.velocity(np.array([om * t])))[1][0])
         return (A0 @ X + (g / (1.0 - g * d)) * np.outer(e, crow @ X)).ravel()
 
-    sol = solve_ivp(rhs, (0.0, T), np.eye(N).ravel(), method="DOP853", rtol=1e-10, atol=1e-13, max_step=T * max_step)
-    M = sol.y[:, -1].reshape(N, N)
     keep = np.ones(N, bool)
     if rail is not None:
         keep[2 * n + np.flatnonzero(np.asarray(rail.k) == 0)] = False
-    mu = np.linalg.eigvals(M[np.ix_(keep, keep)])
-    mu = mu[np.argsort(-np.abs(mu), kind="stable")]
-    return MonodromyResult(mu, int(np.argmin(np.abs(mu - 1.0))), int(keep.sum()))
+    return integrate_monodromy(rhs, N, T, max_step, keep)

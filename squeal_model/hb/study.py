@@ -97,8 +97,7 @@ def torus_from_case(case: str = "All_unstable_V2.0", base: ModalBase | None = No
     """The quasi-periodic torus (:mod:`.torus`) near the final state of ``case``: a
     ``duration`` [s] run (``scheme`` at 1e-6 s), 0.02 s more recorded at every step, the
     least-squares fit (every 4th step) on the combinations of its two highest fundamentals, Newton.
-    ``track``: on that rail (track/blocks.py's track_blocks; the run on the rail too, recorded every
-    4th step, its wheel's contact velocity the fit's guess of the relative one).
+    ``track``: on that rail (track/blocks.py's track_blocks; the run and the recording on the rail too).
     Returns (TorusSolution, reference dict of the run: f1, f2 [Hz], p-p over the 0.02 s [m/s])."""
     from .. import Stepper, analyse, simulate
     from ..physics.integrate import SC
@@ -109,32 +108,24 @@ def torus_from_case(case: str = "All_unstable_V2.0", base: ModalBase | None = No
     if str(case) not in CASES:
         raise ValidationError([f"case = {case!r} is not a Table 3 case; allowed: " + ", ".join(CASES)], "torus")
     rail = track_blocks(None if track == "rigid" else track, track_position)
-    n = 20000
-    if rail is None:
-        res = simulate(str(case), base, params, IntegrationSettings(duration=duration, scheme=scheme))
-    else:   # one run 0.02 s longer, every 4th step kept: the last 0.02 s are the fit's samples
-        res = simulate(str(case), base, params, IntegrationSettings(duration=duration + n * 1e-6, scheme=scheme,
-                                                                    output_interval=4e-6), track=rail)
+    res = simulate(str(case), base, params, IntegrationSettings(duration=duration, scheme=scheme), track=rail)
     lc = analyse(res)
     if lc.regime != "quasi-periodic" or len(lc.fundamentals_hz) < 2:
         raise HBError(f"case {case}: the time integration ends on a {lc.regime} state, not the quasi-periodic one "
                       "(no torus to start from)")
+    op = params.operating
+    inp = (op.angle_of_attack, op.speed, op.normal_load)
+    st = Stepper(base, params, 1e-6, scheme=scheme, track=rail)
+    st.set_state(res.final_state, rail_state=res.final_rail_state)
+    st.sc[SC["rec_idx"]] = 0.0
+    n = 20000
+    rec = np.zeros((3, n))
+    st.set_recording(1, rec)
+    st.advance(n, *inp)
+    w = rec[1]   # the wheel's contact velocity (on a rail the guess of the relative one, the unknowns)
     f2, f1 = sorted(lc.fundamentals_hz[:2], reverse=True)
-    if rail is None:
-        op = params.operating
-        inp = (op.angle_of_attack, op.speed, op.normal_load)
-        st = Stepper(base, params, 1e-6, scheme=scheme)
-        st.set_state(res.final_state)
-        st.sc[SC["rec_idx"]] = 0.0
-        rec = np.zeros((3, n))
-        st.set_recording(1, rec)
-        st.advance(n, *inp)
-        w = rec[1]
-        # every 4th step (a 125 kHz Nyquist frequency, above K f2 for K <= 20) keeps the fit cheap
-        W0 = torus_from_run(np.arange(0, n, 4) * 1e-6, w[::4], f1, f2, K)
-    else:
-        w = np.asarray(res.ud[-n // 4:], float)
-        W0 = torus_from_run(np.arange(0, n, 4) * 1e-6, w, f1, f2, K)
+    # every 4th step (a 125 kHz Nyquist frequency, above K f2 for K <= 20) keeps the fit cheap
+    W0 = torus_from_run(np.arange(0, n, 4) * 1e-6, w[::4], f1, f2, K)
     ts = solve_torus(base, params, W0, f1, f2, K=K, N=N, rail=rail)
     ref = {"case": str(case), "f1_hz": float(f1), "f2_hz": float(f2), "fundamentals_hz": list(lc.fundamentals_hz),
            "peak_to_peak_velocity": float(w.max() - w.min()), "scheme": scheme,

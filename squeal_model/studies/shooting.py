@@ -101,10 +101,11 @@ class _PeriodMap:
             q[self.pair] += x[2 * nm:2 * nm + npair]
             st.set_rail_state(q, self.rail_rest[1] + x[2 * nm + npair:])
 
-    def __call__(self, z: np.ndarray, T: float) -> np.ndarray:
+    def __call__(self, z: np.ndarray, T: float, steps: int | None = None) -> np.ndarray:
+        """z after ``steps`` (default n, one period) steps of T / n."""
         st = self.stepper(T)
         self.start(st, z)
-        st.advance(self.n, *self.inputs)
+        st.advance(self.n if steps is None else steps, *self.inputs)
         if st.status != 0:
             raise SimulationError(f"period integration failed (status {st.status}) at T = {T:.6g} s")
         out = np.concatenate([st.Q - self.q_ref, st.V])
@@ -123,9 +124,7 @@ class _PeriodMap:
         the map, which only picks the trivial multiplier's direction)."""
         b, st = self.base, self.stepper(T)
         if self.rail is not None:
-            h = T / self.n
-            one = _PeriodMap(b, self.params, 1, self.scheme, self.rail)
-            return (one(z, h) - z) / h
+            return (self(z, T, steps=1) - z) / (T / self.n)
         q, v = np.split(z / self.sz, 2)
         F = st.force(float(b.phi @ v), *self.inputs)[0]
         return np.concatenate([v, (-b.damping * v - b.stiffness * q + b.phi * (F - st.f_ref)) / b.modal_mass]) * self.sz

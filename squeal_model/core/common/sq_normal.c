@@ -116,7 +116,7 @@ held_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double lo
     double *sc = L->sc;
     const int n = L->n;
     const double *u = N->unit;
-        const double *cc = L->coef + 10 * n;
+    const double *cc = L->coef + 10 * n;
     const double *pt = N->pt, *pn = N->pn;
     double *Q = L->Q, *V = L->V;
     const double h = L->h, half_h = 0.5 * h;
