@@ -53,10 +53,33 @@ def pytest_unconfigure(config):
     finalize_loaded_pythonfmu()
     from squeal_model.scratch import remove_all
     remove_all()   # the session's scratch folders (built and unpacked FMUs): os._exit runs no atexit
+    _pytest_temp_cleanup(config)
     if _EXIT_STATUS:
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(_EXIT_STATUS[-1])
+
+
+def _pytest_temp_cleanup(config):
+    """What pytest does at exit by atexit, which os._exit skips: remove this session's lock on its numbered
+    temp folder (pytest-N) and the folders beyond the retention count. Without it every session's folder
+    stayed locked and was never removed (about 0.8 GB a full run)."""
+    try:
+        from _pytest.pathlib import LOCK_TIMEOUT, cleanup_numbered_dir
+        factory = getattr(config, "_tmp_path_factory", None)
+        bt = getattr(factory, "_basetemp", None)
+        if bt is None or getattr(factory, "_given_basetemp", None) is not None or os.environ.get("PYTEST_XDIST_WORKER"):
+            return   # no numbered folder of this process's own (--basetemp, or an xdist worker's)
+        lock = bt / ".lock"
+        if lock.exists():
+            lock.unlink()
+        try:
+            keep = int(config.getini("tmp_path_retention_count"))
+        except (ValueError, KeyError):
+            keep = 3
+        cleanup_numbered_dir(bt.parent, "pytest-", keep, bt.stat().st_mtime - LOCK_TIMEOUT)
+    except Exception:  # noqa: BLE001 - housekeeping of pytest's private helpers only; the session's result stands
+        pass
 
 
 @pytest.fixture(scope="session")
