@@ -95,3 +95,74 @@ def _integrate_law(freq_hz, zeta, t_dir, n_dir, n0, delta0, duration, law, q0, m
     e = n_dir @ q - u_st
     nl = np.array([normal(float(x)) for x in n_dir @ q])
     return sol.t, e, nl, t_dir @ v
+
+
+def integrate_on_rail(freq_hz, zeta, t_dir, n_dir, n0, delta0, duration, law, rails, q0, max_step, sample):
+    """The equations of _integrate_law with the rail under the contact (core/common/sq_normal.h, "On a
+    rail"), written from the rail's state-space form (track/blocks.py's BlockStates: x' = a x + b p,
+    v = c x + d p, u = cu x): ``rails`` a list of (t_d, n_d, states) per direction, the contact frame's
+    components. The rail takes p_d = -(t_d F + n_d P), P = -(N - N0); the creepage takes the relative
+    w = t . q' - sum t_d v_d (through the feedthroughs an implicit equation in w, solved by brentq at
+    every evaluation), Hertz the relative e = n . q - sum n_d u_d. The rail starts at rest under the
+    static lateral force (x = -a^-1 b p), N = N0 there. Returns t, e (from the static point), N and the
+    wheel's t . q'."""
+    from scipy.optimize import brentq
+    w = 2 * np.pi * np.asarray(freq_hz, float)
+    t_dir, n_dir = np.asarray(t_dir, float), np.asarray(n_dir, float)
+    zeta = np.asarray(zeta, float)
+    m = len(w)
+    f_st = law(0.0, n0)
+    q_st = (t_dir * f_st - n_dir * n0) / w ** 2
+    sizes = [s.n_states for _, _, s in rails]
+    x_st = [-np.linalg.solve(s.a, s.b * (-td * f_st)) for td, _, s in rails]
+    e_st = float(n_dir @ q_st) - sum(nd * float(s.cu @ x) for (_, nd, s), x in zip(rails, x_st))
+    delta_r = delta0 - e_st
+    c_h = n0 / delta0 ** 1.5
+    ftt = sum(td * td * s.d for td, _, s in rails)
+    ftn = sum(td * nd * s.d for td, nd, s in rails)
+
+    def normal(e):
+        d = delta_r + e
+        return c_h * d ** 1.5 if d > 0 else 0.0
+
+    def split(y):   # the states are integrated as deviations from the static point (rtol then acts on them)
+        xs, o = [], 2 * m
+        for k, x0 in zip(sizes, x_st):
+            xs.append(x0 + y[o:o + k])
+            o += k
+        return q_st + y[:m], y[m:2 * m], xs
+
+    def contact(y):
+        q, v, xs = split(y)
+        e = float(n_dir @ q) - sum(nd * float(s.cu @ x) for (_, nd, s), x in zip(rails, xs))
+        nl = normal(e)
+        P = -(nl - n0)
+        c0 = float(t_dir @ v) - sum(td * float(s.c @ x) for (td, _, s), x in zip(rails, xs)) + ftn * P
+        if nl > 0 and ftt > 0:
+            bound = 2.0 * nl + 1.0
+            wr = brentq(lambda x: x - c0 - ftt * law(x, nl), c0 - ftt * bound, c0 + ftt * bound, xtol=1e-16, rtol=1e-15)
+        else:
+            wr = c0
+        F = law(wr, nl) if nl > 0 else 0.0
+        return q, v, xs, e, nl, P, F
+
+    def rhs(_, y):
+        q, v, xs, e, nl, P, F = contact(y)
+        f = t_dir * F - n_dir * nl
+        out = [v, f - 2 * zeta * w * v - w ** 2 * q]
+        for (td, nd, s), x in zip(rails, xs):
+            out.append(s.a @ x + s.b * (-(td * F + nd * P)))
+        return np.concatenate(out)
+
+    y0 = np.concatenate([np.asarray(q0, float), np.zeros(m)] + [np.zeros(k) for k in sizes])
+    step = max_step or 1.0 / (40 * max(freq_hz))
+    out = sample or step
+    sol = solve_ivp(rhs, (0.0, duration), y0, method="DOP853", rtol=1e-11, atol=1e-16, max_step=step,
+                    t_eval=np.arange(1, int(round(duration / out)) + 1) * out)
+    es, nls, ws = [], [], []
+    for k in range(sol.y.shape[1]):
+        q, v, xs, e, nl, P, F = contact(sol.y[:, k])
+        es.append(e - e_st)
+        nls.append(nl)
+        ws.append(float(t_dir @ v))
+    return sol.t, np.array(es), np.array(nls), np.array(ws)

@@ -144,7 +144,7 @@ def test_a_saved_state_carries_the_coupled_contact(fmus):
 
 @pytest.mark.parametrize("values, expect", [
     ({"normal_contact": True, "scheme": "exponential"}, "needs a modal base with a phi_normal column"),
-    (dict(start(), track="uic60_medium_pad"), "rigid rail only"),
+    (dict(start(), track="uic60_medium_pad"), "lateral blocks only"),
     (dict(start(), normal_load=0.0), "normal_load > 0 N"),
 ])
 def test_bad_set_ups_are_named(fmus, capfd, values, expect):

@@ -237,6 +237,8 @@ cdef extern from "sq_wheel.h":
     int sq_wheel_move_contact(sq_wheel *w, double y)
     int sq_wheel_set_rail(sq_wheel *w, int nr, const double *c, const double *k, const double *a, const double *b,
                           double d)
+    int sq_wheel_set_rail_vertical(sq_wheel *w, int nr, const double *c, const double *k, const double *a, const double *b,
+                          double d)
     int sq_wheel_rail_state(const sq_wheel *w, double *q, double *v)
     int sq_wheel_set_rail_state(sq_wheel *w, const double *q, const double *v)
     ctypedef struct sq_wheel_loop_view:

@@ -421,15 +421,22 @@ cdef class Wheel:
         if sq_wheel_set_loop_state(self.w, &Q[0], &V[0], &sc[0]) != 0:
             raise ValueError(self.last_error)
 
-    def set_rail(self, blocks=None):
-        """The rail under the contact from the next init on (sq_wheel_set_rail): ``blocks`` a
+    def set_rail(self, blocks=None, direction="lateral"):
+        """The rail under the contact from the next init on (sq_wheel_set_rail; ``direction`` "vertical":
+        sq_wheel_set_rail_vertical, the coupled contact's vertical blocks): ``blocks`` a
         track.blocks.RailBlocks (c [1/s], k [1/s^2], a, b, d), or None for the rigid rail."""
         import numpy as np
         cdef int nr = 0
         cdef double[::1] c, k, a, b
         cdef double d = 0.0
+        if direction not in ("lateral", "vertical"):
+            raise ValueError(f"direction = {direction!r}: allowed 'lateral', 'vertical'")
+        vert = direction == "vertical"
         if blocks is None:
-            rc = sq_wheel_set_rail(self.w, 0, NULL, NULL, NULL, NULL, 0.0)
+            if vert:
+                rc = sq_wheel_set_rail_vertical(self.w, 0, NULL, NULL, NULL, NULL, 0.0)
+            else:
+                rc = sq_wheel_set_rail(self.w, 0, NULL, NULL, NULL, NULL, 0.0)
         else:
             c = np.ascontiguousarray(blocks.c, float); k = np.ascontiguousarray(blocks.k, float)
             a = np.ascontiguousarray(blocks.a, float); b = np.ascontiguousarray(blocks.b, float)
@@ -437,7 +444,10 @@ cdef class Wheel:
             if not (k.shape[0] == nr and a.shape[0] == nr and b.shape[0] == nr and nr > 0):
                 raise ValueError("the rail's c, k, a, b must have the same length, at least 1")
             d = float(blocks.d)
-            rc = sq_wheel_set_rail(self.w, nr, &c[0], &k[0], &a[0], &b[0], d)
+            if vert:
+                rc = sq_wheel_set_rail_vertical(self.w, nr, &c[0], &k[0], &a[0], &b[0], d)
+            else:
+                rc = sq_wheel_set_rail(self.w, nr, &c[0], &k[0], &a[0], &b[0], d)
         if rc != 0:
             raise ValueError(self.last_error)
 

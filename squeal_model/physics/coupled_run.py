@@ -89,8 +89,10 @@ def coupled_problems(base: ModalBase, track=None, contact_angle=None, normal_loa
     if base.phi_normal is None:
         p.append("normal_contact: the modal base has no phi_normal column (the shapes along the contact normal); "
                  "write the base with `wheel` or `import-modes`, or use fe-generic")
-    if track not in (None, "rigid"):
-        p.append(f"normal_contact with track = {track!r}: the coupled contact runs on the rigid rail only")
+    if track is not None and not isinstance(track, str) and type(track).__name__ in ("RailBlocks", "RailStates"):
+        p.append(f"normal_contact with track = {type(track).__name__} (one direction's blocks): the coupled contact "
+                 "takes the rail in both directions; give a track (a preset's name, a track file, a Track) or a "
+                 "CoupledRail (hb/coupled_rail.py)")
     if normal_load is not None and not normal_load > 0:
         p.append(f"normal_load = {normal_load!r} N must be > 0 for the coupled normal contact")
     if contact_angle is not None and not (math.isfinite(contact_angle) and abs(contact_angle) <= 1.5):
@@ -100,15 +102,19 @@ def coupled_problems(base: ModalBase, track=None, contact_angle=None, normal_loa
 
 def simulate_coupled(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
                      params: ModelParameters | None = None, settings: IntegrationSettings | None = None,
-                     contact_angle: float | None = None, q0: np.ndarray | None = None) -> CoupledRunResult:
+                     contact_angle: float | None = None, q0: np.ndarray | None = None, track=None,
+                     track_position: str = "mid_span") -> CoupledRunResult:
     """Integrate the coupled contact from the quasi-static point disturbed by ``ic`` (a Table 3 case or
     an InitialCondition; ``q0`` [modal displacement] adds a displacement, for a base with no lateral
-    motion to disturb). ``contact_angle`` [rad]: default the base's own. Raises ValidationError for bad
-    input, RuntimeError when the core stops (the result so far in its ``.result``)."""
+    motion to disturb). ``contact_angle`` [rad]: default the base's own. ``track``: the rail under the
+    contact in both directions (as simulate's: a preset's name, a track file, a Track or a CoupledRail;
+    None or "rigid": the rigid rail), at ``track_position``; ``e`` is then the relative approach.
+    Raises ValidationError for bad input, RuntimeError when the core stops (the result so far in its
+    ``.result``)."""
     base = default_base() if base is None else base
     params = ModelParameters() if params is None else params
     settings = IntegrationSettings(scheme="exponential") if settings is None else settings
-    problems = coupled_problems(base, contact_angle=contact_angle, normal_load=params.operating.normal_load)
+    problems = coupled_problems(base, track, contact_angle=contact_angle, normal_load=params.operating.normal_load)
     if problems:
         raise ValidationError(problems, "coupled run")
     params.validate()
@@ -118,8 +124,10 @@ def simulate_coupled(ic: InitialCondition | str = "0L2", base: ModalBase | None 
     ic_obj = case(ic) if isinstance(ic, str) else ic
     ic_obj.validate()
     dt, scheme = settings.dt, settings.scheme
+    from .integrate import _rails
+    rail, rail_v = _rails(track, track_position, True)
     w = set_up(base, params, ic_obj, modal_selection(ic_obj, base), y if base.has_phi_table else 0.0, time_step=dt,
-               scheme=scheme, extra={"normal_contact": True, "contact_angle": beta})
+               scheme=scheme, rail=rail, rail_vertical=rail_v, extra={"normal_contact": True, "contact_angle": beta})
     if q0 is not None:
         Q, V = (np.array(a) for a in w.modal_state())
         w.set_modal_state(np.ascontiguousarray(Q + np.asarray(q0, float)), np.ascontiguousarray(V))

@@ -185,6 +185,18 @@ def _advance(wheel, start: int, nsteps: int, dt: float) -> int:
     return 0
 
 
+def _rails(track, position: str, coupled: bool):
+    """The (lateral, vertical) blocks of ``track`` under the contact at ``position``: the lateral one alone
+    (track/blocks.py's track_blocks; vertical None) for the lateral contact, both (hb/coupled_rail.py's
+    coupled_rail, or a CoupledRail given) for the coupled one; (None, None) on the rigid rail."""
+    if not coupled:
+        from ..track.blocks import track_blocks
+        return track_blocks(None if track == "rigid" else track, position), None
+    from ..hb.coupled_rail import CoupledRail, coupled_rail
+    cr = track if isinstance(track, CoupledRail) else coupled_rail(track, position)
+    return (None, None) if cr is None else (cr.lateral, cr.vertical)
+
+
 def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
              params: ModelParameters | None = None,
              settings: IntegrationSettings = IntegrationSettings(), contact_position=None, track=None,
@@ -207,9 +219,13 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
 
     ``normal_contact``: the contact in its normal and lateral directions (core/common/sq_normal.h: the
     Hertz normal force on the modes, loss of contact allowed, the creep force at the varying load), at
-    ``contact_angle`` [rad] (None: the base's own); needs a base with ``phi_normal`` and the rigid rail
-    (every scheme). The result's ``normal_load`` [N] and ``lost_steps`` then
-    hold the normal load and the steps out of contact (physics/coupled_run.py has the detailed run).
+    ``contact_angle`` [rad] (None: the base's own); needs a base with ``phi_normal`` (every scheme). On a
+    track the rail then moves in both directions (core/common/sq_normal.h, "On a rail"): its lateral and
+    vertical blocks (hb/coupled_rail.py's coupled_rail; a CoupledRail may be given as ``track``), the
+    creepage taking the relative velocity and the normal approach the relative displacement; the
+    result's ``final_rail_state`` then holds the lateral blocks' states followed by the vertical ones'.
+    The result's ``normal_load`` [N] and ``lost_steps`` hold the normal load and the steps out of contact
+    (physics/coupled_run.py has the detailed run).
     """
     base = default_base() if base is None else base
     if params is None and isinstance(base, ModalBase):
@@ -232,13 +248,12 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
         base.phi_at(y)   # every position in range, before the run
     base0 = base.at_contact_position(sched[0][1])
     modes = modal_selection(ic, base0)
-    from ..track.blocks import track_blocks
-    rail = track_blocks(None if track == "rigid" else track, track_position)
     coupled = bool(normal_contact or contact_angle is not None)
+    rail, rail_v = _rails(track, track_position, coupled)
     extra = {"normal_contact": True, "contact_angle": float(base0.contact_angle or 0.0) if contact_angle is None
              else float(contact_angle)} if coupled else None
     wheel = set_up(base, params, ic, modes, sched[0][1], time_step=settings.dt, scheme=settings.scheme, rail=rail,
-                   extra=extra)
+                   rail_vertical=rail_v, extra=extra)
     n_steps, every, dt = settings.n_steps, settings.record_every, settings.dt
     cap = n_steps // every
     rec = np.zeros((3, cap))

@@ -133,17 +133,20 @@ def _params(params: ModelParameters) -> dict:
 
 def set_up(base: ModalBase, params: ModelParameters, ic: InitialCondition, modes=(), contact_position: float = 0.0,
            *, time_step: float, scheme: str, min_speed: float | None = None, rail=None,
-           extra: dict | None = None) -> _kernel.Wheel:
+           rail_vertical=None, extra: dict | None = None) -> _kernel.Wheel:
     """A wheel model carrying ``base`` initialized with ``params`` and the initial condition ``ic``
     (``modes``: the indices of a modal disturbance's modes in ``base``) at ``contact_position`` [m]
     (a base without a phi table: its one position), with internal step ``time_step`` [s], the
     ``scheme`` and ``min_speed`` [m/s] (None: the table's). Everything validated before (the
     library's messages); a set-up the core still refuses is a ValidationError with the core's
-    problems. ``rail``: the rail's blocks under the contact (track/blocks.py; None: rigid). ``extra``: more
+    problems. ``rail``: the rail's blocks under the contact (track/blocks.py; None: rigid);
+    ``rail_vertical``: its vertical blocks, which the coupled contact takes (None: vertically rigid). ``extra``: more
     variables by their table names (the coupled contact's normal_contact and contact_angle)."""
     w = new_wheel(base)
     if rail is not None:
         w.set_rail(rail)
+    if rail_vertical is not None:
+        w.set_rail(rail_vertical, "vertical")
     values = _params(params)
     values.update(time_step=float(time_step), scheme=scheme)
     if min_speed is not None:

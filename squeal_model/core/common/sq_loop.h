@@ -35,6 +35,17 @@ enum { SC_W, SC_F, SC_WPREV, SC_CV2, SC_WT, SC_DT, SC_WC, SC_DC, SC_STEP, SC_REC
 
 enum { SQ_OK = 0, SQ_NONFINITE = 1, SQ_NOCONVERGE = 2, SQ_NOPACK = 3, SQ_NOSCHEME = 4 };
 
+/* The rail under the coupled contact (sq_normal.h, "On a rail"): nr unit-mass blocks of the rail's lateral and
+ * vertical mobilities, each driven by its direction's share of the force on the rail (sq_normal_rail_rows fills
+ * coef); NULL in sq_normal_loop.rail: the rigid rail, the loops unchanged. */
+#define SQ_NRAIL_ROWS 20
+typedef struct {
+    int nr;               /* blocks, both directions */
+    const double *coef;   /* SQ_NRAIL_ROWS x nr, row r of block j at coef[r nr + j] (sq_normal.h) */
+    double *q, *v;        /* the blocks' states (nr each), the caller's */
+    double ftt, ftn;      /* the feedthroughs' sums [m/(N s)]: the relative w gains ftt F + ftn P */
+} sq_nrail_loop;
+
 /* The coupled contact a step carries (sq_normal.h: the equations; sq_normal_setup fills it); NULL in
  * sq_loop.normal: the lateral contact alone, the loops unchanged. */
 typedef struct {
@@ -46,6 +57,7 @@ typedef struct {
     int hermite;                    /* the Hermite hold's step (its sums below; m, c, k the base's) */
     const double *m, *c, *k;
     double A[4], B[4], C[4], D[4];  /* w', e', de'/dt, dw'/dt per end force and rate (F', P', Fd', Pd') */
+    const sq_nrail_loop *rail;      /* the rail under the contact (sq_normal_add_rail); NULL: rigid */
 } sq_normal_loop;
 enum { SQ_SCHEME_NEWMARK = 0, SQ_SCHEME_EXPONENTIAL = 1, SQ_SCHEME_HERMITE = 2 };
 enum { SQ_SIMD_PORTABLE = 0, SQ_SIMD_AVX2 = 1 };

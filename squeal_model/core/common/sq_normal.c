@@ -2,6 +2,10 @@
  * sq_normal_hermite.c); the equations are in sq_normal.h. */
 #include "sq_normal_impl.h"
 
+#include <stdlib.h>
+
+#include "sq_step.h"
+
 int sq_normal_setup(sq_normal_loop *N, int n, int scheme, const double *unit, const double *m, const double *c,
                     const double *k, const double *phi_t, const double *phi_n, double n0, double delta0, double u_st)
 {
@@ -40,6 +44,7 @@ int sq_normal_setup(sq_normal_loop *N, int n, int scheme, const double *unit, co
     N->Att = att; N->Atn = atn; N->Bnt = bnt; N->Bnn = bnn;
     N->hermite = hermite;
     N->m = m; N->c = c; N->k = k;
+    N->rail = NULL;
     double sum = att + atn + bnt + bnn;
     for (int j = 0; j < 4; ++j) { N->A[j] = A[j]; N->B[j] = B[j]; N->C[j] = C[j]; N->D[j] = D[j]; sum += A[j] + B[j] + C[j] + D[j]; }
     return isfinite(sum) ? 0 : -1;
@@ -47,8 +52,114 @@ int sq_normal_setup(sq_normal_loop *N, int n, int scheme, const double *unit, co
 
 double sq_normal_load(const sq_normal_loop *N, const double *Q)
 {
-    double dn;   /* phi_n Q in the loops' four lanes: the bits of the step's record */
-    return hertz(N, sq_dot4(N->n, N->pn, Q) - N->u_st, &dn);
+    double dn, rw = 0.0, re = 0.0;   /* phi_n Q in the loops' four lanes: the bits of the step's record */
+    if (N->rail) rail_out(N->rail, &rw, &re);
+    return hertz(N, (N->rail ? sq_dot4(N->n, N->pn, Q) + re : sq_dot4(N->n, N->pn, Q)) - N->u_st, &dn);
+}
+
+/* -- the rail under the contact (sq_normal.h, "On a rail") -- */
+
+int sq_normal_rail_unit(int scheme, int nr, const double *c, const double *k, double h, double *unit)
+{
+    if (nr < 1) return -1;
+    for (int j = 0; j < nr; ++j)
+        if (!(c[j] >= 0.0) || !(k[j] >= 0.0) || !isfinite(c[j]) || !isfinite(k[j]) || (k[j] == 0.0 && !(c[j] > 0.0)))
+            return -1;
+    double *one = malloc(sizeof(double) * (size_t)nr);
+    if (!one) return -1;
+    for (int j = 0; j < nr; ++j) one[j] = 1.0;
+    double ga, gb;
+    const int rc = sq_coefficients(scheme, nr, one, c, k, one, h, unit, &ga, &gb);
+    free(one);
+    return rc;
+}
+
+int sq_normal_rail_rows(sq_nrail_loop *R, int nr, int ny, const double *unit, const double *c, const double *k,
+                        const double *a, const double *b, double d_y, double d_z, double cb, double sb, double *coef)
+{
+    if (nr < 1 || ny < 0 || ny > nr || !isfinite(d_y) || !isfinite(d_z) || d_y < 0.0 || d_z < 0.0) return -1;
+    const double ty = cb, ny_ = -sb, tz = -sb, nz = -cb;   /* t = (cos b, -sin b), n = (-sin b, -cos b) */
+    int rc = 0;
+    for (int j = 0; j < nr; ++j) {
+        const int lat = j < ny;
+        const double td = lat ? ty : tz, nd = lat ? ny_ : nz;
+        const double au = k[j] > 0.0 ? b[j] - a[j] * c[j] / k[j] : 0.0, bu = k[j] > 0.0 ? -a[j] / k[j] : -b[j] / c[j];
+        double r[SQ_NRAIL_ROWS];
+        for (int q = 0; q < 8; ++q) r[q] = unit[(size_t)q * nr + j];
+        for (int q = 0; q < 4; ++q) r[8 + q] = unit[(size_t)(12 + q) * nr + j];   /* 0 but in the Hermite scheme */
+        r[12] = c[j]; r[13] = k[j]; r[14] = -td; r[15] = -nd;
+        r[16] = -td * a[j]; r[17] = -td * b[j]; r[18] = -nd * au; r[19] = -nd * bu;
+        for (int q = 0; q < SQ_NRAIL_ROWS; ++q) {
+            coef[(size_t)q * nr + j] = r[q];
+            if (!isfinite(r[q])) rc = -1;
+        }
+    }
+    R->nr = nr;
+    R->coef = coef;
+    R->ftt = ty * ty * (ny > 0 ? d_y : 0.0) + tz * tz * (nr > ny ? d_z : 0.0);
+    R->ftn = ty * ny_ * (ny > 0 ? d_y : 0.0) + tz * nz * (nr > ny ? d_z : 0.0);
+    return rc;
+}
+
+int sq_normal_add_rail(sq_normal_loop *N, const sq_nrail_loop *R)
+{
+    const int nr = R->nr;
+    const double *cf = R->coef;
+#define RR(row) cf[(size_t)(row) * nr + j]
+    double sum = 0.0;
+    for (int j = 0; j < nr; ++j) {
+        const double gt = RR(14), gn = RR(15), wq1 = RR(16) * RR(5) + RR(17) * RR(7), eq1 = RR(18) * RR(5) + RR(19) * RR(7);
+        N->Att += wq1 * gt; N->Atn += wq1 * gn; N->Bnt += eq1 * gt; N->Bnn += eq1 * gn;
+        if (N->hermite)
+            for (int u = 0; u < 4; ++u) {   /* per end unknown F', P', Fd', Pd': its direction and weights */
+                const double dir = (u & 1) ? gn : gt;
+                const double wq = u < 2 ? RR(5) : RR(9), wv = u < 2 ? RR(7) : RR(11);
+                const double acc = (u < 2 ? dir : 0.0) - RR(12) * dir * wv - RR(13) * dir * wq;
+                N->A[u] += (RR(16) * wq + RR(17) * wv) * dir;
+                N->B[u] += (RR(18) * wq + RR(19) * wv) * dir;
+                N->C[u] += RR(18) * wv * dir + RR(19) * acc;
+                N->D[u] += RR(16) * wv * dir + RR(17) * acc;
+            }
+    }
+#undef RR
+    N->Att += R->ftt; N->Atn += R->ftn;   /* the feedthroughs: w' gains ftt F' + ftn P', dw'/dt ftt Fd' + ftn Pd' */
+    if (N->hermite) { N->A[0] += R->ftt; N->A[1] += R->ftn; N->D[2] += R->ftt; N->D[3] += R->ftn; }
+    sum = N->Att + N->Atn + N->Bnt + N->Bnn;
+    for (int u = 0; u < 4; ++u) sum += N->A[u] + N->B[u] + N->C[u] + N->D[u];
+    N->rail = R;
+    return isfinite(sum) ? 0 : -1;
+}
+
+double sq_normal_rail_rest(const sq_nrail_loop *R, double F, double *q, double *v)
+{
+    const int nr = R->nr;
+    double e = 0.0;
+    for (int j = 0; j < nr; ++j) {
+        const double *cf = R->coef, f = cf[(size_t)14 * nr + j] * F, c = cf[(size_t)12 * nr + j], k = cf[(size_t)13 * nr + j];
+        const double qj = k > 0.0 ? f / k : 0.0, vj = k > 0.0 ? 0.0 : f / c;
+        if (q) q[j] = qj;
+        if (v) v[j] = vj;
+        e += cf[(size_t)18 * nr + j] * qj + cf[(size_t)19 * nr + j] * vj;
+    }
+    return e;
+}
+
+double sq_normal_velocity(const sq_loop *L, const double *V, double nl, double P, double s0, double inv_v,
+                          double load, double f22)
+{
+    const sq_normal_loop *N = L->normal;
+    const double wheel = sq_dot4(N->n, N->pt, V);
+    if (!N->rail) return wheel;
+    double rw, re;
+    rail_out(N->rail, &rw, &re);
+    const double c0 = wheel + rw + N->rail->ftn * P;
+    if (!(nl > 0.0) || !(load > 0.0) || N->rail->ftt == 0.0) return c0;
+    const double r = nl == load ? 1.0 : inv_cbrt(nl / load);   /* the law at nl (force_r) */
+    sq_creep_in ci = L->ci;
+    ci.ax *= r;
+    double F;
+    int it;
+    return sq_solve(c0, N->rail->ftt, c0, s0, inv_v, nl, f22 / load * r, L->mu0, L->kappa, L->lam, &ci, &F, &it);
 }
 
 double sq_normal_force(const sq_loop *L, double w, double nl, double s0, double inv_v, double load, double f22)
@@ -130,10 +241,13 @@ held_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double lo
     sq_ring_load(&ra, L);
     int status = SQ_OK;
     double vn = sq_dot4(n, pn, V);   /* phi_n V, the normal velocity (the normal force's power) */
+    const sq_nrail_loop *R = N->rail;
+    double ww = R ? sq_dot4(n, pt, V) : w;   /* the wheel's phi_t V (the creep force's power): w on the rigid rail */
     long long k;
     for (k = 0; k < nsteps; ++k) {
         double fs[4];
         free_lanes(n, u, pt, pn, F, P, 0.0, 0.0, Q, V, fs, 0);   /* the free part: the start state and forces */
+        if (R) rail_free(R, F, P, 0.0, 0.0, fs, 0);
         const double wf = fs[0], ef = fs[1] - N->u_st;
         double Fn = 0.0, Pn = 0.0, wn, en, nl = 0.0;
         if (contact) {
@@ -151,18 +265,25 @@ held_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double lo
         }
         double es[4];
         end_lanes(n, u, cc, pt, pn, Fn, Pn, 0.0, 0.0, Q, V, es, 0);   /* the end forces' part */
-        const double cv2n = es[0], vnn = es[1], un = es[2], eq = es[3];
+        const double cv2n = es[0], vnn = es[1], un = es[2];
+        double eq = es[3], wwn = wn;
+        if (R) {   /* the blocks' end state: e's rail part, and the wheel's phi_t V */
+            double rw, re;
+            rail_end(R, Fn, Pn, 0.0, 0.0, &rw, &re, 0);
+            eq += re;
+            wwn = wn - rw - R->ftt * Fn - R->ftn * Pn;
+        }
         if (!isfinite(wn) || !isfinite(en) || !isfinite(cv2n) || !isfinite(vnn)) {
             status = SQ_NONFINITE; ++step; ++k;
             w = wn; F = Fn; P = Pn;
             break;
         }
-        Wt += half_h * ((F - fref) * w + P * vn + (Fn - fref) * wn + Pn * vnn);
+        Wt += half_h * ((F - fref) * ww + P * vn + (Fn - fref) * wwn + Pn * vnn);
         Dt += half_h * (cv2 + cv2n);
-        wprev = w; w = wn; F = Fn; P = Pn; cv2 = cv2n; vn = vnn;
+        wprev = w; w = wn; ww = wwn; F = Fn; P = Pn; cv2 = cv2n; vn = vnn;
         ++step;
-        if (L->blk_len > 0) sq_ring_push(&ra, w);
-        normal_record(L, N, step, &recidx, un, w, F, eq, contact);
+        if (L->blk_len > 0) sq_ring_push(&ra, ww);   /* the monitor and the record take the wheel's phi_t V */
+        normal_record(L, N, step, &recidx, un, ww, F, eq, contact);
     }
     sc[SC_U] = sq_dot4(n, pt, Q);
     sc[SC_W] = w; sc[SC_F] = F; sc[SC_PN] = P; sc[SC_WPREV] = wprev; sc[SC_CV2] = cv2;

@@ -34,6 +34,24 @@
  * forward-difference Jacobian and the same backtracking. After a reset or an input change (sc[SC_HIST] = 0)
  * the start rates come from the state. Setting up with the Hermite scheme needs the base's m, c, k; a loop
  * set up without them reports SQ_NOSCHEME for it. The loop is plain scalar code (no four-lane SIMD).
+ *
+ * On a rail (issue 29 item 4; the same equations as hb/coupled_rail.py's): the contact frame is
+ * t = (cos beta, -sin beta), n = (-sin beta, -cos beta) in (lateral y, vertical z up), and the rail takes
+ * p = -(F t + P n). Each direction d has its fitted, dc-free mobility as unit-mass blocks (sq_rail.h's form,
+ * track/blocks.py): q_j'' + c_j q_j' + k_j q_j = p_d, v_d = sum (a_j q_j + b_j q_j') + d_d p_d, and the
+ * displacement u_d = sum (au_j q_j + bu_j q_j') (RailBlocks.state_space's cu: a pair au = b - a c / k,
+ * bu = -a / k; a real block au = 0, bu = -b / c). The contact's unknowns become relative:
+ *     w = phi_t V - sum_d t_d v_d,    e = phi_n Q - sum_d n_d u_d - u_st,
+ * so each block j of direction d is driven by f_j = gt F + gn P (gt = -t_d, gn = -n_d) and adds
+ * ow . x_j to w (ow = -t_d (a, b)) and oe . x_j to e (oe = -n_d (au, bu)); the feedthroughs add
+ * ftt F + ftn P to w (ftt = sum t_d^2 d_d, ftn = sum t_d n_d d_d). Each block is stepped by the wheel's scheme
+ * (the unit block of sq_coefficients at m = 1, phi = 1), so w' and e' stay linear in the end unknowns: the
+ * sums Att .. Bnn (and A, B, C, D of the Hermite hold, with de/dt and dw/dt of the blocks from their own
+ * equations) gain the blocks' (sq_normal_add_rail), and the free parts theirs. u_st gains the blocks' e at
+ * rest under the quasi-static force, so that N = N0 there. The power balance stays the wheel's: F phi_t V +
+ * P phi_n V, phi_t V = w - ow . x - ftt F - ftn P.
+ * Rows of block j (coef[r nr + j]): 0-3 E, 4 g0_q, 5 g1_q, 6 g0_v, 7 g1_v, 8-11 the Hermite weights d0_q,
+ * d1_q, d0_v, d1_v (0 in the other schemes), 12 c, 13 k, 14 gt, 15 gn, 16-17 ow, 18-19 oe.
  */
 #ifndef SQ_NORMAL_H
 #define SQ_NORMAL_H
@@ -47,12 +65,34 @@
 int sq_normal_setup(sq_normal_loop *N, int n, int scheme, const double *unit, const double *m, const double *c,
                     const double *k, const double *phi_t, const double *phi_n, double n0, double delta0, double u_st);
 
-/* The normal load [N] at the state Q (N(e), e = phi_n Q - u_st). */
+/* The normal load [N] at the state Q and the rail's (N(e), e = phi_n Q (+ the rail's oe . x) - u_st). */
 double sq_normal_load(const sq_normal_loop *N, const double *Q);
 
 /* The lateral creep force F [N] at contact velocity w and normal load nl, the held inputs (s0, inv_v, load,
  * f22: sq_contact_inputs) and L's law (the step's own function); 0 for nl <= 0. */
 double sq_normal_force(const sq_loop *L, double w, double nl, double s0, double inv_v, double load, double f22);
+
+/* The rail's unit blocks at step h (sq_coefficients at m = 1, phi = 1: SQ_COEF_ROWS x nr doubles into unit) of
+ * the nr blocks (c [1/s], k [1/s^2]); 0, or -1 for bad input or no memory. */
+int sq_normal_rail_unit(int scheme, int nr, const double *c, const double *k, double h, double *unit);
+
+/* The rows of R->coef (SQ_NRAIL_ROWS x nr, into coef) and R's feedthrough sums from the unit blocks, the blocks
+ * (c, k, a [m/(N s^2)], b [m/(N s)]; the first ny lateral, the rest vertical), the feedthroughs d_y, d_z
+ * [m/(N s)] and the contact angle's cos and sin; R->nr, R->coef set (q, v are the caller's). 0, or -1 (not finite). */
+int sq_normal_rail_rows(sq_nrail_loop *R, int nr, int ny, const double *unit, const double *c, const double *k,
+                        const double *a, const double *b, double d_y, double d_z, double cb, double sb, double *coef);
+
+/* N's sums with the rail R (after sq_normal_setup; N->rail = R); 0, or -1 (not finite). */
+int sq_normal_add_rail(sq_normal_loop *N, const sq_nrail_loop *R);
+
+/* The blocks at rest under the constant lateral force F on the wheel (P = 0): f = gt F, q = f / k (k > 0) or
+ * v = f / c (k = 0); written into q, v where not NULL. Returns their e (the sum of oe . x). */
+double sq_normal_rail_rest(const sq_nrail_loop *R, double F, double *q, double *v);
+
+/* The relative contact velocity w of the state (V, the rail's states) at normal load nl and P = -(nl - N0): on a
+ * rail w = phi_t V + ow . x + ftn P + ftt F(w), solved (sq_solve); without one phi_t V. */
+double sq_normal_velocity(const sq_loop *L, const double *V, double nl, double P, double s0, double inv_v,
+                          double load, double f22);
 
 /* Advance nsteps with the coupled contact (called by sq_advance when L->normal is set). */
 long long sq_advance_normal(const sq_loop *L, long long nsteps, double s0, double inv_v, double load, double f22,

@@ -137,17 +137,26 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
     sq_ring_load(&ra, L);
     int status = SQ_OK;
     double vn = sq_dot4(n, pn, V);
+    const sq_nrail_loop *R = N->rail;
+    double ww = R ? sq_dot4(n, pt, V) : w;   /* the wheel's phi_t V (the creep force's power): w on the rigid rail */
     if (sc[SC_HIST] == 0.0) {   /* after a reset or a change of the inputs: the rates from the state */
-        double wd = 0.0, eq = 0.0;
+        double wd = 0.0, eq = 0.0, ed = vn;
         for (int i = 0; i < n; ++i) {
             wd += pt[i] * ((pt[i] * F + pn[i] * P) - c[i] * V[i] - kk[i] * Q[i]) / m[i];
             eq += pn[i] * Q[i];
         }
+        if (R) {   /* the blocks' parts of de/dt, dw/dt and e; the feedthroughs' rates below */
+            double red, rwd, rw, re;
+            rail_rates(R, F, P, &red, &rwd);
+            rail_out(R, &rw, &re);
+            ed += red; wd += rwd; eq += re;
+        }
         double ne, Fw = 0.0, FN = 0.0;
         const double nl = contact ? hertz(N, eq - N->u_st, &ne) : (ne = 0.0, 0.0);
         if (nl > 0.0) force_dn(&law, w, nl, &Fw, &FN);
-        Fd = Fw * wd + FN * ne * vn;
-        Pd = -ne * vn;
+        Pd = -ne * ed;
+        /* Fd = Fw (wd + ftt Fd + ftn Pd) + FN ne ed (on the rigid rail ftt = ftn = 0) */
+        Fd = R ? (Fw * (wd + R->ftn * Pd) + FN * ne * ed) / (1.0 - Fw * R->ftt) : Fw * wd + FN * ne * vn;
     }
     /* the previous step's forces (the guess's history: SC_FPREV, SC_FPREV2, valid when SC_HIST is 2) */
     int hist = sc[SC_HIST] == 2.0;
@@ -158,6 +167,7 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
     for (k = 0; k < nsteps; ++k) {
         double fs[4];
         free_lanes(n, u, pt, pn, F, P, Fd, Pd, Q, V, fs, 1);
+        if (R) rail_free(R, F, P, Fd, Pd, fs, 1);
         hfree_t fr = {fs[0], fs[1] - N->u_st, fs[2], fs[3]};
         double wn, en;
         hclose_t o = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
@@ -181,19 +191,26 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
         }
         double es[4];
         end_lanes(n, u, cc, pt, pn, o.F, o.P, o.Fd, o.Pd, Q, V, es, 1);
-        const double cv2n = es[0], vnn = es[1], un = es[2], eq = es[3];
+        const double cv2n = es[0], vnn = es[1], un = es[2];
+        double eq = es[3], wwn = wn;
+        if (R) {   /* the blocks' end state: e's rail part, and the wheel's phi_t V */
+            double rw, re;
+            rail_end(R, o.F, o.P, o.Fd, o.Pd, &rw, &re, 1);
+            eq += re;
+            wwn = wn - rw - R->ftt * o.F - R->ftn * o.P;
+        }
         if (!isfinite(wn) || !isfinite(en) || !isfinite(cv2n) || !isfinite(vnn)) {
             status = SQ_NONFINITE; ++step; ++k;
             w = wn; F = o.F; P = o.P;
             break;
         }
-        Wt += half_h * ((F - fref) * w + P * vn + (o.F - fref) * wn + o.P * vnn);
+        Wt += half_h * ((F - fref) * ww + P * vn + (o.F - fref) * wwn + o.P * vnn);
         Dt += half_h * (cv2 + cv2n);
         Fp = F; Pp = P; hist = 1;
-        wprev = w; w = wn; F = o.F; P = o.P; Fd = o.Fd; Pd = o.Pd; cv2 = cv2n; vn = vnn;
+        wprev = w; w = wn; ww = wwn; F = o.F; P = o.P; Fd = o.Fd; Pd = o.Pd; cv2 = cv2n; vn = vnn;
         ++step;
-        if (L->blk_len > 0) sq_ring_push(&ra, w);
-        normal_record(L, N, step, &recidx, un, w, F, eq, contact);
+        if (L->blk_len > 0) sq_ring_push(&ra, ww);   /* the monitor and the record take the wheel's phi_t V */
+        normal_record(L, N, step, &recidx, un, ww, F, eq, contact);
     }
     sc[SC_U] = sq_dot4(n, pt, Q);
     sc[SC_W] = w; sc[SC_F] = F; sc[SC_PN] = P; sc[SC_FD] = Fd; sc[SC_PD] = Pd; sc[SC_HIST] = hist ? 2.0 : 1.0;

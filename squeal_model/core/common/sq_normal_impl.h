@@ -182,6 +182,83 @@ end_lanes(int n, const double *u, const double *cc, const double *pt, const doub
     out[0] = red4(lc); out[1] = red4(lvn); out[2] = red4(lu); out[3] = red4(leq);
 }
 
+/* -- the rail under the contact (sq_normal.h, "On a rail"): plain loops over its blocks -- */
+
+#define NR_(row) (R->coef[(size_t)(row) * (size_t)R->nr + (size_t)j])
+
+/* sum_j ow . x_j and oe . x_j of the blocks' states now */
+static inline void rail_out(const sq_nrail_loop *R, double *w, double *e)
+{
+    double sw = 0.0, se = 0.0;
+    for (int j = 0; j < R->nr; ++j) {
+        sw += NR_(16) * R->q[j] + NR_(17) * R->v[j];
+        se += NR_(18) * R->q[j] + NR_(19) * R->v[j];
+    }
+    *w = sw; *e = se;
+}
+
+/* The free part of the blocks' step: x <- E x + g0 f0 (+ d0 fd0), f0 = gt F + gn P; out += their w, e (and, with
+ * the Hermite hold, their free de/dt and dw/dt: the blocks' own equations without the end force). */
+static inline void rail_free(const sq_nrail_loop *R, double F, double P, double Fd, double Pd, double out[4],
+                             const int herm)
+{
+    double sw = 0.0, se = 0.0, sed = 0.0, swd = 0.0;
+    for (int j = 0; j < R->nr; ++j) {
+        const double f0 = NR_(14) * F + NR_(15) * P, q = R->q[j], v = R->v[j];
+        double qf = NR_(0) * q + NR_(1) * v + NR_(4) * f0, vf = NR_(2) * q + NR_(3) * v + NR_(6) * f0;
+        if (herm) {
+            const double fd0 = NR_(14) * Fd + NR_(15) * Pd;
+            qf += NR_(8) * fd0;
+            vf += NR_(10) * fd0;
+        }
+        R->q[j] = qf; R->v[j] = vf;
+        sw += NR_(16) * qf + NR_(17) * vf;
+        se += NR_(18) * qf + NR_(19) * vf;
+        if (herm) {
+            const double acc = -NR_(12) * vf - NR_(13) * qf;
+            sed += NR_(18) * vf + NR_(19) * acc;
+            swd += NR_(16) * vf + NR_(17) * acc;
+        }
+    }
+    out[0] += sw; out[1] += se;
+    if (herm) { out[2] += sed; out[3] += swd; }
+}
+
+/* The end forces' part: x += g1 f1 (+ d1 fd1); *w, *e the blocks' ow . x, oe . x of the end state. */
+static inline void rail_end(const sq_nrail_loop *R, double F, double P, double Fd, double Pd, double *w, double *e,
+                            const int herm)
+{
+    double sw = 0.0, se = 0.0;
+    for (int j = 0; j < R->nr; ++j) {
+        const double f1 = NR_(14) * F + NR_(15) * P;
+        double q = R->q[j] + NR_(5) * f1, v = R->v[j] + NR_(7) * f1;
+        if (herm) {
+            const double fd1 = NR_(14) * Fd + NR_(15) * Pd;
+            q += NR_(9) * fd1;
+            v += NR_(11) * fd1;
+        }
+        R->q[j] = q; R->v[j] = v;
+        sw += NR_(16) * q + NR_(17) * v;
+        se += NR_(18) * q + NR_(19) * v;
+    }
+    *w = sw; *e = se;
+}
+
+/* The blocks' de/dt and dw/dt at the state now under the forces F, P (f = gt F + gn P): their equations */
+static inline void rail_rates(const sq_nrail_loop *R, double F, double P, double *ed, double *wd)
+{
+    double sed = 0.0, swd = 0.0;
+    for (int j = 0; j < R->nr; ++j) {
+        const double q = R->q[j], v = R->v[j];
+        const double acc = NR_(14) * F + NR_(15) * P - NR_(12) * v - NR_(13) * q;
+        sed += NR_(18) * v + NR_(19) * acc;
+        swd += NR_(16) * v + NR_(17) * acc;
+    }
+    *ed = sed; *wd = swd;
+}
+
+#undef NR_
+
 /* One recorded step (every rec_every steps while the buffers last): u = phi_t Q, w, F, and with recn the
  * normal load and approach of the state, as sq_normal_load (the FMU's output) has them. */
 static inline void normal_record(const sq_loop *L, const sq_normal_loop *N, long long step, long long *recidx,

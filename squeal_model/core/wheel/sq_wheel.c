@@ -39,6 +39,10 @@ static void drop_run(sq_wheel *w)
     free(w->rail_coef);
     w->rail_coef = w->rail_rem_coef = w->rail_x = NULL;
     w->L.rail = NULL;
+    free(w->nrail_buf);
+    w->nrail_buf = NULL;
+    memset(&w->NR, 0, sizeof w->NR);
+    memset(&w->NRrem, 0, sizeof w->NRrem);
     free(w->nbuf);
     w->nbuf = w->pt0 = w->pn0 = w->pn = w->phi0 = w->rem_unit = NULL;
     memset(&w->NL, 0, sizeof w->NL);
@@ -69,6 +73,8 @@ void sq_wheel_free(sq_wheel *w)
     if (!w) return;
     drop_run(w);
     free(w->rail_desc);
+    free(w->vrail_desc);
+    free(w->crail_desc);
     free(w);
 }
 
@@ -168,6 +174,10 @@ static unsigned long long layout_hash(const sq_wheel *w)
         h = sq_fnv1a(&w->rail_on, sizeof w->rail_on, h);
         h = sq_fnv1a(w->rail_use, sizeof(double) * 4 * (size_t)w->rail_on, h);
         h = sq_fnv1a(&w->rail_use_d, sizeof w->rail_use_d, h);
+        if (sq_wheel_coupled_rail_(w)) {   /* the coupled contact's: the split and the vertical feedthrough */
+            h = sq_fnv1a(&w->rail_ny, sizeof w->rail_ny, h);
+            h = sq_fnv1a(&w->vrail_d, sizeof w->vrail_d, h);
+        }
     }
     return h;
 }
@@ -413,10 +423,11 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     free(sel);
     memset(w->sc, 0, sizeof w->sc);
     w->L.mu0 = w->mu0; w->L.kappa = w->kappa; w->L.lam = w->lam;
-    if (w->rail_on > 0) {   /* the rail at rest under the quasi-static force (of the start inputs, or the actual ones) */
-        double mu, f0 = valid_op ? w->f_ref
-            : sq_force_ci(0.0, w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &w->L.ci, &mu);
-        sq_rail_rest(w->rail_on, w->rail_use, w->rail_use + w->rail_on, f0, w->rail.q, w->rail.v);
+    double mu_r, f_rest = valid_op ? w->f_ref   /* the rail at rest under the quasi-static force (of the start inputs, or
+                                                  the actual ones); the coupled contact's once its rows are set below */
+        : sq_force_ci(0.0, w->s0, w->inv_v, w->n_eff, w->f22, w->mu0, w->kappa, w->lam, &w->L.ci, &mu_r);
+    if (w->rail_on > 0 && !w->coupled) {
+        sq_rail_rest(w->rail_on, w->rail_use, w->rail_use + w->rail_on, f_rest, w->rail.q, w->rail.v);
         w->L.rail = &w->rail;
     } else w->L.rail = NULL;
     sq_wheel_state_scalars_(w);
@@ -430,12 +441,19 @@ int sq_wheel_init(sq_wheel *w, double start_time)
     w->L.normal = NULL;
     w->lost_said = 0.0;
     if (w->coupled) {   /* the coupled contact's loop at the held load, and the loop scalars of the start state */
+        if (sq_wheel_coupled_rail_(w) && sq_wheel_normal_rail_setup_(w, scheme)) {
+            drop_run(w);
+            return sq_wheel_fail_(w, SQ_STATUS_ERROR, "invalid FMU set-up:\n  - normal_contact = true on a rail: the %s "
+                        "coefficients of the rail's %d blocks at time_step = %g s are not finite (or out of memory)",
+                        v->scheme, w->rail_on, v->time_step);
+        }
         if (sq_wheel_normal_setup_(w)) {
             drop_run(w);
             return sq_wheel_fail_(w, SQ_STATUS_ERROR, "invalid FMU set-up:\n  - normal_contact = true: the Hertz "
                         "approach of normal_load = %g N (wheel_radius = %g m, rail_radius = %g m) or the step's sums are "
                         "not finite", w->n_eff, v->wheel_radius, v->rail_radius);
         }
+        if (sq_wheel_coupled_rail_(w)) sq_normal_rail_rest(&w->NR, f_rest, w->rail.q, w->rail.v);
         sq_wheel_normal_scalars_(w);
     }
     sq_hann((int)w->ring_len, w->hann);

@@ -172,6 +172,13 @@ int sq_wheel_move_contact(sq_wheel *w, double y);
  * memory; message in sq_wheel_last_error). */
 int sq_wheel_set_rail(sq_wheel *w, int nr, const double *c, const double *k, const double *a, const double *b,
                       double d);
+/* The rail's vertical blocks under the coupled contact (normal_contact; core/common/sq_normal.h, "On a rail") from
+ * the next sq_wheel_init on, beside the lateral ones of sq_wheel_set_rail, in the same form (the fitted vertical
+ * mobility at the contact); copied. nr = 0: vertically rigid. Not used without normal_contact. The run's rail
+ * states (sq_wheel_rail_state) are then the lateral blocks' followed by the vertical ones'. Returns 0, or -1 as
+ * sq_wheel_set_rail. */
+int sq_wheel_set_rail_vertical(sq_wheel *w, int nr, const double *c, const double *k, const double *a,
+                               const double *b, double d);
 /* The rail's blocks now: their number (0: rigid) and, when q is not NULL, their states q, v (nr each). */
 int sq_wheel_rail_state(const sq_wheel *w, double *q, double *v);
 /* Replace the rail's block states by q, v (nr each, finite) between steps, as sq_wheel_set_modal_state the

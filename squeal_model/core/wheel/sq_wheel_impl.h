@@ -70,6 +70,15 @@ struct sq_wheel {
     double rail_use_d;
     double *rail_coef, *rail_rem_coef, *rail_x;
     sq_rail_loop rail, rail_rem;
+    /* The rail's vertical blocks under the coupled contact (sq_wheel_set_rail_vertical: vrail_n blocks, vrail_desc
+     * = c, k, a, b, feedthrough vrail_d; 0: vertically rigid), kept as rail_desc is. At a coupled set-up on a rail
+     * (sq_normal.h, "On a rail") the blocks of both directions, the lateral ones first (rail_ny of them), in
+     * crail_desc (rail_on and rail_use are then of it: the states rail_x, the state block, the layout); nrail_buf
+     * holds the blocks' unit rows at time_step and at the remainder step and the loops' rows; NR, NRrem the rails
+     * of NL, NLrem (their states rail.q, rail.v). The lateral loop's rail (L.rail) is then NULL. */
+    int vrail_n, rail_ny;
+    double *vrail_desc, vrail_d, *crail_desc, *nrail_buf;
+    sq_nrail_loop NR, NRrem;
     /* The coupled normal contact (parameter normal_contact; sq_normal.h, sq_wheel_normal.c): on at the last
      * set-up; nbuf holds pt0, pn0 (the base's unrotated shapes at the contact position), pn (the normal shape at
      * the held contact angle; the lateral one is base.phi), phi0 (the file's phi column: a base without a table)
@@ -131,6 +140,8 @@ void sq_wheel_monitor_resolve_(sq_wheel *w);
 void sq_wheel_resolve_track_(sq_wheel *w, problems_t *P);
 int sq_wheel_rail_setup_(sq_wheel *w, int scheme);
 int sq_wheel_rail_rows_(const sq_wheel *w, int scheme, double h, double *coef, double s[SQR_LEN]);
+/* 1 when the run's coupled contact is on a rail (crail_desc in use), else 0. */
+static inline int sq_wheel_coupled_rail_(const sq_wheel *w) { return w->coupled && w->rail_on > 0; }
 /* sq_wheel_normal.c: the coupled normal contact's problems at set-up (P), its shapes at contact position y and
  * contact angle beta (base.phi the lateral one; -1: y outside the tables), its loop at the held load (after
  * unit and q_ref; -1: not finite, no Hertz approach), the loop scalars of the state (P and F at N(state)), and
@@ -140,5 +151,8 @@ int sq_wheel_normal_shapes_(sq_wheel *w, double y, double beta);
 int sq_wheel_normal_setup_(sq_wheel *w);
 void sq_wheel_normal_scalars_(sq_wheel *w);
 int sq_wheel_normal_rem_(sq_wheel *w, int scheme, double h);
+/* The coupled contact on a rail: nrail_buf and the blocks' unit rows at time_step (after sq_wheel_rail_setup_:
+ * the states); 0, or -1 (not finite, out of memory). */
+int sq_wheel_normal_rail_setup_(sq_wheel *w, int scheme);
 
 #endif

@@ -65,7 +65,7 @@ int sq_wheel_set_modal_state(sq_wheel *w, const double *Q, const double *V)
 int sq_wheel_set_rail_state(sq_wheel *w, const double *q, const double *v)
 {
     if (!w->ready) return not_ready(w, "rail state");
-    if (!w->L.rail) {
+    if (!w->rail_x) {
         sq_wheel_say_(w, SQ_LOG_ERROR, "rail state: the run is on the rigid rail (no rail states)");
         return -1;
     }

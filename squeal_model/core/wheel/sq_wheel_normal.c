@@ -32,9 +32,12 @@ void sq_wheel_normal_check_(sq_wheel *w, problems_t *P)
     if (!(v->normal_load > 0.0))
         sq_wheel_problem_(P, "normal_contact = true needs normal_load > 0 N at the start (the Hertz approach of the "
                           "static load); it is %g N", v->normal_load);
-    if (w->rail_on > 0)
-        sq_wheel_problem_(P, "normal_contact = true with track = '%s': the coupled contact runs on the rigid rail only "
-                          "(give track = 'rigid')", v->track);
+    char t[256];
+    sq_wheel_trim_copy_(v->track, t, sizeof t);
+    if (strcmp(t, "rigid") != 0)
+        sq_wheel_problem_(P, "normal_contact = true with track = '%s': this model carries the track's lateral blocks only, "
+                          "and the coupled contact needs the vertical ones too; give track = 'rigid' here, or run the "
+                          "coupled contact on that track in the library (simulate(normal_contact=True, track=...))", t);
 }
 
 int sq_wheel_normal_shapes_(sq_wheel *w, double y, double beta)
@@ -56,8 +59,10 @@ int sq_wheel_normal_shapes_(sq_wheel *w, double y, double beta)
     return 0;
 }
 
-/* The loop N at step h of the scheme's unit block (time_step: w->unit; the remainder step: rem_unit). */
-static int normal_loop(sq_wheel *w, sq_normal_loop *N, const double *unit)
+/* The loop N at step h of the scheme's unit block (time_step: w->unit; the remainder step, rem = 1: rem_unit), on a
+ * rail with its blocks' rows at the held contact angle (sq_normal.h, "On a rail"): u_st gains their e at rest under
+ * the quasi-static force. */
+static int normal_loop(sq_wheel *w, sq_normal_loop *N, const double *unit, int rem)
 {
     const sq_wheel_vars *v = &w->v;
     const int n = w->base.n;
@@ -67,8 +72,32 @@ static int normal_loop(sq_wheel *w, sq_normal_loop *N, const double *unit)
         return -1;
     double u_st = 0.0;
     for (int i = 0; i < n; ++i) u_st += w->pn[i] * w->q_ref[i];
-    return sq_normal_setup(N, n, w->L.scheme, unit, w->base.m, w->base.c, w->base.k, w->base.phi, w->pn, n0, delta0,
-                           u_st);
+    sq_nrail_loop *R = NULL;
+    if (sq_wheel_coupled_rail_(w)) {
+        const int nr = w->rail_on;
+        const size_t lu = (size_t)SQ_COEF_ROWS * nr, lr = (size_t)SQ_NRAIL_ROWS * nr;
+        R = rem ? &w->NRrem : &w->NR;
+        const double *d = w->rail_use, x = w->angle / 3.14159265358979323846;   /* the core's sin(pi x) */
+        const double cb = w->angle == 0.0 ? 1.0 : sq_sinpi(0.5 - x), sb = w->angle == 0.0 ? 0.0 : sq_sinpi(x);
+        if (sq_normal_rail_rows(R, nr, w->rail_ny, w->nrail_buf + (rem ? lu : 0), d, d + nr, d + 2 * nr, d + 3 * nr,
+                                w->rail_use_d, w->vrail_d, cb, sb, w->nrail_buf + 2 * lu + (rem ? lr : 0)))
+            return -1;
+        R->q = w->rail.q; R->v = w->rail.v;
+        u_st += sq_normal_rail_rest(R, w->f_ref, NULL, NULL);
+    }
+    if (sq_normal_setup(N, n, w->L.scheme, unit, w->base.m, w->base.c, w->base.k, w->base.phi, w->pn, n0, delta0,
+                        u_st))
+        return -1;
+    return R ? sq_normal_add_rail(N, R) : 0;
+}
+
+int sq_wheel_normal_rail_setup_(sq_wheel *w, int scheme)
+{
+    const int nr = w->rail_on;
+    free(w->nrail_buf);
+    w->nrail_buf = malloc(sizeof(double) * (size_t)nr * (2 * SQ_COEF_ROWS + 2 * SQ_NRAIL_ROWS));
+    if (!w->nrail_buf) return -1;
+    return sq_normal_rail_unit(scheme, nr, w->rail_use, w->rail_use + nr, w->dt, w->nrail_buf);
 }
 
 int sq_wheel_normal_setup_(sq_wheel *w)
@@ -77,7 +106,7 @@ int sq_wheel_normal_setup_(sq_wheel *w)
     /* the loop's own copies of the shapes: after pt0, pn0, pn, phi0 in nbuf (sq_wheel.c's set-up) */
     w->NL.pt = w->nbuf + 4 * (size_t)n;
     w->NL.pn = w->NL.pt + n;
-    if (normal_loop(w, &w->NL, w->unit)) return -1;
+    if (normal_loop(w, &w->NL, w->unit, 0)) return -1;
     w->L.normal = &w->NL;
     w->rem_h = NAN;   /* the remainder step's loop follows the new one */
     return 0;
@@ -88,6 +117,11 @@ void sq_wheel_normal_scalars_(sq_wheel *w)
     const sq_normal_loop *N = &w->NL;
     double nl = sq_normal_load(N, w->Q);
     w->sc[SC_PN] = w->n_eff > 0.0 ? -(nl - N->n0) : 0.0;
+    if (N->rail) {   /* the relative velocity through the rail's feedthroughs (sq_normal_velocity) */
+        w->sc[SC_W] = sq_normal_velocity(&w->L, w->V, w->n_eff > 0.0 ? nl : 0.0, w->sc[SC_PN], w->s0, w->inv_v,
+                                         w->n_eff, w->f22);
+        w->sc[SC_WPREV] = w->sc[SC_W];
+    }
     w->sc[SC_F] = w->n_eff > 0.0 ? sq_normal_force(&w->L, w->sc[SC_W], nl, w->s0, w->inv_v, w->n_eff, w->f22) : 0.0;
 }
 
@@ -100,5 +134,9 @@ int sq_wheel_normal_rem_(sq_wheel *w, int scheme, double h)
     double *ones = w->NLrem.pt;
     for (int i = 0; i < n; ++i) ones[i] = 1.0;
     if (sq_coefficients(scheme, n, w->base.m, w->base.c, w->base.k, ones, h, w->rem_unit, &ga, &gb)) return -1;
-    return normal_loop(w, &w->NLrem, w->rem_unit);
+    if (sq_wheel_coupled_rail_(w)
+        && sq_normal_rail_unit(scheme, w->rail_on, w->rail_use, w->rail_use + w->rail_on, h,
+                               w->nrail_buf + (size_t)SQ_COEF_ROWS * w->rail_on))
+        return -1;
+    return normal_loop(w, &w->NLrem, w->rem_unit, 1);
 }

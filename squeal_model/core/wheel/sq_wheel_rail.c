@@ -14,7 +14,21 @@ void sq_wheel_resolve_track_(sq_wheel *w, problems_t *P)
     char t[256];
     sq_wheel_trim_copy_(w->v.track, t, sizeof t);
     w->rail_on = w->rail_n; w->rail_use = w->rail_desc; w->rail_use_d = w->rail_d;   /* rigid: the library's */
-    if (strcmp(t, "rigid") == 0) return;
+    w->rail_ny = w->rail_n;
+    if (strcmp(t, "rigid") == 0) {
+        if (w->v.normal_contact && w->vrail_n > 0) {   /* the coupled contact: both directions, the lateral first */
+            const int ny = w->rail_n, nz = w->vrail_n, nr = ny + nz;
+            free(w->crail_desc);
+            w->crail_desc = malloc(sizeof(double) * 4 * (size_t)nr);
+            if (!w->crail_desc) { sq_wheel_problem_(P, "out of memory"); return; }
+            for (int r = 0; r < 4; ++r) {
+                if (ny) memcpy(w->crail_desc + (size_t)r * nr, w->rail_desc + (size_t)r * ny, sizeof(double) * (size_t)ny);
+                memcpy(w->crail_desc + (size_t)r * nr + ny, w->vrail_desc + (size_t)r * nz, sizeof(double) * (size_t)nz);
+            }
+            w->rail_on = nr; w->rail_use = w->crail_desc;
+        }
+        return;
+    }
     for (int j = 0; j < w->data->n_rails; ++j)
         if (strcmp(w->data->rails[j].name, t) == 0) {
             w->rail_on = w->data->rails[j].nr; w->rail_use = w->data->rails[j].desc; w->rail_use_d = w->data->rails[j].d;
@@ -53,32 +67,45 @@ int sq_wheel_rail_setup_(sq_wheel *w, int scheme)
     return 0;
 }
 
-int sq_wheel_set_rail(sq_wheel *w, int nr, const double *c, const double *k, const double *a, const double *b,
-                      double d)
+/* The blocks checked and copied into *desc (4 nr: c, k, a, b), *n, *dd; sq_wheel_set_rail's and the vertical's. */
+static int set_blocks(sq_wheel *w, const char *what, int nr, const double *c, const double *k, const double *a,
+                      const double *b, double d, double **desc_io, int *n_out, double *d_out)
 {
     if (nr < 0 || (nr > 0 && (!c || !k || !a || !b)) || !isfinite(d) || d < 0.0)
-        return sq_wheel_fail_(w, SQ_STATUS_ERROR, "the rail's feedthrough d = %g m/(N s) must be finite and >= 0 "
-                              "(and %d blocks given)", d, nr);
+        return sq_wheel_fail_(w, SQ_STATUS_ERROR, "the rail's %sfeedthrough d = %g m/(N s) must be finite and >= 0 "
+                              "(and %d blocks given)", what, d, nr);
     for (int j = 0; j < nr; ++j)
         if (!(c[j] >= 0.0 && isfinite(c[j]) && k[j] >= 0.0 && isfinite(k[j]) && isfinite(a[j]) && isfinite(b[j]))
             || (k[j] == 0.0 && !(c[j] > 0.0)))
-            return sq_wheel_fail_(w, SQ_STATUS_ERROR, "the rail's block %d: c = %g 1/s, k = %g 1/s^2 must be finite and "
-                                  ">= 0 (c > 0 where k = 0), a = %g, b = %g finite", j, c[j], k[j], a[j], b[j]);
+            return sq_wheel_fail_(w, SQ_STATUS_ERROR, "the rail's %sblock %d: c = %g 1/s, k = %g 1/s^2 must be finite and "
+                                  ">= 0 (c > 0 where k = 0), a = %g, b = %g finite", what, j, c[j], k[j], a[j], b[j]);
     double *desc = nr > 0 ? malloc(sizeof(double) * 4 * (size_t)nr) : NULL;
     if (nr > 0 && !desc) return sq_wheel_fail_(w, SQ_STATUS_ERROR, "out of memory");
     for (int j = 0; j < nr; ++j) {
         desc[j] = c[j]; desc[nr + j] = k[j]; desc[2 * nr + j] = a[j]; desc[3 * nr + j] = b[j];
     }
-    free(w->rail_desc);
-    w->rail_desc = desc;
-    w->rail_n = nr;
-    w->rail_d = nr > 0 ? d : 0.0;
+    free(*desc_io);
+    *desc_io = desc;
+    *n_out = nr;
+    *d_out = nr > 0 ? d : 0.0;
     return SQ_STATUS_OK;
+}
+
+int sq_wheel_set_rail_vertical(sq_wheel *w, int nr, const double *c, const double *k, const double *a,
+                               const double *b, double d)
+{
+    return set_blocks(w, "vertical ", nr, c, k, a, b, d, &w->vrail_desc, &w->vrail_n, &w->vrail_d);
+}
+
+int sq_wheel_set_rail(sq_wheel *w, int nr, const double *c, const double *k, const double *a, const double *b,
+                      double d)
+{
+    return set_blocks(w, "", nr, c, k, a, b, d, &w->rail_desc, &w->rail_n, &w->rail_d);
 }
 
 int sq_wheel_rail_state(const sq_wheel *w, double *q, double *v)
 {
-    if (!w->ready || !w->L.rail) return 0;
+    if (!w->ready || !w->rail_x) return 0;
     if (q) memcpy(q, w->rail.q, sizeof(double) * (size_t)w->rail.nr);
     if (v) memcpy(v, w->rail.v, sizeof(double) * (size_t)w->rail.nr);
     return w->rail.nr;

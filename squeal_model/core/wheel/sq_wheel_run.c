@@ -250,7 +250,7 @@ typedef struct {
 static size_t payload_size(const sq_wheel *w)
 {
     return sizeof(scalars_t) + sizeof(double) * (2 * (size_t)w->base.n + 2 * (size_t)w->ring_len
-                                                 + (w->L.rail ? 2 * sq_rail_state_len(w->rail_on) : 0));
+                                                 + (w->rail_x ? 2 * sq_rail_state_len(w->rail_on) : 0));
 }
 
 size_t sq_wheel_state_size(sq_wheel *w)
@@ -294,7 +294,7 @@ int sq_wheel_serialize(sq_wheel *w, unsigned char *buf, size_t size)
     memcpy(p, w->Q, sizeof(double) * n); p += sizeof(double) * n;
     memcpy(p, w->V, sizeof(double) * n); p += sizeof(double) * n;
     memcpy(p, w->ring, sizeof(double) * 2 * r); p += sizeof(double) * 2 * r;
-    if (w->L.rail) memcpy(p, w->rail_x, sizeof(double) * 2 * sq_rail_state_len(w->rail_on));   /* the rail's q, v */
+    if (w->rail_x) memcpy(p, w->rail_x, sizeof(double) * 2 * sq_rail_state_len(w->rail_on));   /* the rail's q, v */
     sq_state_header h;
     sq_state_header_fill(&h, MODEL_ID, w->layout, buf + sizeof h, payload_size(w));
     memcpy(buf, &h, sizeof h);
@@ -399,7 +399,7 @@ int sq_wheel_deserialize(sq_wheel *w, const unsigned char *buf, size_t size)
     memcpy(w->Q, p, sizeof(double) * n); p += sizeof(double) * n;
     memcpy(w->V, p, sizeof(double) * n); p += sizeof(double) * n;
     memcpy(w->ring, p, sizeof(double) * 2 * r); p += sizeof(double) * 2 * r;
-    if (w->L.rail) memcpy(w->rail_x, p, sizeof(double) * 2 * sq_rail_state_len(w->rail_on));
+    if (w->rail_x) memcpy(w->rail_x, p, sizeof(double) * 2 * sq_rail_state_len(w->rail_on));
     sq_wheel_hold_inputs_(w, s.last_in[0], s.last_in[1], s.last_in[2]);
     if (w->coupled && w->n_eff > 0.0) sq_wheel_normal_setup_(w);   /* the loop at the restored load (sc: the saved) */
     sq_wheel_longitudinal_force_(w);   /* not among the saved outputs: of the restored state */
