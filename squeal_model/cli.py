@@ -211,7 +211,7 @@ def cmd_run(args):
               f"{'' if lc.settled else ' (not settled)'}")
         print(f"energy-balance residual {res.energy_balance_residual:.2e}; integration {res.integration_seconds:.3f} s "
               f"({settings.scheme}, dt = {settings.dt:g} s)"
-              + ("" if res.rail is None else f"; on the rail {res.rail.label} ({res.rail.n_blocks} blocks)"))
+              + ("" if res.rail is None else f"; on the rail {res.rail.label} ({len(res.final_rail_state[0])} blocks)"))
         if res.normal_load is not None:
             print(f"normal contact at {res.contact_angle:g} rad: normal load {res.normal_load.min():.6g} to "
                   f"{res.normal_load.max():.6g} N, " + (f"out of contact for {res.lost_steps} steps"

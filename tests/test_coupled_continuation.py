@@ -103,11 +103,11 @@ def test_the_bifurcation_command_takes_the_coupled_contact(capsys):
     assert main(["bifurcation", "0L2", "--parameter", "contact_angle", "--range", "0:0.1"]) == 2
     assert "needs --normal-contact" in capsys.readouterr().err
     # on a rail (hb and bifurcation take it by the same start, _coupled_start): the rail is named, the run is
-    # the rigid rail's
+    # on it (its tail the balance's guess)
     assert main(["hb", "0L8", "--base", "fe-generic", "--normal-contact", "--harmonics", "4", "--track",
                  "uic60_soft_pad", "--json"]) == 0
     h = json.loads(capsys.readouterr().out)
-    assert h["track"] == "uic60_soft_pad lateral and vertical mid_span" and h["time_integration"]["track"] is None
+    assert h["track"] == "uic60_soft_pad lateral and vertical mid_span" == h["time_integration"]["track"]
     assert h["residual"] < 1e-8
 
 

@@ -82,3 +82,57 @@ def test_bad_input_is_named():
         run("exponential", 1e-6, track=track_blocks("uic60_soft_pad"))
     with pytest.raises(ValidationError, match="no_such_track"):
         run("exponential", 1e-6, track="no_such_track")
+
+
+def test_the_limit_cycle_on_a_rail_is_the_harmonic_balances():
+    """The coupled cycle on a rail by the harmonic balance (hb/coupled.py with hb/coupled_rail.py) and by the
+    time step on the same system agree to 1e-6 in the wheel's peak-to-peak velocity: the balance's mean takes
+    the blocks' own static receptance (cu (-A)^-1 b) there, the system the time step integrates. With the
+    track's static receptance (the balance's default, 30x and 14x stiffer than the blocks' at DC) the cycle
+    moves by 5e-4 on this case: the time step's low-frequency rail is the fit's (docs/track.md)."""
+    from squeal_model.hb.coupled import CoupledRail, guess_from_run, solve_coupled_cycle
+    from test_mode_coupling import two_modes as modes
+    base = modes(zeta=0.002)
+    track = coupled_rail("uic60_stiff_pad")
+
+    def static(b):
+        ss = b.state_space()
+        return float(ss.cu @ np.linalg.solve(-ss.a, ss.b))
+
+    same = CoupledRail(track.lateral, track.vertical, (static(track.lateral), static(track.vertical)), "the blocks'")
+    s = IntegrationSettings(scheme="hermite", dt=2e-6, duration=1.4, output_interval=2e-6)
+    r = simulate_coupled("quasi_static", base, FLANGE, s, contact_angle=BETA, q0=Q0, track=track)
+    assert r.lost_steps == 0
+    seg = int(0.02 / 2e-6)
+    ti = float(np.ptp(r.ud[-seg:]))
+    assert float(np.ptp(r.ud[-2 * seg:-seg])) == pytest.approx(ti, rel=1e-7)   # settled
+    g = guess_from_run(r.t, r.ud, r.e, periods=20, harmonics=16)
+    hb = solve_coupled_cycle(base, FLANGE, g, contact_angle=BETA, rail=same)
+    assert hb.residual < 1e-8 and hb.peak_to_peak_velocity == pytest.approx(ti, rel=1e-6)
+    default = solve_coupled_cycle(base, FLANGE, g, contact_angle=BETA, rail=track)
+    assert 1e-4 < abs(default.peak_to_peak_velocity / ti - 1) < 2e-3
+
+
+def test_the_commands_and_the_power_balance_on_a_rail(capsys):
+    """run --normal-contact --track is simulate(normal_contact=True, track=...)'s run, naming both directions; the
+    wheel's power balance (the creep force on phi_t V, the normal force on phi_n V) closes on the rail as on the
+    rigid rail, within 10 % of its residual (the scheme's)."""
+    import json
+
+    from squeal_model import analyse
+    from squeal_model.bases import load_base
+    from squeal_model.cli import main
+    from squeal_model.parameters import ModelParameters
+    from squeal_model.physics.integrate import simulate
+    fe = load_base("fe-generic")
+    s = IntegrationSettings(scheme="exponential", dt=1e-6, duration=0.05, output_interval=1e-5)
+    lib = simulate("0L8", fe, ModelParameters.for_base(fe), s, normal_contact=True, track="uic60_soft_pad")
+    rigid = simulate("0L8", fe, ModelParameters.for_base(fe), s, normal_contact=True)
+    assert lib.energy_balance_residual == pytest.approx(rigid.energy_balance_residual, rel=0.1)
+    assert len(lib.final_rail_state[0]) == 19 and not np.array_equal(lib.ud, rigid.ud)
+    assert main(["run", "0L8", "--base", "fe-generic", "--normal-contact", "--track", "uic60_soft_pad", "--scheme",
+                 "exponential", "--dt", "1e-6", "--duration", "0.05", "--output-interval", "1e-5", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["track"] == "uic60_soft_pad lateral and vertical mid_span"
+    assert d["peak_to_peak_velocity"] == analyse(lib).peak_to_peak_velocity
+    assert (d["normal_load_min_n"], d["normal_load_max_n"]) == (lib.normal_load.min(), lib.normal_load.max())

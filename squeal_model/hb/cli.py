@@ -54,14 +54,15 @@ def cmd_hb(args):
               f"{d['convergence_2H']:.1e}")
 
 
-def _coupled_run(case, base, params, contact_angle):
-    """The coupled contact's run of ``case`` (hermite at 25 us, 1 s) the coupled cycles start from."""
+def _coupled_run(case, base, params, contact_angle, rail=None):
+    """The coupled contact's run of ``case`` (hermite at 25 us, 1 s) the coupled cycles start from, on ``rail``
+    (a CoupledRail; None: the rigid rail)."""
     from ..parameters import IntegrationSettings
     from ..physics.coupled_run import simulate_coupled
     from ..physics.initial_conditions import resolve
     return simulate_coupled(resolve(case, base, params), base, params,
                             IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=1.0, output_interval=2.5e-5),
-                            contact_angle=contact_angle)
+                            contact_angle=contact_angle, track=rail)
 
 
 def _coupled_start(args, base, params, what: str):
@@ -74,8 +75,7 @@ def _coupled_start(args, base, params, what: str):
     if H > 64:
         raise ValidationError([f"--harmonics = {H} with --normal-contact: at most 64"], what)
     rail = coupled_rail(args.track, args.track_position or "mid_span")   # checked before the work
-    # the run on the rigid rail (the time step has the coupled contact there only): on a rail the guess
-    run = _coupled_run(getattr(args, "target", None) or args.cycle, base, params, args.contact_angle)
+    run = _coupled_run(getattr(args, "target", None) or args.cycle, base, params, args.contact_angle, rail)
     guess = guess_from_run(run.t, run.ud, run.e, periods=20, harmonics=H)
     return solve_coupled_cycle(base, params, guess, contact_angle=args.contact_angle, rail=rail), run, guess
 
@@ -91,14 +91,14 @@ def _cmd_coupled(args, base, params):
     d = dict(c.to_dict(), contact_angle_rad=run.contact_angle, floquet_max=mr.max_nontrivial,
              stable=bool(mr.max_nontrivial < 1), floquet_trivial_error=mr.trivial_error,
              time_integration={"frequency_hz": guess[3] / (2 * np.pi), "peak_to_peak_velocity": float(np.ptp(tail)),
-                               "lost_steps": run.lost_steps, "track": None})   # the run is on the rigid rail
+                               "lost_steps": run.lost_steps, "track": None if c.rail is None else c.rail.label})
     if args.json:
         print(json.dumps(d, indent=1))
     else:
         on = "" if c.rail is None else f" on the rail {c.rail.label}"
         print(f"HB cycle of the coupled contact near {args.target} at {run.contact_angle:g} rad{on}: {c.frequency_hz:.4f} Hz, "
               f"peak-to-peak contact velocity {c.peak_to_peak_velocity:.6f} m/s, normal load {c.normal_load.min():.6g} "
-              f"to {c.normal_load.max():.6g} N; H = {len(c.W)}, residual {c.residual:.1e} (the run on the rigid rail: "
+              f"to {c.normal_load.max():.6g} N; H = {len(c.W)}, residual {c.residual:.1e} (the run{on}: "
               f"{d['time_integration']['frequency_hz']:.4f} Hz, {d['time_integration']['peak_to_peak_velocity']:.6f} "
               f"m/s); {'stable' if d['stable'] else 'UNSTABLE'} (monodromy: max non-trivial |mu| = "
               f"{mr.max_nontrivial:.6f})")
@@ -242,11 +242,11 @@ def _cmd_coupled_bifurcation(args, base, params, lo, hi):
                                 max_points=max(2, args.points // 2), stability=not args.no_stability)
     d = dict(br.to_dict(), contact_angle_rad=beta, case=args.cycle, track=None if c.rail is None else c.rail.label)
     runs = []
-    if not args.no_runs and c.rail is None:   # the coupled time step runs on the rigid rail only
+    if not args.no_runs:   # the end states of runs on the branch's rail
         for v in np.linspace(lo, hi, 5)[1:-1]:
             pr, ca = (params, float(v)) if args.parameter == "contact_angle" else \
                 (params.replace(**{args.parameter: float(v)}), beta)
-            r = _coupled_run(args.cycle, base, pr, ca)
+            r = _coupled_run(args.cycle, base, pr, ca, c.rail)
             runs.append((float(v), float(np.ptp(r.ud[len(r.ud) // 2:]))))
         d["time_integration"] = [{"value": v, "peak_to_peak_velocity": a, "case": args.cycle} for v, a in runs]
     if args.out:
@@ -340,7 +340,7 @@ def add_cli(sub) -> None:
     add_track_options(sp, "its lateral mobility's fitted states added to the contact's receptance (the Floquet "
                           "multipliers from the monodromy matrix with the rail's states; --torus: the torus on the "
                           "rail, started from the case's run on it; --normal-contact: the coupled cycle on the rail's "
-                          "lateral and vertical states, started from the run on the rigid rail)")
+                          "lateral and vertical states, started from the run on it)")
     from ..cli import add_normal_contact_options
     add_normal_contact_options(sp, "its cycle (hb/coupled.py: the lateral velocity and the normal approach balanced "
                                    "together, started from the case's run)")

@@ -280,6 +280,11 @@ def solve_coupled_cycle(base: ModalBase, params: ModelParameters, guess, contact
     x0 = np.concatenate([W.real, W.imag, E.real, E.imag, [E0, omega]])
     sol = root(prob.residual, x0, method="hybr", options={"xtol": tol, "maxfev": 200 * len(x0)})
     res = float(np.abs(prob.residual(sol.x)).max())
+    if sol.success and res > 1e-9:   # hybr's step test met on an ill-conditioned root: once more from there
+        again = root(prob.residual, sol.x, method="hybr", options={"xtol": tol, "maxfev": 200 * len(x0)})
+        r2 = float(np.abs(prob.residual(again.x)).max())
+        if r2 < res:
+            sol, res = again, r2
     if not sol.success and res > 1e-8:
         raise ValidationError([f"the coupled harmonic balance did not converge: {sol.message} (residual {res:.2e})"],
                               "coupled harmonic balance")

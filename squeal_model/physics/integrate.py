@@ -192,9 +192,11 @@ def _rails(track, position: str, coupled: bool):
     if not coupled:
         from ..track.blocks import track_blocks
         return track_blocks(None if track == "rigid" else track, position), None
+    import dataclasses
     from ..hb.coupled_rail import CoupledRail, coupled_rail
     cr = track if isinstance(track, CoupledRail) else coupled_rail(track, position)
-    return (None, None) if cr is None else (cr.lateral, cr.vertical)
+    # the lateral blocks carry the pair's label (the result's rail names both directions)
+    return (None, None) if cr is None else (dataclasses.replace(cr.lateral, label=cr.label), cr.vertical)
 
 
 def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,

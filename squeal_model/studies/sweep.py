@@ -194,7 +194,7 @@ def _make(specs, settings, friction, base_csv, radiation, track=None) -> Study:
 def with_normal_contact(study: Study, contact_angle: float | None = None) -> Study:
     """``study`` with the coupled normal contact in every run (simulate(normal_contact=True);
     docs/mode_coupling.md) at ``contact_angle`` [rad] (None: the base's own), checked now: a base with
-    phi_normal, the rigid rail, an angle in [-1.5, 1.5]."""
+    phi_normal, a track in both directions (or the rigid rail), an angle in [-1.5, 1.5]."""
     base = _base(study.base_csv)
     beta = float(base.contact_angle or 0.0) if contact_angle is None else float(contact_angle)
     from ..physics.coupled_run import coupled_problems
@@ -322,11 +322,15 @@ def execute_run_cycle(spec: RunSpec, config: dict):
         ic = InitialCondition(spec.kind, spec.epsilon, tuple(spec.modes.split("+")) if spec.modes else (),
                               f"run{spec.index}")
         rail = None
-        if config.get("track"):   # the rail's blocks, once per process
-            tkey = ("track", *config["track"])
+        if config.get("track"):   # the rail's blocks (both directions with the coupled contact), once per process
+            tkey = ("track", normal is not None, *config["track"])
             if tkey not in _CACHE:
-                from ..track.blocks import track_blocks
-                _CACHE[tkey] = track_blocks(*config["track"])
+                if normal is None:
+                    from ..track.blocks import track_blocks
+                    _CACHE[tkey] = track_blocks(*config["track"])
+                else:
+                    from ..hb.coupled_rail import coupled_rail
+                    _CACHE[tkey] = coupled_rail(*config["track"])
             rail = _CACHE[tkey]
         res = simulate(ic, base, params, IntegrationSettings(dt=dt, duration=duration, output_interval=oi,
                                                              scheme=scheme), track=rail,
