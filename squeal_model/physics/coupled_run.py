@@ -31,7 +31,7 @@ from .modal import ModalBase, default_base
 from .mode_coupling import at_position, contact_directions
 from .wheel_model import set_up
 
-__all__ = ["CoupledRunResult", "coupled_problems", "simulate_coupled"]
+__all__ = ["CoupledRunResult", "coupled_problems", "rails_of", "simulate_coupled"]
 
 _SC = {name: i for i, name in enumerate(_kernel.SCALARS)}
 
@@ -100,6 +100,20 @@ def coupled_problems(base: ModalBase, track=None, contact_angle=None, normal_loa
     return p
 
 
+def rails_of(track, position: str, coupled: bool):
+    """The (lateral, vertical) blocks of ``track`` under the contact at ``position``: the lateral one alone
+    (track/blocks.py's track_blocks; vertical None) for the lateral contact, both (hb/coupled_rail.py's
+    coupled_rail, or a CoupledRail given) for the coupled one; (None, None) on the rigid rail."""
+    if not coupled:
+        from ..track.blocks import track_blocks
+        return track_blocks(None if track == "rigid" else track, position), None
+    import dataclasses
+    from ..hb.coupled_rail import CoupledRail, coupled_rail
+    cr = track if isinstance(track, CoupledRail) else coupled_rail(track, position)
+    # the lateral blocks carry the pair's label (the result's rail names both directions)
+    return (None, None) if cr is None else (dataclasses.replace(cr.lateral, label=cr.label), cr.vertical)
+
+
 def simulate_coupled(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
                      params: ModelParameters | None = None, settings: IntegrationSettings | None = None,
                      contact_angle: float | None = None, q0: np.ndarray | None = None, track=None,
@@ -124,8 +138,7 @@ def simulate_coupled(ic: InitialCondition | str = "0L2", base: ModalBase | None 
     ic_obj = case(ic) if isinstance(ic, str) else ic
     ic_obj.validate()
     dt, scheme = settings.dt, settings.scheme
-    from .integrate import _rails
-    rail, rail_v = _rails(track, track_position, True)
+    rail, rail_v = rails_of(track, track_position, True)
     w = set_up(base, params, ic_obj, modal_selection(ic_obj, base), y if base.has_phi_table else 0.0, time_step=dt,
                scheme=scheme, rail=rail, rail_vertical=rail_v, extra={"normal_contact": True, "contact_angle": beta})
     if q0 is not None:

@@ -185,20 +185,6 @@ def _advance(wheel, start: int, nsteps: int, dt: float) -> int:
     return 0
 
 
-def _rails(track, position: str, coupled: bool):
-    """The (lateral, vertical) blocks of ``track`` under the contact at ``position``: the lateral one alone
-    (track/blocks.py's track_blocks; vertical None) for the lateral contact, both (hb/coupled_rail.py's
-    coupled_rail, or a CoupledRail given) for the coupled one; (None, None) on the rigid rail."""
-    if not coupled:
-        from ..track.blocks import track_blocks
-        return track_blocks(None if track == "rigid" else track, position), None
-    import dataclasses
-    from ..hb.coupled_rail import CoupledRail, coupled_rail
-    cr = track if isinstance(track, CoupledRail) else coupled_rail(track, position)
-    # the lateral blocks carry the pair's label (the result's rail names both directions)
-    return (None, None) if cr is None else (dataclasses.replace(cr.lateral, label=cr.label), cr.vertical)
-
-
 def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
              params: ModelParameters | None = None,
              settings: IntegrationSettings = IntegrationSettings(), contact_position=None, track=None,
@@ -251,7 +237,8 @@ def simulate(ic: InitialCondition | str = "0L2", base: ModalBase | None = None,
     base0 = base.at_contact_position(sched[0][1])
     modes = modal_selection(ic, base0)
     coupled = bool(normal_contact or contact_angle is not None)
-    rail, rail_v = _rails(track, track_position, coupled)
+    from .coupled_run import rails_of
+    rail, rail_v = rails_of(track, track_position, coupled)
     extra = {"normal_contact": True, "contact_angle": float(base0.contact_angle or 0.0) if contact_angle is None
              else float(contact_angle)} if coupled else None
     wheel = set_up(base, params, ic, modes, sched[0][1], time_step=settings.dt, scheme=settings.scheme, rail=rail,

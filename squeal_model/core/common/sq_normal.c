@@ -2,10 +2,6 @@
  * sq_normal_hermite.c); the equations are in sq_normal.h. */
 #include "sq_normal_impl.h"
 
-#include <stdlib.h>
-
-#include "sq_step.h"
-
 int sq_normal_setup(sq_normal_loop *N, int n, int scheme, const double *unit, const double *m, const double *c,
                     const double *k, const double *phi_t, const double *phi_n, double n0, double delta0, double u_st)
 {
@@ -58,21 +54,6 @@ double sq_normal_load(const sq_normal_loop *N, const double *Q)
 }
 
 /* -- the rail under the contact (sq_normal.h, "On a rail") -- */
-
-int sq_normal_rail_unit(int scheme, int nr, const double *c, const double *k, double h, double *unit)
-{
-    if (nr < 1) return -1;
-    for (int j = 0; j < nr; ++j)
-        if (!(c[j] >= 0.0) || !(k[j] >= 0.0) || !isfinite(c[j]) || !isfinite(k[j]) || (k[j] == 0.0 && !(c[j] > 0.0)))
-            return -1;
-    double *one = malloc(sizeof(double) * (size_t)nr);
-    if (!one) return -1;
-    for (int j = 0; j < nr; ++j) one[j] = 1.0;
-    double ga, gb;
-    const int rc = sq_coefficients(scheme, nr, one, c, k, one, h, unit, &ga, &gb);
-    free(one);
-    return rc;
-}
 
 int sq_normal_rail_rows(sq_nrail_loop *R, int nr, int ny, const double *unit, const double *c, const double *k,
                         const double *a, const double *b, double d_y, double d_z, double cb, double sb, double *coef)

@@ -72,11 +72,7 @@ double sq_normal_load(const sq_normal_loop *N, const double *Q);
  * f22: sq_contact_inputs) and L's law (the step's own function); 0 for nl <= 0. */
 double sq_normal_force(const sq_loop *L, double w, double nl, double s0, double inv_v, double load, double f22);
 
-/* The rail's unit blocks at step h (sq_coefficients at m = 1, phi = 1: SQ_COEF_ROWS x nr doubles into unit) of
- * the nr blocks (c [1/s], k [1/s^2]); 0, or -1 for bad input or no memory. */
-int sq_normal_rail_unit(int scheme, int nr, const double *c, const double *k, double h, double *unit);
-
-/* The rows of R->coef (SQ_NRAIL_ROWS x nr, into coef) and R's feedthrough sums from the unit blocks, the blocks
+/* The rows of R->coef (SQ_NRAIL_ROWS x nr, into coef) and R's feedthrough sums from the unit blocks (sq_rail_unit), the blocks
  * (c, k, a [m/(N s^2)], b [m/(N s)]; the first ny lateral, the rest vertical), the feedthroughs d_y, d_z
  * [m/(N s)] and the contact angle's cos and sin; R->nr, R->coef set (q, v are the caller's). 0, or -1 (not finite). */
 int sq_normal_rail_rows(sq_nrail_loop *R, int nr, int ny, const double *unit, const double *c, const double *k,

@@ -53,6 +53,21 @@ int sq_rail_coefficients(int scheme, int nr, const double *c, const double *k, c
     return rc;
 }
 
+int sq_rail_unit(int scheme, int nr, const double *c, const double *k, double h, double *unit)
+{
+    if (nr < 1) return -1;
+    for (int j = 0; j < nr; ++j)
+        if (!(c[j] >= 0.0) || !(k[j] >= 0.0) || !isfinite(c[j]) || !isfinite(k[j]) || (k[j] == 0.0 && !(c[j] > 0.0)))
+            return -1;
+    double *one = malloc(sizeof(double) * (size_t)nr);
+    if (!one) return -1;
+    for (int j = 0; j < nr; ++j) one[j] = 1.0;
+    double ga, gb;
+    const int rc = sq_coefficients(scheme, nr, one, c, k, one, h, unit, &ga, &gb);
+    free(one);
+    return rc;
+}
+
 void sq_rail_rest(int nr, const double *c, const double *k, double F, double *q, double *v)
 {
     for (int j = 0; j < nr; ++j) {

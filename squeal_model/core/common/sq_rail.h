@@ -39,6 +39,11 @@
 int sq_rail_coefficients(int scheme, int nr, const double *c, const double *k, const double *a, const double *b,
                          double d, double h, double *coef, double s[SQR_LEN]);
 
+/* The blocks' unit rows at step h (sq_coefficients at m = 1, phi = 1: SQ_COEF_ROWS x nr doubles into unit) of the
+ * nr blocks (c [1/s], k [1/s^2]): the coupled contact's rail (sq_normal.h, "On a rail"); 0, or -1 for bad input
+ * or no memory. */
+int sq_rail_unit(int scheme, int nr, const double *c, const double *k, double h, double *unit);
+
 /* The blocks at rest under the constant force F on the wheel (P = -F): k > 0, q = -F / k, q' = 0;
  * k = 0, q = 0, q' = -F / c (q, v: nr each; the pad lanes are the caller's, 0). */
 void sq_rail_rest(int nr, const double *c, const double *k, double F, double *q, double *v);

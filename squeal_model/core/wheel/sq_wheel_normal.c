@@ -97,7 +97,7 @@ int sq_wheel_normal_rail_setup_(sq_wheel *w, int scheme)
     free(w->nrail_buf);
     w->nrail_buf = malloc(sizeof(double) * (size_t)nr * (2 * SQ_COEF_ROWS + 2 * SQ_NRAIL_ROWS));
     if (!w->nrail_buf) return -1;
-    return sq_normal_rail_unit(scheme, nr, w->rail_use, w->rail_use + nr, w->dt, w->nrail_buf);
+    return sq_rail_unit(scheme, nr, w->rail_use, w->rail_use + nr, w->dt, w->nrail_buf);
 }
 
 int sq_wheel_normal_setup_(sq_wheel *w)
@@ -135,7 +135,7 @@ int sq_wheel_normal_rem_(sq_wheel *w, int scheme, double h)
     for (int i = 0; i < n; ++i) ones[i] = 1.0;
     if (sq_coefficients(scheme, n, w->base.m, w->base.c, w->base.k, ones, h, w->rem_unit, &ga, &gb)) return -1;
     if (sq_wheel_coupled_rail_(w)
-        && sq_normal_rail_unit(scheme, w->rail_on, w->rail_use, w->rail_use + w->rail_on, h,
+        && sq_rail_unit(scheme, w->rail_on, w->rail_use, w->rail_use + w->rail_on, h,
                                w->nrail_buf + (size_t)SQ_COEF_ROWS * w->rail_on))
         return -1;
     return normal_loop(w, &w->NLrem, w->rem_unit, 1);
