@@ -177,15 +177,16 @@ WHEEL_VARIABLES = (
             "base has no circumferential shape at the contact)"),
     # the track (after the others: the earlier value references stay)
     _s("track", "rigid", "The rail under the contact: rigid (the paper's rigid rail), or a track this FMU carries "
-                         "(its lateral point receptance fitted to states, in the creepage's relative velocity): a "
+                         "(its lateral point receptance fitted to states, in the creepage's relative velocity; with "
+                         "normal_contact its vertical one too, in the relative normal approach): a "
                          "preset's name at mid-span, NAME@above_sleeper above a sleeper; the FMU's "
                          "documentation/tracks.json lists them"),
     # the coupled normal contact (after the others: the earlier value references stay)
     Var("normal_contact", "Boolean", "parameter", False,
         description="The contact in its normal and lateral directions: the wheel's modes also take the nonlinear "
                     "Hertz normal force at the contact (loss of contact allowed, normal_force 0 then), and the "
-                    "creep force follows the normal load; needs a modal base with a phi_normal column and the rigid "
-                    "track. false: the paper's lateral contact"),
+                    "creep force follows the normal load; needs a modal base with a phi_normal column; on a track the "
+                    "rail moves in both directions. false: the paper's lateral contact"),
     _r("contact_angle", "input", 0.0, "rad", -1.5, 1.5,
        "Contact angle beta of the contact plane [rad] (tread rising towards the flange: > 0), held as the vehicle "
        "model gives it; with normal_contact the base's lateral and normal shapes are turned from the base's own "

@@ -68,6 +68,27 @@ def test_the_fmus_default_scheme_runs_the_coupled_contact(fmus):
     assert np.array_equal(r["contact_velocity"], lib.ud) and np.array_equal(r["normal_force"], lib.normal_load)
 
 
+@pytest.mark.parametrize("kind, track, scheme", [("fmi2", "uic60_soft_pad", "exponential"),
+                                                 ("fmi3", "uic54_stiff_pad@above_sleeper", "hermite"),
+                                                 ("python", "uic60_soft_pad", "hermite")])
+def test_the_fmus_run_the_coupled_contact_on_a_rail(fmus, kind, track, scheme):
+    """normal_contact with a track the FMU carries (its lateral and vertical blocks, the shipped ones): the
+    library's simulate_coupled on that track, bit for bit; the rail is in it (the rigid rail's run differs)."""
+    from fmpy import simulate_fmu
+    dt = DT if scheme == "exponential" else 2.5e-5
+    st = start(track=track, scheme=scheme, time_step=dt)
+    r = simulate_fmu(str(fmus[kind]), start_values=st, stop_time=0.02, output_interval=1e-4,
+                     output=["contact_velocity", "contact_force", "normal_force"])
+    name, _, pos = track.partition("@")
+    s = IntegrationSettings(scheme=scheme, dt=dt, duration=0.02, output_interval=1e-4)
+    lib = simulate_coupled("0L8", FE, ModelParameters.for_base(FE), s, track=name, track_position=pos or "mid_span")
+    rigid = simulate_coupled("0L8", FE, ModelParameters.for_base(FE), s)
+    assert len(r) == len(lib.t) == 201
+    assert np.array_equal(r["contact_velocity"], lib.ud) and np.array_equal(r["contact_force"], lib.F)
+    assert np.array_equal(r["normal_force"], lib.normal_load)
+    assert not np.allclose(lib.normal_load, rigid.normal_load, rtol=1e-6)
+
+
 def test_without_normal_contact_the_new_variables_change_nothing(fmus):
     """normal_contact false (the default): contact_angle is not used, normal_force is the held load."""
     from fmpy import simulate_fmu
@@ -109,15 +130,17 @@ def test_the_contact_angle_input_turns_the_shapes(fmus):
         s.freeInstance()
 
 
-def test_a_saved_state_carries_the_coupled_contact(fmus):
+@pytest.mark.parametrize("track", ["rigid", "uic60_soft_pad"])
+def test_a_saved_state_carries_the_coupled_contact(fmus, track):
     """getFMUstate with the coupled contact, a turned angle and steps off the time_step grid (the
-    remainder step's coupled loop): the run repeats exactly after setFMUstate."""
+    remainder step's coupled loop), on the rigid rail and on a rail (the rail's rows follow the angle; its
+    states are in the state): the run repeats exactly after setFMUstate."""
     from fmpy import read_model_description
     from fmu_helpers import initialized_slave, unpack
     fmu = fmus["fmi2"]
     d = unpack(fmu)
     md = read_model_description(str(fmu))
-    s, vr = initialized_slave(d, md, start())
+    s, vr = initialized_slave(d, md, start(track=track))
     h = 1.1e-5    # 5 steps of 2 us and one of 1 us
     for k in range(100):
         s.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
@@ -144,7 +167,6 @@ def test_a_saved_state_carries_the_coupled_contact(fmus):
 
 @pytest.mark.parametrize("values, expect", [
     ({"normal_contact": True, "scheme": "exponential"}, "needs a modal base with a phi_normal column"),
-    (dict(start(), track="uic60_medium_pad"), "lateral blocks only"),
     (dict(start(), normal_load=0.0), "normal_load > 0 N"),
 ])
 def test_bad_set_ups_are_named(fmus, capfd, values, expect):

@@ -39,20 +39,24 @@ def test_the_blocks_are_the_states():
     assert blocks.n_blocks == (states.n_states + int(np.sum(np.abs(np.linalg.eigvals(states.a).imag) < 1e-6))) // 2
 
 
-@pytest.mark.parametrize("name, position", [("uic60_medium_pad", "mid_span"), ("uic54_stiff_pad", "above_sleeper")])
-def test_the_shipped_blocks_are_the_tracks_receptance(name, position):
-    """A preset's shipped blocks (squeal_model/data/rail_blocks.json) against the track's receptance
+@pytest.mark.parametrize("name, position, direction", [("uic60_medium_pad", "mid_span", "lateral"),
+                                                       ("uic54_stiff_pad", "above_sleeper", "lateral"),
+                                                       ("uic60_soft_pad", "mid_span", "vertical"),
+                                                       ("uic60_stiff_pad", "above_sleeper", "vertical")])
+def test_the_shipped_blocks_are_the_tracks_receptance(name, position, direction):
+    """A preset's shipped blocks (squeal_model/data/rail_blocks.json, rail_blocks_vertical.json: the coupled normal
+    contact's) against the track's receptance
     computed afresh between the fitted frequencies: within the fit's targets (1 dB, 10 deg over
     0.2 - 8 kHz) plus what removing the DC mobility may add (dc_free: 0.21 dB, 2.2 deg, docs/track.md);
     a mobility that vanishes at DC as i omega C (a compliance, no steady rail velocity), and passive (Re Y >= 0) from 1 mHz to 200 kHz."""
     from squeal_model.track.fit import FIT_FREQUENCIES_HZ
     from squeal_model.track.presets import preset
     from squeal_model.track.receptance import receptance
-    blocks = preset_blocks(name, position)
+    blocks = preset_blocks(name, position, direction)
     grid = np.array(FIT_FREQUENCIES_HZ)
     f = np.sqrt(grid[:-1] * grid[1:])
     f = f[(f >= 200.0) & (f <= 8000.0)]
-    rec = receptance(preset(name), f, directions=("lateral",)).point["lateral"][position]
+    rec = receptance(preset(name), f, directions=(direction,)).point[direction][position]
     ratio = blocks.mobility(f) / (2j * np.pi * f * rec)
     assert np.max(np.abs(20 * np.log10(np.abs(ratio)))) <= 1.0 + 0.21 + 0.05   # + the fresh frequencies' 0.04 dB
     assert np.max(np.abs(np.angle(ratio, deg=True)))   <= 10.0 + 2.2

@@ -84,10 +84,11 @@ def _data_c(base=None, tracks=()) -> str:
                    f"static const double TABLE[] = {{{_c_doubles(d['table'].ravel())}}};\n")
         table_ref = f"{len(d['pos'])}, POS, TABLE"
     rails_c = "".join(f"static const double RAIL{j}[] = {{{_c_doubles(np.concatenate([r.c, r.k, r.a, r.b]))}}};\n"
-                      for j, (_, r) in enumerate(d["rails"]))
+                      f"static const double RAILV{j}[] = {{{_c_doubles(np.concatenate([v.c, v.k, v.a, v.b]))}}};\n"
+                      for j, (_, r, v) in enumerate(d["rails"]))
     rails_c += ("static const sq_rail_data RAILS[] = {" + ", ".join(
-        f"{{{_c_str(name)}, {r.n_blocks}, RAIL{j}, {r.d!r}}}" for j, (name, r) in enumerate(d["rails"])) + "};\n"
-        if d["rails"] else "")
+        f"{{{_c_str(name)}, {r.n_blocks}, RAIL{j}, {r.d!r}, {v.n_blocks}, RAILV{j}, {v.d!r}}}"
+        for j, (name, r, v) in enumerate(d["rails"])) + "};\n" if d["rails"] else "")
     rails_ref = f"{len(d['rails'])}, RAILS" if d["rails"] else "0, NULL"
     if d["phi_normal"] is None:   # the base's normal shapes (the coupled contact), if it has them
         normal_c, normal_ref = "", "NULL, NULL, 0.0"
@@ -163,11 +164,13 @@ def declared(model: Model, base=None) -> Model:
 
 def tracks_json(tracks=()) -> str:
     """documentation/tracks.json of a wheel FMU: the tracks its parameter ``track`` names, each with its
-    blocks' count and feedthrough (physics/wheel_model.carried_tracks)."""
+    blocks' count and feedthrough, laterally and (the coupled normal contact's) vertically
+    (physics/wheel_model.carried_tracks)."""
     from ..physics.wheel_model import carried_tracks
     return json.dumps({"rigid": "the paper's rigid rail (the default)",
-                       "tracks": [{"name": n, "label": r.label, "blocks": r.n_blocks, "feedthrough_m_per_N_s": r.d}
-                                  for n, r in carried_tracks(tracks)]}, indent=1)
+                       "tracks": [{"name": n, "label": r.label, "blocks": r.n_blocks, "feedthrough_m_per_N_s": r.d,
+                                   "vertical_blocks": v.n_blocks, "vertical_feedthrough_m_per_N_s": v.d}
+                                  for n, r, v in carried_tracks(tracks)]}, indent=1)
 
 
 def sources(model: Model, base=None, tracks=()) -> dict:

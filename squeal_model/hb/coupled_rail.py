@@ -37,17 +37,16 @@ class CoupledRail:
 
 def coupled_rail(track, position: str = "mid_span") -> CoupledRail | None:
     """The CoupledRail of ``track`` (a preset's name, a track file, a Track; "rigid" or None: None) at ``position``:
-    both directions fitted (track/fit.py, dc_free; the lateral one of a preset the shipped blocks), the static
-    receptances by the track's model at 0.2 Hz."""
+    both directions fitted (track/fit.py, dc_free; a preset's the shipped blocks, track/blocks.py's
+    preset_blocks), the static receptances by the track's model at 0.2 Hz."""
     if track is None or (isinstance(track, str) and track == "rigid"):
         return None
-    from ..track.blocks import rail_blocks, track_blocks
-    from ..track.fit import rail_states
+    from ..track.blocks import track_blocks
     from ..track.parameters import Track, load_track
     from ..track.presets import PRESETS, preset
     from ..track.receptance import receptance
     lat = track_blocks(track, position)
-    vert = rail_blocks(rail_states(track, "vertical", position).dc_free(), f"vertical {position}")
+    vert = track_blocks(track, position, "vertical")
     tr = track if isinstance(track, Track) else preset(track) if track in PRESETS else load_track(track)
     r = receptance(tr, [0.2], directions=("lateral", "vertical"))
     static = tuple(float(r.point[d][position][0].real) for d in ("lateral", "vertical"))

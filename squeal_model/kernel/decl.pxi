@@ -189,6 +189,9 @@ cdef extern from "sq_wheel.h":
         int nr
         const double *desc
         double d
+        int nrv
+        const double *descv
+        double dv
     ctypedef struct sq_wheel_data:
         int n_modes
         const int *number

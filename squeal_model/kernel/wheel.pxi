@@ -239,21 +239,29 @@ cdef class Wheel:
             self.own.data.n_pos = posv.shape[0]
             self.own.data.pos = &posv[0]
             self.own.data.table = &tabv[0]
-        # the tracks the parameter track names: [(name, blocks with c, k, a, b, d)] (wheel_model.carried_tracks)
+        # the tracks the parameter track names: [(name, lateral, vertical blocks with c, k, a, b, d)]
+        # (wheel_model.carried_tracks; vertical None: none)
         cdef int nrl = len(rails), j
         cdef sq_rail_data *rl = <sq_rail_data *>calloc(nrl + 1, sizeof(sq_rail_data))
-        cdef double[::1] dv
+        cdef double[::1] dv, dvv
         rail_keep = []
         for j in range(nrl):
-            name, blk = rails[j]
+            name, blk, vblk = rails[j] if len(rails[j]) == 3 else (*rails[j], None)
             desc = np.ascontiguousarray(np.concatenate([blk.c, blk.k, blk.a, blk.b]), dtype=float)
             enc = name.encode()
-            rail_keep.append((enc, desc))
             dv = desc
             rl[j].name = enc
             rl[j].nr = len(blk.c)
             rl[j].desc = &dv[0]
             rl[j].d = float(blk.d)
+            vdesc = None
+            if vblk is not None:
+                vdesc = np.ascontiguousarray(np.concatenate([vblk.c, vblk.k, vblk.a, vblk.b]), dtype=float)
+                dvv = vdesc
+                rl[j].nrv = len(vblk.c)
+                rl[j].descv = &dvv[0]
+                rl[j].dv = float(vblk.d)
+            rail_keep.append((enc, desc, vdesc))
         self.own.data.n_rails = nrl
         self.own.data.rails = rl
         # the normal shapes of the coupled contact (sq_wheel.h): phi_normal (n), its table (n x n_pos), the angle

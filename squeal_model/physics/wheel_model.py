@@ -44,18 +44,19 @@ def wheel_data(base: ModalBase | None = None, tracks=()) -> dict:
 
 
 def carried_tracks(tracks=()) -> list:
-    """[(name, RailBlocks)] of the tracks a wheel model carries, that its parameter ``track`` names:
+    """[(name, lateral, vertical)] of the tracks a wheel model carries, that its parameter ``track`` names:
     each preset at mid-span (its name) and above a sleeper (``NAME@above_sleeper``), the shipped
-    blocks (track/blocks.py); then ``tracks``, more (name, RailBlocks) pairs (``build-fmu --track``)."""
+    blocks of both directions (track/blocks.py; the vertical ones the coupled normal contact's); then
+    ``tracks``, more such triples (``build-fmu --track``)."""
     from ..track.blocks import POSITIONS, preset_blocks
     from ..track.presets import PRESETS
-    return [(name if pos == "mid_span" else f"{name}@{pos}", preset_blocks(name, pos))
-            for name in PRESETS for pos in POSITIONS] + list(tracks)
+    return [(name if pos == "mid_span" else f"{name}@{pos}", preset_blocks(name, pos),
+             preset_blocks(name, pos, "vertical")) for name in PRESETS for pos in POSITIONS] + list(tracks)
 
 
 def file_tracks(paths) -> list:
-    """[(name, RailBlocks)] of track files (JSON, docs/track.md) for an FMU to carry: each file's stem at
-    mid-span and ``STEM@above_sleeper``, fitted laterally without the DC mobility (track/blocks.py). A
+    """[(name, lateral, vertical)] of track files (JSON, docs/track.md) for an FMU to carry: each file's stem at
+    mid-span and ``STEM@above_sleeper``, fitted in both directions without the DC mobility (track/blocks.py). A
     stem that is a preset's, or given twice, or not a plain name, is a ValidationError naming it."""
     import os
     import re
@@ -74,7 +75,8 @@ def file_tracks(paths) -> list:
     for path in paths or ():
         stem = os.path.splitext(os.path.basename(str(path)))[0]
         for pos in POSITIONS:
-            out.append((stem if pos == "mid_span" else f"{stem}@{pos}", track_blocks(str(path), pos)))
+            out.append((stem if pos == "mid_span" else f"{stem}@{pos}", track_blocks(str(path), pos),
+                        track_blocks(str(path), pos, "vertical")))
     return out
 
 

@@ -200,7 +200,7 @@ def _options(args):
     p += wheel
     if args.track is not None and args.track != "rigid" and args.wheel_fmu is None:
         from ..physics.wheel_model import carried_tracks
-        names = ["rigid"] + [n for n, _ in carried_tracks()]
+        names = ["rigid"] + [n for n, *_ in carried_tracks()]
         if args.track not in names:
             p.append(f"--track = {args.track!r} is not a track the wheel FMU carries; allowed: {', '.join(names)}")
     if not wheel:

@@ -148,45 +148,53 @@ def rail_blocks(states, label: str = "") -> RailBlocks:
 POSITIONS = ("mid_span", "above_sleeper")
 
 
-def _shipped_path():
+DIRECTIONS = ("lateral", "vertical")
+_FILES = {"lateral": "rail_blocks.json", "vertical": "rail_blocks_vertical.json"}
+
+
+def _shipped_path(direction: str = "lateral"):
     from importlib import resources
-    return resources.files("squeal_model") / "data" / "rail_blocks.json"
+    return resources.files("squeal_model") / "data" / _FILES[direction]
 
 
-@lru_cache(maxsize=1)
-def _shipped() -> dict:
-    return json.loads(_shipped_path().read_text())
+@lru_cache(maxsize=2)
+def _shipped(direction: str = "lateral") -> dict:
+    return json.loads(_shipped_path(direction).read_text())
 
 
-def preset_blocks(name: str, position: str = "mid_span") -> RailBlocks:
-    """A preset's lateral blocks as shipped (squeal_model/data/rail_blocks.json, written by
-    ``python -m squeal_model.track.blocks``: the fit of fit.py, ``dc_free``, these blocks): the same
-    numbers in the library and in every FMU, no fit at run time."""
+def preset_blocks(name: str, position: str = "mid_span", direction: str = "lateral") -> RailBlocks:
+    """A preset's blocks in ``direction`` ('lateral', or 'vertical': the coupled normal contact's) as shipped
+    (squeal_model/data/rail_blocks.json and rail_blocks_vertical.json, written by ``python -m
+    squeal_model.track.blocks``: the fit of fit.py, ``dc_free``, these blocks): the same numbers in the
+    library and in every FMU, no fit at run time."""
     from .presets import preset
     preset(name)   # a ValidationError listing the presets
     if position not in POSITIONS:
         raise ValidationError([f"track_position = {position!r} is not one of {', '.join(POSITIONS)}"], "track")
-    d = _shipped()[name][position]
-    return RailBlocks(*(np.array(d[k], float) for k in "ckab"), float(d["d"]), f"{name} lateral {position}")
+    if direction not in DIRECTIONS:
+        raise ValidationError([f"direction = {direction!r} is not one of {', '.join(DIRECTIONS)}"], "track")
+    d = _shipped(direction)[name][position]
+    return RailBlocks(*(np.array(d[k], float) for k in "ckab"), float(d["d"]), f"{name} {direction} {position}")
 
 
-def write_preset_blocks(path=None) -> dict:
-    """Fit every preset laterally at both positions and write the blocks (repr floats: exact)."""
+def write_preset_blocks(path=None, direction: str = "lateral") -> dict:
+    """Fit every preset in ``direction`` at both positions and write the blocks (repr floats: exact)."""
     from .fit import rail_states
     from .presets import PRESETS
-    out = {name: {pos: rail_blocks(rail_states(name, "lateral", pos).dc_free()).to_dict() for pos in POSITIONS}
+    out = {name: {pos: rail_blocks(rail_states(name, direction, pos).dc_free()).to_dict() for pos in POSITIONS}
            for name in PRESETS}
-    with open(path or _shipped_path(), "w") as fh:
+    with open(path or _shipped_path(direction), "w") as fh:
         json.dump(out, fh, indent=1)
         fh.write("\n")
     return out
 
 
-def track_blocks(track, position: str = "mid_span") -> RailBlocks | None:
-    """The lateral rail under the contact for the time step: ``track`` a preset's name (its shipped
-    blocks, ``preset_blocks``), a track file, a Track, a RailStates, a RailBlocks, or ``"rigid"``/None
-    (None: the rigid rail). A track (file) is fitted at ``position`` (fit.py) and taken without its DC
-    mobility (``dc_free``); RailStates are taken as they are."""
+def track_blocks(track, position: str = "mid_span", direction: str = "lateral") -> RailBlocks | None:
+    """The rail under the contact in ``direction`` ('lateral'; 'vertical' for the coupled normal contact) for
+    the time step: ``track`` a preset's name (its shipped blocks, ``preset_blocks``), a track file, a Track,
+    a RailStates, a RailBlocks, or ``"rigid"``/None (None: the rigid rail). A track (file) is fitted at
+    ``position`` (fit.py) and taken without its DC mobility (``dc_free``); RailStates and RailBlocks are taken
+    as they are."""
     from .fit import RailStates, rail_states
     from .presets import PRESETS
     if track is None or isinstance(track, RailBlocks):
@@ -194,15 +202,16 @@ def track_blocks(track, position: str = "mid_span") -> RailBlocks | None:
     if isinstance(track, RailStates):
         return rail_blocks(track, f"{track.direction} {track.position}")
     if isinstance(track, str) and track in PRESETS:
-        return preset_blocks(track, position)
-    states = rail_states(track, "lateral", position)
+        return preset_blocks(track, position, direction)
+    states = rail_states(track, direction, position)
     if states is None:
         return None
     import os
     name = os.path.splitext(os.path.basename(track))[0] if isinstance(track, str) else "track"   # a file: its stem
-    return rail_blocks(states.dc_free(), f"{name} lateral {position}")
+    return rail_blocks(states.dc_free(), f"{name} {direction} {position}")
 
 
 if __name__ == "__main__":   # regenerate the shipped blocks of the presets
-    write_preset_blocks()
-    print(f"wrote {_shipped_path()}")
+    for direction in DIRECTIONS:
+        write_preset_blocks(direction=direction)
+        print(f"wrote {_shipped_path(direction)}")

@@ -90,6 +90,10 @@ double sq_normal_rail_rest(const sq_nrail_loop *R, double F, double *q, double *
 double sq_normal_velocity(const sq_loop *L, const double *V, double nl, double P, double s0, double inv_v,
                           double load, double f22);
 
+/* The wheel's lateral velocity phi_t V [m/s] at the relative one w and the forces F, P on a rail: w - ow . x - ftt F
+ * - ftn P (the loops' bits: their record, the monitor's and the power balance's); w without one. */
+double sq_normal_wheel_velocity(const sq_normal_loop *N, double w, double F, double P);
+
 /* Advance nsteps with the coupled contact (called by sq_advance when L->normal is set). */
 long long sq_advance_normal(const sq_loop *L, long long nsteps, double s0, double inv_v, double load, double f22,
                             double fref);

@@ -176,7 +176,7 @@ static unsigned long long layout_hash(const sq_wheel *w)
         h = sq_fnv1a(&w->rail_use_d, sizeof w->rail_use_d, h);
         if (sq_wheel_coupled_rail_(w)) {   /* the coupled contact's: the split and the vertical feedthrough */
             h = sq_fnv1a(&w->rail_ny, sizeof w->rail_ny, h);
-            h = sq_fnv1a(&w->vrail_d, sizeof w->vrail_d, h);
+            h = sq_fnv1a(&w->rail_use_dv, sizeof w->rail_use_dv, h);
         }
     }
     return h;

@@ -54,12 +54,16 @@ typedef struct {
 
 /* A track an FMU carries (the parameter track names it): the rail's lateral mobility at the contact as nr
  * unit-mass blocks (sq_rail.h; desc = c [1/s], k [1/s^2], a [m/(N s^2)], b [m/(N s)], nr each) and its
- * feedthrough d [m/(N s)]. */
+ * feedthrough d [m/(N s)]; its vertical mobility the same way (nrv, descv, dv; the coupled normal contact's,
+ * sq_normal.h "On a rail"; nrv = 0: none). */
 typedef struct {
     const char *name;
     int nr;
     const double *desc;
     double d;
+    int nrv;
+    const double *descv;
+    double dv;
 } sq_rail_data;
 
 /* Data every instance shares (read only): the built-in base, Kalker's table, the cases, the tracks. */

@@ -78,6 +78,7 @@ struct sq_wheel {
      * of NL, NLrem (their states rail.q, rail.v). The lateral loop's rail (L.rail) is then NULL. */
     int vrail_n, rail_ny;
     double *vrail_desc, vrail_d, *crail_desc, *nrail_buf;
+    double rail_use_dv;   /* the vertical feedthrough in use (the library's vrail_d, or a data track's) */
     sq_nrail_loop NR, NRrem;
     /* The coupled normal contact (parameter normal_contact; sq_normal.h, sq_wheel_normal.c): on at the last
      * set-up; nbuf holds pt0, pn0 (the base's unrotated shapes at the contact position), pn (the normal shape at

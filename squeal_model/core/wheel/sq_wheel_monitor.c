@@ -161,7 +161,8 @@ void sq_wheel_set_outputs_(sq_wheel *w)
     /* on a rail (sq_rail.h) w is the relative velocity the creepage takes; the output is the wheel's Phi V, as the
      * loop has it (w - d F - sum alpha x: the record's bits) */
     v->contact_velocity = w->L.rail ? wv - w->L.rail->d * F - sq_rail_out(w->L.rail)
-                        : w->NL.rail ? sq_dot(w->base.n, w->base.phi, w->V) : wv;   /* the coupled contact's: phi_t V */
+                        : w->NL.rail ? sq_normal_wheel_velocity(&w->NL, wv, F, w->sc[SC_PN]) : wv;   /* the coupled
+                                                                                        contact's: phi_t V */
     v->contact_force = F;
     v->contact_displacement = w->sc[SC_STEP] != 0.0 ? w->sc[SC_U] : sq_dot(w->base.n, w->base.phi, w->Q);
     v->creepage = w->s0 + wv * w->inv_v;

@@ -34,10 +34,10 @@ void sq_wheel_normal_check_(sq_wheel *w, problems_t *P)
                           "static load); it is %g N", v->normal_load);
     char t[256];
     sq_wheel_trim_copy_(v->track, t, sizeof t);
-    if (strcmp(t, "rigid") != 0)
+    if (strcmp(t, "rigid") != 0 && w->rail_on > 0 && w->rail_ny == w->rail_on)   /* a track with no vertical blocks */
         sq_wheel_problem_(P, "normal_contact = true with track = '%s': this model carries the track's lateral blocks only, "
-                          "and the coupled contact needs the vertical ones too; give track = 'rigid' here, or run the "
-                          "coupled contact on that track in the library (simulate(normal_contact=True, track=...))", t);
+                          "and the coupled contact needs the vertical ones too; give track = 'rigid', or rebuild the "
+                          "FMU (its tracks carry both directions)", t);
 }
 
 int sq_wheel_normal_shapes_(sq_wheel *w, double y, double beta)
@@ -80,7 +80,7 @@ static int normal_loop(sq_wheel *w, sq_normal_loop *N, const double *unit, int r
         const double *d = w->rail_use, x = w->angle / 3.14159265358979323846;   /* the core's sin(pi x) */
         const double cb = w->angle == 0.0 ? 1.0 : sq_sinpi(0.5 - x), sb = w->angle == 0.0 ? 0.0 : sq_sinpi(x);
         if (sq_normal_rail_rows(R, nr, w->rail_ny, w->nrail_buf + (rem ? lu : 0), d, d + nr, d + 2 * nr, d + 3 * nr,
-                                w->rail_use_d, w->vrail_d, cb, sb, w->nrail_buf + 2 * lu + (rem ? lr : 0)))
+                                w->rail_use_d, w->rail_use_dv, cb, sb, w->nrail_buf + 2 * lu + (rem ? lr : 0)))
             return -1;
         R->q = w->rail.q; R->v = w->rail.v;
         u_st += sq_normal_rail_rest(R, w->f_ref, NULL, NULL);

@@ -9,29 +9,43 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The coupled contact's blocks of both directions in crail_desc, the lateral ones (rail_on of lat) first, then the
+ * nz vertical ones of vert: rail_on, rail_use are then of it (rail_ny the lateral count). */
+static void combine(sq_wheel *w, const double *lat, const double *vert, int nz, problems_t *P)
+{
+    const int ny = w->rail_on, nr = ny + nz;
+    free(w->crail_desc);
+    w->crail_desc = malloc(sizeof(double) * 4 * (size_t)nr);
+    if (!w->crail_desc) { sq_wheel_problem_(P, "out of memory"); return; }
+    for (int r = 0; r < 4; ++r) {
+        if (ny) memcpy(w->crail_desc + (size_t)r * nr, lat + (size_t)r * ny, sizeof(double) * (size_t)ny);
+        memcpy(w->crail_desc + (size_t)r * nr + ny, vert + (size_t)r * nz, sizeof(double) * (size_t)nz);
+    }
+    w->rail_ny = ny;
+    w->rail_on = nr;
+    w->rail_use = w->crail_desc;
+}
+
 void sq_wheel_resolve_track_(sq_wheel *w, problems_t *P)
 {
     char t[256];
     sq_wheel_trim_copy_(w->v.track, t, sizeof t);
     w->rail_on = w->rail_n; w->rail_use = w->rail_desc; w->rail_use_d = w->rail_d;   /* rigid: the library's */
     w->rail_ny = w->rail_n;
+    w->rail_use_dv = w->vrail_d;
     if (strcmp(t, "rigid") == 0) {
-        if (w->v.normal_contact && w->vrail_n > 0) {   /* the coupled contact: both directions, the lateral first */
-            const int ny = w->rail_n, nz = w->vrail_n, nr = ny + nz;
-            free(w->crail_desc);
-            w->crail_desc = malloc(sizeof(double) * 4 * (size_t)nr);
-            if (!w->crail_desc) { sq_wheel_problem_(P, "out of memory"); return; }
-            for (int r = 0; r < 4; ++r) {
-                if (ny) memcpy(w->crail_desc + (size_t)r * nr, w->rail_desc + (size_t)r * ny, sizeof(double) * (size_t)ny);
-                memcpy(w->crail_desc + (size_t)r * nr + ny, w->vrail_desc + (size_t)r * nz, sizeof(double) * (size_t)nz);
-            }
-            w->rail_on = nr; w->rail_use = w->crail_desc;
-        }
+        if (w->v.normal_contact && w->vrail_n > 0) combine(w, w->rail_desc, w->vrail_desc, w->vrail_n, P);
         return;
     }
     for (int j = 0; j < w->data->n_rails; ++j)
         if (strcmp(w->data->rails[j].name, t) == 0) {
-            w->rail_on = w->data->rails[j].nr; w->rail_use = w->data->rails[j].desc; w->rail_use_d = w->data->rails[j].d;
+            const sq_rail_data *r = &w->data->rails[j];
+            w->rail_on = r->nr; w->rail_use = r->desc; w->rail_use_d = r->d;
+            w->rail_ny = r->nr;
+            if (w->v.normal_contact && r->nrv > 0) {   /* the coupled contact: the track's vertical blocks too */
+                w->rail_use_dv = r->dv;
+                combine(w, r->desc, r->descv, r->nrv, P);
+            }
             return;
         }
     char names[2048] = "rigid";
