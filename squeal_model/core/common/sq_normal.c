@@ -127,10 +127,7 @@ double sq_normal_rail_rest(const sq_nrail_loop *R, double F, double *q, double *
 
 double sq_normal_wheel_velocity(const sq_normal_loop *N, double w, double F, double P)
 {
-    if (!N->rail) return w;
-    double rw, re;
-    rail_out(N->rail, &rw, &re);
-    return w - rw - N->rail->ftt * F - N->rail->ftn * P;
+    return wheel_velocity(N, w, F, P);
 }
 
 double sq_normal_velocity(const sq_loop *L, const double *V, double nl, double P, double s0, double inv_v,
@@ -231,7 +228,7 @@ held_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double lo
     int status = SQ_OK;
     double vn = sq_dot4(n, pn, V);   /* phi_n V, the normal velocity (the normal force's power) */
     const sq_nrail_loop *R = N->rail;
-    double ww = sq_normal_wheel_velocity(N, w, F, P);   /* the wheel's phi_t V (the creep force's power) */
+    double ww = wheel_velocity(N, w, F, P);   /* the wheel's phi_t V (the creep force's power) */
     long long k;
     for (k = 0; k < nsteps; ++k) {
         double fs[4];

@@ -138,7 +138,7 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
     int status = SQ_OK;
     double vn = sq_dot4(n, pn, V);
     const sq_nrail_loop *R = N->rail;
-    double ww = sq_normal_wheel_velocity(N, w, F, P);   /* the wheel's phi_t V (the creep force's power) */
+    double ww = wheel_velocity(N, w, F, P);   /* the wheel's phi_t V (the creep force's power) */
     if (sc[SC_HIST] == 0.0) {   /* after a reset or a change of the inputs: the rates from the state */
         double wd = 0.0, eq = 0.0, ed = vn;
         for (int i = 0; i < n; ++i) {

@@ -259,6 +259,15 @@ static inline void rail_rates(const sq_nrail_loop *R, double F, double P, double
 
 #undef NR_
 
+/* phi_t V of the relative w and the forces (sq_normal_wheel_velocity's, inline for both loop files) */
+static inline double wheel_velocity(const sq_normal_loop *N, double w, double F, double P)
+{
+    if (!N->rail) return w;
+    double rw, re;
+    rail_out(N->rail, &rw, &re);
+    return w - rw - N->rail->ftt * F - N->rail->ftn * P;
+}
+
 /* One recorded step (every rec_every steps while the buffers last): u = phi_t Q, w, F, and with recn the
  * normal load and approach of the state, as sq_normal_load (the FMU's output) has them. */
 static inline void normal_record(const sq_loop *L, const sq_normal_loop *N, long long step, long long *recidx,
