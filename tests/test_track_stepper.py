@@ -83,5 +83,25 @@ def test_the_orbit_on_a_rail_is_the_harmonic_balances(capsys):
                  "--track", "uic60_stiff_pad", "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["track"] == o.rail.label and d["peak_to_peak_velocity"] == o.peak_to_peak_velocity
-    assert main(["orbit", "study", "--track", "uic60_stiff_pad"]) == 2
-    assert "rigid rail" in capsys.readouterr().err
+
+
+def test_the_orbit_study_on_a_rail(capsys):
+    """orbit study --track: each orbit shot on the rail, checked by the core's run started on it with the rail's
+    blocks at the orbit's own start state (the run stays on the stable orbit to 1e-4, as on the rigid rail) and
+    by the case's run on the rail, which settles at the orbit's frequency; the rail moves the orbit's
+    amplitude. The Liouville check (the wheel's map's determinant) is said not to be made."""
+    import json
+
+    from squeal_model.cli import main
+    from squeal_model.studies.orbit_study import orbit_study
+    on = orbit_study(modes=("0L6",), duration=0.3, track="uic60_stiff_pad")
+    rigid = orbit_study(modes=("0L6",), duration=0.3)
+    o, r = on.orbits[0], on.runs[0]
+    assert o.converged and o.stable and o.rail is on.rail and len(o.rail_state[0]) == on.rail.n_blocks
+    assert abs(r["on_orbit_ptp"] / o.peak_to_peak_velocity - 1) < 1e-4
+    assert r["regime"] == "periodic" and r["fundamentals_hz"][0] == pytest.approx(o.frequency_hz, abs=0.1)
+    assert abs(o.peak_to_peak_velocity / rigid.orbits[0].peak_to_peak_velocity - 1) > 5e-3
+    assert "not made on the rail" in on.to_markdown() and "On the rail uic60_stiff_pad" in on.to_markdown()
+    assert main(["orbit", "study", "--track", "uic60_stiff_pad", "--duration", "0.05", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["track"] == on.rail.label and len(d["orbits"]) == 10

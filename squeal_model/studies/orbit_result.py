@@ -78,6 +78,7 @@ class PeriodicOrbit:
     vectors: np.ndarray = field(repr=False, default=None)
     scheme: str = "newmark"
     rail: object = field(repr=False, default=None)   # the rail's blocks the orbit is on (None: rigid)
+    rail_state: tuple | None = field(repr=False, default=None)   # on a rail its blocks' (q, v) at the orbit's start
 
     @property
     def frequency_hz(self) -> float:

@@ -56,7 +56,8 @@ class OrbitStudy:
     and from every step of 0.05 s more, refined extrema) and the run started on the orbit
     with a 1e-4 relative perturbation (``on_orbit_ptp`` [m/s] over its last 0.05 s);
     seconds, orbit_seconds: wall time of the whole study and of the shooting alone [s];
-    scheme, dt [s]: the time integration of the orbits and of the runs.
+    scheme, dt [s]: the time integration of the orbits and of the runs; rail: the rail's blocks
+    everything ran on (track/blocks.py; None: the rigid rail).
     """
     orbits: list
     runs: list
@@ -64,13 +65,15 @@ class OrbitStudy:
     orbit_seconds: float
     scheme: str = "newmark"
     dt: float = 1e-6
+    rail: object = None
 
     def __iter__(self):
         return iter(self.orbits)
 
     def to_dict(self) -> dict:
         return {"orbits": [o.to_dict() for o in self.orbits], "runs": self.runs, "seconds": self.seconds,
-                "orbit_seconds": self.orbit_seconds, "scheme": self.scheme, "dt": self.dt}
+                "orbit_seconds": self.orbit_seconds, "scheme": self.scheme, "dt": self.dt,
+                "track": None if self.rail is None else self.rail.label}
 
     def to_markdown(self) -> str:
         rows = ["| orbit near | f [Hz] | p-p [m/s] | max non-trivial abs(mu) | Floquet | run from the orbit "
@@ -88,11 +91,14 @@ class OrbitStudy:
                         f"| {fl} | {r['on_orbit_ptp']:.5f} ({stay}) | {case_txt} | {pp_txt} |")
         worst = max(o.liouville_error for o in self.orbits)
         triv = max(abs(o.trivial_multiplier - 1) for o in self.orbits)
+        liou = (f"sum log abs(mu) matches the {self.scheme.capitalize()} map's determinant (discrete Liouville) within "
+                f"{worst:.1e}" if self.rail is None else
+                "the discrete Liouville check is the wheel's map's and is not made on the rail")
         rows += ["", f"Shooting from each linear mode: {self.orbit_seconds:.1f} s for the {len(self.orbits)} orbits "
                  f"({self.seconds:.1f} s with the time integrations). Checks: abs(trivial multiplier - 1) <= "
-                 f"{triv:.1e}; sum log abs(mu) matches the {self.scheme.capitalize()} map's determinant (discrete "
-                 f"Liouville) within {worst:.1e}."
-                 + ("" if (self.scheme, self.dt) == ("newmark", 1e-6) else f" Scheme {self.scheme}, dt = {self.dt:g} s.")]
+                 f"{triv:.1e}; {liou}."
+                 + ("" if (self.scheme, self.dt) == ("newmark", 1e-6) else f" Scheme {self.scheme}, dt = {self.dt:g} s.")
+                 + ("" if self.rail is None else f" On the rail {self.rail.label}.")]
         return "\n".join(rows)
 
     def plot(self, axes=None):
@@ -129,36 +135,44 @@ def _output_interval(dt: float) -> float:
 
 def _runs(base: ModalBase, params: ModelParameters, o: PeriodicOrbit, duration: float, seed: int,
           scheme: str = "newmark", dt: float = 1e-6) -> dict:
+    """The two runs of orbit ``o`` (module doc), on its rail when it has one: the run from the orbit starts
+    the rail's blocks at the orbit's own start state (the perturbation is the wheel's)."""
     op = params.operating
     inp = (op.angle_of_attack, op.speed, op.normal_load)
     n = int(round(0.05 / dt))
-    st = Stepper(base, params, dt, scheme=scheme)
+    st = Stepper(base, params, dt, scheme=scheme, track=o.rail)
     rng = np.random.default_rng(seed)
     st.reset(st.q_ref + o.q0 * (1 + 1e-4 * rng.standard_normal(base.n_modes)),
              o.v0 * (1 + 1e-4 * rng.standard_normal(base.n_modes)), *inp)
+    if o.rail is not None:
+        st.set_rail_state(*o.rail_state)
     st.advance(int(round(duration / dt)) - n, *inp)
     out = {"case": o.name, "on_orbit_ptp": _ptp_after(st, inp, n), "regime": None}
     if o.name in CASES:
         res = simulate(o.name, base, params, IntegrationSettings(duration=duration, dt=dt, scheme=scheme,
-                                                                 output_interval=_output_interval(dt)))
+                                                                 output_interval=_output_interval(dt)), track=o.rail)
         lc = analyse(res)
-        st.set_state(res.final_state)
+        st.set_state(res.final_state, rail_state=res.final_rail_state)
         out.update(regime=lc.regime, fundamentals_hz=[float(f) for f in lc.fundamentals_hz],
                    ptp_sampled=lc.peak_to_peak_velocity, ptp_every_step=_ptp_after(st, inp, n), settled=lc.settled)
     return out
 
 
 def orbit_study(base: ModalBase | None = None, params: ModelParameters = ModelParameters(),
-                modes=STUDY_MODES, duration: float = 2.0, scheme: str = "newmark", dt: float = 1e-6) -> OrbitStudy:
+                modes=STUDY_MODES, duration: float = 2.0, scheme: str = "newmark", dt: float = 1e-6, track=None,
+                track_position: str = "mid_span") -> OrbitStudy:
     """Orbits from each linear mode in ``modes``, each checked by a ``duration`` [s] run started
     on it and compared with the run of the same-named case (about 6 s with the default base),
-    all with ``scheme`` at steps near ``dt`` [s]."""
+    all with ``scheme`` at steps near ``dt`` [s]; on ``track`` (track/blocks.py's track_blocks at
+    ``track_position``; None or "rigid": the rigid rail) the orbits, their multipliers and both runs."""
+    from ..track.blocks import track_blocks
+    rail = track_blocks(None if track == "rigid" else track, track_position)
     base = default_base() if base is None else base
     t0 = time.perf_counter()
-    orbits = [orbit(m, base, params, guess="mode", dt=dt, scheme=scheme) for m in modes]
+    orbits = [orbit(m, base, params, guess="mode", dt=dt, scheme=scheme, track=rail) for m in modes]
     t1 = time.perf_counter()
     runs = [_runs(base, params, o, duration, seed, scheme, dt) for seed, o in enumerate(orbits)]
-    return OrbitStudy(orbits, runs, time.perf_counter() - t0, t1 - t0, scheme, dt)
+    return OrbitStudy(orbits, runs, time.perf_counter() - t0, t1 - t0, scheme, dt, rail)
 
 
 # -- command line -------------------------------------------------------------------------
@@ -178,10 +192,8 @@ def cmd_orbit(args):
         raise ValidationError([f"dt = {dt!r} s is outside the allowed range [1e-08, 0.0001] s"], "orbit")
     track = None if args.track in (None, "rigid") else args.track
     if args.target == "study":
-        if track is not None:
-            raise ValidationError([f"orbit study with --track = {args.track}: the study runs on the rigid rail; "
-                                   "give one CASE_OR_MODE"], "orbit")
-        res = orbit_study(base, params, duration=args.duration, scheme=scheme, dt=dt)
+        res = orbit_study(base, params, duration=args.duration, scheme=scheme, dt=dt, track=track,
+                          track_position=args.track_position or "mid_span")
         text = res.to_markdown()
     else:
         res = orbit(args.target, base, params, guess=args.guess, duration=args.duration, dt=dt, scheme=scheme,

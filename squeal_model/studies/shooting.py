@@ -214,12 +214,19 @@ def periodic_orbit(base: ModalBase, params: ModelParameters, guess: OrbitGuess, 
     else:   # the closed-form determinant is the wheel's map's; the rail's blocks are not in it
         liou = float("nan")
     x = z / pm.sz
+    rail_state = None
+    if rail is not None:   # the blocks' (q, v) at the start (as _PeriodMap.start sets them)
+        npair = int(pm.pair.sum())
+        q = pm.rail_rest[0].copy()
+        q[pm.pair] += x[2 * nm:2 * nm + npair]
+        rail_state = (q, pm.rail_rest[1] + x[2 * nm + npair:])
     return PeriodicOrbit(name=name, period=T, q0=x[:nm], v0=x[nm:2 * nm], u=u - pm.stepper(T).u_ref, ud=ud, F=F,
                          peak_to_peak_velocity=peak_to_peak(ud[:-1], periodic=True), multipliers=mult,
                          trivial=trivial, max_multiplier=float(np.abs(mult[top])), mode_of=mode_of,
                          liouville_error=float(abs(np.sum(np.log(np.abs(mult))) - liou)), converged=converged,
                          iterations=it, residual=res, n_steps=pm.n, seconds=time.perf_counter() - t0,
-                         source=guess.source, mode_names=names, vectors=vec, scheme=scheme, rail=rail)
+                         source=guess.source, mode_names=names, vectors=vec, scheme=scheme, rail=rail,
+                         rail_state=rail_state)
 
 
 def _describing_amplitude(base: ModalBase, params: ModelParameters, i: int):
