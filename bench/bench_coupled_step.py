@@ -59,6 +59,18 @@ def main(argv=None) -> int:
         lines.append(f"| {scheme}, {dt:g} s | {out['lateral'][0]:.3f} | {out['coupled'][0]:.3f} | **{ratio:.2f}** | "
                      f"{out['lateral'][1]:.3f} | {out['coupled'][1]:.3f} |")
     lines += ["", f"Default scheme (hermite): {worst:.2f}x, target 1.5x: {'met' if worst <= 1.5 else 'NOT met'}."]
+    # on a rail (issue 29 speed: the coupled step with the rail's states at most 1.5x the wheel-only step)
+    s = IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=0.5, output_interval=2.5e-5)
+    t_lat = min(simulate("0L8", base, params, s).integration_seconds for _ in range(3))
+    t_cpl = min(simulate("0L8", base, params, s, normal_contact=True).integration_seconds for _ in range(3))
+    lines += ["", "## The coupled contact on a rail (hermite, 25 us; the rail's lateral and vertical blocks)", "",
+              "| track | blocks | coupled on the rail [s] | / coupled, rigid rail | / lateral, rigid rail (target 1.5x) |",
+              "|---|---|---|---|---|"]
+    for track in ("uic60_soft_pad", "uic60_stiff_pad"):
+        runs = [simulate("0L8", base, params, s, normal_contact=True, track=track) for _ in range(3)]
+        t = min(r.integration_seconds for r in runs)
+        lines.append(f"| {track} | {len(runs[0].final_rail_state[0])} | {t:.4f} | **{t / t_cpl:.2f}** | "
+                     f"**{t / t_lat:.2f}** |")
     import importlib.resources as r
     import tempfile
     from bench_speed import _fmpy_vehicle
