@@ -4,6 +4,8 @@
 #ifndef SQ_NORMAL_IMPL_H
 #define SQ_NORMAL_IMPL_H
 #include <math.h>
+#include <stdint.h>
+#include <string.h>
 
 #include "sq_detmath.h"
 #include "sq_law.h"
@@ -42,14 +44,28 @@ static inline double force_r(const law_t *a, double w, double nl, double r, doub
  * platform), a fifth of sq_cbrt's cost: the coupled step takes one per law evaluation. */
 static inline double inv_cbrt(double x)
 {
+    /* m and k from the bits of a normal x (exact, as frexp's: libc's frexp and ldexp calls were a seventh of the
+     * coupled step's time); a subnormal x (not reached: x is a load ratio) by frexp */
+    uint64_t b;
+    memcpy(&b, &x, sizeof b);
+    const int E = (int)((b >> 52) & 0x7ff);
     int k;
-    double m = frexp(x, &k) * 2.0;   /* x = m 2^(k - 1), m in [1, 2) */
-    k -= 1;
+    double m;
+    if (E == 0 || E == 0x7ff) { m = frexp(x, &k) * 2.0; k -= 1; }
+    else {
+        const uint64_t mb = (b & 0x000fffffffffffffull) | ((uint64_t)1023 << 52);   /* x = m 2^k, m in [1, 2) */
+        memcpy(&m, &mb, sizeof m);
+        k = E - 1023;
+    }
     int q = k >= 0 ? k / 3 : -((-k + 2) / 3), rem = k - 3 * q;   /* k = 3 q + rem, rem in {0, 1, 2} */
-    m = ldexp(m, rem);
+    m *= rem == 0 ? 1.0 : rem == 1 ? 2.0 : 4.0;
     double y = 1.0 - (m - 1.0) * (1.0 / 14.0);
     for (int i = 0; i < 7; ++i) y = y * (4.0 - m * y * y * y) * (1.0 / 3.0);
-    return ldexp(y, -q);
+    if (q < -1000 || q > 1000) return ldexp(y, -q);
+    const uint64_t sb = (uint64_t)(1023 - q) << 52;   /* 2^-q, a normal double: y 2^-q exact */
+    double s;
+    memcpy(&s, &sb, sizeof s);
+    return y * s;
 }
 
 static inline double force_at(const law_t *a, double w, double nl, double *dfdw)
