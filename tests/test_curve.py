@@ -213,3 +213,28 @@ def test_the_curve_on_a_track(tight, curve_fmus, tmp_path):
                                              if n.endswith((".ssd", ".ssv")))
     proc = _cli("--track", "uic99", cwd=tmp_path)
     assert proc.returncode == 2 and "--track = 'uic99' is not a track the wheel FMU carries" in proc.stderr
+
+
+def test_the_curve_with_the_coupled_normal_contact(curve_fmus, tmp_path):
+    """curve --normal-contact on a track (a wheel FMU built with the FE base, its normal shapes): the wheels'
+    normal force is the Hertz force of their motion. Before the wheels squeal it follows the bogie's normal
+    load of each wheel (the held load at the quasi-static point), the load transfer of the curve included,
+    within 1e-4: the rising creep force deflects the wheel along its normal shape a little (1.2 N here);
+    once the curve squeals it fluctuates about it by far more. Without normal shapes the option is refused."""
+    from squeal_model.fmu.build import build_all
+    fe_fmu = build_all(tmp_path / "fe", base="fe-generic", quiet=True, kinds=("fmi2",), name="FeWheel")["fmi2"]
+    route = Route(tangent_length=20.0, transition_length=10.0, curve_length=15.0)
+    run = run_curve(route, folder=tmp_path / "nc", fmus=(fe_fmu, curve_fmus[1]),
+                    wheel={"normal_contact": True, "track": "uic60_soft_pad"})
+    s = run.summary()
+    assert s["squeal"] and set(s["normal_force_range_n"]) == {"inner_wheel", "outer_wheel"}
+    x = run.bogie["position"]
+    quiet = x < s["onset_position_m"] - 1.0
+    for w, load in (("inner_wheel", "normal_load_inner"), ("outer_wheel", "normal_load_outer")):
+        nf, n = np.asarray(run.wheels[w]["normal_force"], float), np.asarray(run.bogie[load], float)
+        assert np.allclose(nf[quiet][1:], n[quiet][:-1], rtol=1e-4, atol=0)   # the load held over each step
+        assert np.ptp(n[quiet]) > 1e3                                            # the curve's load transfer
+        loud = x > s["onset_position_m"] + 5.0
+        assert np.abs(nf[loud][1:] - n[loud][:-1]).max() > 10.0                # the squeal moves the normal force
+    proc = _cli("--normal-contact", "--length", "30", cwd=tmp_path)
+    assert proc.returncode == 2 and "--normal-contact needs the wheels' normal shapes" in proc.stderr

@@ -143,7 +143,8 @@ class CurveRun:
         see :meth:`squealing`), curve_start_m, squeal_frequency_hz (median over the second half of
         the squealing stretch), max_sound_power_level_dba, max_angle_of_attack_rad; and how it ran:
         squealing_wheel, master, scheme, time_step_s (the wheels' internal step [s]),
-        communication_step_s [s], ssp (the archive)."""
+        communication_step_s [s], ssp (the archive); with the coupled normal contact (the wheels'
+        normal_force recorded) normal_force_range_n: per wheel [min, max] [N]."""
         x = self.bogie["position"]
         onset, frequency, who = None, None, None
         for w in WHEELS:
@@ -164,7 +165,10 @@ class CurveRun:
                 "max_angle_of_attack_rad": float(np.max(self.bogie["angle_of_attack"])),
                 "squealing_wheel": who, "master": self.master, "scheme": self.scheme,
                 "time_step_s": self.time_step, "communication_step_s": self.step,
-                "ssp": None if self.archive is None else str(self.archive)}
+                "ssp": None if self.archive is None else str(self.archive),
+                **({"normal_force_range_n": {w: [float(np.min(self.wheels[w]["normal_force"])),
+                                                 float(np.max(self.wheels[w]["normal_force"]))] for w in WHEELS}}
+                   if "normal_force" in self.wheels[WHEELS[0]] else {})}
 
     def plot(self, path=None):
         """alpha, contact_velocity_rms, squeal_frequency and L_WA over track position."""
@@ -282,8 +286,10 @@ def run_curve(route: Route = Route(tangent_length=20.0, transition_length=10.0, 
     archive = write_curve_ssp(folder / f"{name or f'curve_R{route.radius:g}'}.ssp", route, bogie, speed, wheel_fmu,
                               bogie_fmu, step, n * step, scheme, time_step, wheel, creepages=creepages)
     record = RECORD_BOGIE + (tuple(CREEPAGES.values()) if creepages else ())
-    res = run_ssp(archive, master, {"bogie": record, **{w: RECORD_WHEEL + RECORD_BOOL for w in WHEELS}})
+    # with the coupled normal contact the wheels' normal force too (the Hertz force of their motion)
+    rw = RECORD_WHEEL + RECORD_BOOL + (("normal_force",) if (wheel or {}).get("normal_contact") else ())
+    res = run_ssp(archive, master, {"bogie": record, **{w: rw for w in WHEELS}})
     _check_wheel_inputs(res, master, creepages)
     return CurveRun(route=route, speed=speed, time=res.time, bogie={k: res[("bogie", k)] for k in record},
-                    wheels={w: {k: res[(w, k)] for k in RECORD_WHEEL + RECORD_BOOL} for w in WHEELS},
+                    wheels={w: {k: res[(w, k)] for k in rw} for w in WHEELS},
                     master=master, folder=folder, archive=archive, scheme=scheme, time_step=time_step, step=step)

@@ -75,6 +75,11 @@ def add_cli(sub):
     sp.add_argument("--track", default=None, metavar="NAME",
                     help="the rail under both wheels: a track the wheel FMU carries (a preset at mid-span, or "
                          "PRESET@above_sleeper: the FMU parameter track; default rigid); docs/track.md")
+    sp.add_argument("--normal-contact", dest="normal_contact", action="store_true",
+                    help="the wheels' coupled normal contact (the FMU parameter normal_contact: the Hertz normal force "
+                         "on the modes, with --track the rail in both directions; docs/mode_coupling.md); needs a base "
+                         "with the normal shapes: --base fe-generic, a file written by wheel, or a --wheel-fmu built "
+                         "with one")
     sp.add_argument("--squeal-level", dest="squeal_level", type=float, default=90.0, metavar="DBA",
                     help="radiated L_WA [dB(A) re 1 pW] above which an active wheel counts as squealing (90)")
     sp.set_defaults(func=_cmd)
@@ -105,9 +110,15 @@ def _wheel_problems(args) -> list:
     if args.base is not None:
         from ..bases import load_base
         try:
-            load_base(args.base)
+            b = load_base(args.base)
+            if getattr(args, "normal_contact", False) and b.phi_normal is None:
+                p.append(f"--normal-contact with --base = {args.base!r}: the base has no phi_normal column (the shapes "
+                         "along the contact normal); give fe-generic or a base written by wheel or import-modes")
         except (ValidationError, OSError, ValueError) as exc:
             p.append(f"--base = {args.base!r}: {exc}")
+    elif getattr(args, "normal_contact", False) and args.wheel_fmu is None:
+        p.append("--normal-contact needs the wheels' normal shapes, which the shipped wheel FMU's base lacks: give "
+                 "--base fe-generic (or a base written by wheel or import-modes), or a --wheel-fmu built with one")
     return p
 
 
@@ -219,6 +230,12 @@ def _options(args):
     return routes
 
 
+def _wheel_parameters(args):
+    """The wheel FMUs' parameters the options set (--track, --normal-contact), or None."""
+    d = ({} if args.track is None else {"track": args.track}) | ({"normal_contact": True} if args.normal_contact else {})
+    return d or None
+
+
 def _cmd(args):
     routes = _options(args)
     bogie = args.bogie
@@ -233,16 +250,16 @@ def _cmd(args):
     for route in tqdm(routes, desc="curve", unit="radius", file=sys.stderr, disable=len(routes) < 2):
         run = run_curve(route, bogie=bogie, speed=args.speed / 3.6, folder=out, master=args.master, step=args.step,
                         scheme=args.scheme, time_step=args.time_step, fmus=fmus, creepages=args.creepages,
-                        wheel=None if args.track is None else {"track": args.track})
+                        wheel=_wheel_parameters(args))
         s = run.summary(args.squeal_level)
         s.update(bogie=dataclasses.asdict(bogie), wheel_fmu=str(fmus[0]), creepages=bool(args.creepages),
-                 track=args.track or "rigid")
+                 track=args.track or "rigid", normal_contact=bool(args.normal_contact))
         run.plot(out / f"curve_R{route.radius:g}.png")
         rows.append(s)
     keys = ("radius_m", "speed_kmh", "squeal", "onset_position_m", "curve_start_m", "squeal_frequency_hz",
             "max_sound_power_level_dba", "max_angle_of_attack_rad", "master", "scheme", "time_step_s",
             "communication_step_s", "ssp")
-    public = [{k: r[k] for k in keys} for r in rows]
+    public = [{k: r[k] for k in keys + ("normal_force_range_n",) if k in r} for r in rows]
     (out / "summary.json").write_text(json.dumps(rows, indent=1))
     if args.json:
         print(json.dumps(public[0] if len(public) == 1 else public, indent=1))
