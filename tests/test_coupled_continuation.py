@@ -163,3 +163,36 @@ def test_the_multipliers_on_a_rail(on_rail):
     expected = np.concatenate([m0.multipliers, own])
     assert len(m1.multipliers) == len(expected)
     assert max(np.abs(m1.multipliers - z).min() for z in expected) < 1e-7
+
+
+def test_the_neimark_sacker_point_of_the_fe_wheels_coupled_branch():
+    """The FE wheel's 0L8 coupled branch in mu0 with the multipliers: a complex pair (at 63.6 degrees) leaves the
+    unit circle between two points, and the branch locates that Neimark-Sacker point by regula falsi on log|mu|:
+    there |mu| = 1 within 1e-9, and a monodromy matrix integrated four times finer gives |mu| = 1 within 1e-5
+    (the location is the cycle's, not the integration's); the cycle is the one the time step's quasi-periodic
+    run at the default mu0 = 0.3 leaves (its largest |mu| 1.00046)."""
+    from squeal_model.bases import load_base
+    from squeal_model.hb.coupled import coupled_multipliers
+    from squeal_model.parameters import ModelParameters
+    from squeal_model.physics.initial_conditions import resolve
+    fe = load_base("fe-generic")
+    P = ModelParameters.for_base(fe)
+    s = IntegrationSettings(scheme="hermite", dt=2.5e-5, duration=1.0, output_interval=2.5e-5)
+    run = simulate_coupled(resolve("0L8", fe, P), fe, P, s)
+    c = solve_coupled_cycle(fe, P, guess_from_run(run.t, run.ud, run.e, periods=20, harmonics=8))
+    br = continue_coupled_cycle(c, fe, P, "mu0", 0.26, 0.32, contact_angle=run.contact_angle, direction=-1,
+                                max_points=8, stability=True)
+    assert br.floquet_max[0] == pytest.approx(1.00046, abs=1e-5) and br.floquet_max[-1] < 1.0
+    assert len(br.bifurcations) == 1
+    b = br.bifurcations[0]
+    assert b["kind"] == "neimark_sacker" and min(b["between"]) < b["value"] < max(b["between"])
+    z = complex(*b["multiplier"])
+    assert abs(abs(z) - 1) < 1e-9 and math.degrees(math.atan2(z.imag, z.real)) == pytest.approx(63.6, abs=0.2)
+    pr = P.replace(mu0=b["value"])
+    j = int(np.argmin(np.abs(br.values - b["value"])))
+    at = solve_coupled_cycle(fe, pr, (br.cycles[j].W, br.cycles[j].E, br.cycles[j].E0, br.cycles[j].omega))
+    fine = coupled_multipliers(at, fe, pr, max_step=1 / 4000)
+    mu = np.delete(fine.multipliers, fine.trivial)
+    pair = mu[np.argmin(np.abs(mu - z))]
+    assert abs(abs(pair) - 1) < 1e-5
+    assert br.to_dict()["bifurcations"][0]["kind"] == "neimark_sacker"

@@ -26,6 +26,7 @@ from .newton import HBError, newton
 from .periodic import HBCycle, _System, solve_cycle
 
 __all__ = ["PARAMETERS", "hopf_crossing", "locate_hopf", "refine_crossing", "count_outside", "test_function",
+           "crossing_multiplier",
            "safe_stability", "params_at", "value_of"]
 
 # parameter -> (ModelParameters field, unit, validated range)
@@ -91,12 +92,20 @@ def test_function(cycle, kind: int, rank: int = 1) -> float:
     """log|mu| of the ``rank``-th largest non-trivial multiplier among the real negative ones
     (kind 0) or the complex pairs (kind 1, one per pair): the test function of the crossing
     that changes the count outside the unit circle from rank - 1 to rank."""
-    m = np.delete(cycle.floquet, cycle.hill.trivial)
+    return crossing_multiplier(cycle.floquet, cycle.hill.trivial, kind, rank)[0]
+
+
+def crossing_multiplier(mult, trivial: int, kind: int, rank: int = 1):
+    """(tau, mu): log|mu| and mu of the ``rank``-th largest of ``mult`` but the ``trivial`` one among the
+    real negative multipliers (kind 0) or the complex pairs (kind 1, the one of positive imaginary part);
+    (-inf, None) when there are fewer: test_function's, for any multipliers (Hill's, a monodromy's)."""
+    m = np.delete(np.asarray(mult), trivial)
     real = np.abs(m.imag) <= 1e-9 * np.abs(m)
     sel = m[real & (m.real < 0)] if kind == 0 else m[~real & (m.imag > 0)]
     if len(sel) < rank:
-        return -np.inf
-    return float(np.sort(np.log(np.abs(sel)))[::-1][rank - 1])
+        return -np.inf, None
+    k = np.argsort(np.log(np.abs(sel)))[::-1][rank - 1]
+    return float(np.log(np.abs(sel[k]))), complex(sel[k])
 
 
 def safe_stability(c):

@@ -263,6 +263,10 @@ def _cmd_coupled_bifurcation(args, base, params, lo, hi):
               f"points, {br.seconds:.1f} s; end: {br.end}")
         if br.hopf:
             print(f"  hopf at {args.parameter} = {br.hopf['value']:.8g} ({br.hopf['frequency_hz']:.4f} Hz)")
+        for b in br.bifurcations:
+            print(f"  {b['kind'].replace('_', '-')} at {args.parameter} = {b['value']:.8g}: p-p "
+                  f"{b['peak_to_peak_velocity']:.6f} m/s, {b['frequency_hz']:.4f} Hz, multiplier "
+                  f"{complex(*b['multiplier']):.6f} ({b['located']})")
         if args.out:
             print(f"wrote {d['figure']}")
 

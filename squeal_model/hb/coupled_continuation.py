@@ -21,6 +21,12 @@ Hill's multipliers; the coupled balance is scipy's hybrid method with a finite-d
 a monodromy matrix (``coupled_multipliers``), so the corrector here is the same scipy call with one
 equation more (40 lines), not a second copy of the lateral one. Each point's multipliers are optional
 (``stability``): about 0.1-1 s a point.
+
+With the multipliers, the period-doubling and Neimark-Sacker points between two points (the count of
+real mu < -1, or of complex pairs with |mu| > 1, changes: hb/bifurcations.py's count_outside) are located
+by regula falsi (Illinois) on tau = log|mu| of the multiplier that crosses (the real negative one, or the
+complex pair's, nearest the unit circle), each trial a coupled balance solved at fixed p from the cycle
+interpolated between the two points and its monodromy matrix: ``bifurcations``.
 """
 from __future__ import annotations
 
@@ -31,6 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..parameters import ModelParameters, ValidationError, check_range
+from .bifurcations import count_outside, crossing_multiplier
 from .coupled import CoupledHBCycle, _Problem, coupled_multipliers
 
 __all__ = ["CoupledBranch", "continue_coupled_cycle", "COUPLED_PARAMETERS"]
@@ -46,7 +53,9 @@ class CoupledBranch:
     """A branch of coupled cycles: parameter, values [its unit], peak_to_peak [m/s] (lateral contact
     velocity), frequency_hz [Hz], normal_load_min [N] (0: the cycle leaves the rail), floquet_max [-] (nan:
     not computed), hopf (the Hopf end's value [its unit] and frequency [Hz], or None), end (why it stopped),
-    cycles (the CoupledHBCycle of every point)."""
+    cycles (the CoupledHBCycle of every point), bifurcations (with the multipliers: the period-doubling and
+    Neimark-Sacker points located between points, each {"kind", "value", "peak_to_peak_velocity",
+    "frequency_hz", "multiplier": [re, im], "between", "located"})."""
     parameter: str
     values: np.ndarray
     peak_to_peak: np.ndarray
@@ -57,6 +66,7 @@ class CoupledBranch:
     end: str
     seconds: float
     cycles: list = field(repr=False, default_factory=list)
+    bifurcations: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
         return {"parameter": self.parameter, "unit": COUPLED_PARAMETERS[self.parameter][0],
@@ -65,7 +75,7 @@ class CoupledBranch:
                             "stable": None if not np.isfinite(m) else bool(m < 1.0)}
                            for v, a, f, n, m in zip(self.values, self.peak_to_peak, self.frequency_hz,
                                                     self.normal_load_min, self.floquet_max)],
-                "hopf": self.hopf, "end": self.end, "seconds": self.seconds}
+                "hopf": self.hopf, "bifurcations": self.bifurcations, "end": self.end, "seconds": self.seconds}
 
     def plot(self, ax=None):
         """p-p lateral contact velocity against the parameter, the Hopf end marked."""
@@ -75,6 +85,9 @@ class CoupledBranch:
         ax.plot(self.values, self.peak_to_peak, ".-", color="C0", label="coupled HB cycles")
         if self.hopf:
             ax.plot(self.hopf["value"], 0.0, "o", color="k", mfc="none", ms=9, label="Hopf")
+        for b in self.bifurcations:
+            ax.plot(b["value"], b["peak_to_peak_velocity"], "s" if b["kind"] == "neimark_sacker" else "D",
+                    color="C3", mfc="none", ms=9, label=b["kind"].replace("_", "-"))
         ax.set(xlabel=f"{self.parameter} [{COUPLED_PARAMETERS[self.parameter][0]}]",
                ylabel="p-p lateral contact velocity [m/s]", title="branch of coupled-contact cycles (harmonic balance)")
         ax.grid(alpha=0.3)
@@ -136,7 +149,8 @@ def continue_coupled_cycle(cycle: CoupledHBCycle, base, params: ModelParameters,
         return CoupledBranch(parameter, cat(down.values, up.values), cat(down.peak_to_peak, up.peak_to_peak),
                              cat(down.frequency_hz, up.frequency_hz), cat(down.normal_load_min, up.normal_load_min),
                              cat(down.floquet_max, up.floquet_max), down.hopf or up.hopf,
-                             f"{down.end}; {up.end}", time.perf_counter() - t0, down.cycles[::-1] + up.cycles[1:])
+                             f"{down.end}; {up.end}", time.perf_counter() - t0, down.cycles[::-1] + up.cycles[1:],
+                             sorted(down.bifurcations + up.bifurcations, key=lambda b: b["value"]))
     H = len(cycle.W)
     x0 = np.concatenate([cycle.W.real, cycle.W.imag, cycle.E.real, cycle.E.imag, [cycle.E0, cycle.omega]])
     prob0 = _problem(base, params, contact_angle, parameter, v0, H, cycle.rail)
@@ -191,14 +205,79 @@ def continue_coupled_cycle(cycle: CoupledHBCycle, base, params: ModelParameters,
             break
     values = np.array(vals)
     fm = np.full(len(cycles), np.nan)
+    bif = []
     if stability:
-        for j, (c, v) in enumerate(zip(cycles, values)):
-            pr, ca = (params, float(v)) if parameter == "contact_angle" else \
-                (params.replace(**{parameter: float(v)}), contact_angle)
-            fm[j] = coupled_multipliers(c, base, pr, contact_angle=ca, rail=cycle.rail).max_nontrivial
+        ms = [_multipliers(base, params, contact_angle, parameter, c, v) for c, v in zip(cycles, values)]
+        fm = np.array([m.max_nontrivial for m in ms])
+        for j in range(len(cycles) - 1):
+            ca, cb = (count_outside(m.multipliers, m.trivial) for m in (ms[j], ms[j + 1]))
+            for kind in (0, 1):
+                if ca[kind] != cb[kind]:
+                    b = _refine(base, params, contact_angle, parameter, cycles[j], cycles[j + 1], values[j],
+                                values[j + 1], ms[j], ms[j + 1], kind, max(ca[kind], cb[kind]))
+                    if b:
+                        bif.append(b)
     return CoupledBranch(parameter, values, np.array([c.peak_to_peak_velocity for c in cycles]),
                          np.array([c.frequency_hz for c in cycles]), np.array([c.normal_load.min() for c in cycles]),
-                         fm, hopf, end, time.perf_counter() - t0, cycles)
+                         fm, hopf, end, time.perf_counter() - t0, cycles, bif)
+
+
+def _multipliers(base, params, contact_angle, parameter, c, v):
+    pr, ca = (params, float(v)) if parameter == "contact_angle" else \
+        (params.replace(**{parameter: float(v)}), contact_angle)
+    return coupled_multipliers(c, base, pr, contact_angle=ca, rail=c.rail)
+
+
+def _tau(m, kind: int, rank: int) -> float:
+    """The test function of the MonodromyResult m (hb/bifurcations.py's crossing_multiplier)."""
+    return crossing_multiplier(m.multipliers, m.trivial, kind, rank)[0]
+
+
+def _refine(base, params, contact_angle, parameter, a, b, pa, pb, ma, mb, kind, rank, max_iter=12):
+    """Regula falsi (Illinois) on _tau between the points a (at pa) and b (at pb): the coupled balance at fixed p
+    from the interpolated cycle, its multipliers (module doc). The located point's dict, or None."""
+    from .coupled import solve_coupled_cycle
+    ta, tb = _tau(ma, kind, rank), _tau(mb, kind, rank)
+    if not (np.isfinite(ta) and np.isfinite(tb)) or np.sign(ta) == np.sign(tb):
+        return None
+    a0, b0, best, side = pa, pb, None, 0
+    for _ in range(max_iter):
+        s = ta / (ta - tb)
+        p = pa + s * (pb - pa)
+        f = (p - a0) / (b0 - a0)   # the cycle interpolated between the two branch points
+        guess = (a.W + f * (b.W - a.W), a.E + f * (b.E - a.E), a.E0 + f * (b.E0 - a.E0),
+                 a.omega + f * (b.omega - a.omega))
+        pr, ca = (params, float(p)) if parameter == "contact_angle" else \
+            (params.replace(**{parameter: float(p)}), contact_angle)
+        try:
+            c = solve_coupled_cycle(base, pr, guess, contact_angle=ca, rail=a.rail)
+        except ValidationError:
+            break
+        m = coupled_multipliers(c, base, pr, contact_angle=ca, rail=a.rail)
+        t = _tau(m, kind, rank)
+        if not np.isfinite(t):
+            break
+        best = (p, c, m, t)
+        if abs(t) < 1e-9 or abs(pb - pa) < 1e-12 * max(abs(pa), abs(pb), 1e-300):
+            break
+        if np.sign(t) == np.sign(ta):
+            pa, ta = p, t
+            if side == -1:
+                tb *= 0.5
+            side = -1
+        else:
+            pb, tb = p, t
+            if side == 1:
+                ta *= 0.5
+            side = 1
+    if best is None:
+        return None
+    p, c, m, t = best
+    z = crossing_multiplier(m.multipliers, m.trivial, kind, rank)[1]
+    return {"kind": "period_doubling" if kind == 0 else "neimark_sacker", "value": float(p),
+            "peak_to_peak_velocity": c.peak_to_peak_velocity, "frequency_hz": c.frequency_hz,
+            "multiplier": [float(z.real), float(z.imag)], "between": [float(a0), float(b0)],
+            "located": f"regula falsi on log|mu| (|log|mu|| = {abs(t):.1e})"}
 
 
 def _locate_hopf(base, params, contact_angle, parameter, c: CoupledHBCycle, value, ys, amp0):
