@@ -26,7 +26,7 @@ from .newton import HBError, newton
 from .periodic import HBCycle, _System, solve_cycle
 
 __all__ = ["PARAMETERS", "hopf_crossing", "locate_hopf", "refine_crossing", "count_outside", "test_function",
-           "crossing_multiplier",
+           "crossing_multiplier", "illinois",
            "safe_stability", "params_at", "value_of"]
 
 # parameter -> (ModelParameters field, unit, validated range)
@@ -163,39 +163,51 @@ def locate_hopf(cycle: HBCycle, parameter: str, lo: float, hi: float, eps: float
             "frequency_hz": float(y[-2] / (2 * np.pi)), "between": None, "amplitude": eps, "y": y}
 
 
+def illinois(at, pa: float, ta: float, pb: float, tb: float, tol: float, max_iter: int):
+    """Regula falsi (Illinois) for the sign change of a test function between pa (its value ta) and pb (tb):
+    ``at(p, s)`` -> (t, payload), or None to stop, s the fraction of the current bracket at p. Stops when
+    |t| < tol or the bracket has closed to 1e-12; returns the last (p, payload, t), or None."""
+    best, side = None, 0
+    for _ in range(max_iter):
+        s = ta / (ta - tb)
+        p = pa + s * (pb - pa)
+        got = at(p, s)
+        if got is None:
+            break
+        t, payload = got
+        best = (p, payload, t)
+        if abs(t) < tol or abs(pb - pa) < 1e-12 * max(abs(pa), abs(pb), 1e-300):
+            break
+        if np.sign(t) == np.sign(ta):
+            pa, ta = p, t
+            if side == -1:
+                tb *= 0.5
+            side = -1
+        else:
+            pb, tb = p, t
+            if side == 1:
+                ta *= 0.5
+            side = 1
+    return best
+
+
 def refine_crossing(a: HBCycle, b: HBCycle, parameter: str, kind: int, rank: int = 1, max_iter: int = 8) -> dict:
     """Regula falsi (Illinois) on the test function tau = log|mu| (:func:`test_function`)
     between the branch points a and b: HB solves at fixed p from the interpolated cycle, Hill's
     multipliers at each. Returns the located value, p-p, frequency and tau there."""
     pa, pb = value_of(a.params, parameter), value_of(b.params, parameter)
-    ta, tb = test_function(a, kind, rank), test_function(b, kind, rank)
-    best, side = None, 0
-    try:
-        for _ in range(max_iter):
-            s = ta / (ta - tb)
-            p = pa + s * (pb - pa)
-            W, om = a.W + s * (b.W - a.W), a.omega + s * (b.omega - a.omega)
+
+    def at(p, s):
+        W, om = a.W + s * (b.W - a.W), a.omega + s * (b.omega - a.omega)
+        try:
             c = solve_cycle(source_of(a), params_at(a.params, parameter, p), W, om, harmonics=a.harmonics,
                             samples=a.samples, name=a.name, rail=a.rail)
-            safe_stability(c)
-            if c.floquet is None:
-                break
-            t = test_function(c, kind, rank)
-            best = (p, c, t)
-            if abs(t) < 1e-10 or abs(pb - pa) < 1e-12 * max(abs(pa), abs(pb), 1e-300):
-                break
-            if np.sign(t) == np.sign(ta):
-                pa, ta = p, t
-                if side == -1:
-                    tb *= 0.5
-                side = -1
-            else:
-                pb, tb = p, t
-                if side == 1:
-                    ta *= 0.5
-                side = 1
-    except HBError:
-        pass
+        except HBError:
+            return None
+        safe_stability(c)
+        return None if c.floquet is None else (test_function(c, kind, rank), c)
+
+    best = illinois(at, pa, test_function(a, kind, rank), pb, test_function(b, kind, rank), 1e-10, max_iter)
     if best is None:
         return {}
     p, c, t = best

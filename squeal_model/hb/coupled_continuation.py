@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..parameters import ModelParameters, ValidationError, check_range
-from .bifurcations import count_outside, crossing_multiplier
+from .bifurcations import count_outside, crossing_multiplier, illinois
 from .coupled import CoupledHBCycle, _Problem, coupled_multipliers
 
 __all__ = ["CoupledBranch", "continue_coupled_cycle", "COUPLED_PARAMETERS"]
@@ -240,10 +240,9 @@ def _refine(base, params, contact_angle, parameter, a, b, pa, pb, ma, mb, kind, 
     ta, tb = _tau(ma, kind, rank), _tau(mb, kind, rank)
     if not (np.isfinite(ta) and np.isfinite(tb)) or np.sign(ta) == np.sign(tb):
         return None
-    a0, b0, best, side = pa, pb, None, 0
-    for _ in range(max_iter):
-        s = ta / (ta - tb)
-        p = pa + s * (pb - pa)
+    a0, b0 = pa, pb
+
+    def at(p, _s):
         f = (p - a0) / (b0 - a0)   # the cycle interpolated between the two branch points
         guess = (a.W + f * (b.W - a.W), a.E + f * (b.E - a.E), a.E0 + f * (b.E0 - a.E0),
                  a.omega + f * (b.omega - a.omega))
@@ -252,27 +251,15 @@ def _refine(base, params, contact_angle, parameter, a, b, pa, pb, ma, mb, kind, 
         try:
             c = solve_coupled_cycle(base, pr, guess, contact_angle=ca, rail=a.rail)
         except ValidationError:
-            break
+            return None
         m = coupled_multipliers(c, base, pr, contact_angle=ca, rail=a.rail)
         t = _tau(m, kind, rank)
-        if not np.isfinite(t):
-            break
-        best = (p, c, m, t)
-        if abs(t) < 1e-9 or abs(pb - pa) < 1e-12 * max(abs(pa), abs(pb), 1e-300):
-            break
-        if np.sign(t) == np.sign(ta):
-            pa, ta = p, t
-            if side == -1:
-                tb *= 0.5
-            side = -1
-        else:
-            pb, tb = p, t
-            if side == 1:
-                ta *= 0.5
-            side = 1
+        return None if not np.isfinite(t) else (t, (c, m))
+
+    best = illinois(at, pa, ta, pb, tb, 1e-9, max_iter)
     if best is None:
         return None
-    p, c, m, t = best
+    p, (c, m), t = best
     z = crossing_multiplier(m.multipliers, m.trivial, kind, rank)[1]
     return {"kind": "period_doubling" if kind == 0 else "neimark_sacker", "value": float(p),
             "peak_to_peak_velocity": c.peak_to_peak_velocity, "frequency_hz": c.frequency_hz,
