@@ -38,14 +38,21 @@ static inline double force_r(const law_t *a, double w, double nl, double r, doub
     return -nl * mu;
 }
 
-/* x^(-1/3) for x > 0 finite, by Newton's iteration y <- y (4 - x y^3) / 3 from a seed within 25 %: x = m 2^(3q)
- * with m in [1, 8) (frexp, ldexp: exact), the seed 1 - (m - 1) / 14 for m^(-1/3) in (1/2, 1]; seven
- * iterations reach round-off (0.25 -> 1e-21 in six). Additions and products only (the same bits on every
- * platform), a fifth of sq_cbrt's cost: the coupled step takes one per law evaluation. */
+/* x^(-1/3) for x > 0 finite, by Newton's iteration y <- y (4 - x y^3) / 3 (additions and products only: the same
+ * bits on every platform). Near 1, x in [0.75, 1.33] (a load ratio: the common case), from the cubic Taylor seed
+ * 1 - d/3 + 2 d^2/9 - 14 d^3/81 (d = x - 1, within 1.7e-3) in three iterations (1.7e-3 -> 6e-6 -> 7e-11 ->
+ * round-off: within 4.5e-16 of the exact value over that range, half the latency of the general path). Else
+ * x = m 2^(3q) with m in [1, 8) (from the bits, exact as frexp's; a subnormal x by frexp), the seed
+ * 1 - (m - 1) / 14 for m^(-1/3) in (1/2, 1] (within 25 %), seven iterations (0.25 -> 1e-21 in six). The coupled
+ * step takes one per law evaluation. */
 static inline double inv_cbrt(double x)
 {
-    /* m and k from the bits of a normal x (exact, as frexp's: libc's frexp and ldexp calls were a seventh of the
-     * coupled step's time); a subnormal x (not reached: x is a load ratio) by frexp */
+    if (x >= 0.75 && x <= 1.33) {
+        const double d = x - 1.0;
+        double y = 1.0 + d * (-1.0 / 3.0 + d * (2.0 / 9.0 + d * (-14.0 / 81.0)));
+        for (int i = 0; i < 3; ++i) y = y * (4.0 - x * y * y * y) * (1.0 / 3.0);
+        return y;
+    }
     uint64_t b;
     memcpy(&b, &x, sizeof b);
     const int E = (int)((b >> 52) & 0x7ff);
