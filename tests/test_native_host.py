@@ -108,7 +108,10 @@ def test_sanitized_core_and_host_report_nothing(fmus, tmp_path):
             str(tmp_path / "o.txt"), "2", f"{vr['contact_velocity']},{vr['sound_power_level_a']}"]
     for extra in ([f"s{vr['initial_condition']}=V_1.0"],
                   [f"s{vr['initial_condition']}=custom", f"s{vr['initial_kind']}=modal", f"s{vr['initial_modes']}=0L2,9"],
-                  [f"s{vr['scheme']}=exponential", f"r{vr['time_step']}=1e-5"]):
+                  [f"s{vr['scheme']}=exponential", f"r{vr['time_step']}=1e-5"],
+                  [f"s{vr['initial_condition']}=0L8", *_coupled_rail((None, None, None, vr))],   # the coupled rail
+                  [f"s{vr['initial_condition']}=0L8", *_coupled_rail((None, None, None, vr)),
+                   f"s{vr['scheme']}=exponential", f"r{vr['time_step']}=1e-5"]):
         proc = subprocess.run(base + extra, capture_output=True, text=True, env=env, timeout=600)
         assert proc.returncode == 0, proc.stderr[-3000:]
         assert "runtime error" not in proc.stderr and "AddressSanitizer" not in proc.stderr
@@ -198,3 +201,38 @@ def test_the_c_host_readme_example_runs_as_written(fmus, tmp_path):
     assert proc.returncode == 0, proc.stderr[-3000:]
     rows = np.loadtxt(tmp_path / "u_dot.txt")
     assert rows.shape == (5001, 2) and np.all(np.isfinite(rows))
+
+
+def _coupled_rail(native):
+    import importlib.resources as r
+    vr = native[3]
+    path = str(r.files("squeal_model") / "data" / "fe_generic_base.csv")
+    return [f"s{vr['modal_base_file']}={path}", f"b{vr['normal_contact']}=1", f"s{vr['track']}=uic60_soft_pad"]
+
+
+def test_the_c_host_runs_the_coupled_contact_on_a_rail(native, fmus, tmp_path):
+    """The coupled normal contact on a rail (the FE base, normal_contact, track) in the plain C host: three
+    load/unload repetitions give the same numbers, and they are fmpy's bit for bit."""
+    import importlib.resources as r
+    out = tmp_path / "out.txt"
+    proc = subprocess.run([str(native[0]), *_args(native, out, 3, case="0L8", extra=_coupled_rail(native))],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    path = str(r.files("squeal_model") / "data" / "fe_generic_base.csv")
+    ref = simulate_fmu(str(fmus["fmi2"]), start_values={"initial_condition": "0L8", "modal_base_file": path,
+                                                       "normal_contact": True, "track": "uic60_soft_pad"},
+                       stop_time=STOP, output_interval=STEP, output=["contact_velocity", "contact_force",
+                                                                     "squeal_frequency"])
+    got = np.loadtxt(out)
+    assert np.array_equal(got, np.column_stack([ref["time"], ref["contact_velocity"], ref["contact_force"],
+                                                ref["squeal_frequency"]]))
+
+
+def test_valgrind_finds_nothing_in_the_coupled_contact_on_a_rail(native, tmp_path):
+    valgrind = require("valgrind")
+    proc = subprocess.run([valgrind, "--error-exitcode=99", "--leak-check=full", "--errors-for-leak-kinds=definite",
+                           "--quiet", str(native[0]), *_args(native, tmp_path / "o.txt", 2, case="0L8",
+                                                             extra=_coupled_rail(native))],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "ERROR SUMMARY" not in proc.stderr or "ERROR SUMMARY: 0 errors" in proc.stderr
