@@ -115,7 +115,7 @@ def test_sanitized_core_and_host_report_nothing(fmus, tmp_path):
         proc = subprocess.run(base + extra, capture_output=True, text=True, env=env, timeout=600)
         assert proc.returncode == 0, proc.stderr[-3000:]
         assert "runtime error" not in proc.stderr and "AddressSanitizer" not in proc.stderr
-    off_grid = base[:3] + ["1.1e-5", "0.01"] + base[5:]   # steps off the time_step grid: the remainder step's loops
+    off_grid = base[:3] + ["1.1e-5", "0.011"] + base[5:]   # steps off the time_step grid: the remainder step's loops
     proc = subprocess.run(off_grid + [f"s{vr['initial_condition']}=0L8", *_coupled_rail((None, None, None, vr))],
                           capture_output=True, text=True, env=env, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
