@@ -11,6 +11,7 @@ import zipfile
 import numpy as np
 import pytest
 
+from squeal_model.parameters import ValidationError
 from squeal_model.studies.curve import FLATNESS_MRAD, WHEELS, run_curve
 from squeal_model.studies.ssp import SSD_NS
 from squeal_model.physics.curving import BogieParameters, Route, curving_outputs
@@ -238,3 +239,16 @@ def test_the_curve_with_the_coupled_normal_contact(curve_fmus, tmp_path):
         assert np.abs(nf[loud][1:] - n[loud][:-1]).max() > 10.0                # the squeal moves the normal force
     proc = _cli("--normal-contact", "--length", "30", cwd=tmp_path)
     assert proc.returncode == 2 and "--normal-contact needs the wheels' normal shapes" in proc.stderr
+
+
+def test_a_wheel_fmu_that_refuses_the_curves_parameters_is_named_before_the_master(curve_fmus, tmp_path):
+    """A wheel FMU that refuses the curve's wheel parameters (normal_contact on a base without normal shapes, a
+    track it does not carry) is a ValidationError with the FMU's own message, before any master runs (libcosim
+    would end the process on the FMU's initialization error); nothing is written."""
+    for wheel, said in (({"normal_contact": True}, "phi_normal column"),
+                        ({"track": "uic99"}, "track = 'uic99' is not a track this FMU carries")):
+        with pytest.raises(ValidationError, match=said):
+            run_curve(SHORT, folder=tmp_path / "x", fmus=curve_fmus, wheel=wheel)
+    assert not list((tmp_path / "x").glob("*.ssp"))
+    proc = _cli("--wheel-fmu", str(curve_fmus[0]), "--normal-contact", "--length", "40", cwd=tmp_path)
+    assert proc.returncode == 2 and "refuses the curve's wheel parameters" in proc.stderr

@@ -77,6 +77,36 @@ def _wheel_parameters(scheme: str, time_step: float, wheel: dict | None = None) 
     return p
 
 
+def preflight(wheel_fmu, scheme: str, time_step: float, wheel: dict | None = None, step: float = 1e-3) -> None:
+    """Set the wheel FMU up once, by itself in fmpy (one communication step), with the curve's wheel
+    parameters: a ValidationError with the FMU's own messages when it refuses them (a base without normal
+    shapes for normal_contact, a track it does not carry), before any master runs the archive. libcosim
+    ends the whole process when an FMU fails its initialization (a C++ exception it does not catch).
+    The messages are fmpy's default logger's lines, captured from stdout: a custom logger would stay
+    behind in fmpy's logger proxy for the process's later FMUs."""
+    import contextlib
+    import io
+
+    from fmpy import simulate_fmu
+    out = io.StringIO()
+    try:
+        with contextlib.redirect_stdout(out):
+            simulate_fmu(str(wheel_fmu), start_values=_wheel_parameters(scheme, time_step, wheel), stop_time=step,
+                         output_interval=step)
+    except Exception as exc:  # noqa: BLE001 - any failure of the set-up: the FMU's messages
+        said, keep = [], False   # each "[ERROR] ..." message with its continuation lines
+        for ln in out.getvalue().splitlines():
+            if ln.startswith("["):
+                keep = ln.startswith(("[ERROR]", "[FATAL]"))
+                if keep:
+                    said.append(ln.split("] ", 1)[-1])
+            elif keep:
+                said[-1] += "\n" + ln
+        text = "; ".join(dict.fromkeys(said)) or f"{type(exc).__name__}: {exc}"
+        raise ValidationError([f"the wheel FMU {Path(wheel_fmu).name} refuses the curve's wheel parameters: {text}"],
+                              "curve negotiation") from None
+
+
 def curve_system(route: Route, bogie: BogieParameters, speed: float, wheel_fmu, bogie_fmu, step: float, stop: float,
                  scheme: str = CURVE_SCHEME, time_step: float | None = None, wheel: dict | None = None,
                  name: str = "CurveNegotiation", creepages: bool = False) -> SystemStructure:
@@ -281,6 +311,7 @@ def run_curve(route: Route = Route(tangent_length=20.0, transition_length=10.0, 
     from ..scratch import scratch_dir
     folder = Path(folder) if folder else Path(scratch_dir("squeal_curve_"))   # removed when the process ends
     wheel_fmu, bogie_fmu = fmus or _fmus(folder)
+    preflight(wheel_fmu, scheme, time_step, wheel, step)
     stop = route.length / speed
     n = int(math.floor(stop / step + 1e-9))
     archive = write_curve_ssp(folder / f"{name or f'curve_R{route.radius:g}'}.ssp", route, bogie, speed, wheel_fmu,
