@@ -89,7 +89,9 @@ def coupled_problems(base: ModalBase, track=None, contact_angle=None, normal_loa
     if base.phi_normal is None:
         p.append("normal_contact: the modal base has no phi_normal column (the shapes along the contact normal); "
                  "write the base with `wheel` or `import-modes`, or use fe-generic")
-    if track is not None and not isinstance(track, str) and type(track).__name__ in ("RailBlocks", "RailStates"):
+    from ..track.blocks import RailBlocks
+    from ..track.fit import RailStates
+    if isinstance(track, (RailBlocks, RailStates)):
         p.append(f"normal_contact with track = {type(track).__name__} (one direction's blocks): the coupled contact "
                  "takes the rail in both directions; give a track (a preset's name, a track file, a Track) or a "
                  "CoupledRail (hb/coupled_rail.py)")

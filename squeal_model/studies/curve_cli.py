@@ -230,7 +230,7 @@ def _options(args):
     return routes
 
 
-def _wheel_parameters(args):
+def _wheel_options(args):
     """The wheel FMUs' parameters the options set (--track, --normal-contact), or None."""
     d = ({} if args.track is None else {"track": args.track}) | ({"normal_contact": True} if args.normal_contact else {})
     return d or None
@@ -250,7 +250,7 @@ def _cmd(args):
     for route in tqdm(routes, desc="curve", unit="radius", file=sys.stderr, disable=len(routes) < 2):
         run = run_curve(route, bogie=bogie, speed=args.speed / 3.6, folder=out, master=args.master, step=args.step,
                         scheme=args.scheme, time_step=args.time_step, fmus=fmus, creepages=args.creepages,
-                        wheel=_wheel_parameters(args))
+                        wheel=_wheel_options(args))
         s = run.summary(args.squeal_level)
         s.update(bogie=dataclasses.asdict(bogie), wheel_fmu=str(fmus[0]), creepages=bool(args.creepages),
                  track=args.track or "rigid", normal_contact=bool(args.normal_contact))

@@ -48,9 +48,13 @@ int sq_normal_setup(sq_normal_loop *N, int n, int scheme, const double *unit, co
 
 double sq_normal_load(const sq_normal_loop *N, const double *Q)
 {
-    double dn, rw = 0.0, re = 0.0;   /* phi_n Q in the loops' four lanes: the bits of the step's record */
-    if (N->rail) rail_out(N->rail, &rw, &re);
-    return hertz(N, (N->rail ? sq_dot4(N->n, N->pn, Q) + re : sq_dot4(N->n, N->pn, Q)) - N->u_st, &dn);
+    double dn, e = sq_dot4(N->n, N->pn, Q);   /* phi_n Q in the loops' four lanes: the bits of the step's record */
+    if (N->rail) {   /* and the rail's part of the approach */
+        double rw, re;
+        rail_out(N->rail, &rw, &re);
+        e += re;
+    }
+    return hertz(N, e - N->u_st, &dn);
 }
 
 /* -- the rail under the contact (sq_normal.h, "On a rail") -- */
@@ -257,7 +261,7 @@ held_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double lo
             double rw, re;
             rail_end(R, Fn, Pn, 0.0, 0.0, &rw, &re, 0);
             eq += re;
-            wwn = wn - rw - R->ftt * Fn - R->ftn * Pn;
+            wwn = wheel_of(R, wn, rw, Fn, Pn);
         }
         if (!isfinite(wn) || !isfinite(en) || !isfinite(cv2n) || !isfinite(vnn)) {
             status = SQ_NONFINITE; ++step; ++k;

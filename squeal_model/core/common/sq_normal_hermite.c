@@ -197,7 +197,7 @@ hermite_body(const sq_loop *L, long long nsteps, double s0, double inv_v, double
             double rw, re;
             rail_end(R, o.F, o.P, o.Fd, o.Pd, &rw, &re, 1);
             eq += re;
-            wwn = wn - rw - R->ftt * o.F - R->ftn * o.P;
+            wwn = wheel_of(R, wn, rw, o.F, o.P);
         }
         if (!isfinite(wn) || !isfinite(en) || !isfinite(cv2n) || !isfinite(vnn)) {
             status = SQ_NONFINITE; ++step; ++k;

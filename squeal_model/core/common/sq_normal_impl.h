@@ -282,13 +282,20 @@ static inline void rail_rates(const sq_nrail_loop *R, double F, double P, double
 
 #undef NR_
 
-/* phi_t V of the relative w and the forces (sq_normal_wheel_velocity's, inline for both loop files) */
+/* phi_t V of the relative w, the blocks' ow . x (rw) and the forces: w - rw - ftt F - ftn P (the one formula of the
+ * loops' end state and of the state now, so that both give the same bits) */
+static inline double wheel_of(const sq_nrail_loop *R, double w, double rw, double F, double P)
+{
+    return w - rw - R->ftt * F - R->ftn * P;
+}
+
+/* phi_t V of the state now (sq_normal_wheel_velocity's, inline for both loop files): w on the rigid rail */
 static inline double wheel_velocity(const sq_normal_loop *N, double w, double F, double P)
 {
     if (!N->rail) return w;
     double rw, re;
     rail_out(N->rail, &rw, &re);
-    return w - rw - N->rail->ftt * F - N->rail->ftn * P;
+    return wheel_of(N->rail, w, rw, F, P);
 }
 
 /* One recorded step (every rec_every steps while the buffers last): u = phi_t Q, w, F, and with recn the

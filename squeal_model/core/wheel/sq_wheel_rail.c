@@ -71,7 +71,8 @@ int sq_wheel_rail_setup_(sq_wheel *w, int scheme)
                                                       * does not touch it) */
     memcpy(own, w->rail_use, sizeof(double) * 4 * (size_t)nr);
     w->rail_use = own;
-    if (sq_wheel_rail_rows_(w, scheme, w->dt, w->rail_coef, w->rail.s)) return -1;
+    /* the lateral contact's rows; the coupled contact has its own (sq_wheel_normal.c) and takes the states alone */
+    if (!w->coupled && sq_wheel_rail_rows_(w, scheme, w->dt, w->rail_coef, w->rail.s)) return -1;
     w->rail_rem_coef = w->rail_coef + lc;
     w->rail_x = w->rail_rem_coef + lc;
     w->rail.nr = nr; w->rail.d = w->rail_use_d; w->rail.coef = w->rail_coef;
